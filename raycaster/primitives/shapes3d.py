@@ -1,0 +1,198 @@
+"""The 3D primitives: triangles (two methods, as in the lecture) and spheres."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from raycaster.geometry import AABB, Ray, Vector, as_point
+from raycaster.primitives.base import INSIDE_TOLERANCE, Primitive, PrimitiveHit, cross3, dot
+from raycaster.primitives.shapes2d import ball_overlaps_box, intersect_ball
+
+TriangleMethod = Literal["area", "moller"]
+
+
+def _point3(values: ArrayLike, what: str) -> Vector:
+    point = as_point(values, what)
+    if point.shape[0] != 3:
+        raise ValueError(f"{what} must be a 3D point, got {point.shape[0]} components")
+    return point
+
+
+class Triangle(Primitive):
+    """The triangle with vertices ``v1, v2, v3`` (given as ``a, b, c``).
+
+    Parameters
+    ----------
+    a, b, c : (3,) array_like
+        The vertices.
+    label : str, optional
+        The name shown in lessons.
+    method : {"area", "moller"}
+        ``"area"`` is the slide's method (intersect the plane, then barycentric
+        weights from ratios of signed areas); ``"moller"`` is Moller-Trumbore.
+    """
+
+    kind = "triangle"
+
+    def __init__(self, a: ArrayLike, b: ArrayLike, c: ArrayLike, label: str | None = None,
+                 method: TriangleMethod = "area") -> None:
+        name = f"triangle {label}" if label else "triangle"
+        self.vertices = np.array([_point3(a, f"{name} vertex a"), _point3(b, f"{name} vertex b"),
+                                  _point3(c, f"{name} vertex c")])
+        if method not in ("area", "moller"):
+            raise ValueError(f"{name}: unknown method {method!r} (expected: area, moller)")
+        self.label = label
+        self.method: TriangleMethod = method
+        v1, v2, v3 = self.vertices
+        scaled_normal = cross3(v2 - v1, v3 - v1)
+        length = math.sqrt(dot(scaled_normal, scaled_normal))
+        self._degenerate = not (length > 0.0 and math.isfinite(length))
+        # n = (v2 - v1) x (v3 - v1) / |(v2 - v1) x (v3 - v1)|, and the plane <p, n> = d.
+        self.normal = scaled_normal / length if not self._degenerate else np.zeros(3)
+        self.d = dot(v1, self.normal)
+        self._double_area = length
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    @property
+    def is_degenerate(self) -> bool:
+        return self._degenerate
+
+    def bounds(self) -> AABB:
+        return AABB(self.vertices.min(axis=0), self.vertices.max(axis=0))
+
+    def centroid(self) -> Vector:
+        return self.vertices.mean(axis=0)
+
+    def barycentric(self, p: Vector) -> tuple[float, float, float]:
+        """``(alpha, beta, gamma)`` with ``p = alpha v1 + beta v2 + gamma v3``,
+        from ratios of signed areas, e.g.
+        ``alpha = <(v2 - p) x (v3 - p), n> / <(v2 - v1) x (v3 - v1), n>``."""
+        v1, v2, v3 = self.vertices
+        n = self.normal
+        whole = self._double_area  # <(v2 - v1) x (v3 - v1), n>
+        alpha = dot(cross3(v2 - p, v3 - p), n) / whole
+        beta = dot(cross3(v3 - p, v1 - p), n) / whole
+        gamma = dot(cross3(v1 - p, v2 - p), n) / whole
+        return alpha, beta, gamma
+
+    def intersect(self, ray: Ray) -> PrimitiveHit | None:
+        if self._degenerate:
+            return None
+        if self.method == "moller":
+            return self.intersect_moller_trumbore(ray)
+        return self.intersect_area(ray)
+
+    def intersect_area(self, ray: Ray) -> PrimitiveHit | None:
+        """The slide's method: 1. intersect the plane, 2. inside iff all weights >= 0."""
+        if self._degenerate:
+            return None
+        denominator = dot(ray.direction, self.normal)  # <v, n>
+        if denominator == 0.0:
+            return None  # parallel to (or inside) the plane
+        t = -(dot(ray.origin, self.normal) - self.d) / denominator
+        if not (ray.t_min <= t <= ray.t_max):
+            return None
+        p = ray.at(t)
+        weights = self.barycentric(p)
+        if min(weights) < -INSIDE_TOLERANCE:
+            return None
+        return PrimitiveHit(t, p, self.normal, weights)
+
+    def intersect_moller_trumbore(self, ray: Ray) -> PrimitiveHit | None:
+        """Moller-Trumbore: solve ``p0 + t v = (1 - u - w) v1 + u v2 + w v3`` by Cramer's rule."""
+        if self._degenerate:
+            return None
+        v1, v2, v3 = self.vertices
+        e1, e2 = v2 - v1, v3 - v1
+        pvec = cross3(ray.direction, e2)
+        det = dot(e1, pvec)
+        if det == 0.0:
+            return None
+        inv_det = 1.0 / det
+        tvec = ray.origin - v1
+        u = dot(tvec, pvec) * inv_det
+        if u < -INSIDE_TOLERANCE or u > 1.0 + INSIDE_TOLERANCE:
+            return None
+        qvec = cross3(tvec, e1)
+        w = dot(ray.direction, qvec) * inv_det
+        if w < -INSIDE_TOLERANCE or u + w > 1.0 + INSIDE_TOLERANCE:
+            return None
+        t = dot(e2, qvec) * inv_det
+        if not (ray.t_min <= t <= ray.t_max):
+            return None
+        return PrimitiveHit(t, ray.at(t), self.normal, (1.0 - u - w, u, w))
+
+    def overlaps_box(self, box: AABB) -> bool:
+        """Separating-axis test (Akenine-Moller): box axes, the triangle's
+        normal, and the nine edge-by-axis cross products."""
+        lo, hi = box.lo, box.hi
+        if np.any(self.vertices.max(axis=0) < lo) or np.any(self.vertices.min(axis=0) > hi):
+            return False
+        center, half = (lo + hi) / 2, (hi - lo) / 2
+        verts = self.vertices - center
+        edges = [verts[1] - verts[0], verts[2] - verts[1], verts[0] - verts[2]]
+        axes = [self.normal] if not self._degenerate else []
+        for edge in edges:
+            for unit in np.eye(3):
+                axes.append(cross3(edge, unit))
+        for axis in axes:
+            if not np.any(axis):
+                continue
+            projected = verts @ axis
+            radius = float(np.abs(axis) @ half)
+            if projected.min() > radius or projected.max() < -radius:
+                return False
+        return True
+
+    def contains_point(self, point: Vector, tolerance: float = 1e-9) -> bool:
+        if self._degenerate:
+            return False
+        if abs(dot(point, self.normal) - self.d) > tolerance:
+            return False
+        return min(self.barycentric(np.asarray(point, dtype=float))) >= -tolerance
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, "label": self.label, "vertices": self.vertices.tolist()}
+
+
+class Sphere(Primitive):
+    """The sphere of ``radius`` around ``center`` (hit on its surface)."""
+
+    kind = "sphere"
+
+    def __init__(self, center: ArrayLike, radius: float, label: str | None = None) -> None:
+        self.center = _point3(center, f"sphere {label}" if label else "sphere center")
+        self.radius = float(radius)
+        if not math.isfinite(self.radius) or self.radius <= 0:
+            raise ValueError(f"sphere {label or ''} radius must be a positive number, got {radius}")
+        self.label = label
+
+    @property
+    def dim(self) -> int:
+        return 3
+
+    def bounds(self) -> AABB:
+        return AABB(self.center - self.radius, self.center + self.radius)
+
+    def centroid(self) -> Vector:
+        return self.center
+
+    def intersect(self, ray: Ray) -> PrimitiveHit | None:
+        return intersect_ball(ray, self.center, self.radius)
+
+    def overlaps_box(self, box: AABB) -> bool:
+        return ball_overlaps_box(self.center, self.radius, box)
+
+    def contains_point(self, point: Vector, tolerance: float = 1e-9) -> bool:
+        return bool(np.linalg.norm(point - self.center) <= self.radius + tolerance)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"kind": self.kind, "label": self.label, "center": self.center.tolist(),
+                "radius": self.radius}

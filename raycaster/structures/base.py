@@ -1,0 +1,211 @@
+"""What every acceleration structure offers, and ``build(kind, scene, **params)``."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from dataclasses import dataclass
+from typing import Any, Callable, ClassVar, TypeVar
+
+import numpy as np
+
+from raycaster.events import EventKind, Recorder
+from raycaster.geometry import AABB, Plane, Ray
+from raycaster.hit import Hit
+from raycaster.scene import Scene
+from raycaster.trace import Trace
+
+
+@dataclass(frozen=True)
+class NodeView:
+    """One node (or cell) of a structure, as a viewer draws it.
+
+    Attributes
+    ----------
+    id : int
+        Index in ``structure.nodes()``; events refer to nodes by this id.
+    name : str
+        The name shown on the slides ("1", "2"...).
+    depth : int
+        0 for the root.
+    bounds : AABB or None
+        The node's box or region (``None`` for an unbounded BSP region).
+    children : tuple of int
+    primitives : tuple of int
+        The primitives stored in this node.
+    parent : int or None
+    plane : Plane or None
+        The splitting plane of a k-d or BSP node.
+    """
+
+    id: int
+    name: str
+    depth: int
+    bounds: AABB | None
+    children: tuple[int, ...]
+    primitives: tuple[int, ...]
+    parent: int | None = None
+    plane: Plane | None = None
+
+    @property
+    def is_leaf(self) -> bool:
+        """True when the node has no children."""
+        return not self.children
+
+
+class Structure(ABC):
+    """An acceleration structure over a :class:`Scene`.
+
+    Subclasses set ``kind``, ``pseudocode`` (the slide's, one string a line)
+    and ``defaults`` (every build parameter and its default value).
+    """
+
+    kind: ClassVar[str]
+    pseudocode: ClassVar[tuple[str, ...]] = ()
+    defaults: ClassVar[dict[str, Any]] = {}
+    #: Build options worth exercising (tests run every structure with each).
+    variants: ClassVar[tuple[dict[str, Any], ...]] = ({},)
+
+    def __init__(self, scene: Scene, **params: Any) -> None:
+        self.scene = scene
+        self.params: dict[str, Any] = {**self.defaults, **params}
+
+    @abstractmethod
+    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+        """The closest hit of ``ray`` (ties to the smaller primitive index), or ``None``."""
+
+    def nodes(self) -> list[NodeView]:
+        """The nodes or cells, for drawing; ``[]`` for structures without any."""
+        return []
+
+    def stats(self) -> dict[str, Any]:
+        """Size figures: nodes, leaves, depth, references per primitive."""
+        nodes = self.nodes()
+        leaves = [n for n in nodes if n.is_leaf]
+        refs = sum(len(n.primitives) for n in nodes)
+        return {"nodes": len(nodes), "leaves": len(leaves),
+                "depth": max((n.depth for n in nodes), default=0),
+                "empty_leaves": sum(1 for n in leaves if not n.primitives),
+                "references_per_primitive": refs / len(self.scene) if len(self.scene) else 0.0}
+
+    def check_ray(self, ray: Ray) -> None:
+        """Raise ``ValueError`` if the ray's dimension is not the scene's."""
+        if not isinstance(ray, Ray):
+            raise TypeError(f"expected a Ray, got {type(ray).__name__}")
+        if len(self.scene) and ray.dim != self.scene.dim:
+            raise ValueError(f"a {ray.dim}D ray cannot be cast into a {self.scene.dim}D scene")
+
+    def trace(self, ray: Ray) -> Trace:
+        """Run :meth:`intersect` with a recorder and return the whole trace."""
+        recorder = Recorder()
+        hit = self.intersect(ray, recorder)
+        return Trace(self.kind, dict(self.params), recorder.events, hit, recorder.counters,
+                     ray=ray, pseudocode=self.pseudocode)
+
+    # Helpers the traversals share --------------------------------------
+
+    def test_primitive(self, ray: Ray, index: int, rec: Recorder | None, line: int | None,
+                       node: int | None = None, t_range: tuple[float, float] | None = None,
+                       cell: tuple[int, ...] | None = None) -> Hit | None:
+        """``t = Intersect( ray , shape )``, recorded as a primitive test."""
+        primitive = self.scene[index]
+        found = primitive.intersect(ray)
+        hit = Hit.of(found, index, primitive.label) if found is not None else None
+        if rec:
+            name = primitive.name()
+            text = (f"Test shape {name}: hit at t = {fmt(hit.t)}" if hit
+                    else f"Test shape {name}: missed")
+            rec.emit(EventKind.PRIM_TEST, text, line=line, node=node, cell=cell, primitive=index,
+                     t_range=t_range, hit=hit is not None, t=hit.t if hit else None)
+        return hit
+
+    def record_best(self, hit: Hit, rec: Recorder | None, line: int | None,
+                    node: int | None = None, cell: tuple[int, ...] | None = None) -> None:
+        """Record that ``hit`` is the closest so far."""
+        if rec:
+            rec.emit(EventKind.HIT, f"{hit.label} is the closest so far (t = {fmt(hit.t)})",
+                     line=line, node=node, cell=cell, primitive=hit.primitive, t=hit.t)
+
+    def finish(self, hit: Hit | None, rec: Recorder | None, line: int | None,
+               narration: str | None = None) -> Hit | None:
+        """Record the ``done`` event and return ``hit``."""
+        if rec:
+            if narration is None:
+                narration = f"Intersection with {hit.label}. Done!" if hit else "No intersection!"
+            rec.emit(EventKind.DONE, narration, line=line, primitive=hit.primitive if hit else None,
+                     hit=hit.to_dict() if hit else None)
+        return hit
+
+
+def fmt(x: float) -> str:
+    """A number as narration shows it: short, exact for lattice values."""
+    if x == float("inf"):
+        return "∞"
+    return f"{x:.4g}"
+
+
+S = TypeVar("S", bound=type[Structure])
+_REGISTRY: dict[str, type[Structure]] = {}
+
+
+def register(cls: S) -> S:
+    """Class decorator: make ``cls`` available to :func:`build` under ``cls.kind``."""
+    _REGISTRY[cls.kind] = cls
+    return cls
+
+
+def kinds() -> list[str]:
+    """The registered structure kinds, in lecture order."""
+    order = ["naive", "bvh", "grid", "octree", "kdtree", "bsp"]
+    return sorted(_REGISTRY, key=lambda k: order.index(k) if k in order else len(order))
+
+
+def structure_class(kind: str) -> type[Structure]:
+    """The class registered for ``kind``; ``ValueError`` listing the kinds if unknown."""
+    if kind not in _REGISTRY:
+        raise ValueError(f"unknown structure {kind!r} (expected: {', '.join(kinds())})")
+    return _REGISTRY[kind]
+
+
+def build(kind: str, scene: Scene, **params: Any) -> Structure:
+    """Build the structure ``kind`` over ``scene``.
+
+    Parameters
+    ----------
+    kind : {"naive", "bvh", "grid", "octree", "kdtree", "bsp"}
+    scene : Scene
+    **params
+        Build parameters of that structure (see its ``defaults``).
+
+    Raises
+    ------
+    ValueError
+        On an unknown kind or parameter, or an invalid parameter value.
+    """
+    cls = structure_class(kind)
+    unknown = sorted(set(params) - set(cls.defaults))
+    if unknown:
+        expected = ", ".join(cls.defaults) or "none"
+        raise ValueError(f"{kind}: unknown parameter {unknown[0]!r} (expected: {expected})")
+    return cls(scene, **params)
+
+
+def check_choice(kind: str, name: str, value: Any, choices: tuple[Any, ...]) -> None:
+    """Raise ``ValueError`` unless ``value`` is one of ``choices``."""
+    if value not in choices:
+        raise ValueError(f"{kind}: {name} must be one of {', '.join(map(str, choices))}, got {value!r}")
+
+
+def check_int(kind: str, name: str, value: Any, minimum: int) -> int:
+    """Raise ``ValueError`` unless ``value`` is an int >= ``minimum``."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise ValueError(f"{kind}: {name} must be an integer >= {minimum}, got {value!r}")
+    return int(value)
+
+
+def thickness(scene: Scene) -> float:
+    """How much the slide's WARNING thickens a singular box: a tiny fraction of
+    the scene's size, far above rounding error and far below any feature."""
+    return 1e-9 * scene.scale()
+
+
+Builder = Callable[..., Structure]
