@@ -108,6 +108,10 @@ class Event:
         Node ids entered, primitive ids tested, primitive ids that were hit,
         node ids whose box missed, node ids pruned by early exit, node ids
         still waiting, all as of this step.  ``cells`` lists the grid cells visited.
+    key : bool
+        True for a step of the slide's walkthrough ("Test back (left)"),
+        False for bookkeeping between two such steps (entering a node,
+        testing a shape whose verdict the next key step states).
     data : dict
         Kind-specific details (``hit``, ``t``, ``interval``, ``side``, ``reason``...).
     """
@@ -128,6 +132,7 @@ class Event:
     rejected: tuple[int, ...] = ()
     pruned: tuple[int, ...] = ()
     pending: tuple[int, ...] = ()
+    key: bool = True
     data: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
@@ -142,7 +147,7 @@ class Event:
             "visited": list(self.visited), "cells": [list(c) for c in self.cells],
             "tested": list(self.tested), "hit_primitives": list(self.hit_primitives),
             "rejected": list(self.rejected), "pruned": list(self.pruned),
-            "pending": list(self.pending), "data": _data_to_json(self.data),
+            "pending": list(self.pending), "key": self.key, "data": _data_to_json(self.data),
         }
 
     @classmethod
@@ -164,7 +169,8 @@ class Event:
             visited=tuple(d.get("visited", ())), cells=tuple(tuple(c) for c in d.get("cells", ())),
             tested=tuple(d.get("tested", ())), hit_primitives=tuple(d.get("hit_primitives", ())),
             rejected=tuple(d.get("rejected", ())), pruned=tuple(d.get("pruned", ())),
-            pending=tuple(d.get("pending", ())), data=_data_from_json(d.get("data", {})),
+            pending=tuple(d.get("pending", ())), key=bool(d.get("key", True)),
+            data=_data_from_json(d.get("data", {})),
         )
 
 
@@ -228,10 +234,11 @@ class Recorder:
     def emit(self, kind: EventKind, narration: str, *, line: int | None = None,
              node: int | None = None, cell: tuple[int, ...] | None = None,
              primitive: int | None = None, t_range: tuple[float, float] | None = None,
-             **data: Any) -> Event:
+             key: bool = True, **data: Any) -> Event:
         """Record one step and return its event.
 
-        Extra keyword arguments become the event's ``data``.  ``HIT`` events
+        ``key=False`` marks bookkeeping between two steps of the slide's
+        walkthrough.  Extra keyword arguments become the event's ``data``.  ``HIT`` events
         need ``t`` (and ``primitive``); ``PRIM_TEST`` and ``BOX_TEST`` events
         need ``hit`` (bool).
         """
@@ -262,7 +269,7 @@ class Recorder:
             best=self._best, visited=tuple(self._visited), cells=tuple(self._cells),
             tested=tuple(self._tested), hit_primitives=tuple(self._hit_prims),
             rejected=tuple(self._rejected), pruned=tuple(self._pruned),
-            pending=tuple(self._pending), data=dict(data),
+            pending=tuple(self._pending), key=key, data=dict(data),
         )
         self.events.append(event)
         return event

@@ -90,6 +90,10 @@ class Ray:
             )
         if not np.any(direction != 0.0):
             raise ValueError("ray direction is the zero vector")
+        length2 = float(np.dot(direction, direction))
+        if length2 == 0.0 or not math.isfinite(length2):
+            raise ValueError(f"ray direction {direction.tolist()} is too {'small' if length2 == 0 else 'large'} "
+                             "to square without underflow/overflow")
         t_min, t_max = float(self.t_min), float(self.t_max)
         if math.isnan(t_min) or math.isinf(t_min):
             raise ValueError(f"ray t_min must be finite, got {t_min}")

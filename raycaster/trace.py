@@ -56,6 +56,11 @@ class Trace:
         """The narration of each step, in order."""
         return [event.narration for event in self.events]
 
+    @property
+    def key_narration(self) -> list[str]:
+        """The narration of the key steps only: the slide's walkthrough."""
+        return [event.narration for event in self.events if event.key]
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form, with format name and version."""
         return {

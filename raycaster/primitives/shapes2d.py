@@ -43,7 +43,8 @@ def intersect_segment(ray: Ray, a: Vector, b: Vector) -> tuple[float, float] | N
         t = max(ray.t_min, min(ta, tb))
         if t > min(ray.t_max, max(ta, tb)):
             return None
-        u = dot(ray.at(t) - a, edge) / dot(edge, edge)
+        length2 = dot(edge, edge)
+        u = dot(ray.at(t) - a, edge) / length2 if length2 > 0 else 0.0
         return t, min(max(u, 0.0), 1.0)
     t = -(dot(ray.origin, normal) - dot(a, normal)) / denominator
     if not (ray.t_min <= t <= ray.t_max):

@@ -55,6 +55,7 @@ class Triangle(Primitive):
         self.normal = scaled_normal / length if not self._degenerate else np.zeros(3)
         self.d = dot(v1, self.normal)
         self._double_area = length
+        self._scaled_normal = scaled_normal
 
     @property
     def dim(self) -> int:
@@ -73,13 +74,17 @@ class Triangle(Primitive):
     def barycentric(self, p: Vector) -> tuple[float, float, float]:
         """``(alpha, beta, gamma)`` with ``p = alpha v1 + beta v2 + gamma v3``,
         from ratios of signed areas, e.g.
-        ``alpha = <(v2 - p) x (v3 - p), n> / <(v2 - v1) x (v3 - v1), n>``."""
+        ``alpha = <(v2 - p) x (v3 - p), n> / <(v2 - v1) x (v3 - v1), n>``.
+
+        The code uses the equal area ``(v2 - p) x (v3 - v2)`` (add ``(v2 - p) x
+        (v2 - p) = 0``), which does not cancel catastrophically when ``p`` is
+        far from the triangle."""
         v1, v2, v3 = self.vertices
         n = self.normal
         whole = self._double_area  # <(v2 - v1) x (v3 - v1), n>
-        alpha = dot(cross3(v2 - p, v3 - p), n) / whole
-        beta = dot(cross3(v3 - p, v1 - p), n) / whole
-        gamma = dot(cross3(v1 - p, v2 - p), n) / whole
+        alpha = dot(cross3(v2 - p, v3 - v2), n) / whole
+        beta = dot(cross3(v3 - p, v1 - v3), n) / whole
+        gamma = dot(cross3(v1 - p, v2 - v1), n) / whole
         return alpha, beta, gamma
 
     def intersect(self, ray: Ray) -> PrimitiveHit | None:
@@ -93,10 +98,13 @@ class Triangle(Primitive):
         """The slide's method: 1. intersect the plane, 2. inside iff all weights >= 0."""
         if self._degenerate:
             return None
-        denominator = dot(ray.direction, self.normal)  # <v, n>
+        # t = -(<p0, n> - d) / <v, n>, with n = (v2 - v1) x (v3 - v1) left unnormalised
+        # (the same t) so that a ray parallel to a lattice triangle gives exactly 0.
+        n = self._scaled_normal
+        denominator = dot(ray.direction, n)  # <v, n>
         if denominator == 0.0:
             return None  # parallel to (or inside) the plane
-        t = -(dot(ray.origin, self.normal) - self.d) / denominator
+        t = -dot(ray.origin - self.vertices[0], n) / denominator
         if not (ray.t_min <= t <= ray.t_max):
             return None
         p = ray.at(t)

@@ -105,25 +105,29 @@ class Structure(ABC):
 
     def test_primitive(self, ray: Ray, index: int, rec: Recorder | None, line: int | None,
                        node: int | None = None, t_range: tuple[float, float] | None = None,
-                       cell: tuple[int, ...] | None = None) -> Hit | None:
+                       cell: tuple[int, ...] | None = None, key: bool = True,
+                       narration: str | None = None) -> Hit | None:
         """``t = Intersect( ray , shape )``, recorded as a primitive test."""
         primitive = self.scene[index]
         found = primitive.intersect(ray)
         hit = Hit.of(found, index, primitive.label) if found is not None else None
         if rec:
             name = primitive.name()
-            text = (f"Test shape {name}: hit at t = {fmt(hit.t)}" if hit
-                    else f"Test shape {name}: missed")
+            text = narration or (f"Test shape {name}: hit at t = {fmt(hit.t)}" if hit
+                                 else f"Test shape {name}: missed")
             rec.emit(EventKind.PRIM_TEST, text, line=line, node=node, cell=cell, primitive=index,
-                     t_range=t_range, hit=hit is not None, t=hit.t if hit else None)
+                     t_range=t_range, key=key, hit=hit is not None, t=hit.t if hit else None)
         return hit
 
     def record_best(self, hit: Hit, rec: Recorder | None, line: int | None,
-                    node: int | None = None, cell: tuple[int, ...] | None = None) -> None:
-        """Record that ``hit`` is the closest so far."""
-        if rec:
-            rec.emit(EventKind.HIT, f"{hit.label} is the closest so far (t = {fmt(hit.t)})",
-                     line=line, node=node, cell=cell, primitive=hit.primitive, t=hit.t)
+                    node: int | None = None, cell: tuple[int, ...] | None = None,
+                    key: bool = True, narration: str | None = None) -> None:
+        """Record that ``hit`` is the closest so far (nothing if the recorder
+        already knows a closer one: a local best of a sub-tree is no news)."""
+        if rec and (rec.best is None or (hit.t, hit.primitive) < rec.best):
+            text = narration or f"{hit.label} is the closest so far (t = {fmt(hit.t)})"
+            rec.emit(EventKind.HIT, text, line=line, node=node, cell=cell, primitive=hit.primitive,
+                     key=key, t=hit.t)
 
     def finish(self, hit: Hit | None, rec: Recorder | None, line: int | None,
                narration: str | None = None) -> Hit | None:

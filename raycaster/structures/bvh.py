@@ -1,0 +1,231 @@
+"""Data partition: the bounding volume hierarchy, in the slide's two versions.
+
+A node consists of a bounding box as well as a subset of (enclosed) shapes
+and child nodes.
+
+- ``ordering=False`` is **trivial rejection**: if the ray misses a node's
+  box it cannot hit its contents; otherwise test its shapes and every child.
+- ``ordering=True`` adds **ordering**: test the children's boxes, sort them
+  front to back, and stop as soon as the closest hit so far is nearer than
+  the next box (``if( min_t < bv_t[child] ) break``).
+
+As on the slides, each call keeps its own ``min_t``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from raycaster.events import EventKind, Recorder
+from raycaster.geometry import AABB, Ray
+from raycaster.hit import Hit, closer
+from raycaster.structures.base import (NodeView, Structure, check_choice, check_int, fmt, register,
+                                       thickness)
+from raycaster.structures.bvh_build import BuildNode, build_groups, build_tree
+
+REJECTION_PSEUDOCODE = (
+    "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )",
+    "{",
+    "    { min_t , first_shape } = { ∞ , NULL }",
+    "",
+    "    if( !intersect( ray , node.bBox ) )                // Test Bounding box",
+    "        return { ∞ , NULL }",
+    "",
+    "    foreach shape in node                             // Test node's shape",
+    "    {",
+    "        t = Intersect( ray , shape )",
+    "        if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    "    }",
+    "",
+    "    for each child_node of node                        // Test node's children",
+    "    {",
+    "        { t , shape } = FindIntersection( ray , child_node )",
+    "        if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    "    }",
+    "    return { min_t , first_shape }",
+    "}",
+)
+
+ORDERING_PSEUDOCODE = (
+    "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )",
+    "{",
+    "    // Find intersections with the nearest shape stored in node",
+    "    foreach shape in node: { min_t , min_shape } = nearest Intersect( ray , shape )",
+    "    // Find intersections with all child bounding volumes",
+    "    foreach child_node of node: bv_t[child_node] = intersect( ray , child_node.bBox )",
+    "    // Sort child BVH node intersections front to back",
+    "    // and store distances to child bounding boxes in bv_t[]",
+    "    sort intersected children by bv_t",
+    "",
+    "    // Process intersections",
+    "    for each intersected child bounding volume",
+    "    {",
+    "        if( min_t < bv_t[child_bVolume] ) break",
+    "        { t , shape } = FindIntersection( ray , child_bBox )",
+    "        if( t < min_t ) { min_t , min_shape } = { t , shape }",
+    "    }",
+    "    return { min_t , min_shape }",
+    "}",
+)
+
+
+@register
+class BVH(Structure):
+    """Bounding volume hierarchy.
+
+    Parameters
+    ----------
+    scene : Scene
+    split : {"sah", "median", "midpoint"}
+        How the builder splits a group (see :mod:`raycaster.structures.bvh_build`).
+    leaf_size : int
+        Most primitives in a leaf.
+    ordering : bool
+        Front-to-back ordering with early exit (the slide's second version).
+    bins : int
+        Candidate planes per axis for the binned SAH.
+    groups : nested list of labels, optional
+        The hierarchy given by hand (overrides ``split``).
+    """
+
+    kind = "bvh"
+    defaults = {"split": "sah", "leaf_size": 1, "ordering": True, "bins": 16, "groups": None}
+    variants = tuple({"split": s, "ordering": o, "leaf_size": n}
+                     for s in ("sah", "median", "midpoint") for o in (True, False) for n in (1, 3))
+
+    def __init__(self, scene: Any, **params: Any) -> None:
+        super().__init__(scene, **params)
+        check_choice("bvh", "split", self.params["split"], ("sah", "median", "midpoint"))
+        check_choice("bvh", "ordering", self.params["ordering"], (True, False))
+        leaf_size = check_int("bvh", "leaf_size", self.params["leaf_size"], 1)
+        bins = check_int("bvh", "bins", self.params["bins"], 2)
+        n = len(scene)
+        if self.params["groups"] is not None:
+            self._nodes = build_groups(self.params["groups"], scene.labels)
+        elif n == 0:
+            self._nodes = [BuildNode()]
+        else:
+            lo = np.array([scene.primitive_bounds(i).lo for i in range(n)])
+            hi = np.array([scene.primitive_bounds(i).hi for i in range(n)])
+            self._nodes = build_tree(lo, hi, self.params["split"], leaf_size, bins)
+        self.boxes = self._compute_boxes(thickness(scene))
+
+    @property
+    def pseudocode(self) -> tuple[str, ...]:  # type: ignore[override]
+        return ORDERING_PSEUDOCODE if self.params["ordering"] else REJECTION_PSEUDOCODE
+
+    def _compute_boxes(self, min_extent: float) -> list[AABB]:
+        """Each node's box encloses its shapes and children, bottom up, and is
+        thickened by a small amount in each dimension (the slide's WARNING:
+        a box around flat, axis-aligned geometry would otherwise be singular;
+        the margin also covers the primitive tests' own tolerance)."""
+        tight: list[AABB | None] = [None] * len(self._nodes)
+        for node_id in reversed(range(len(self._nodes))):  # children come after parents
+            node = self._nodes[node_id]
+            parts = [self.scene.primitive_bounds(i) for i in node.primitives]
+            parts += [tight[c] for c in node.children if tight[c] is not None]  # type: ignore[misc]
+            tight[node_id] = AABB.union_of(parts, self.scene.dim) if parts else None
+        self.tight_boxes = [b if b is not None else AABB.empty(self.scene.dim) for b in tight]
+        return [b if b.is_empty else b.padded(min_extent) for b in self.tight_boxes]
+
+    def nodes(self) -> list[NodeView]:
+        return [NodeView(i, str(i + 1), n.depth, self.boxes[i], tuple(n.children),
+                         tuple(n.primitives), n.parent) for i, n in enumerate(self._nodes)]
+
+    def sah_cost(self) -> float:
+        """SAH cost with traversal and intersection cost 1, over SA(root):
+        (sum of SA(interior) + sum of SA(leaf) x primitives(leaf)) / SA(root)."""
+        areas = [b.surface_area() if not b.is_empty else 0.0 for b in self.tight_boxes]
+        if not areas[0]:
+            return 0.0
+        total = sum(a * (len(n.primitives) if not n.children else 1) for a, n in zip(areas, self._nodes))
+        return total / areas[0]
+
+    # Traversal -------------------------------------------------------------
+
+    def _shapes_below(self, node_id: int) -> list[str]:
+        stack, labels = [node_id], []
+        while stack:
+            node = self._nodes[stack.pop()]
+            labels += [self.scene[i].name() for i in node.primitives]
+            stack += node.children
+        return sorted(labels)
+
+    def _box_test(self, ray: Ray, node_id: int, rec: Recorder | None, line: int) -> tuple[float, float] | None:
+        span = self.boxes[node_id].intersect(ray)
+        if rec:
+            name = str(node_id + 1)
+            if span is None:
+                skipped = ", ".join(self._shapes_below(node_id)) or "nothing"
+                text = f"Missed volume {name}: don't need to test shapes {skipped}"
+            else:
+                text = f"Test volume {name}: hit, t from {fmt(span[0])} to {fmt(span[1])}"
+            rec.emit(EventKind.BOX_TEST, text, line=line, node=node_id, t_range=span,
+                     hit=span is not None, interval=list(span) if span else None)
+        return span
+
+    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+        self.check_ray(ray)
+        if not self.params["ordering"]:
+            best = self._find_rejection(ray, 0, recorder)
+            return self.finish(best, recorder, line=19)
+        if self._box_test(ray, 0, recorder, line=6) is None:
+            return self.finish(None, recorder, line=18)
+        best = self._find_ordered(ray, 0, recorder)
+        return self.finish(best, recorder, line=18)
+
+    def _find_rejection(self, ray: Ray, node_id: int, rec: Recorder | None) -> Hit | None:
+        """Trivial rejection: the slide's first FindIntersection."""
+        node = self._nodes[node_id]
+        if rec:
+            rec.emit(EventKind.NODE_ENTER, f"Enter volume {node_id + 1}", line=1, node=node_id)
+        min_hit: Hit | None = None                                      # { min_t , first_shape } = { inf , NULL }
+        if self._box_test(ray, node_id, rec, line=5) is None:           # if( !intersect( ray , node.bBox ) )
+            return None                                                 #     return { inf , NULL }
+        for shape in node.primitives:                                   # foreach shape in node
+            hit = self.test_primitive(ray, shape, rec, line=10, node=node_id)
+            if hit is not None and closer(hit.t, hit.primitive, min_hit):
+                min_hit = hit
+                self.record_best(hit, rec, line=11, node=node_id)
+        for child in node.children:                                     # for each child_node of node
+            hit = self._find_rejection(ray, child, rec)
+            if hit is not None and closer(hit.t, hit.primitive, min_hit):
+                min_hit = hit
+                self.record_best(hit, rec, line=17, node=node_id)
+        return min_hit                                                  # return { min_t , first_shape }
+
+    def _find_ordered(self, ray: Ray, node_id: int, rec: Recorder | None) -> Hit | None:
+        """Ordering: the slide's second FindIntersection (the node's box was hit)."""
+        node = self._nodes[node_id]
+        if rec:
+            rec.emit(EventKind.NODE_ENTER, f"Enter volume {node_id + 1}", line=1, node=node_id)
+        min_hit: Hit | None = None
+        for shape in node.primitives:                  # the nearest shape stored in node
+            hit = self.test_primitive(ray, shape, rec, line=4, node=node_id)
+            if hit is not None and closer(hit.t, hit.primitive, min_hit):
+                min_hit = hit
+                self.record_best(hit, rec, line=4, node=node_id)
+        bv_t: list[tuple[float, int]] = []             # intersections with all child bounding volumes
+        for child in node.children:
+            span = self._box_test(ray, child, rec, line=6)
+            if span is not None:
+                bv_t.append((span[0], child))
+        bv_t.sort()                                    # sort front to back
+        if rec and bv_t:
+            rec.defer(*[child for _, child in bv_t])
+        for k, (t_box, child) in enumerate(bv_t):      # for each intersected child bounding volume
+            if min_hit is not None and min_hit.t < t_box:   # if( min_t < bv_t[child] ) break
+                if rec:
+                    for t_skip, skipped in bv_t[k:]:
+                        labels = ", ".join(self._shapes_below(skipped)) or "nothing"
+                        reason = f"min_t = {fmt(min_hit.t)} < bv_t = {fmt(t_skip)}"
+                        rec.emit(EventKind.PRUNE, f"{reason}: skip volume {skipped + 1} (shapes {labels})",
+                                 line=14, node=skipped, reason=reason)
+                break
+            hit = self._find_ordered(ray, child, rec)  # FindIntersection( ray , child_bBox )
+            if hit is not None and closer(hit.t, hit.primitive, min_hit):
+                min_hit = hit
+                self.record_best(hit, rec, line=16, node=node_id)
+        return min_hit

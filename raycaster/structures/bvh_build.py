@@ -1,0 +1,153 @@
+"""Building a bounding volume hierarchy: how to split a group of primitives.
+
+Three ways, all on the primitives' bounding-box centroids along the widest axis:
+
+- ``median``: half the primitives on each side (object median);
+- ``midpoint``: split the centroids' extent in the middle (spatial median);
+- ``sah``: the binned surface area heuristic, choosing among ``bins - 1``
+  planes per axis the one minimising ``SA(left) N(left) + SA(right) N(right)``.
+
+A lesson may also give the hierarchy by hand (``groups``), to mirror a slide.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+IndexArray = NDArray[np.int64]
+
+
+@dataclass
+class BuildNode:
+    """A node while building: its primitives (leaves) or children, by index."""
+
+    primitives: list[int] = field(default_factory=list)
+    children: list[int] = field(default_factory=list)
+    parent: int | None = None
+    depth: int = 0
+
+
+def _surface_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Surface area (perimeter in 2D) of boxes given by rows of ``lo``/``hi``."""
+    e = np.maximum(hi - lo, 0.0)
+    if e.shape[-1] == 2:
+        return 2.0 * (e[..., 0] + e[..., 1])
+    return 2.0 * (e[..., 0] * e[..., 1] + e[..., 1] * e[..., 2] + e[..., 2] * e[..., 0])
+
+
+def split_median(items: IndexArray, centroids: NDArray[np.float64]) -> tuple[IndexArray, IndexArray]:
+    """Object median along the widest axis of the centroids."""
+    c = centroids[items]
+    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
+    order = items[np.argsort(c[:, axis], kind="stable")]
+    half = len(order) // 2
+    return order[:half], order[half:]
+
+
+def split_midpoint(items: IndexArray, centroids: NDArray[np.float64]) -> tuple[IndexArray, IndexArray]:
+    """Spatial middle of the centroids' widest axis (median if one side is empty)."""
+    c = centroids[items]
+    axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
+    middle = (c[:, axis].max() + c[:, axis].min()) / 2
+    left = c[:, axis] < middle
+    if left.all() or not left.any():
+        return split_median(items, centroids)
+    return items[left], items[~left]
+
+
+def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.float64],
+              hi: NDArray[np.float64], bins: int) -> tuple[IndexArray, IndexArray]:
+    """Binned SAH: the cheapest of ``bins - 1`` candidate planes on each axis."""
+    c, blo, bhi = centroids[items], lo[items], hi[items]
+    cmin, cmax = c.min(axis=0), c.max(axis=0)
+    best_cost, best = np.inf, None
+    for axis in range(c.shape[1]):
+        extent = cmax[axis] - cmin[axis]
+        if extent <= 0:
+            continue
+        which = np.minimum(((c[:, axis] - cmin[axis]) / extent * bins).astype(np.int64), bins - 1)
+        counts = np.bincount(which, minlength=bins)
+        bin_lo = np.full((bins, c.shape[1]), np.inf)
+        bin_hi = np.full((bins, c.shape[1]), -np.inf)
+        np.minimum.at(bin_lo, which, blo)
+        np.maximum.at(bin_hi, which, bhi)
+        # Sweep from the left and from the right: the boxes of bins [0, i] and (i, bins).
+        left_lo, left_hi = np.minimum.accumulate(bin_lo), np.maximum.accumulate(bin_hi)
+        right_lo = np.minimum.accumulate(bin_lo[::-1])[::-1]
+        right_hi = np.maximum.accumulate(bin_hi[::-1])[::-1]
+        left_n, right_n = np.cumsum(counts), np.cumsum(counts[::-1])[::-1]
+        cost = (_surface_area(left_lo[:-1], left_hi[:-1]) * left_n[:-1]
+                + _surface_area(right_lo[1:], right_hi[1:]) * right_n[1:])
+        cost = np.where((left_n[:-1] > 0) & (right_n[1:] > 0), cost, np.inf)
+        i = int(np.argmin(cost))
+        if cost[i] < best_cost:
+            best_cost, best = cost[i], which <= i
+    if best is None:
+        return split_median(items, centroids)
+    return items[best], items[~best]
+
+
+def build_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, leaf_size: int,
+               bins: int) -> list[BuildNode]:
+    """Top-down build, numbered breadth first (the root is node 0, shown as "1")."""
+    centroids = (lo + hi) / 2
+    nodes = [BuildNode(depth=0)]
+    queue: list[tuple[int, IndexArray]] = [(0, np.arange(len(lo)))]
+    head = 0
+    while head < len(queue):
+        node_id, items = queue[head]
+        head += 1
+        node = nodes[node_id]
+        if len(items) <= leaf_size:
+            node.primitives = sorted(items.tolist())
+            continue
+        if split == "sah":
+            left, right = split_sah(items, centroids, lo, hi, bins)
+        elif split == "midpoint":
+            left, right = split_midpoint(items, centroids)
+        else:
+            left, right = split_median(items, centroids)
+        for part in (left, right):
+            nodes.append(BuildNode(parent=node_id, depth=node.depth + 1))
+            node.children.append(len(nodes) - 1)
+            queue.append((len(nodes) - 1, part))
+    return nodes
+
+
+def build_groups(groups: Sequence[Any], labels: list[str]) -> list[BuildNode]:
+    """A hierarchy given by hand: nested lists of labels.
+
+    ``[["A", "B"], [["C", "D"], ["E", "F"]]]`` is a root with two children;
+    a string is a shape stored in the enclosing node, a list is a child node.
+    Every label must appear exactly once.  Numbered breadth first.
+    """
+    index = {label: i for i, label in enumerate(labels)}
+    seen: set[str] = set()
+    nodes = [BuildNode(depth=0)]
+    queue: list[tuple[int, Sequence[Any], str]] = [(0, groups, "groups")]
+    head = 0
+    while head < len(queue):
+        node_id, entries, where = queue[head]
+        head += 1
+        if isinstance(entries, str) or not isinstance(entries, (list, tuple)):
+            raise ValueError(f"bvh: {where} must be a list of labels and lists")
+        for k, entry in enumerate(entries):
+            if isinstance(entry, str):
+                if entry not in index:
+                    raise ValueError(f"bvh: {where}[{k}]: no shape labelled {entry!r}")
+                if entry in seen:
+                    raise ValueError(f"bvh: {where}[{k}]: shape {entry!r} is in two groups")
+                seen.add(entry)
+                nodes[node_id].primitives.append(index[entry])
+            else:
+                nodes.append(BuildNode(parent=node_id, depth=nodes[node_id].depth + 1))
+                nodes[node_id].children.append(len(nodes) - 1)
+                queue.append((len(nodes) - 1, entry, f"{where}[{k}]"))
+    missing = [label for label in labels if label not in seen]
+    if missing:
+        raise ValueError(f"bvh: groups leave out shape(s) {', '.join(missing)}")
+    return nodes
