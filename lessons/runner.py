@@ -1,0 +1,198 @@
+"""Running a lesson: its scene, its structure, a trace per query, and the
+checks of its ``expect`` tables."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from lessons.loader import Lesson
+from lessons.schema import QuerySpec
+from raycaster import Circle, Polygon, Ray, Scene, Segment, Sphere, Triangle, build, meshes
+from raycaster.build_trace import build_trace
+from raycaster.structures import Structure, kinds
+from raycaster.trace import Trace
+
+
+@dataclass
+class QueryRun:
+    """One query of a lesson and its trace."""
+
+    number: int          # 1-based, as in the lesson's sections
+    spec: QuerySpec
+    trace: Trace
+
+    @property
+    def title(self) -> str:
+        if self.spec.name:
+            return self.spec.name
+        if self.spec.build:
+            return "the build"
+        return "point query" if self.spec.point is not None else "ray query"
+
+
+@dataclass
+class LessonRun:
+    """Everything a lesson shows: the scene, the structure and the traces."""
+
+    lesson: Lesson
+    scene: Scene
+    structure: Structure
+    queries: list[QueryRun]
+    comparisons: dict[str, list[Trace]] = field(default_factory=dict)
+    after_moves: "LessonRun | None" = None
+
+
+def make_scene(lesson: Lesson) -> Scene:
+    """The lesson's scene; bad geometry is a one-line error naming the field."""
+    spec = lesson.spec.scene
+    if spec.shapes is not None:
+        shapes = []
+        for i, s in enumerate(spec.shapes):
+            where = f"scene.shapes[{i}]"
+            try:
+                if s.kind == "segment":
+                    shape = Segment(s.a, s.b, s.label)
+                elif s.kind == "circle":
+                    shape = Circle(s.center, s.radius, s.label)
+                elif s.kind == "polygon":
+                    shape = Polygon(s.points, s.label)
+                elif s.kind == "triangle":
+                    shape = Triangle(s.a, s.b, s.c, s.label)
+                else:
+                    shape = Sphere(s.center, s.radius, s.label)
+            except ValueError as error:
+                raise lesson.error(where, str(error)) from None
+            if shape.is_degenerate:
+                raise lesson.error(where, f"degenerate {s.kind} (no ray can hit it)")
+            shapes.append(shape)
+        scene = Scene(shapes)
+        labels = scene.labels
+        for i, label in enumerate(labels):
+            if labels.index(label) != i:
+                raise lesson.error(f"scene.shapes[{i}].label", f"label {label!r} is used twice")
+        return scene
+    if spec.mesh is not None:
+        return Scene.from_trimesh(load_mesh(lesson, spec.mesh))
+    g = spec.generator
+    assert g is not None
+    if g.kind == "icosphere":
+        mesh = meshes.icosphere(g.subdivisions, g.radius)
+    elif g.kind == "displaced-icosphere":
+        mesh = meshes.displaced_icosphere(g.subdivisions, g.radius, g.noise, g.seed)
+    elif g.kind == "torus":
+        mesh = meshes.torus(g.radius)
+    elif g.kind == "box":
+        mesh = meshes.box(g.radius)
+    else:
+        mesh = meshes.soup(g.count, g.size, g.seed)
+    return Scene.from_trimesh(mesh)
+
+
+def load_mesh(lesson: Lesson, name: str) -> object:
+    """A mesh file, resolved relative to the lesson file."""
+    import trimesh
+
+    path = (lesson.path.parent / name) if not Path(name).is_absolute() else Path(name)
+    if not path.is_file():
+        raise lesson.error("scene.mesh", f"no such mesh file {str(path)!r}")
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
+        raise lesson.error("scene.mesh", f"cannot read mesh {str(path)!r}: {error}") from None
+    if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
+        raise lesson.error("scene.mesh", f"mesh {str(path)!r} has no triangles")
+    return mesh
+
+
+def make_structure(lesson: Lesson, scene: Scene, kind: str | None = None) -> Structure:
+    """The lesson's structure (or ``kind`` with default parameters)."""
+    spec = lesson.spec.structure
+    if kind is None and spec.kind not in kinds():
+        raise lesson.error("structure.kind", f"unknown structure {spec.kind!r} (expected: {', '.join(kinds())})")
+    try:
+        if kind is not None and kind != spec.kind:
+            return build(kind, scene)
+        return build(spec.kind, scene, **spec.params)
+    except (ValueError, TypeError, KeyError) as error:
+        message = str(error).removeprefix(f"{spec.kind}: ")
+        field_name = "structure.params"
+        head = message.split(":", 1)[0]
+        if head.startswith(("planes[", "groups")) or head in spec.params:
+            field_name += "." + head
+            message = message.split(":", 1)[1].strip() if ":" in message else message
+        raise lesson.error(field_name, message) from None
+
+
+def run_query(lesson: Lesson, structure: Structure, spec: QuerySpec, number: int) -> Trace:
+    """The trace of one query."""
+    where = f"queries[{number - 1}]"
+    if spec.build:
+        return build_trace(structure)
+    if spec.point is not None:
+        if structure.kind != "bsp":
+            raise lesson.error(f"{where}.point", "point queries need the bsp structure")
+        if len(spec.point) != structure.scene.dim:
+            raise lesson.error(f"{where}.point", f"a {len(spec.point)}D point in a {structure.scene.dim}D scene")
+        return structure.trace_point(spec.point)  # type: ignore[attr-defined]
+    assert spec.ray is not None
+    try:
+        ray = Ray(spec.ray.origin, spec.ray.direction, spec.ray.t_min, spec.ray.t_max)
+        structure.check_ray(ray)
+    except ValueError as error:
+        raise lesson.error(f"{where}.ray", str(error)) from None
+    return structure.trace(ray)
+
+
+def run_lesson(lesson: Lesson) -> LessonRun:
+    """Build the scene and structure, trace every query, compare and move as asked."""
+    scene = make_scene(lesson)
+    structure = make_structure(lesson, scene)
+    queries = [QueryRun(n, q, run_query(lesson, structure, q, n))
+               for n, q in enumerate(lesson.spec.queries, start=1)]
+    for k, section in enumerate(lesson.spec.sections):
+        if section.query > max(len(queries), 1):
+            raise lesson.error(f"sections[{k}].query", f"there is no query {section.query}")
+    run = LessonRun(lesson, scene, structure, queries)
+    for k, kind in enumerate(lesson.spec.compare):
+        if kind not in kinds():
+            raise lesson.error(f"compare[{k}]", f"unknown structure {kind!r} (expected: {', '.join(kinds())})")
+        other = make_structure(lesson, scene, kind)
+        run.comparisons[kind] = [run_query(lesson, other, q.spec, q.number) for q in queries if not q.spec.build]
+    if lesson.spec.moves:
+        run.after_moves = _run_moved(lesson, scene)
+    return run
+
+
+def _run_moved(lesson: Lesson, scene: Scene) -> LessonRun:
+    """Move shapes, rebuild every structure, and trace the same queries again."""
+    moved = []
+    by_label = {move.shape: np.asarray(move.by, dtype=float) for move in lesson.spec.moves}
+    for k, move in enumerate(lesson.spec.moves):
+        if move.shape not in scene.labels:
+            raise lesson.error(f"moves[{k}].shape", f"no shape labelled {move.shape!r}")
+        if len(move.by) != scene.dim:
+            raise lesson.error(f"moves[{k}].by", f"a {len(move.by)}D offset in a {scene.dim}D scene")
+    for primitive in scene.primitives:
+        data = primitive.to_dict()
+        offset = by_label.get(primitive.label or "")
+        if offset is not None:
+            for name in ("a", "b", "center"):
+                if name in data:
+                    data[name] = (np.asarray(data[name]) + offset).tolist()
+            for name in ("points", "vertices"):
+                if name in data:
+                    data[name] = (np.asarray(data[name]) + offset).tolist()
+        from raycaster.primitives import primitive_from_dict
+        moved.append(primitive_from_dict(data))
+    new_scene = Scene(moved)
+    structure = make_structure(lesson, new_scene)
+    queries = [QueryRun(n, q, run_query(lesson, structure, q, n))
+               for n, q in enumerate(lesson.spec.queries, start=1)]
+    run = LessonRun(lesson, new_scene, structure, queries)
+    for kind in lesson.spec.compare:
+        other = make_structure(lesson, new_scene, kind)
+        run.comparisons[kind] = [run_query(lesson, other, q.spec, q.number) for q in queries if not q.spec.build]
+    return run

@@ -1,0 +1,67 @@
+"""The build of a structure as a trace: node by node, in the order it was made,
+so a lesson can show "the adaptive build, cell by cell"."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from raycaster.events import EventKind, Recorder
+from raycaster.structures.base import NodeView, Structure, fmt
+from raycaster.trace import Trace
+
+AXES = "xyz"
+
+
+def _labels(structure: Structure, ids: tuple[int, ...]) -> str:
+    names = [structure.scene[i].name() for i in ids]
+    return ", ".join(names) if names else "nothing"
+
+
+def _below(nodes: list[NodeView], node: NodeView) -> set[int]:
+    found, stack = set(node.primitives), list(node.children)
+    while stack:
+        child = nodes[stack.pop()]
+        found.update(child.primitives)
+        stack += child.children
+    return found
+
+
+def _split_text(structure: Structure, nodes: list[NodeView], node: NodeView) -> str:
+    children = ", ".join(nodes[c].name for c in node.children)
+    inside = _labels(structure, tuple(sorted(_below(nodes, node))))
+    if structure.kind == "bsp":
+        where = "space" if node.parent is None else f"the cell {node.name}"
+        return f"Plane {node.name} splits {where}; the arrow marks its right side"
+    if node.plane is not None and np.count_nonzero(node.plane.normal) == 1:
+        axis = int(np.flatnonzero(node.plane.normal)[0])
+        return f"Split region {node.name} along {AXES[axis]} at {AXES[axis]} = {fmt(node.plane.d)} ({inside})"
+    if structure.kind == "octree":
+        return f"Refine cell {node.name} ({inside}) into {len(node.children)} equal cells"
+    return f"Volume {node.name} bounds {inside}: children {children}"
+
+
+def build_trace(structure: Structure) -> Trace:
+    """A trace with one event per node, parents before children."""
+    rec = Recorder()
+    nodes = structure.nodes()
+    leaves_of: dict[int, list[str]] = {}
+    for node in nodes:
+        if node.is_leaf:
+            for i in node.primitives:
+                leaves_of.setdefault(i, []).append(node.name)
+    for node in sorted(nodes, key=lambda n: (n.depth, n.id)):
+        if node.children:
+            rec.emit(EventKind.SPLIT, _split_text(structure, nodes, node), node=node.id,
+                     children=list(node.children))
+        else:
+            text = f"{'Cell' if structure.kind != 'bvh' else 'Leaf volume'} {node.name} stores " \
+                   f"{_labels(structure, node.primitives)}"
+            shared = [f"{structure.scene[i].name()} is also in {', '.join(n for n in leaves_of[i] if n != node.name)}"
+                      for i in node.primitives if len(leaves_of[i]) > 1]
+            if shared:
+                text += f" ({'; '.join(shared)})"
+            rec.emit(EventKind.NODE_ENTER, text, node=node.id)
+    stats = structure.stats()
+    rec.emit(EventKind.DONE, f"Built: {stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}",
+             hit=None)
+    return Trace(structure.kind, dict(structure.params), rec.events, None, rec.counters)

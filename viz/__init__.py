@@ -1,0 +1,1 @@
+"""rayviz viewer and exporter (reads raycaster traces; never changes the model)."""

@@ -1,0 +1,97 @@
+"""The ``rayviz`` command line.
+
+Every user error (a bad lesson, a missing file, a NaN ray) is one line on
+stderr and exit status 1; never a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from typing import Sequence
+
+
+def cmd_lessons(args: argparse.Namespace) -> int:
+    """One line per lesson: id, title, the slide it mirrors."""
+    from lessons.loader import builtin_lessons
+
+    found = builtin_lessons()
+    width = max((len(lesson.id) for lesson in found), default=0)
+    for lesson in found:
+        print(f"{lesson.id:<{width}}  {lesson.spec.title}")
+    return 0
+
+
+def cmd_trace(args: argparse.Namespace) -> int:
+    """The narration of a lesson's queries, one step a line, numbered."""
+    from lessons.loader import find_lesson
+    from lessons.runner import run_lesson
+
+    run = run_lesson(find_lesson(args.lesson))
+    queries = run.queries
+    if args.query is not None:
+        if not 1 <= args.query <= len(queries):
+            raise ValueError(f"--query: lesson {run.lesson.id} has queries 1 to {len(queries)}")
+        queries = [queries[args.query - 1]]
+    for query in queries:
+        if args.jsonl:
+            for event in query.trace.events:
+                print(json.dumps({"query": query.number, **event.to_dict()}, allow_nan=False))
+            continue
+        if len(run.queries) > 1 or args.query is not None:
+            print(f"# {run.lesson.spec.title} — query {query.number}: {query.title}")
+        shown = [e for e in query.trace.events if e.key or args.all]
+        width = len(str(len(shown)))
+        for number, event in enumerate(shown, start=1):
+            marker = "" if event.key else "  · "
+            print(f"{number:>{width}}. {marker}{event.narration}")
+        counters = query.trace.counters
+        print(f"   ({counters.node_visits} node visits, {counters.box_tests} box tests, "
+              f"{counters.cell_visits} cell visits, {counters.primitive_tests} primitive tests, "
+              f"{counters.early_exits} early exits)")
+    for kind, traces in run.comparisons.items():
+        if args.jsonl:
+            continue
+        total = sum(t.counters.primitive_tests for t in traces)
+        print(f"   {kind:<8} {total} primitive tests")
+    return 0
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """The main job: for now, the narration of the BSP ray query (Example 3)."""
+    print("rayviz demo: BSP tree, Example 3 — a ray query, step by step\n")
+    return cmd_trace(argparse.Namespace(lesson="bsp-example-3", query=None, jsonl=False, all=True))
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="rayviz", description="Step through accelerated ray casting.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    sub.add_parser("lessons", help="list the lessons").set_defaults(func=cmd_lessons)
+    trace = sub.add_parser("trace", help="print the narration of a lesson's traversal")
+    trace.add_argument("lesson", help="a lesson id (see `rayviz lessons`) or a path to a .toml file")
+    trace.add_argument("--jsonl", action="store_true", help="print the events as JSON lines")
+    trace.add_argument("--query", type=int, help="only this query (1-based)")
+    trace.add_argument("--all", action="store_true",
+                       help="also print the bookkeeping steps between the slide's steps")
+    trace.set_defaults(func=cmd_trace)
+    sub.add_parser("demo", help="run the main demo").set_defaults(func=cmd_demo)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``rayviz`` console script."""
+    args = make_parser().parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (ValueError, OSError) as error:  # LessonError is a ValueError
+        print(f"rayviz: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:  # e.g. `rayviz trace x | head`
+        return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
