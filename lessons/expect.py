@@ -22,6 +22,8 @@ def observed(structure: Structure, trace: Trace) -> dict[str, object]:
                                  if e.kind is EventKind.PRIM_TEST and e.primitive is not None}),
         "tested_volumes": sorted({names[e.node] for e in events
                                   if e.kind is EventKind.BOX_TEST and e.node is not None}, key=_natural),
+        "hit_volumes": sorted({names[e.node] for e in events if e.kind is EventKind.BOX_TEST
+                               and e.node is not None and e.data.get("hit")}, key=_natural),
         "pruned_volumes": sorted({names[e.node] for e in events
                                   if e.kind is EventKind.PRUNE and e.node is not None}, key=_natural),
         "visited_cells": [names[e.node] for e in events if e.node is not None and (
@@ -47,7 +49,7 @@ def check_expect(structure: Structure, trace: Trace, expect: ExpectSpec, where: 
         wrongly = sorted(set(expect.skipped_shapes) & set(seen["tested_shapes"]))  # type: ignore[arg-type]
         if wrongly:
             problems.append(f"{where}: shapes {wrongly} were tested but should be skipped")
-    for name in ("tested_volumes", "pruned_volumes"):
+    for name in ("tested_volumes", "hit_volumes", "pruned_volumes"):
         wanted = getattr(expect, name)
         if wanted is not None and seen[name] != sorted(wanted, key=_natural):
             problems.append(f"{where}: {name.replace('_', ' ')} {seen[name]} != expected {sorted(wanted, key=_natural)}")

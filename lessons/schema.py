@@ -123,6 +123,7 @@ class ExpectSpec(Strict):
     tested_shapes: list[str] | None = None    # exactly these shapes are tested
     skipped_shapes: list[str] | None = None   # none of these is tested
     tested_volumes: list[str] | None = None   # exactly these boxes are tested (by name)
+    hit_volumes: list[str] | None = None      # exactly these boxes are hit: their contents need testing
     pruned_volumes: list[str] | None = None   # exactly these are pruned by early exit
     visited_cells: list[str] | None = None    # exactly these cells/leaves, in this order
 

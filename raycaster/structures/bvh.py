@@ -162,6 +162,9 @@ class BVH(Structure):
                 text = f"Missed volume {name}: don't need to test shapes {skipped}"
             else:
                 text = f"Test volume {name}: hit, t from {fmt(span[0])} to {fmt(span[1])}"
+            flat = [axis for axis in range(ray.dim) if self.tight_boxes[node_id].extent[axis] == 0]
+            if flat and not self.tight_boxes[node_id].is_empty:
+                text += f" (a flat box in {', '.join('xyz'[a] for a in flat)}: thickened)"
             rec.emit(EventKind.BOX_TEST, text, line=line, node=node_id, t_range=span,
                      hit=span is not None, interval=list(span) if span else None)
         return span

@@ -5,7 +5,8 @@ from __future__ import annotations
 from raycaster.events import Recorder
 from raycaster.geometry import Ray
 from raycaster.hit import Hit, closer
-from raycaster.structures.base import Structure, register
+from raycaster.primitives.explain import explain
+from raycaster.structures.base import Structure, check_choice, register
 
 PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray, Scene scene )",
@@ -27,18 +28,28 @@ PSEUDOCODE = (
 
 @register
 class Naive(Structure):
-    """The slide's loop over every primitive in the scene."""
+    """The slide's loop over every primitive in the scene.
+
+    With ``explain=True`` each primitive test narrates its arithmetic (the
+    lessons on ray-plane and ray-triangle intersection).
+    """
 
     kind = "naive"
     pseudocode = PSEUDOCODE
-    defaults = {}
+    defaults = {"explain": False}
+    variants = ({}, {"explain": True})
+
+    def __init__(self, scene, **params) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(scene, **params)
+        check_choice("naive", "explain", self.params["explain"], (True, False))
 
     def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
         self.check_ray(ray)
         rec = recorder
         best: Hit | None = None                                  # { min_t , first_shape } = { inf , NULL }
         for index in range(len(self.scene)):                     # for each primitive in scene
-            hit = self.test_primitive(ray, index, rec, line=6)   # t = Intersect( ray , primitive )
+            words = explain(self.scene[index], ray) if rec and self.params["explain"] else None
+            hit = self.test_primitive(ray, index, rec, line=6, narration=words)  # t = Intersect( ray , primitive )
             if hit is not None and closer(hit.t, index, best):   # if( t < min_t )
                 best = hit
                 self.record_best(best, rec, line=9)
