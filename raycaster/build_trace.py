@@ -30,7 +30,11 @@ def _split_text(structure: Structure, nodes: list[NodeView], node: NodeView) -> 
     children = ", ".join(nodes[c].name for c in node.children)
     inside = _labels(structure, tuple(sorted(_below(nodes, node))))
     if structure.kind == "bsp":
-        where = "space" if node.parent is None else f"the cell {node.name}"
+        if node.parent is None:
+            where = "space"
+        else:
+            parent = nodes[node.parent]
+            where = f"the {'left' if parent.children[0] == node.id else 'right'} of {parent.name}"
         return f"Plane {node.name} splits {where}; the arrow marks its right side"
     if node.plane is not None and np.count_nonzero(node.plane.normal) == 1:
         axis = int(np.flatnonzero(node.plane.normal)[0])
