@@ -66,6 +66,15 @@ def check_lesson(run: LessonRun) -> list[str]:
         if query.spec.expect is not None:
             problems += check_expect(run.structure, query.trace, query.spec.expect,
                                      f"{lesson_id} query {query.number}")
+    for other in [run] + ([run.after_moves] if run.after_moves is not None else []):
+        mains = [q.trace for q in other.queries if not q.spec.build]
+        for kind, traces in other.comparisons.items():
+            for number, (main, trace) in enumerate(zip(mains, traces), start=1):
+                got = trace.hit.label if trace.hit else "none"
+                want = main.hit.label if main.hit else "none"
+                if got != want:
+                    problems.append(f"{lesson_id} query {number}: {kind} hits {got} but "
+                                    f"{other.structure.kind} hits {want}")
     if run.after_moves is not None:
         for query in run.after_moves.queries:
             if query.spec.expect_after_moves is not None:

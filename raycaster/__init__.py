@@ -9,7 +9,7 @@ structure of the lecture, in 2D and 3D, recording their traversal as events.
 ('A', 1.0)
 """
 
-from raycaster.events import Counters, Event, EventKind, Recorder
+from raycaster.events import Counters, CountingRecorder, Event, EventKind, Recorder
 from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit
 from raycaster.primitives import Circle, Polygon, Primitive, PrimitiveHit, Segment, Sphere, Triangle
@@ -18,7 +18,7 @@ from raycaster.structures import NodeView, Structure, build, kinds
 from raycaster.trace import Trace
 
 __all__ = [
-    "AABB", "Circle", "Counters", "Event", "EventKind", "Hit", "NodeView", "Plane", "Polygon",
+    "AABB", "Circle", "Counters", "CountingRecorder", "Event", "EventKind", "Hit", "NodeView", "Plane", "Polygon",
     "Primitive", "PrimitiveHit", "Ray", "Recorder", "Scene", "Segment", "Sphere", "Structure",
     "Trace", "Triangle", "build", "kinds",
 ]

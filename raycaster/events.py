@@ -273,3 +273,24 @@ class Recorder:
         )
         self.events.append(event)
         return event
+
+
+class CountingRecorder(Recorder):
+    """A recorder that only counts (and tracks the best hit): no events kept.
+
+    For measuring many rays (benchmarks, the acceleration tests) without the
+    cost of a snapshot per step.
+    """
+
+    def emit(self, kind: EventKind, narration: str, *, line: int | None = None,
+             node: int | None = None, cell: tuple[int, ...] | None = None,
+             primitive: int | None = None, t_range: tuple[float, float] | None = None,
+             key: bool = True, **data: Any) -> None:  # type: ignore[override]
+        name = COUNTED_KINDS.get(kind)
+        if name:
+            setattr(self.counters, name, getattr(self.counters, name) + 1)
+        if kind is EventKind.HIT:
+            self._best = (float(data["t"]), int(primitive if primitive is not None else data["primitive"]))
+
+    def defer(self, *nodes: int) -> None:
+        """Pending nodes are not tracked."""

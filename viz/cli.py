@@ -50,12 +50,26 @@ def cmd_trace(args: argparse.Namespace) -> int:
         print(f"   ({counters.node_visits} node visits, {counters.box_tests} box tests, "
               f"{counters.cell_visits} cell visits, {counters.primitive_tests} primitive tests, "
               f"{counters.early_exits} early exits)")
-    for kind, traces in run.comparisons.items():
-        if args.jsonl:
-            continue
-        total = sum(t.counters.primitive_tests for t in traces)
-        print(f"   {kind:<8} {total} primitive tests")
+    if run.comparisons and not args.jsonl:
+        _print_comparison(run, "Side by side")
+        if run.after_moves is not None:
+            moves = "; ".join(f"{m.shape} moves by {m.by}" for m in run.lesson.spec.moves)
+            _print_comparison(run.after_moves, f"After the geometry changes ({moves}), every structure rebuilt")
     return 0
+
+
+def _print_comparison(run: object, heading: str) -> None:
+    """A table of every structure's hit and counters, query by query."""
+    rows = {run.structure.kind: [q.trace for q in run.queries if not q.spec.build]}  # type: ignore[attr-defined]
+    rows.update(run.comparisons)  # type: ignore[attr-defined]
+    print(f"\n{heading}:")
+    print(f"   {'structure':<10}{'hit':<6}{'nodes':>6}{'boxes':>7}{'cells':>7}{'shapes':>8}{'early exits':>13}")
+    for kind, traces in rows.items():
+        for trace in traces:
+            c = trace.counters
+            label = trace.hit.label if trace.hit is not None else "-"
+            print(f"   {kind:<10}{label:<6}{c.node_visits:>6}{c.box_tests:>7}{c.cell_visits:>7}"
+                  f"{c.primitive_tests:>8}{c.early_exits:>13}")
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
