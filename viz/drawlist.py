@@ -1,0 +1,295 @@
+"""The draw list: what one step of a trace looks like, as plain data.
+
+``draw_list(scene, structure, trace, step)`` turns the model into shapes to
+draw — primitives with their labels, boxes, cells and split planes numbered as
+on the slides, the ray and the part of it under test, the best hit so far —
+each with a :class:`State`.  The PNG renderer, the SVG/PDF renderer and the
+viewer all draw this same list, so a frame on a slide is the frame in the
+viewer.  No OpenGL here.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from raycaster.events import Event, EventKind
+from raycaster.geometry import AABB
+from raycaster.scene import Scene
+from raycaster.structures import Structure
+from raycaster.trace import Trace
+
+
+class State(str, Enum):
+    """How an element stands at this step."""
+
+    UNTESTED = "untested"
+    TESTING = "testing"        # being tested at this very step
+    MISSED = "missed"          # tested, and the ray missed it
+    HIT = "hit"                # tested, and the ray hit it (or the box was entered)
+    PRUNED = "pruned"          # skipped by early exit
+    SKIPPED = "skipped"        # never needed: inside a box the ray missed
+
+
+LEGEND = [(State.UNTESTED, "untested"), (State.TESTING, "being tested"), (State.MISSED, "tested, missed"),
+          (State.HIT, "hit"), (State.PRUNED, "pruned (early exit)"), (State.SKIPPED, "skipped")]
+
+
+@dataclass
+class ShapeItem:
+    """A primitive: its geometry (``Primitive.to_dict()``), label and state."""
+
+    index: int
+    label: str
+    geometry: dict
+    state: State
+    best: bool = False
+    label_at: tuple[float, ...] = ()
+
+
+@dataclass
+class VolumeItem:
+    """A box (BVH, octree, k-d region), a grid cell, or a BSP region."""
+
+    node: int
+    name: str
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+    depth: int
+    state: State
+    leaf: bool
+    pending: bool = False
+    polygon: list[tuple[float, float]] | None = None   # a BSP region's corners (2D)
+
+
+@dataclass
+class PlaneItem:
+    """A split line (2D) with the arrow on its "right" side, clipped to the view."""
+
+    node: int
+    name: str
+    a: tuple[float, ...]
+    b: tuple[float, ...]
+    arrow_from: tuple[float, ...]
+    arrow_to: tuple[float, ...]
+    state: State
+
+
+@dataclass
+class RayItem:
+    """The ray (clipped to the view), the part under test, and the best hit."""
+
+    origin: tuple[float, ...]
+    end: tuple[float, ...]
+    part: tuple[tuple[float, ...], tuple[float, ...]] | None
+    hit: tuple[float, ...] | None
+    point_query: bool = False
+
+
+@dataclass
+class DrawList:
+    """Everything one frame shows."""
+
+    dim: int
+    view: AABB
+    shapes: list[ShapeItem]
+    volumes: list[VolumeItem]
+    planes: list[PlaneItem]
+    ray: RayItem | None
+    title: str
+    narration: str
+    caption: str
+    step: int
+    steps: int
+    legend: list[tuple[State, str]] = field(default_factory=lambda: list(LEGEND))
+    counters: dict[str, int] = field(default_factory=dict)
+    #: 3D only: every triangle's corners, ``(m, 3, 3)``, and its state code
+    #: (index into ``STATE_CODES``); triangles are not listed in ``shapes``.
+    triangles: np.ndarray | None = None
+    triangle_states: np.ndarray | None = None
+    #: 3D only: ``{"eye", "target", "up", "fov"}`` (a lesson's camera, or a default view).
+    camera: dict | None = None
+
+
+STATE_CODES = list(State)
+
+
+def default_camera(view: AABB) -> dict:
+    """A camera looking at the middle of ``view`` from the front, above and right."""
+    center = view.center
+    radius = float(np.linalg.norm(view.extent)) / 2 or 1.0
+    eye = center + radius * np.array([1.2, 0.9, 2.2])
+    return {"eye": _t(eye), "target": _t(center), "up": (0.0, 1.0, 0.0), "fov": 40.0}
+
+
+def _t(values: object) -> tuple[float, ...]:
+    """A point as a tuple of Python floats."""
+    return tuple(float(x) for x in values)  # type: ignore[union-attr]
+
+
+def _view_box(scene: Scene, trace: Trace) -> AABB:
+    box = scene.bounds if len(scene) else AABB(np.zeros(scene.dim), np.ones(scene.dim))
+    points = [box.lo, box.hi]
+    if trace.ray is not None:
+        points.append(trace.ray.origin)
+    if trace.point is not None:
+        points.append(np.asarray(trace.point, dtype=float))
+    box = AABB.of_points(points)
+    margin = 0.08 * max(float(np.max(box.extent)), 1e-9)
+    return box.padded(margin)
+
+
+def _below(nodes: list, node_id: int) -> set[int]:
+    found, stack = set(), [node_id]
+    while stack:
+        node = nodes[stack.pop()]
+        found.update(node.primitives)
+        stack += node.children
+    return found
+
+
+def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
+    nodes = structure.nodes()
+    states = {n.id: State.UNTESTED for n in nodes}
+    skip_below = list(event.rejected) + list(event.pruned)
+    for node_id in skip_below:  # the insides of a missed/pruned node are skipped
+        stack = list(nodes[node_id].children)
+        while stack:
+            child = stack.pop()
+            states[child] = State.SKIPPED
+            stack += nodes[child].children
+    for node_id in event.visited:
+        states[node_id] = State.HIT
+    for node_id in event.rejected:
+        states[node_id] = State.MISSED
+    for node_id in event.pruned:
+        states[node_id] = State.PRUNED
+    if event.node is not None and event.kind is not EventKind.DONE and event.node in states:
+        states[event.node] = State.TESTING
+    return states
+
+
+def _shape_states(structure: Structure, event: Event) -> dict[int, State]:
+    nodes = structure.nodes()
+    states = {i: State.UNTESTED for i in range(len(structure.scene))}
+    if structure.kind == "bvh":
+        for node_id in event.rejected:
+            for i in _below(nodes, node_id):
+                states[i] = State.SKIPPED
+        for node_id in event.pruned:
+            for i in _below(nodes, node_id):
+                states[i] = State.PRUNED
+    hits = set(event.hit_primitives)
+    for i in event.tested:
+        states[i] = State.HIT if i in hits else State.MISSED
+    if event.kind is EventKind.PRIM_TEST and event.primitive is not None:
+        states[event.primitive] = State.TESTING
+    return states
+
+
+def _clip_line(point: np.ndarray, direction: np.ndarray, box: AABB) -> tuple[float, float] | None:
+    """The parameter range of ``point + s * direction`` inside ``box`` (2D)."""
+    s0, s1 = -math.inf, math.inf
+    for axis in range(2):
+        if direction[axis] == 0:
+            if not box.lo[axis] <= point[axis] <= box.hi[axis]:
+                return None
+            continue
+        a = (box.lo[axis] - point[axis]) / direction[axis]
+        b = (box.hi[axis] - point[axis]) / direction[axis]
+        s0, s1 = max(s0, min(a, b)), min(s1, max(a, b))
+    return (s0, s1) if s0 <= s1 else None
+
+
+def _planes(structure: Structure, view: AABB, states: dict[int, State]) -> list[PlaneItem]:
+    items = []
+    if structure.scene.dim != 2:
+        return items
+    for node in structure.nodes():
+        if node.plane is None:
+            continue
+        n = node.plane.normal / float(np.linalg.norm(node.plane.normal))
+        foot = n * (node.plane.d / float(np.linalg.norm(node.plane.normal)))
+        along = np.array([-n[1], n[0]])
+        region = node.bounds if node.bounds is not None else view
+        clip = _clip_line(foot, along, region) or _clip_line(foot, along, view)
+        if clip is None:
+            continue
+        a, b = foot + clip[0] * along, foot + clip[1] * along
+        middle = (a + b) / 2
+        arrow = 0.06 * float(np.max(view.extent))
+        items.append(PlaneItem(node.id, node.name, _t(a), _t(b), _t(middle),
+                               _t(middle + arrow * n), states.get(node.id, State.UNTESTED)))
+    return items
+
+
+def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title: str = "",
+              caption: str = "", camera: dict | None = None) -> DrawList:
+    """The frame of ``trace`` at event ``step`` (0-based; clamped to the trace)."""
+    step = max(0, min(step, len(trace.events) - 1))
+    event = trace.events[step]
+    view = _view_box(scene, trace)
+    volume_states = _volume_states(structure, event)
+    shape_states = _shape_states(structure, event)
+    best = event.best[1] if event.best is not None else None
+    triangles = triangle_states = None
+    if scene.dim == 3:
+        is_triangle = np.array([p.kind == "triangle" for p in scene.primitives], dtype=bool)
+        triangles = _triangle_array(scene)
+        codes = {state: k for k, state in enumerate(STATE_CODES)}
+        triangle_states = np.array([codes[shape_states[i]] for i in np.flatnonzero(is_triangle)], dtype=np.int8)
+        listed = [i for i in range(len(scene)) if not is_triangle[i]]
+    else:
+        listed = list(range(len(scene)))
+    shapes = [ShapeItem(i, scene[i].label or "", scene[i].to_dict(), shape_states[i], best == i,
+                        _t(scene[i].centroid())) for i in listed]
+    volumes = []
+    pending = set(event.pending)
+    for node in structure.nodes():
+        if node.bounds is None or node.bounds.is_empty:
+            continue
+        polygon = None
+        if structure.kind == "bsp" and scene.dim == 2:
+            polygon = [(float(p[0]), float(p[1])) for p in structure.region(node.id)]  # type: ignore[attr-defined]
+        volumes.append(VolumeItem(node.id, node.name, _t(node.bounds.lo), _t(node.bounds.hi), node.depth,
+                                  volume_states[node.id], node.is_leaf, node.id in pending, polygon))
+    ray_item = None
+    if trace.ray is not None:
+        ray = trace.ray
+        far = view.intersect(ray)
+        t_end = far[1] if far is not None and math.isfinite(far[1]) else ray.t_min + float(np.max(view.extent))
+        t_end = min(t_end, ray.t_max)
+        part = None
+        if event.t_range is not None:
+            t0, t1 = event.t_range
+            t1 = min(t1, t_end)
+            if t1 >= t0:
+                part = (_t(ray.at(max(t0, ray.t_min))), _t(ray.at(t1)))
+        hit = _t(ray.at(event.best[0])) if event.best is not None else None
+        ray_item = RayItem(_t(ray.at(ray.t_min)), _t(ray.at(t_end)), part, hit)
+    elif trace.point is not None:
+        p = tuple(float(x) for x in trace.point)
+        ray_item = RayItem(p, p, None, p if event.best is not None else None, point_query=True)
+    return DrawList(scene.dim, view, shapes, volumes, _planes(structure, view, volume_states), ray_item,
+                    title, event.narration, caption, step, len(trace.events),
+                    counters=_counters_at(trace, step), triangles=triangles, triangle_states=triangle_states,
+                    camera=(camera or default_camera(view)) if scene.dim == 3 else None)
+
+
+def _triangle_array(scene: Scene) -> np.ndarray:
+    """The scene's triangles as one ``(m, 3, 3)`` array (cached on the scene)."""
+    cached = getattr(scene, "_drawlist_triangles", None)
+    if cached is None:
+        cached = np.array([p.vertices for p in scene.primitives if p.kind == "triangle"],
+                          dtype=np.float64).reshape(-1, 3, 3)
+        scene._drawlist_triangles = cached  # type: ignore[attr-defined]
+    return cached
+
+
+def _counters_at(trace: Trace, step: int) -> dict[str, int]:
+    from raycaster.events import Counters
+
+    return Counters.of_events(trace.events[: step + 1]).to_dict()

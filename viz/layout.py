@@ -1,0 +1,52 @@
+"""Where things go in a frame: the same layout for PNG, SVG, PDF and the viewer."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from viz import style
+from viz.drawlist import DrawList
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Pixel rectangles of a ``width`` x ``height`` frame (origin top-left, y down)
+    and the uniform world-to-pixel map of a 2D draw list's view."""
+
+    width: int
+    height: int
+    draw: tuple[float, float, float, float]     # x0, y0, x1, y1 of the drawing area
+    legend: tuple[float, float, float, float]
+    title_at: tuple[float, float]               # top-left of the title text
+    narration_at: tuple[float, float]           # top-left of the narration text
+    caption_at: tuple[float, float]             # top-left of the caption text
+    scale: float                                # pixels per world unit (2D)
+    offset: tuple[float, float]                 # pixel position of world (0, 0) (2D)
+
+    @property
+    def unit(self) -> float:
+        """Pixels per style point: sizes in style are for a 1080-pixel-high frame."""
+        return self.height / 1080.0
+
+    def to_pixels(self, points: np.ndarray) -> np.ndarray:
+        """World ``(n, 2)`` points to pixel ``(n, 2)`` points (y flipped)."""
+        p = np.asarray(points, dtype=float).reshape(-1, 2)
+        return np.column_stack([self.offset[0] + self.scale * p[:, 0], self.offset[1] - self.scale * p[:, 1]])
+
+
+def layout(drawlist: DrawList, width: int, height: int) -> Layout:
+    """The frame layout of ``drawlist`` at ``width`` x ``height`` pixels."""
+    margin = 0.02 * width
+    x0, y0 = margin, style.TOP_MARGIN * height
+    x1, y1 = width * (1 - style.LEGEND_WIDTH) - margin, height * (1 - style.BOTTOM_MARGIN)
+    lo, hi = drawlist.view.lo[:2], drawlist.view.hi[:2]
+    extent = np.maximum(hi - lo, 1e-12)
+    scale = float(min((x1 - x0) / extent[0], (y1 - y0) / extent[1]))
+    center_world = (lo + hi) / 2
+    center_pixel = ((x0 + x1) / 2, (y0 + y1) / 2)
+    offset = (center_pixel[0] - scale * center_world[0], center_pixel[1] + scale * center_world[1])
+    return Layout(width, height, (x0, y0, x1, y1), (x1 + margin, y0, width - margin, y1),
+                  (margin, 0.025 * height), (margin, y1 + 0.02 * height), (margin, y1 + 0.09 * height),
+                  scale, offset)
