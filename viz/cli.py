@@ -72,6 +72,22 @@ def _print_comparison(run: object, heading: str) -> None:
                   f"{c.primitive_tests:>8}{c.early_exits:>13}")
 
 
+def cmd_export(args: argparse.Namespace) -> int:
+    """Write a lesson's frames into a folder."""
+    from pathlib import Path
+
+    from lessons.loader import find_lesson
+    from viz.export import export_lesson, parse_size
+
+    written = export_lesson(find_lesson(args.lesson), Path(args.out), fmt=args.format,
+                            size=parse_size(args.size), transparent=args.transparent, steps=args.steps,
+                            force=args.force, frame_ms=args.frame_ms, all_steps=args.all, dpi=args.dpi)
+    for path in written:
+        print(path)
+    print(f"{len(written)} file{'s' if len(written) != 1 else ''} written to {args.out}", file=sys.stderr)
+    return 0
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     """The main job: for now, the narration of the BSP ray query (Example 3)."""
     print("rayviz demo: BSP tree, Example 3 — a ray query, step by step\n")
@@ -89,6 +105,18 @@ def make_parser() -> argparse.ArgumentParser:
     trace.add_argument("--all", action="store_true",
                        help="also print the bookkeeping steps between the slide's steps")
     trace.set_defaults(func=cmd_trace)
+    export = sub.add_parser("export", help="write slide-ready frames of a lesson")
+    export.add_argument("lesson", help="a lesson id or a path to a .toml file")
+    export.add_argument("--out", required=True, help="the folder to write into (created if missing)")
+    export.add_argument("--format", default="png", help="png, svg (one file per step), pdf (a handout), gif or mp4")
+    export.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT, up to 3840x2160")
+    export.add_argument("--transparent", action="store_true", help="transparent background (png, svg, gif)")
+    export.add_argument("--steps", help="which steps, e.g. 3-10 or 1,4,6-8 (as numbered by `rayviz trace`)")
+    export.add_argument("--force", action="store_true", help="overwrite existing files")
+    export.add_argument("--frame-ms", type=int, default=1200, help="time per frame of a gif/mp4, in ms")
+    export.add_argument("--all", action="store_true", help="also the bookkeeping steps between the slide's steps")
+    export.add_argument("--dpi", type=int, default=144, help="DPI written into PNG files")
+    export.set_defaults(func=cmd_export)
     sub.add_parser("demo", help="run the main demo").set_defaults(func=cmd_demo)
     return parser
 

@@ -1,0 +1,225 @@
+"""Slide-ready frames from a lesson: PNG/SVG per step, a PDF handout, a GIF/MP4.
+
+Every frame is a draw list rendered by the same painters the viewer uses.
+Nothing is overwritten without ``force``, and nothing half-written is left
+behind: frames are written into a temporary folder next to the target and
+moved into place only when all of them are done.
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable, Iterable
+
+from lessons.loader import Lesson
+from lessons.runner import LessonRun, run_lesson
+from viz.drawlist import DrawList, draw_list
+
+FORMATS = ("png", "svg", "pdf", "gif", "mp4")
+MAX_SIZE = (3840, 2160)
+
+
+class ExportError(ValueError):
+    """A problem with the export request; ``str(error)`` is the one line to show."""
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """``"1920x1080"`` -> ``(1920, 1080)``, within 16x16 .. 3840x2160."""
+    match = re.fullmatch(r"(\d+)[xX](\d+)", text.strip())
+    if not match:
+        raise ExportError(f"--size: expected WIDTHxHEIGHT such as 1920x1080, got {text!r}")
+    width, height = int(match.group(1)), int(match.group(2))
+    if not (16 <= width <= MAX_SIZE[0] and 16 <= height <= MAX_SIZE[1]):
+        raise ExportError(f"--size: {width}x{height} is outside 16x16 .. {MAX_SIZE[0]}x{MAX_SIZE[1]}")
+    return width, height
+
+
+def parse_steps(text: str | None, count: int) -> list[int]:
+    """``"3-10"``, ``"2,5,7-9"`` or ``None`` (all) -> 1-based step numbers within ``1..count``."""
+    if text is None:
+        return list(range(1, count + 1))
+    chosen: list[int] = []
+    for part in text.split(","):
+        match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
+        if not match:
+            raise ExportError(f"--steps: expected ranges like 3-10 or 2,5, got {text!r}")
+        first, last = int(match.group(1)), int(match.group(2) or match.group(1))
+        if first < 1 or last > count or first > last:
+            raise ExportError(f"--steps: {part.strip()} is outside the lesson's steps 1-{count}")
+        chosen += [k for k in range(first, last + 1) if k not in chosen]
+    return chosen
+
+
+@dataclass
+class Frame:
+    """One frame to write: its draw list and the file stem it belongs to."""
+
+    drawlist: DrawList
+    stem: str
+    number: int
+
+
+def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = False) -> list[Frame]:
+    """The frames of every query of a lesson: its key steps (the slide's), or every event."""
+    lesson = run.lesson
+    frames: list[Frame] = []
+    camera = lesson.spec.camera.model_dump() if lesson.spec.camera else None
+    for query in run.queries:
+        events = [k for k, e in enumerate(query.trace.events) if e.key or all_steps]
+        chosen = parse_steps(steps, len(events))
+        stem = lesson.id if len(run.queries) == 1 else f"{lesson.id}-q{query.number}"
+        title = lesson.spec.title if len(run.queries) == 1 else f"{lesson.spec.title} — {query.title}"
+        for number in chosen:
+            caption = caption_for(lesson, query.number, number)
+            dl = draw_list(run.scene, run.structure, query.trace, events[number - 1], title=title,
+                           caption=caption, camera=camera)
+            frames.append(Frame(dl, stem, number))
+    return frames
+
+
+def caption_for(lesson: Lesson, query: int, step: int) -> str:
+    """The caption of the lesson section that step ``step`` of query ``query`` is in."""
+    caption = ""
+    for section in lesson.spec.sections:
+        if section.query == query and section.step <= step:
+            caption = section.caption
+    return caption
+
+
+def _check_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise ExportError(f"--out: {out} exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ExportError(f"--out: cannot create {out}: {error.strerror or error}") from None
+    probe = out / ".rayviz-write-test"
+    try:
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as error:
+        raise ExportError(f"--out: cannot write into {out}: {error.strerror or error}") from None
+
+
+def targets(frames: list[Frame], fmt: str) -> dict[str, list[Frame]]:
+    """File name -> the frames it holds."""
+    files: dict[str, list[Frame]] = {}
+    if fmt in ("png", "svg"):
+        width = max(3, len(str(max((f.number for f in frames), default=1))))
+        for frame in frames:
+            files[f"{frame.stem}-{frame.number:0{width}d}.{fmt}"] = [frame]
+    else:
+        for frame in frames:
+            files.setdefault(f"{frame.stem}.{fmt}", []).append(frame)
+    return files
+
+
+def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = (1920, 1080),
+           transparent: bool = False, steps: str | None = None, force: bool = False,
+           frame_ms: int = 1200, all_steps: bool = False, dpi: int = 144,
+           progress: bool = True) -> list[Path]:
+    """Write the lesson's frames into ``out``; return the files written."""
+    if fmt not in FORMATS:
+        raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)})")
+    if fmt in ("svg", "pdf") and run.scene.dim == 3:
+        raise ExportError(f"--format: {fmt} is for 2D lessons; {run.lesson.id} is 3D (use png, gif or mp4)")
+    if transparent and fmt in ("mp4", "pdf"):
+        raise ExportError(f"--transparent: {fmt} has no transparent background (use png, svg or gif)")
+    if fmt == "mp4" and (size[0] % 2 or size[1] % 2):
+        raise ExportError(f"--size: mp4 needs an even width and height, got {size[0]}x{size[1]}")
+    frames = lesson_frames(run, steps, all_steps)
+    if not frames:
+        raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
+    files = targets(frames, fmt)
+    existing = [name for name in files if (out / name).exists()]
+    if existing and not force:
+        raise ExportError(f"--out: {out / existing[0]} already exists (use --force to overwrite)")
+    _check_out(out)
+    staging = Path(tempfile.mkdtemp(prefix=".rayviz-export-", dir=out))
+    try:
+        writer = _writer(fmt, size, transparent, frame_ms, dpi)
+        with _progress(len(frames), progress and len(frames) > 3) as tick:
+            for name, group in files.items():
+                writer(staging / name, [f.drawlist for f in group], tick)
+        written = []
+        for name in files:
+            (staging / name).replace(out / name)
+            written.append(out / name)
+        return written
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+Writer = Callable[[Path, list[DrawList], Callable[[], None]], None]
+
+
+def _writer(fmt: str, size: tuple[int, int], transparent: bool, frame_ms: int, dpi: int) -> Writer:
+    if fmt == "svg":
+        from viz.vector import render_svg
+
+        def write_svg(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
+            render_svg(dls[0], path, size=size)
+            tick()
+        return write_svg
+    if fmt == "pdf":
+        from viz.vector import render_pdf
+
+        def write_pdf(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
+            render_pdf(dls, path, size=size)
+            for _ in dls:
+                tick()
+        return write_pdf
+    from viz.gl import FrameRenderer
+
+    renderer = FrameRenderer()
+    if fmt == "png":
+        def write_png(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
+            renderer.render(dls[0], size=size, transparent=transparent).save(path, dpi=(dpi, dpi))
+            tick()
+        return write_png
+
+    def write_animation(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
+        import imageio.v2 as imageio
+        import numpy as np
+
+        def images() -> Iterable[np.ndarray]:
+            for dl in dls:
+                image = renderer.render(dl, size=size, transparent=transparent and fmt == "gif")
+                tick()
+                yield np.asarray(image if fmt == "gif" else image.convert("RGB"))
+        if fmt == "gif":
+            imageio.mimwrite(path, list(images()), format="GIF", duration=frame_ms, loop=0)
+        else:
+            with imageio.get_writer(path, format="FFMPEG", fps=1000.0 / frame_ms, codec="libx264",
+                                    macro_block_size=2, pixelformat="yuv420p", quality=8) as video:
+                for image in images():
+                    video.append_data(image)
+    return write_animation
+
+
+class _progress:
+    """A tqdm progress bar on stderr for long exports (a no-op otherwise)."""
+
+    def __init__(self, total: int, enabled: bool) -> None:
+        self.bar = None
+        if enabled:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, unit="frame", file=sys.stderr, leave=False, disable=None)
+
+    def __enter__(self) -> Callable[[], None]:
+        return (lambda: self.bar.update(1)) if self.bar is not None else (lambda: None)
+
+    def __exit__(self, *exc: object) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def export_lesson(lesson: Lesson, out: Path, **options: object) -> list[Path]:
+    """Run ``lesson`` and export it (see :func:`export`)."""
+    return export(run_lesson(lesson), out, **options)  # type: ignore[arg-type]
