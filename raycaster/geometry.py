@@ -298,12 +298,12 @@ class AABB:
         for axis in range(ray.dim):
             o, d = ray.origin[axis], ray.direction[axis]
             lo, hi = self.lo[axis], self.hi[axis]
-            if d == 0.0:
-                # Parallel to this slab: inside it always, or never.
+            inv = ray.inv_direction[axis]
+            if d == 0.0 or math.isinf(inv):
+                # Parallel to this slab (or so nearly that 1/d overflows): inside it always, or never.
                 if o < lo or o > hi:
                     return None
                 continue
-            inv = ray.inv_direction[axis]
             t0, t1 = (lo - o) * inv, (hi - o) * inv
             if t0 > t1:
                 t0, t1 = t1, t0

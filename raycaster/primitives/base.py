@@ -15,6 +15,11 @@ from raycaster.geometry import AABB, Ray, Vector
 #: a primitive on one side or the other and never falls through the gap.
 INSIDE_TOLERANCE = 1e-12
 
+#: A ray whose direction makes a smaller relative angle with a line or plane
+#: than this is treated as parallel to it: the intersection would be at a
+#: huge ``t`` decided by rounding alone.
+PARALLEL_TOLERANCE = 1e-12
+
 
 def dot(a: Vector, b: Vector) -> float:
     """``<a, b>`` as a Python float."""

@@ -13,7 +13,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from raycaster.geometry import AABB, Ray, Vector, as_point
-from raycaster.primitives.base import INSIDE_TOLERANCE, Primitive, PrimitiveHit, cross2, dot
+from raycaster.primitives.base import (INSIDE_TOLERANCE, PARALLEL_TOLERANCE, Primitive, PrimitiveHit,
+                                       cross2, dot)
 
 
 def _point2(values: ArrayLike, what: str) -> Vector:
@@ -34,8 +35,11 @@ def intersect_segment(ray: Ray, a: Vector, b: Vector) -> tuple[float, float] | N
     edge = b - a
     normal = np.array([edge[1], -edge[0]])
     denominator = dot(ray.direction, normal)
-    if denominator == 0.0:
-        if cross2(edge, ray.origin - a) != 0.0:
+    scale = math.hypot(*ray.direction) * math.hypot(*edge)
+    if abs(denominator) <= PARALLEL_TOLERANCE * scale:
+        # Parallel (to rounding): the ray runs along the line or never meets it.
+        if abs(cross2(edge, ray.origin - a)) > PARALLEL_TOLERANCE * math.hypot(*edge) * max(
+                math.hypot(*(ray.origin - a)), math.hypot(*edge)):
             return None  # parallel, off the line
         # Collinear: enter the segment at its nearer end (or at t_min if inside).
         vv = dot(ray.direction, ray.direction)
@@ -90,7 +94,8 @@ class Segment(Primitive):
 
     @property
     def is_degenerate(self) -> bool:
-        return bool(np.all(self.a == self.b))
+        edge = self.b - self.a
+        return not dot(edge, edge) > 0.0  # zero length, or too short to square
 
     def bounds(self) -> AABB:
         return AABB(np.minimum(self.a, self.b), np.maximum(self.a, self.b))

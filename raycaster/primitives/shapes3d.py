@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from raycaster.geometry import AABB, Ray, Vector, as_point
-from raycaster.primitives.base import INSIDE_TOLERANCE, Primitive, PrimitiveHit, cross3, dot
+from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE, Primitive, PrimitiveHit, cross3, dot
 from raycaster.primitives.shapes2d import ball_overlaps_box, intersect_ball
 
 TriangleMethod = Literal["area", "moller"]
@@ -102,8 +102,8 @@ class Triangle(Primitive):
         # (the same t) so that a ray parallel to a lattice triangle gives exactly 0.
         n = self._scaled_normal
         denominator = dot(ray.direction, n)  # <v, n>
-        if denominator == 0.0:
-            return None  # parallel to (or inside) the plane
+        if abs(denominator) <= PARALLEL_TOLERANCE * math.sqrt(dot(ray.direction, ray.direction)) * self._double_area:
+            return None  # parallel to (or inside) the plane, to rounding
         t = -dot(ray.origin - self.vertices[0], n) / denominator
         if not (ray.t_min <= t <= ray.t_max):
             return None
@@ -120,8 +120,8 @@ class Triangle(Primitive):
         v1, v2, v3 = self.vertices
         e1, e2 = v2 - v1, v3 - v1
         pvec = cross3(ray.direction, e2)
-        det = dot(e1, pvec)
-        if det == 0.0:
+        det = dot(e1, pvec)  # = -<v, (v2 - v1) x (v3 - v1)>
+        if abs(det) <= PARALLEL_TOLERANCE * math.sqrt(dot(ray.direction, ray.direction)) * self._double_area:
             return None
         inv_det = 1.0 / det
         tvec = ray.origin - v1

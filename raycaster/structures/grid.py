@@ -1,0 +1,289 @@
+"""Space partition: the uniform (voxel) grid.
+
+Construct a uniform grid over the scene and store with each grid cell the list
+of primitives that intersect it: a primitive may belong to multiple cells, a
+cell may have multiple primitives.  Rays are traced through the cells in
+closest-to-furthest order with the 2D/3D DDA of Amanatides & Woo (1987), and
+only the primitives of the cells the ray goes through are tested.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from raycaster.events import EventKind, Recorder
+from raycaster.geometry import AABB, Ray
+from raycaster.hit import Hit, closer
+from raycaster.scene import Scene
+from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+
+Index = tuple[int, ...]
+
+#: Most cells per axis, and most cells in all, of a grid.
+MAX_PER_AXIS = 256
+MAX_CELLS = 1 << 21
+
+PSEUDOCODE = (
+    "Intersection FindIntersection( Ray< 3 > ray , Grid grid )",
+    "{",
+    "    { min_t , first_shape } = { ∞ , NULL }",
+    "    { t_in , t_out } = intersect( ray , grid.bBox )        // Clip the ray to the grid",
+    "    if( no intersection ) return { ∞ , NULL }",
+    "    cell = grid.cellOf( ray( t_in ) )",
+    "    for each axis a                                        // Amanatides & Woo",
+    "    {",
+    "        step[a] = sign( ray.v[a] )                         // -1, 0 or +1",
+    "        tDelta[a] = grid.cellSize[a] / |ray.v[a]|          // ∞ if ray.v[a] = 0",
+    "        tMax[a] = t where the ray leaves cell along axis a  // ∞ if ray.v[a] = 0",
+    "    }",
+    "    while( cell is inside the grid )                       // Closest to furthest",
+    "    {",
+    "        t_exit = min( tMax[0] , ... , tMax[d-1] , t_out )  // The ray leaves cell at t_exit",
+    "        foreach shape in cell not tested yet               // Mailbox",
+    "        {",
+    "            t = Intersect( ray , shape )",
+    "            if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    "        }",
+    "        if( min_t <= t_exit ) break                        // The hit lies inside this cell",
+    "        a = axis with the smallest tMax[a]                 // Step to the next cell",
+    "        cell[a] += step[a]",
+    "        tMax[a] += tDelta[a]",
+    "    }",
+    "    return { min_t , first_shape }",
+    "}",
+)
+
+
+def cell_name(index: Sequence[int]) -> str:
+    """A cell as the slides print it: ``"(2, 1)"``."""
+    return "(" + ", ".join(str(i) for i in index) + ")"
+
+
+@register
+class Grid(Structure):
+    """A uniform grid over the scene, traversed cell by cell with a 2D/3D DDA.
+
+    Parameters
+    ----------
+    scene : Scene
+    resolution : int, tuple of int, or None
+        Cells per axis: one int for every axis, or one per axis ``(nx, ny[, nz])``
+        (a 3-tuple also serves a 2D scene, which uses ``(nx, ny)``).  ``None``
+        chooses it from ``density``.
+    density : float
+        With ``resolution=None``: about ``density * N`` cells for ``N``
+        primitives, as close to cubes as possible.
+
+    Attributes
+    ----------
+    resolution : tuple of int
+        Cells per axis.
+    box : AABB
+        The grid's box: the scene bounds, thickened and padded a little.
+    cell_size : (dim,) ndarray
+        The size of a cell along each axis.
+    cells : dict of tuple of int to list of int
+        Every cell (empty ones too) and the primitives overlapping it.
+    """
+
+    kind = "grid"
+    pseudocode = PSEUDOCODE
+    defaults = {"resolution": None, "density": 2.0}
+    variants = ({}, {"resolution": 1}, {"resolution": 3}, {"resolution": (5, 2, 3)},
+                {"density": 0.5})
+
+    def __init__(self, scene: Scene, **params: Any) -> None:
+        super().__init__(scene, **params)
+        self.dim = scene.dim
+        density = self.params["density"]
+        if (isinstance(density, bool) or not isinstance(density, (int, float, np.number))
+                or not math.isfinite(density) or density <= 0):
+            raise ValueError(f"grid: density must be a positive number, got {density!r}")
+        # Pad by the slide's thickness, and by a few ulps of the coordinates far from 0.
+        magnitude = float(np.max(np.abs([scene.bounds.lo, scene.bounds.hi]))) if len(scene) else 1.0
+        self.pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
+        if len(scene):
+            self.box = scene.bounds.thickened(2 * self.pad).padded(self.pad)
+        else:
+            self.box = AABB(np.zeros(self.dim), np.ones(self.dim))
+        self.resolution: Index = self._resolution(self.params["resolution"], float(density))
+        self.cell_size = self.box.extent / np.array(self.resolution, dtype=np.float64)
+        #: A ray crosses at most this many cells: each step moves one axis one cell.
+        self.max_visits = sum(self.resolution)
+        self.cells: dict[Index, list[int]] = {index: [] for index in np.ndindex(*self.resolution)}
+        self._fill_cells()
+        self._nodes: list[NodeView] | None = None
+
+    # Build ------------------------------------------------------------
+
+    def _resolution(self, given: Any, density: float) -> Index:
+        """The cells per axis: as given (validated), or from the density heuristic."""
+        if given is None:
+            return self._heuristic_resolution(density)
+        if isinstance(given, (tuple, list)):
+            if len(given) not in (self.dim, 3):
+                raise ValueError(f"grid: resolution needs one value per axis ({self.dim}), got {given!r}")
+            values = [check_int("grid", "resolution", v, 1) for v in given[:self.dim]]
+        else:
+            values = [check_int("grid", "resolution", given, 1)] * self.dim
+        if max(values) > MAX_PER_AXIS or math.prod(values) > MAX_CELLS:
+            raise ValueError(f"grid: resolution must be at most {MAX_PER_AXIS} per axis and "
+                             f"{MAX_CELLS} cells in all, got {given!r}")
+        return tuple(values)
+
+    def _heuristic_resolution(self, density: float) -> Index:
+        """``res_a = round(extent_a * (density N / volume)^(1/dim))``, over the axes
+        the scene is not flat along, capped at ``4 N + 64`` cells and 256 per axis."""
+        n = len(self.scene)
+        extent = self.scene.bounds.extent if n else np.zeros(self.dim)
+        spread = [a for a in range(self.dim) if extent[a] > 0]
+        res = [1] * self.dim
+        if n and spread:
+            # Cells per unit length, in logarithms so 1e30 scenes do not overflow.
+            log_cells = (math.log(density * n) - sum(math.log(extent[a]) for a in spread)) / len(spread)
+            for a in spread:
+                res[a] = int(min(MAX_PER_AXIS, max(1, round(extent[a] * math.exp(log_cells)))))
+        cap = 4 * n + 64
+        for _ in range(sum(res)):  # Shrink the finest axis until the cap holds.
+            if math.prod(res) <= cap:
+                break
+            res[res.index(max(res))] -= 1
+        return tuple(res)
+
+    def _fill_cells(self) -> None:
+        """List each primitive in every cell whose padded box it overlaps.
+
+        A quick preselection (for all primitives at once, with numpy) takes the
+        cells its padded bounding box covers; the exact ``overlaps_box`` test
+        then decides, except in the cell holding its centroid (a point of the
+        shape), where the answer is known to be yes.
+        """
+        n = len(self.scene)
+        if n == 0:
+            return
+        bounds = [self.scene.primitive_bounds(i) for i in range(n)]
+        firsts = self._cells_of(np.array([b.lo for b in bounds]) - 2 * self.pad)
+        lasts = self._cells_of(np.array([b.hi for b in bounds]) + 2 * self.pad)
+        homes = self._cells_of(np.array([self.scene[i].centroid() for i in range(n)]))
+        for i in range(n):
+            home = tuple(homes[i].tolist())
+            for offset in np.ndindex(*(lasts[i] - firsts[i] + 1)):
+                index = tuple(int(f + o) for f, o in zip(firsts[i], offset))
+                if index == home or self.scene[i].overlaps_box(self.cell_bounds(index).padded(self.pad)):
+                    self.cells[index].append(i)
+
+    # Cells --------------------------------------------------------------
+
+    def cell_bounds(self, index: Sequence[int]) -> AABB:
+        """The box of cell ``index`` (a tuple of ``dim`` ints)."""
+        i = np.asarray(index, dtype=np.float64)
+        return AABB(self.box.lo + i * self.cell_size, self.box.lo + (i + 1) * self.cell_size)
+
+    def cell_of(self, point: ArrayLike) -> Index:
+        """The index of the cell containing ``point``; a point on a boundary
+        belongs to the upper cell, a point outside the grid to the nearest cell."""
+        return tuple(int(i) for i in self._cells_of(np.asarray(point, dtype=np.float64)))
+
+    def _cells_of(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`cell_of` for an ``(n, dim)`` array of points at once."""
+        index = np.floor((points - self.box.lo) / self.cell_size)
+        return np.clip(index, 0, np.array(self.resolution) - 1).astype(int)
+
+    def node_id(self, index: Sequence[int]) -> int:
+        """The id of cell ``index`` in :meth:`nodes` (row-major: the last axis runs fastest)."""
+        node = 0
+        for i, n in zip(index, self.resolution):
+            node = node * n + int(i)
+        return node
+
+    def nodes(self) -> list[NodeView]:
+        """One node per cell, empty or not, in row-major order."""
+        if self._nodes is None:
+            self._nodes = [NodeView(self.node_id(index), cell_name(index), 0, self.cell_bounds(index),
+                                    (), tuple(prims)) for index, prims in self.cells.items()]
+        return self._nodes
+
+    def _plane(self, axis: int, k: int) -> float:
+        """The coordinate of the ``k``-th grid plane along ``axis``."""
+        return float(self.box.lo[axis] + k * self.cell_size[axis])
+
+    # Traversal ----------------------------------------------------------
+
+    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+        self.check_ray(ray)
+        rec = recorder
+        best: Hit | None = None                                   # { min_t , first_shape } = { ∞ , NULL }
+        if len(self.scene) == 0:
+            return self.finish(None, rec, line=5, narration="The scene is empty. No intersection!")
+        clipped = self.box.intersect(ray)                         # { t_in , t_out } = intersect( ray , grid.bBox )
+        if clipped is None:
+            return self.finish(None, rec, line=5, narration="The ray misses the grid. No intersection!")
+        t_in, t_out = clipped
+        o, v = ray.origin.tolist(), ray.direction.tolist()
+        cell = list(self.cell_of(ray.at(t_in)))                   # cell = grid.cellOf( ray( t_in ) )
+        step, t_delta, t_max = [0] * self.dim, [math.inf] * self.dim, [math.inf] * self.dim
+        for a in range(self.dim):                                 # for each axis a
+            if v[a] == 0.0:
+                continue  # Parallel to this axis: never steps along it.
+            step[a] = 1 if v[a] > 0 else -1
+            t_delta[a] = float(self.cell_size[a]) / abs(v[a])
+            t_max[a] = (self._plane(a, cell[a] + (step[a] > 0)) - o[a]) / v[a]
+            # A ray starting on a cell boundary, heading out of the cell, starts in the neighbour.
+            if t_max[a] <= t_in and 0 <= cell[a] + step[a] < self.resolution[a]:
+                cell[a] += step[a]
+                t_max[a] += t_delta[a]
+        tested: set[int] = set()                                  # the mailbox
+        t_enter = t_in
+        for _ in range(self.max_visits):                          # while( cell is inside the grid )
+            index = tuple(cell)
+            node = self.node_id(index)
+            t_exit = max(t_enter, min(min(t_max), t_out))
+            shapes = self.cells[index]
+            if rec:
+                rec.emit(EventKind.CELL_VISIT, self._visit_narration(index, shapes, tested), line=13,
+                         node=node, cell=index, t_range=(t_enter, t_exit), primitives=list(shapes),
+                         mailbox=[s for s in shapes if s in tested], t_max=list(t_max))
+            for shape in shapes:                                  # foreach shape in cell not tested yet
+                if shape in tested:
+                    continue
+                tested.add(shape)
+                hit = self.test_primitive(ray, shape, rec, line=18, node=node, cell=index,
+                                          t_range=(t_enter, t_exit))
+                if hit is not None and closer(hit.t, shape, best):  # if( t < min_t )
+                    best = hit
+                    if rec:
+                        self._record(best, t_exit, rec, node, index)
+            if best is not None and best.t <= t_exit:             # if( min_t <= t_exit ) break
+                return self.finish(best, rec, line=21,
+                                   narration=f"Hit {best.label} lies inside cell {cell_name(index)}. Done!")
+            a = t_max.index(min(t_max))                           # a = axis with the smallest tMax[a]
+            if t_max[a] >= t_out:
+                break  # The ray leaves the grid (or ends) in this cell.
+            cell[a] += step[a]                                    # cell[a] += step[a]
+            if not 0 <= cell[a] < self.resolution[a]:
+                break
+            t_max[a] += t_delta[a]                                # tMax[a] += tDelta[a]
+            t_enter = t_exit
+        narration = None if best else "The ray leaves the grid. No intersection!"
+        return self.finish(best, rec, line=26, narration=narration)
+
+    def _visit_narration(self, index: Index, shapes: list[int], tested: set[int]) -> str:
+        """``"Visit cell (2, 1): shapes C, D"``, noting shapes the mailbox skips."""
+        if not shapes:
+            return f"Visit cell {cell_name(index)}: empty"
+        labels = [self.scene[s].name() for s in shapes]
+        text = f"Visit cell {cell_name(index)}: shape{'s' if len(shapes) > 1 else ''} {', '.join(labels)}"
+        done = [self.scene[s].name() for s in shapes if s in tested]
+        if done:
+            text += f" ({', '.join(done)} already tested)"
+        return text
+
+    def _record(self, hit: Hit, t_exit: float, rec: Recorder, node: int, index: Index) -> None:
+        """Record a new closest hit, saying so when it lies beyond the current cell."""
+        beyond = f"{hit.label} hit at t = {fmt(hit.t)}, beyond this cell: keep walking"
+        self.record_best(hit, rec, line=19, node=node, cell=index,
+                         narration=beyond if hit.t > t_exit else None)
