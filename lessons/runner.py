@@ -155,6 +155,10 @@ def run_lesson(lesson: Lesson) -> LessonRun:
     for k, section in enumerate(lesson.spec.sections):
         if section.query > max(len(queries), 1):
             raise lesson.error(f"sections[{k}].query", f"there is no query {section.query}")
+        if queries:
+            steps = len(queries[section.query - 1].trace.key_narration)
+            if section.step > steps:
+                raise lesson.error(f"sections[{k}].step", f"query {section.query} has only {steps} steps")
     run = LessonRun(lesson, scene, structure, queries)
     for k, kind in enumerate(lesson.spec.compare):
         if kind not in kinds():

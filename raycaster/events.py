@@ -104,9 +104,9 @@ class Event:
         The part of the ray under test.
     best : (float, int) or None
         The closest hit so far: ``(t, primitive index)``.
-    visited, tested, hit_primitives, rejected, pruned, pending : tuple
+    visited, tested, hit_primitives, rejected, box_hits, pruned, pending : tuple
         Node ids entered, primitive ids tested, primitive ids that were hit,
-        node ids whose box missed, node ids pruned by early exit, node ids
+        node ids whose box missed, node ids whose box was hit, node ids pruned by early exit, node ids
         still waiting, all as of this step.  ``cells`` lists the grid cells visited.
     key : bool
         True for a step of the slide's walkthrough ("Test back (left)"),
@@ -130,6 +130,7 @@ class Event:
     tested: tuple[int, ...] = ()
     hit_primitives: tuple[int, ...] = ()
     rejected: tuple[int, ...] = ()
+    box_hits: tuple[int, ...] = ()
     pruned: tuple[int, ...] = ()
     pending: tuple[int, ...] = ()
     key: bool = True
@@ -146,7 +147,7 @@ class Event:
             "best": [_json_float(self.best[0]), self.best[1]] if self.best else None,
             "visited": list(self.visited), "cells": [list(c) for c in self.cells],
             "tested": list(self.tested), "hit_primitives": list(self.hit_primitives),
-            "rejected": list(self.rejected), "pruned": list(self.pruned),
+            "rejected": list(self.rejected), "box_hits": list(self.box_hits), "pruned": list(self.pruned),
             "pending": list(self.pending), "key": self.key, "data": _data_to_json(self.data),
         }
 
@@ -168,7 +169,8 @@ class Event:
             best=(_from_json_float(best[0]), int(best[1])) if best else None,
             visited=tuple(d.get("visited", ())), cells=tuple(tuple(c) for c in d.get("cells", ())),
             tested=tuple(d.get("tested", ())), hit_primitives=tuple(d.get("hit_primitives", ())),
-            rejected=tuple(d.get("rejected", ())), pruned=tuple(d.get("pruned", ())),
+            rejected=tuple(d.get("rejected", ())), box_hits=tuple(d.get("box_hits", ())),
+            pruned=tuple(d.get("pruned", ())),
             pending=tuple(d.get("pending", ())), key=bool(d.get("key", True)),
             data=_data_from_json(d.get("data", {})),
         )
@@ -212,6 +214,7 @@ class Recorder:
         self._tested: list[int] = []
         self._hit_prims: list[int] = []
         self._rejected: list[int] = []
+        self._box_hits: list[int] = []
         self._pruned: list[int] = []
         self._pending: list[int] = []
         self._best: tuple[float, int] | None = None
@@ -248,9 +251,12 @@ class Recorder:
         if kind is EventKind.NODE_ENTER and node is not None:
             self._settle(node)
             self._visited.append(node)
-        elif kind is EventKind.BOX_TEST and node is not None and not data.get("hit", False):
-            self._settle(node)
-            self._rejected.append(node)
+        elif kind is EventKind.BOX_TEST and node is not None:
+            if data.get("hit", False):
+                self._box_hits.append(node)
+            else:
+                self._settle(node)
+                self._rejected.append(node)
         elif kind is EventKind.CELL_VISIT and cell is not None:
             self._cells.append(tuple(cell))
         elif kind is EventKind.PRIM_TEST and primitive is not None:
@@ -268,7 +274,7 @@ class Recorder:
             t_range=(float(t_range[0]), float(t_range[1])) if t_range is not None else None,
             best=self._best, visited=tuple(self._visited), cells=tuple(self._cells),
             tested=tuple(self._tested), hit_primitives=tuple(self._hit_prims),
-            rejected=tuple(self._rejected), pruned=tuple(self._pruned),
+            rejected=tuple(self._rejected), box_hits=tuple(self._box_hits), pruned=tuple(self._pruned),
             pending=tuple(self._pending), key=key, data=dict(data),
         )
         self.events.append(event)

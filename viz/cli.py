@@ -84,6 +84,7 @@ def cmd_export(args: argparse.Namespace) -> int:
                             force=args.force, frame_ms=args.frame_ms, all_steps=args.all, dpi=args.dpi)
     for path in written:
         print(path)
+    sys.stdout.flush()
     print(f"{len(written)} file{'s' if len(written) != 1 else ''} written to {args.out}", file=sys.stderr)
     return 0
 

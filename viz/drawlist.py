@@ -161,7 +161,7 @@ def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
             child = stack.pop()
             states[child] = State.SKIPPED
             stack += nodes[child].children
-    for node_id in event.visited:
+    for node_id in list(event.box_hits) + list(event.visited):
         states[node_id] = State.HIT
     for node_id in event.rejected:
         states[node_id] = State.MISSED

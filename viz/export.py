@@ -128,6 +128,8 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)})")
     if fmt in ("svg", "pdf") and run.scene.dim == 3:
         raise ExportError(f"--format: {fmt} is for 2D lessons; {run.lesson.id} is 3D (use png, gif or mp4)")
+    if not 10 <= frame_ms <= 60_000:
+        raise ExportError(f"--frame-ms: must be between 10 and 60000, got {frame_ms}")
     if transparent and fmt in ("mp4", "pdf"):
         raise ExportError(f"--transparent: {fmt} has no transparent background (use png, svg or gif)")
     if fmt == "mp4" and (size[0] % 2 or size[1] % 2):
