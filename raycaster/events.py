@@ -160,6 +160,10 @@ class Event:
             raise ValueError(f"event.kind: unknown event kind {d.get('kind')!r}") from None
         t_range = d.get("t_range")
         best = d.get("best")
+        for name in ("line", "node", "primitive"):
+            value = d.get(name)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
+                raise ValueError(f"{name}: expected an integer, got {value!r}")
         return cls(
             kind=kind, step=int(d.get("step", 0)), narration=str(d.get("narration", "")),
             line=d.get("line"), node=d.get("node"),

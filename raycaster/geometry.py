@@ -293,6 +293,8 @@ class AABB:
         (t_near, t_far) or None
             The clipped interval, or ``None`` if the ray misses the box.
         """
+        if self.is_empty:
+            return None
         t_near, t_far = ray.t_min, ray.t_max
         pad = 2.0 * gamma(3)
         for axis in range(ray.dim):

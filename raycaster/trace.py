@@ -101,6 +101,11 @@ class Trace:
                 events.append(Event.from_dict(item))
             except (KeyError, TypeError, ValueError, AttributeError) as error:
                 raise ValueError(f"events[{index}]: {error}") from None
+        if not isinstance(data["counters"], dict):
+            raise ValueError("counters: expected a table of counts")
+        for name, value in data["counters"].items():
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"counters.{name}: expected a count, got {value!r}")
         try:
             counters = Counters(**data["counters"])
         except TypeError as error:

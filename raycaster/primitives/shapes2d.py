@@ -205,7 +205,11 @@ class Polygon(Primitive):
         turns = [cross2(self.points[(i + 1) % len(points)] - self.points[i],
                         self.points[(i + 2) % len(points)] - self.points[(i + 1) % len(points)])
                  for i in range(len(points))]
-        if not (all(t >= 0 for t in turns) or all(t <= 0 for t in turns)):
+        n = len(points)
+        edges = [self.points[(i + 1) % n] - self.points[i] for i in range(n)]
+        winding = sum(math.atan2(cross2(edges[i], edges[(i + 1) % n]), dot(edges[i], edges[(i + 1) % n]))
+                      for i in range(n) if np.any(edges[i]) and np.any(edges[(i + 1) % n]))
+        if not (all(t >= 0 for t in turns) or all(t <= 0 for t in turns)) or abs(winding) > 2 * math.pi + 1e-9:
             raise ValueError(f"{name} is not convex")
         self._area2 = sum(cross2(self.points[i], self.points[(i + 1) % len(points)])
                           for i in range(len(points)))

@@ -146,7 +146,7 @@ class Triangle(Primitive):
         center, half = (lo + hi) / 2, (hi - lo) / 2
         verts = self.vertices - center
         edges = [verts[1] - verts[0], verts[2] - verts[1], verts[0] - verts[2]]
-        axes = [self.normal] if not self._degenerate else []
+        axes = [self._scaled_normal] if not self._degenerate else []  # exact, not rounded by normalising
         for edge in edges:
             for unit in np.eye(3):
                 axes.append(cross3(edge, unit))
@@ -164,7 +164,12 @@ class Triangle(Primitive):
             return False
         if abs(dot(point, self.normal) - self.d) > tolerance:
             return False
-        return min(self.barycentric(np.asarray(point, dtype=float))) >= -tolerance
+        # A weight times (double area / opposite edge length) is the distance to that edge's line,
+        # so the tolerance is a length here too, as for the other shapes.
+        v1, v2, v3 = self.vertices
+        opposite = (np.linalg.norm(v3 - v2), np.linalg.norm(v1 - v3), np.linalg.norm(v2 - v1))
+        weights = self.barycentric(np.asarray(point, dtype=float))
+        return all(w * self._double_area / length >= -tolerance for w, length in zip(weights, opposite))
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "label": self.label, "vertices": self.vertices.tolist()}

@@ -121,13 +121,19 @@ class BVH(Structure):
         thickened by a small amount in each dimension (the slide's WARNING:
         a box around flat, axis-aligned geometry would otherwise be singular;
         the margin also covers the primitive tests' own tolerance)."""
-        tight: list[AABB | None] = [None] * len(self._nodes)
-        for node_id in reversed(range(len(self._nodes))):  # children come after parents
+        dim, count = self.scene.dim, len(self._nodes)
+        lo, hi = np.full((count, dim), np.inf), np.full((count, dim), -np.inf)
+        prim_lo = [self.scene.primitive_bounds(i).lo for i in range(len(self.scene))]
+        prim_hi = [self.scene.primitive_bounds(i).hi for i in range(len(self.scene))]
+        for node_id in reversed(range(count)):  # children come after parents
             node = self._nodes[node_id]
-            parts = [self.scene.primitive_bounds(i) for i in node.primitives]
-            parts += [tight[c] for c in node.children if tight[c] is not None]  # type: ignore[misc]
-            tight[node_id] = AABB.union_of(parts, self.scene.dim) if parts else None
-        self.tight_boxes = [b if b is not None else AABB.empty(self.scene.dim) for b in tight]
+            for i in node.primitives:
+                lo[node_id] = np.minimum(lo[node_id], prim_lo[i])
+                hi[node_id] = np.maximum(hi[node_id], prim_hi[i])
+            for child in node.children:
+                lo[node_id] = np.minimum(lo[node_id], lo[child])
+                hi[node_id] = np.maximum(hi[node_id], hi[child])
+        self.tight_boxes = [AABB(lo[i], hi[i]) for i in range(count)]
         return [b if b.is_empty else b.padded(min_extent) for b in self.tight_boxes]
 
     def nodes(self) -> list[NodeView]:
@@ -145,21 +151,25 @@ class BVH(Structure):
 
     # Traversal -------------------------------------------------------------
 
-    def _shapes_below(self, node_id: int) -> list[str]:
-        stack, labels = [node_id], []
+    def _shapes_below(self, node_id: int) -> str:
+        """The shapes inside a volume, as narration says them ("A, B" or "94 shapes")."""
+        stack, found = [node_id], []
         while stack:
             node = self._nodes[stack.pop()]
-            labels += [self.scene[i].name() for i in node.primitives]
+            found += node.primitives
             stack += node.children
-        return sorted(labels)
+        if len(found) > 6:
+            return f"{len(found)} shapes"
+        if not found:
+            return "no shapes"
+        return "shape" + ("s " if len(found) > 1 else " ") + ", ".join(self.scene[i].name() for i in sorted(found))
 
     def _box_test(self, ray: Ray, node_id: int, rec: Recorder | None, line: int) -> tuple[float, float] | None:
         span = self.boxes[node_id].intersect(ray)
         if rec:
             name = str(node_id + 1)
             if span is None:
-                skipped = ", ".join(self._shapes_below(node_id)) or "nothing"
-                text = f"Missed volume {name}: don't need to test shapes {skipped}"
+                text = f"Missed volume {name}: don't need to test {self._shapes_below(node_id)}"
             else:
                 text = f"Test volume {name}: hit, t from {fmt(span[0])} to {fmt(span[1])}"
             flat = [axis for axis in range(ray.dim) if self.tight_boxes[node_id].extent[axis] == 0]
@@ -222,9 +232,9 @@ class BVH(Structure):
             if min_hit is not None and min_hit.t < t_box:   # if( min_t < bv_t[child] ) break
                 if rec:
                     for t_skip, skipped in bv_t[k:]:
-                        labels = ", ".join(self._shapes_below(skipped)) or "nothing"
+                        labels = self._shapes_below(skipped)
                         reason = f"min_t = {fmt(min_hit.t)} < bv_t = {fmt(t_skip)}"
-                        rec.emit(EventKind.PRUNE, f"{reason}: skip volume {skipped + 1} (shapes {labels})",
+                        rec.emit(EventKind.PRUNE, f"{reason}: skip volume {skipped + 1} ({labels})",
                                  line=14, node=skipped, reason=reason)
                 break
             hit = self._find_ordered(ray, child, rec)  # FindIntersection( ray , child_bBox )

@@ -61,7 +61,12 @@ def split_midpoint(items: IndexArray, centroids: NDArray[np.float64]) -> tuple[I
 
 def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.float64],
               hi: NDArray[np.float64], bins: int) -> tuple[IndexArray, IndexArray]:
-    """Binned SAH: the cheapest of ``bins - 1`` candidate planes on each axis."""
+    """Binned SAH: the cheapest of ``bins - 1`` candidate planes on each axis.
+
+    Groups of four or fewer are split at the median: with so few primitives
+    the choice barely changes the cost, and it saves most of the build time."""
+    if len(items) <= 4:
+        return split_median(items, centroids)
     c, blo, bhi = centroids[items], lo[items], hi[items]
     cmin, cmax = c.min(axis=0), c.max(axis=0)
     best_cost, best = np.inf, None
@@ -73,8 +78,11 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
         counts = np.bincount(which, minlength=bins)
         bin_lo = np.full((bins, c.shape[1]), np.inf)
         bin_hi = np.full((bins, c.shape[1]), -np.inf)
-        np.minimum.at(bin_lo, which, blo)
-        np.maximum.at(bin_hi, which, bhi)
+        order = np.argsort(which, kind="stable")      # group the primitives by bin
+        used = np.flatnonzero(counts)
+        starts = np.concatenate([[0], np.cumsum(counts[used])[:-1]])
+        bin_lo[used] = np.minimum.reduceat(blo[order], starts, axis=0)
+        bin_hi[used] = np.maximum.reduceat(bhi[order], starts, axis=0)
         # Sweep from the left and from the right: the boxes of bins [0, i] and (i, bins).
         left_lo, left_hi = np.minimum.accumulate(bin_lo), np.maximum.accumulate(bin_hi)
         right_lo = np.minimum.accumulate(bin_lo[::-1])[::-1]
