@@ -195,18 +195,28 @@ def test_every_state_colour_shows_in_the_legend(renderer):
 
 
 def test_text_is_drawn_and_long_captions_wrap(renderer):
-    from viz.gl import _wrap
+    from viz.gl.text import text_width, wrap
 
     dl = lesson_frame("bsp-example-3", 5)
     dl.caption = "A very long caption that goes on and on " * 6
     image = np.asarray(renderer.render(dl, SIZE))
     bottom = image[int(0.85 * SIZE[1]):, :, :3]
     assert (bottom < 100).all(axis=-1).sum() > 200, "narration and caption text should be dark pixels"
-    lines = _wrap(dl.caption, 13, 600)
+    lines = wrap(dl.caption, 13, 600)
     assert len(lines) > 2
-    from viz.gl import _text_width
+    assert all(text_width(line, 13) <= 600 for line in lines)
 
-    assert all(_text_width(line, 13) <= 600 for line in lines)
+
+def test_pending_names_get_a_dashed_box(renderer):
+    dl = lesson_frame("bsp-example-3", 5)   # split lines 3 and 4 wait on the stack
+    assert any(v.pending for v in dl.volumes)
+    marked = draw_box(renderer.render(dl, (960, 540)), dl)
+    for v in dl.volumes:
+        v.pending = False
+    plain = draw_box(renderer.render(dl, (960, 540)), dl)
+    changed = np.any(marked != plain, axis=-1)
+    assert changed.sum() > 40, "a box round each pending name"
+    assert near(marked[changed][None], style.PENDING_COLOR, 60).sum() > 20, "in the pending colour"
 
 
 def test_a_renderer_serves_many_sizes_and_frames(renderer):

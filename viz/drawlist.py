@@ -106,6 +106,9 @@ class DrawList:
     steps: int
     legend: list[tuple[State, str]] = field(default_factory=lambda: list(LEGEND))
     counters: dict[str, int] = field(default_factory=dict)
+    #: True when the volumes partition space (grid, octree, k-d, BSP cells)
+    #: rather than bound groups of shapes (BVH boxes).
+    tiles_space: bool = False
     #: 3D only: every triangle's corners, ``(m, 3, 3)``, and its state code
     #: (index into ``STATE_CODES``); triangles are not listed in ``shapes``.
     triangles: np.ndarray | None = None
@@ -275,7 +278,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         ray_item = RayItem(p, p, None, p if event.best is not None else None, point_query=True)
     return DrawList(scene.dim, view, shapes, volumes, _planes(structure, view, volume_states), ray_item,
                     title, event.narration, caption, step, len(trace.events),
-                    counters=_counters_at(trace, step), triangles=triangles, triangle_states=triangle_states,
+                    counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
+                    triangles=triangles, triangle_states=triangle_states,
                     camera=(camera or default_camera(view)) if scene.dim == 3 else None)
 
 

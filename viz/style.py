@@ -51,6 +51,29 @@ RAY_PART_COLOR = VERMILLION    # the part of the ray under test
 HIT_COLOR = VERMILLION         # the best hit so far
 PLANE_COLOR = BLUE
 ARROW_COLOR = BLUE
+MESH_UNTESTED = LIGHT_GREY     # an untested triangle (3D): paler than a grey outline, so tested ones stand out
+PENDING_COLOR = LOOKS[State.TESTING].color   # a node waiting on the stack: to be tested later
+
+#: Widths and marker sizes every renderer draws the same, in pixels at 1080p (scale by height / 1080).
+RAY_WIDTH = 2.0           # the whole ray, thin
+RAY_PART_WIDTH = 6.0      # the part of the ray under test, thick
+RAY_ORIGIN_RADIUS = 5.0   # the dot at the ray's origin
+HIT_RADIUS = 9.0          # the closest hit, or the query point (2D)
+MARKER_RING = 2.5         # a marker's white ring reaches this far beyond its dot...
+MARKER_EDGE = 3.5         # ...and its thin dark edge this far: a marker shows on any line
+PLANE_WIDTH = 2.5         # the least width of a split line
+ARROW_WIDTH = 2.5         # the shaft of a split line's arrow (and of the 3D ray's head)
+ARROW_HEAD = 16.0         # the length of an arrowhead (the ray's, a split line's)
+LEGEND_ARROW_WIDTH = 2.0  # a split line's arrow in its legend swatch
+NEST_GAP = 5.0            # a BVH box grows this much per level below it, to stay apart from its children
+#: How a pending node's name is marked: a dashed box, ``PENDING_PAD`` font sizes around the name.
+PENDING_WIDTH = 2.5
+PENDING_DASH = "dashed"
+PENDING_PAD = 0.3
+#: A label stands out from the lines under it: a halo (PNG) or a faint box (SVG/PDF) of the background
+#: colour, ``LABEL_HALO`` font sizes wide; the box has opacity ``LABEL_BOX_ALPHA``.
+LABEL_HALO = 0.12
+LABEL_BOX_ALPHA = 0.7
 
 #: Sizes in points at a 1080-pixel-high frame; scale by height / 1080.
 TITLE_SIZE = 34
@@ -62,11 +85,19 @@ LEGEND_SIZE = 20
 TOP_MARGIN = 0.10      # title
 BOTTOM_MARGIN = 0.17   # narration and caption
 LEGEND_WIDTH = 0.17    # legend on the right
+#: The counters the legend shows, in order: the non-zero ones, and always the shape tests.
+COUNTER_NAMES = {"node_visits": "nodes visited", "box_tests": "box tests", "cell_visits": "cells visited",
+                 "primitive_tests": "shape tests", "early_exits": "early exits"}
 
 
 def look(state: State) -> Look:
     """The look of ``state``."""
     return LOOKS[state]
+
+
+def mesh_color(state: State) -> tuple[float, float, float]:
+    """The colour a triangle (3D) in ``state`` is painted: its look's, but pale when untested."""
+    return MESH_UNTESTED if state is State.UNTESTED else LOOKS[state].color
 
 
 @lru_cache(maxsize=1)

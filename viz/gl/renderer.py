@@ -1,0 +1,188 @@
+"""The frame renderer: one headless GL context, a draw list in, an RGBA image or a PNG out.
+
+A frame is drawn into a 4x MSAA framebuffer (3D first, depth-tested, then the
+flat scene clipped to the drawing area, then the legend), resolved, read back,
+and the text is drawn over it with Pillow.  The framebuffer holds
+premultiplied colour (at an antialiased edge the resolved colour is scaled by
+its coverage); transparent frames are un-premultiplied before they leave, so
+PNGs carry straight alpha and no dark fringes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from viz import style
+from viz.drawlist import DrawList
+from viz.gl.camera import camera_3d
+from viz.gl.flat import paint_scene
+from viz.gl.legend import paint_captions, paint_legend
+from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
+from viz.gl.solid import SolidPainter, overlay
+from viz.gl.tessellate import Batch, rgba
+from viz.gl.text import Text, draw_texts, pending_boxes
+from viz.layout import layout
+
+MIN_SIZE = (16, 16)
+MAX_SIZE = (3840, 2160)
+
+
+def check_size(size: tuple[int, int]) -> tuple[int, int]:
+    """``size`` as two ints, or a ValueError when it is not within ``MIN_SIZE`` .. ``MAX_SIZE``."""
+    try:
+        width, height = (int(v) for v in size)
+    except (TypeError, ValueError):
+        raise ValueError(f"size must be (width, height), got {size!r}") from None
+    if not (MIN_SIZE[0] <= width <= MAX_SIZE[0] and MIN_SIZE[1] <= height <= MAX_SIZE[1]):
+        raise ValueError(f"frame size {width}x{height} is outside {MIN_SIZE[0]}..{MAX_SIZE[0]} x "
+                         f"{MIN_SIZE[1]}..{MAX_SIZE[1]}")
+    return width, height
+
+
+class FrameRenderer:
+    """One headless GL context (EGL), reused for every frame it renders.
+
+    Parameters
+    ----------
+    samples : int
+        MSAA samples wanted; capped by what the driver offers (llvmpipe: 4).
+    """
+
+    def __init__(self, samples: int = 4) -> None:
+        import moderngl
+
+        self._gl = moderngl
+        try:
+            self.ctx = moderngl.create_standalone_context(backend="egl", require=330)
+        except Exception as error:  # no EGL / no GL driver: say so in one line
+            raise RuntimeError(f"cannot create an offscreen OpenGL context through EGL: {error}") from None
+        self.samples = min(int(samples), int(self.ctx.max_samples))
+        if self.samples < 2:
+            self.samples = 0
+        self._flat = self.ctx.program(vertex_shader=VERTEX_2D, fragment_shader=FRAGMENT_2D)
+        self._solid = SolidPainter(self.ctx)
+        self._targets: dict[tuple[int, int], tuple] = {}
+
+    def _framebuffers(self, size: tuple[int, int]) -> tuple:
+        """``(msaa_2d, msaa_3d, plain, ...)`` of ``size``; buffers of another size are released first."""
+        if size not in self._targets:
+            for old in self._targets.values():   # keep one size: 4K MSAA buffers are large
+                for obj in old:
+                    obj.release()
+            self._targets.clear()
+            ctx = self.ctx
+            color = ctx.renderbuffer(size, 4, samples=self.samples)
+            depth = ctx.depth_renderbuffer(size, samples=self.samples)
+            msaa_3d = ctx.framebuffer([color], depth)
+            msaa_2d = ctx.framebuffer([color])   # no depth buffer to clear: 2D frames are painter's order
+            plain_color = ctx.renderbuffer(size, 4)
+            plain = ctx.framebuffer([plain_color])
+            self._targets[size] = (msaa_2d, msaa_3d, plain, color, depth, plain_color)
+        return self._targets[size]
+
+    def close(self) -> None:
+        """Release the GL context and everything in it."""
+        self._targets.clear()
+        self._solid.forget()
+        self.ctx.release()
+
+    def __enter__(self) -> "FrameRenderer":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def render(self, drawlist: DrawList, size: tuple[int, int] = (1920, 1080),
+               transparent: bool = False) -> Image.Image:
+        """The frame of ``drawlist`` as an RGBA image of ``size`` (width, height).
+
+        With ``transparent`` the background is clear (alpha 0) and colours are
+        straight (un-premultiplied); otherwise alpha is 255 everywhere.
+        """
+        width, height = check_size(size)
+        lay = layout(drawlist, width, height)
+        scene, batch = Batch(), Batch()   # scene: clipped to the drawing area
+        texts: list[Text] = []
+        msaa_2d, msaa_3d, plain, *_ = self._framebuffers((width, height))
+        msaa = msaa_3d if drawlist.dim == 3 else msaa_2d
+        gl, ctx = self._gl, self.ctx
+        msaa.use()
+        bg = (0.0, 0.0, 0.0, 0.0) if transparent else rgba(style.BACKGROUND)
+        msaa.clear(*bg, depth=1.0)
+        ctx.enable(gl.BLEND)
+        ctx.blend_func = (gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA, gl.ONE, gl.ONE_MINUS_SRC_ALPHA)
+        ctx.disable(gl.CULL_FACE)
+        released = []
+        if drawlist.dim == 3:
+            cam = camera_3d(drawlist, lay)
+            released += self._solid.draw(drawlist, cam, lay, texts)
+            overlay(drawlist, cam, lay, scene, texts)
+        else:
+            paint_scene(drawlist, lay, scene, texts)
+        x0, y0, x1, y1 = lay.draw
+        pad = 8 * lay.unit   # strokes on the view's edge stay whole
+        clip = (int(x0 - pad), int(height - y1 - pad), int(x1 - x0 + 2 * pad + 1), int(y1 - y0 + 2 * pad + 1))
+        texts = [t for t in texts if x0 - pad <= t.xy[0] <= x1 + pad and y0 - pad <= t.xy[1] <= y1 + pad]
+        pending_boxes(scene, texts, lay.unit)   # on top of the scene, under the names
+        legend_texts: list[Text] = []
+        paint_legend(drawlist, lay, batch, legend_texts)
+        pending_boxes(batch, legend_texts, lay.unit)   # the legend's own "pending" swatch
+        texts += legend_texts
+        paint_captions(drawlist, lay, texts)
+        ctx.viewport = (0, 0, width, height)
+        ctx.disable(gl.DEPTH_TEST)
+        self._flat["u_size"].value = (float(width), float(height))
+        for part, scissor in ((scene, clip), (batch, None)):
+            data = part.data()
+            if len(data):
+                ctx.scissor = scissor
+                vbo = ctx.buffer(data.tobytes())
+                vao = ctx.vertex_array(self._flat, [(vbo, "2f 4f", "in_pos", "in_color")])
+                vao.render(gl.TRIANGLES)
+                released += [vao, vbo]
+        ctx.scissor = None
+        ctx.copy_framebuffer(plain, msaa)
+        pixels = np.frombuffer(plain.read(components=4, alignment=1), dtype=np.uint8)
+        for obj in released:
+            obj.release()
+        rgba_pixels = pixels.reshape(height, width, 4)[::-1].copy()
+        if transparent:
+            rgba_pixels = unpremultiply(rgba_pixels)
+        else:
+            rgba_pixels[..., 3] = 255
+        return draw_texts(Image.fromarray(rgba_pixels, "RGBA"), texts)
+
+
+def unpremultiply(pixels: np.ndarray) -> np.ndarray:
+    """Straight alpha from the resolved, coverage-premultiplied colour of ``pixels`` ``(h, w, 4)`` uint8."""
+    alpha = pixels[..., 3:4].astype(np.float32)
+    rgb = pixels[..., :3].astype(np.float32)
+    edge = (alpha > 0) & (alpha < 255)
+    scaled = np.where(edge, rgb * 255.0 / np.maximum(alpha, 1.0), rgb)
+    out = pixels.copy()
+    out[..., :3] = np.clip(np.rint(scaled), 0, 255).astype(np.uint8)
+    out[..., :3][pixels[..., 3] == 0] = 0
+    return out
+
+
+def render_png(drawlist: DrawList, path: str | Path, size: tuple[int, int] = (1920, 1080),
+               transparent: bool = False, dpi: int = 144, renderer: FrameRenderer | None = None) -> Path:
+    """Render ``drawlist`` and save it as a PNG with ``dpi`` metadata; returns the path.
+
+    Pass a ``renderer`` to reuse its GL context across many frames; without
+    one a renderer is made for this frame and closed after it.
+    """
+    check_size(size)
+    own = renderer is None
+    renderer = renderer or FrameRenderer()
+    try:
+        image = renderer.render(drawlist, size, transparent)
+    finally:
+        if own:
+            renderer.close()
+    path = Path(path)
+    image.save(path, format="PNG", dpi=(dpi, dpi))
+    return path

@@ -1,0 +1,163 @@
+"""The drawing area of an SVG/PDF frame: volumes, split lines, shapes and the ray.
+
+Painted element by element as :mod:`viz.gl.flat` paints them, with the sizes
+and colours of :mod:`viz.style`, so a vector frame matches the PNG frame.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.patches import Circle, Polygon, Rectangle
+
+from viz import style
+from viz.drawlist import DrawList, ShapeItem, State
+from viz.vector.canvas import DASHES, Canvas, gid
+
+FLAT_BOX = 8.0   # the least width of a drawn box, pixels at 1080p (a flat box is drawn thickened)
+
+
+def paint_scene(c: Canvas) -> None:
+    """Paint the drawing area of ``c``'s draw list: volumes, planes, shapes, then the ray."""
+    paint_volumes(c)
+    paint_planes(c)
+    paint_shapes(c)
+    paint_ray(c)
+
+
+def volume_tiles(drawlist: DrawList) -> bool:
+    """True when the volumes partition space (grid, octree, k-d, BSP) rather than bound shapes (BVH)."""
+    return bool(drawlist.volumes) and drawlist.tiles_space
+
+
+def paint_volumes(c: Canvas) -> None:
+    """Boxes and cells outlined and filled by state; nested BVH boxes drawn apart; BSP regions filled."""
+    tiles = volume_tiles(c.d)
+    max_depth = max((v.depth for v in c.d.volumes), default=0)
+    outlines = [v for v in c.d.volumes if not v.polygon]
+    for v in sorted(c.d.volumes, key=lambda v: v.depth):
+        lk = style.look(v.state)
+        filled = lk.fill_alpha > 0 and (not tiles or v.leaf or v.state is State.TESTING)
+        if v.polygon:   # a BSP region: a fill only; its lines are the planes
+            if filled and len(v.polygon) >= 3:
+                c.add(Polygon(c.frame.to_pixels(np.array(v.polygon)), closed=True, lw=0,
+                              facecolor=(*lk.color, lk.fill_alpha)), gid("region", v.name),
+                      z=0.5 + 0.01 * v.depth)
+            continue
+        (ax, ay), (bx, by) = c.px(v.lo), c.px(v.hi)
+        grow = 0.0 if tiles else (max_depth - v.depth) * style.NEST_GAP * c.u   # a parent around its children
+        x, y, w, h = min(ax, bx) - grow, min(ay, by) - grow, abs(bx - ax) + 2 * grow, abs(by - ay) + 2 * grow
+        thin = FLAT_BOX * c.u     # a flat box is drawn thickened, as the slide says to build it
+        x, w = (x - (thin - w) / 2, thin) if w < thin else (x, w)
+        y, h = (y - (thin - h) / 2, thin) if h < thin else (y, h)
+        c.add(Rectangle((x, y), w, h, facecolor=(*lk.color, lk.fill_alpha if filled else 0.0),
+                        edgecolor=lk.color, lw=c.pt(lk.width), linestyle=DASHES[lk.dash],
+                        joinstyle="miter"), gid("volume", v.name), z=1 + 0.01 * v.depth)
+        # Partitions name their leaves only: inner cells share corners with them.
+        if v.name and len(outlines) <= 64 and (v.leaf or not tiles):
+            size = style.LEGEND_SIZE
+            at = np.array([x, y]) + 0.35 * size * c.u
+            c.label(at[0], at[1], v.name, size, gid("volume-name", v.name), ha="left", va="top",
+                    bold=True, pending=v.pending)
+
+
+def paint_planes(c: Canvas) -> None:
+    """Split lines (orange while tested) with the arrow toward their right side, and their numbers."""
+    for p in c.d.planes:
+        lk = style.look(p.state)
+        color = lk.color if p.state is State.TESTING else style.PLANE_COLOR
+        ends = clip_segment(c.px(p.a), c.px(p.b), c.frame.draw)
+        if ends is None:
+            continue
+        a, b = ends
+        c.line(a, b, color, max(lk.width, style.PLANE_WIDTH), lk.dash, gid("plane", p.name), z=2,
+               solid_capstyle="butt")
+        c.arrow(c.px(p.arrow_from), c.px(p.arrow_to), style.ARROW_COLOR, style.ARROW_WIDTH, style.ARROW_HEAD,
+                gid("plane-arrow", p.name), z=2.1)
+        if p.name:      # near the second end, on the side away from the arrow
+            along = (b - a) / max(float(np.hypot(*(b - a))), 1e-9)
+            side = c.px(p.arrow_to) - c.px(p.arrow_from)
+            side = side / max(float(np.hypot(*side)), 1e-9)
+            size = style.LABEL_SIZE * c.u
+            at = b - along * 0.9 * size - side * 0.75 * size
+            c.label(at[0], at[1], p.name, style.LABEL_SIZE, gid("plane-name", p.name), ha="center",
+                    va="center", bold=True, color=style.PLANE_COLOR, pending=p.node in c.pending)
+
+
+def paint_shapes(c: Canvas) -> None:
+    """Segments, circles and polygons outlined and filled by state, with their letters."""
+    for s in c.d.shapes:
+        lk = style.look(s.state)
+        g, lw, kind = s.geometry, c.pt(lk.width), s.geometry.get("kind")
+        if kind == "segment":
+            c.line(c.px(g["a"]), c.px(g["b"]), lk.color, lk.width, lk.dash, gid("shape", s.label),
+                   solid_capstyle="round")
+        elif kind in ("circle", "sphere"):
+            c.add(Circle(tuple(c.px(g["center"])), float(g["radius"]) * c.frame.scale,
+                         facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
+                         linestyle=DASHES[lk.dash]), gid("shape", s.label), z=3)
+        elif kind == "polygon":
+            c.add(Polygon(c.frame.to_pixels(np.array(g["points"])), closed=True,
+                          facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
+                          linestyle=DASHES[lk.dash], joinstyle="round"), gid("shape", s.label), z=3)
+        else:
+            continue
+        if s.label:
+            x, y = shape_label_at(c, s)
+            c.label(x, y, s.label, style.LABEL_SIZE, gid("shape-label", s.label), ha="center",
+                    va="center", bold=True)
+
+
+def shape_label_at(c: Canvas, s: ShapeItem) -> tuple[float, float]:
+    """Inside big circles/polygons, beside segments (above, or right of a vertical one) and small shapes."""
+    g, size = s.geometry, style.LABEL_SIZE * c.u
+    at = c.px(s.label_at or g.get("center") or g.get("a"))
+    if g["kind"] == "segment":
+        a, b = c.px(g["a"]), c.px(g["b"])
+        d = (b - a) / max(float(np.hypot(*(b - a))), 1e-9)
+        n = np.array([-d[1], d[0]])
+        if n[1] > 0 or (abs(n[1]) < 1e-9 and n[0] < 0):
+            n = -n
+        at = (a + b) / 2 + n * 0.85 * size
+    elif g["kind"] == "polygon":
+        pts = c.frame.to_pixels(np.array(g["points"]))
+        if min(pts.max(axis=0) - pts.min(axis=0)) < 1.6 * size:
+            at = np.array([pts[:, 0].max() + 0.6 * size, pts[:, 1].min()])
+    else:
+        r = float(g["radius"]) * c.frame.scale
+        if r < 0.9 * size:
+            at = at + (r + 0.6 * size) * np.array([0.75, -0.75])
+    return float(at[0]), float(at[1])
+
+
+def paint_ray(c: Canvas) -> None:
+    """The ray thin with its head at the view's edge, the part under test thick, the closest hit."""
+    r = c.d.ray
+    if r is None:
+        return
+    if r.point_query:
+        c.marker(c.px(r.origin), style.HIT_RADIUS, style.HIT_COLOR if r.hit is not None else style.RAY_COLOR,
+                 "query-point")
+        return
+    o, e = c.px(r.origin), c.px(r.end)
+    c.arrow(o, e, style.RAY_COLOR, style.RAY_WIDTH, style.ARROW_HEAD, "ray", z=4)
+    if r.part is not None:
+        c.line(c.px(r.part[0]), c.px(r.part[1]), style.RAY_PART_COLOR, style.RAY_PART_WIDTH, gid="ray-part",
+               z=4.5, solid_capstyle="butt")
+    c.add(Circle(tuple(o), style.RAY_ORIGIN_RADIUS * c.u, facecolor=style.RAY_COLOR, edgecolor="none"),
+          "ray-origin", z=4.6)
+    if r.hit is not None:
+        c.marker(c.px(r.hit), style.HIT_RADIUS, style.HIT_COLOR, "closest-hit")
+
+
+def clip_segment(a: np.ndarray, b: np.ndarray,
+                 rect: tuple[float, float, float, float]) -> tuple[np.ndarray, np.ndarray] | None:
+    """The part of segment ``a``-``b`` inside ``rect`` ``(x0, y0, x1, y1)`` (Liang–Barsky), or None."""
+    t0, t1, d = 0.0, 1.0, b - a
+    for axis, lo, hi in ((0, rect[0], rect[2]), (1, rect[1], rect[3])):
+        if abs(d[axis]) < 1e-12:
+            if not lo <= a[axis] <= hi:
+                return None
+            continue
+        u0, u1 = sorted(((lo - a[axis]) / d[axis], (hi - a[axis]) / d[axis]))
+        t0, t1 = max(t0, u0), min(t1, u1)
+    return (a + t0 * d, a + t1 * d) if t0 < t1 else None
