@@ -101,7 +101,7 @@ class Ray:
             raise ValueError("ray t_max is NaN")
         if t_max <= t_min:
             raise ValueError(f"ray t_max ({t_max}) must be greater than t_min ({t_min})")
-        with np.errstate(divide="ignore"):
+        with np.errstate(divide="ignore", over="ignore"):  # 1/d of a subnormal d is inf: "parallel"
             inv = np.where(direction != 0.0, 1.0 / np.where(direction != 0.0, direction, 1.0), np.inf)
         object.__setattr__(self, "origin", origin)
         object.__setattr__(self, "direction", direction)

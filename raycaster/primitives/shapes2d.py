@@ -38,8 +38,8 @@ def intersect_segment(ray: Ray, a: Vector, b: Vector) -> tuple[float, float] | N
     scale = math.hypot(*ray.direction) * math.hypot(*edge)
     if abs(denominator) <= PARALLEL_TOLERANCE * scale:
         # Parallel (to rounding): the ray runs along the line or never meets it.
-        if abs(cross2(edge, ray.origin - a)) > PARALLEL_TOLERANCE * math.hypot(*edge) * max(
-                math.hypot(*(ray.origin - a)), math.hypot(*edge)):
+        # |cross2(edge, o - a)| / |edge| is the origin's distance from the line.
+        if abs(cross2(edge, ray.origin - a)) > PARALLEL_TOLERANCE * dot(edge, edge):
             return None  # parallel, off the line
         # Collinear: enter the segment at its nearer end (or at t_min if inside).
         vv = dot(ray.direction, ray.direction)

@@ -56,6 +56,7 @@ class Triangle(Primitive):
         self.d = dot(v1, self.normal)
         self._double_area = length
         self._scaled_normal = scaled_normal
+        self._corners = tuple(tuple(float(x) for x in v) for v in self.vertices)
 
     @property
     def dim(self) -> int:
@@ -139,23 +140,29 @@ class Triangle(Primitive):
 
     def overlaps_box(self, box: AABB) -> bool:
         """Separating-axis test (Akenine-Moller): box axes, the triangle's
-        normal, and the nine edge-by-axis cross products."""
+        normal, and the nine edge-by-axis cross products.  Plain floats: this
+        runs for every (triangle, cell) pair while a grid or tree is built."""
         lo, hi = box.lo, box.hi
-        if np.any(self.vertices.max(axis=0) < lo) or np.any(self.vertices.min(axis=0) > hi):
+        (ax, ay, az), (bx, by, bz), (cx, cy, cz) = self._corners
+        # The three box axes: the bounding boxes must overlap.
+        if (max(ax, bx, cx) < lo[0] or min(ax, bx, cx) > hi[0] or max(ay, by, cy) < lo[1]
+                or min(ay, by, cy) > hi[1] or max(az, bz, cz) < lo[2] or min(az, bz, cz) > hi[2]):
             return False
-        center, half = (lo + hi) / 2, (hi - lo) / 2
-        verts = self.vertices - center
-        edges = [verts[1] - verts[0], verts[2] - verts[1], verts[0] - verts[2]]
-        axes = [self._scaled_normal] if not self._degenerate else []  # exact, not rounded by normalising
-        for edge in edges:
-            for unit in np.eye(3):
-                axes.append(cross3(edge, unit))
-        for axis in axes:
-            if not np.any(axis):
+        mx, my, mz = (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2
+        hx, hy, hz = (hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, (hi[2] - lo[2]) / 2
+        p = ((ax - mx, ay - my, az - mz), (bx - mx, by - my, bz - mz), (cx - mx, cy - my, cz - mz))
+        axes = [tuple(float(x) for x in self._scaled_normal)] if not self._degenerate else []
+        for (ux, uy, uz), (wx, wy, wz) in ((p[0], p[1]), (p[1], p[2]), (p[2], p[0])):
+            ex, ey, ez = wx - ux, wy - uy, wz - uz
+            axes += [(0.0, ez, -ey), (-ez, 0.0, ex), (ey, -ex, 0.0)]  # edge x (x, y, z axis)
+        for nx, ny, nz in axes:
+            if nx == 0.0 and ny == 0.0 and nz == 0.0:
                 continue
-            projected = verts @ axis
-            radius = float(np.abs(axis) @ half)
-            if projected.min() > radius or projected.max() < -radius:
+            d0 = nx * p[0][0] + ny * p[0][1] + nz * p[0][2]
+            d1 = nx * p[1][0] + ny * p[1][1] + nz * p[1][2]
+            d2 = nx * p[2][0] + ny * p[2][1] + nz * p[2][2]
+            radius = abs(nx) * hx + abs(ny) * hy + abs(nz) * hz
+            if min(d0, d1, d2) > radius or max(d0, d1, d2) < -radius:
                 return False
         return True
 

@@ -1,0 +1,297 @@
+"""Space partition: the adaptive octree (a quadtree in 2D).
+
+Think of a (power-of-two) voxel grid as a tree.  The root node is the entire
+region; each node has ``2**dim`` children (eight in 3D, four in 2D) obtained
+by subdividing the parent into ``2**dim`` equal regions.  The octree
+subdivides adaptively: only cells containing more than ``max_prims`` shapes
+are refined.
+
+A ray visits the tree front to back.  At an interior node it tests the
+children's boxes, sorts the hit ones by the distance at which the ray enters
+them, and visits them near to far.  Before visiting a child it bails out if
+the closest hit so far is nearer than that child's box (early exit): no
+shape in the child, nor in any later one, can be hit nearer.
+
+A primitive is listed in every cell its (slightly padded) region touches, so
+a hit on a cell boundary is found from either side.  The boxes the ray is
+tested against are padded the same way, which keeps the early exit exact:
+the cell holding the nearest hit point is always entered strictly before
+that hit.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from raycaster.events import EventKind, Recorder
+from raycaster.geometry import AABB, Ray
+from raycaster.hit import Hit, closer
+from raycaster.scene import Scene
+from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+
+PSEUDOCODE = (
+    "Intersection FindIntersection( Ray< 3 > ray , Octree< 3 > tree )",
+    "{",
+    "    { min_t , first_shape } = { ∞ , NULL }",
+    "    if( intersect( ray , tree.root.box ) )                 // Test the root's box",
+    "        Traverse( ray , tree.root , min_t , first_shape )",
+    "    return { min_t , first_shape }",
+    "}",
+    "",
+    "void Traverse( Ray< 3 > ray , OctreeNode< 3 > node , float& min_t , Shape& first_shape )",
+    "{",
+    "    if( node is a leaf )                                    // Test the leaf's shapes",
+    "    {",
+    "        foreach shape in node",
+    "        {",
+    "            t = Intersect( ray , shape )",
+    "            if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    "        }",
+    "        return",
+    "    }",
+    "    foreach child_cell of node                              // Find intersections with all child cells",
+    "        cell_t[child_cell] = intersect( ray , child_cell.box )",
+    "    // Sort intersected child cells front to back by cell_t[]",
+    "    for each intersected child_cell",
+    "    {",
+    "        if( min_t < cell_t[child_cell] ) break             // Bail out: the hit is nearer than the cell",
+    "        Traverse( ray , child_cell , min_t , first_shape )",
+    "    }",
+    "}",
+)
+
+#: The default ``max_depth`` by dimension: a 256 x 256 quadtree, a 32^3 octree
+#: (each level of an octree multiplies the cells along a surface by four).
+DEFAULT_DEPTH = {2: 8, 3: 5}
+
+#: The deepest tree allowed: ``2**dim`` children a level grows fast, and deeper
+#: cells than this are far below any feature a lesson can show.
+MAX_DEPTH_LIMIT = 16
+
+
+def subdivide(box: AABB) -> list[AABB]:
+    """The ``2**dim`` equal sub-boxes of ``box``, tiling it exactly.
+
+    Child ``k`` takes the upper half along axis ``i`` when bit ``i`` of ``k``
+    is set, so in 2D the order is (low x, low y), (high x, low y),
+    (low x, high y), (high x, high y).
+
+    Parameters
+    ----------
+    box : AABB
+        The parent cell.
+
+    Returns
+    -------
+    list of AABB
+        The children, sharing the parent's midpoint planes exactly.
+    """
+    mid = (box.lo + box.hi) / 2
+    children = []
+    for k in range(2 ** box.dim):
+        upper = np.array([(k >> axis) & 1 == 1 for axis in range(box.dim)])
+        children.append(AABB(np.where(upper, mid, box.lo), np.where(upper, box.hi, mid)))
+    return children
+
+
+def root_cell(scene: Scene, pad: float) -> AABB:
+    """The root region: the scene's bounds made a cube (a square in 2D) around
+    their centre and padded slightly, so even a flat scene gets a real cube."""
+    half = scene.scale() / 2 + 4 * pad
+    center = scene.bounds.center
+    return AABB(center - half, center + half)
+
+
+@register
+class Octree(Structure):
+    """Adaptive octree (quadtree in 2D), traversed front to back with early exit.
+
+    Parameters
+    ----------
+    scene : Scene
+    max_prims : int
+        Refine a cell only if it holds more than ``max_prims`` shapes (>= 1).
+    max_depth : int or None
+        Never refine a cell at this depth (the root has depth 0); 0 to 16.
+        ``None`` (the default) is 8 in 2D and 5 in 3D.
+
+    Notes
+    -----
+    A cell is also left unrefined when refining it is useless (see
+    :meth:`refinement_is_useless`), so identical primitives are not refined
+    forever.
+    Nodes are numbered breadth first; the root is node 0, named "1".
+    """
+
+    kind = "octree"
+    pseudocode = PSEUDOCODE
+    defaults = {"max_prims": 1, "max_depth": None}
+    variants = ({}, {"max_prims": 2}, {"max_prims": 4, "max_depth": 3}, {"max_depth": 1})
+
+    def __init__(self, scene: Scene, **params: Any) -> None:
+        super().__init__(scene, **params)
+        self.max_prims = check_int("octree", "max_prims", self.params["max_prims"], 1)
+        depth = self.params["max_depth"]
+        self.max_depth = check_int("octree", "max_depth", DEFAULT_DEPTH[scene.dim] if depth is None
+                                   else depth, 0)
+        if self.max_depth > MAX_DEPTH_LIMIT:
+            raise ValueError(f"octree: max_depth must be an integer <= {MAX_DEPTH_LIMIT}, "
+                             f"got {self.max_depth}")
+        self.params["max_depth"] = self.max_depth     # the depth actually used
+        # The slide's thickness, and a few ulps of the coordinates far from 0.
+        magnitude = float(np.max(np.abs([scene.bounds.lo, scene.bounds.hi]))) if len(scene) else 1.0
+        self.pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
+        self._cells: list[AABB] = []            # the exact regions, tiling their parent
+        self._boxes: list[AABB] = []            # the same, padded: what rays and shapes are tested against
+        self._children: list[tuple[int, ...]] = []
+        self._prims: list[tuple[int, ...]] = []
+        self._parent: list[int | None] = []
+        self._depth: list[int] = []
+        self._steps: list[int] = []
+        self._lo = np.zeros((0, scene.dim))     # (n, dim) bounding boxes of the primitives
+        self._hi = np.zeros((0, scene.dim))
+        self._centroids = np.zeros((0, scene.dim))
+        if len(scene):
+            self._build()
+
+    # Build -------------------------------------------------------------------
+
+    def _add(self, cell: AABB, prims: tuple[int, ...], parent: int | None, depth: int) -> int:
+        self._cells.append(cell)
+        self._boxes.append(cell.padded(self.pad))
+        self._children.append(())
+        self._prims.append(prims)
+        self._parent.append(parent)
+        self._depth.append(depth)
+        return len(self._cells) - 1
+
+    def _members(self, boxes: list[AABB], candidates: tuple[int, ...]) -> list[tuple[int, ...]]:
+        """For each box, the candidates that overlap it, as ``overlaps_box`` says.
+
+        Two sure answers skip the exact test: a shape whose bounding box misses
+        the box is out; one whose bounding box or centroid (an interior point)
+        lies in the box is in.
+        """
+        ids = np.asarray(candidates, dtype=np.intp)
+        lo, hi, centers = self._lo[ids][None], self._hi[ids][None], self._centroids[ids][None]
+        box_lo = np.array([box.lo for box in boxes])[:, None]       # (boxes, 1, dim)
+        box_hi = np.array([box.hi for box in boxes])[:, None]
+        near = np.all((lo <= box_hi) & (hi >= box_lo), axis=2)       # (boxes, candidates)
+        sure = np.all((lo >= box_lo) & (hi <= box_hi), axis=2) | \
+            np.all((centers >= box_lo) & (centers <= box_hi), axis=2)
+        return [tuple(int(i) for i, is_sure in zip(ids[near[k]], sure[k][near[k]])
+                      if is_sure or self.scene[int(i)].overlaps_box(box))
+                for k, box in enumerate(boxes)]
+
+    def _build(self) -> None:
+        """Refine breadth first, so node ids come out in breadth-first order."""
+        n = len(self.scene)
+        self._lo = np.array([self.scene.primitive_bounds(i).lo for i in range(n)])
+        self._hi = np.array([self.scene.primitive_bounds(i).hi for i in range(n)])
+        self._centroids = np.array([self.scene[i].centroid() for i in range(n)])
+        self._add(root_cell(self.scene, self.pad), tuple(range(n)), None, 0)
+        node = 0
+        while node < len(self._cells):            # each node is looked at once: bounded
+            prims = self._prims[node]
+            if len(prims) > self.max_prims and self._depth[node] < self.max_depth:
+                cells = subdivide(self._cells[node])
+                lists = self._members([cell.padded(self.pad) for cell in cells], prims)
+                if not self.refinement_is_useless(prims, lists):
+                    self._children[node] = tuple(self._add(cell, members, node, self._depth[node] + 1)
+                                                 for cell, members in zip(cells, lists))
+                    self._prims[node] = ()        # leaves only hold primitives
+                    self._steps.append(node)
+            node += 1
+
+    def refinement_is_useless(self, prims: tuple[int, ...], lists: list[tuple[int, ...]]) -> bool:
+        """True if subdividing the cell holding ``prims`` into cells holding
+        ``lists`` reduces the count for no child.
+
+        That is: every child holds all of ``prims``; or the shapes are alike
+        (one bounding box for all, e.g. identical primitives) and every child
+        holds all of them or none, so no level will ever tell them apart.
+        """
+        if all(len(members) == len(prims) for members in lists):
+            return True
+        ids = list(prims)
+        alike = bool(np.all(self._lo[ids] == self._lo[ids[0]]) and np.all(self._hi[ids] == self._hi[ids[0]]))
+        return alike and all(len(members) in (0, len(prims)) for members in lists)
+
+    def build_steps(self) -> list[int]:
+        """The ids of the nodes refined, in the order the adaptive build refined
+        them, so a lesson can show the build cell by cell."""
+        return list(self._steps)
+
+    def nodes(self) -> list[NodeView]:
+        return [NodeView(i, str(i + 1), self._depth[i], self._cells[i], self._children[i],
+                         self._prims[i], self._parent[i]) for i in range(len(self._cells))]
+
+    # Traversal ---------------------------------------------------------------
+
+    def _box_test(self, ray: Ray, node: int, rec: Recorder | None, line: int) -> tuple[float, float] | None:
+        """``intersect( ray , cell.box )``: the t-interval the ray spends in the cell."""
+        span = self._boxes[node].intersect(ray)
+        if rec:
+            text = (f"Test the box of cell {node + 1}: hit for t in [{fmt(span[0])}, {fmt(span[1])}]"
+                    if span else f"Test the box of cell {node + 1}: missed")
+            rec.emit(EventKind.BOX_TEST, text, line=line, node=node, t_range=span,
+                     hit=span is not None, interval=list(span) if span else None)
+        return span
+
+    def _enter_narration(self, node: int) -> str:
+        children, prims = self._children[node], self._prims[node]
+        if children:
+            return f"Enter cell {node + 1}: test its {len(children)} children's boxes"
+        if not prims:
+            return f"Enter leaf {node + 1}: it is empty"
+        if len(prims) > 4:
+            return f"Enter leaf {node + 1}: test its {len(prims)} shapes"
+        names = ", ".join(self.scene[i].name() for i in prims)
+        return f"Enter leaf {node + 1}: test shape{'s' if len(prims) > 1 else ''} {names}"
+
+    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+        self.check_ray(ray)
+        rec = recorder
+        best: Hit | None = None                                     # { min_t , first_shape } = { inf , NULL }
+        if self._cells:
+            span = self._box_test(ray, 0, rec, line=4)              # if( intersect( ray , tree.root.box ) )
+            if span is not None:
+                best = self._traverse(ray, 0, span, best, rec, line=5)
+        return self.finish(best, rec, line=6)                       # return { min_t , first_shape }
+
+    def _traverse(self, ray: Ray, node: int, span: tuple[float, float], best: Hit | None,
+                  rec: Recorder | None, line: int) -> Hit | None:
+        """``Traverse( ray , node , min_t , first_shape )``: the node's box was
+        hit for ``t`` in ``span``; returns the closest hit so far."""
+        children, prims = self._children[node], self._prims[node]
+        if rec:
+            rec.emit(EventKind.NODE_ENTER, self._enter_narration(node), line=line, node=node,
+                     t_range=span, depth=self._depth[node], leaf=not children)
+        if not children:                                            # if( node is a leaf )
+            for index in prims:                                     # foreach shape in node
+                hit = self.test_primitive(ray, index, rec, line=15, node=node, t_range=span)
+                if hit is not None and closer(hit.t, index, best):  # if( t < min_t )
+                    best = hit
+                    self.record_best(best, rec, line=16, node=node)
+            return best
+        cell_t: list[tuple[float, int, int, tuple[float, float]]] = []
+        for order, child in enumerate(children):                    # foreach child_cell of node
+            child_span = self._box_test(ray, child, rec, line=21)   # cell_t[child_cell] = intersect(...)
+            if child_span is not None:
+                cell_t.append((child_span[0], order, child, child_span))
+        cell_t.sort()                                               # sort front to back (ties: child order)
+        if rec and cell_t:
+            rec.defer(*[child for _, _, child, _ in cell_t])
+        for k, (t_enter, _, child, child_span) in enumerate(cell_t):  # for each intersected child_cell
+            if best is not None and best.t < t_enter:              # if( min_t < cell_t[child_cell] ) break
+                if rec:
+                    for t_skip, _, skipped, skipped_span in cell_t[k:]:
+                        reason = f"min_t = {fmt(best.t)} < t_enter = {fmt(t_skip)}"
+                        rec.emit(EventKind.PRUNE, f"Bail out: {reason}, skip cell {skipped + 1}",
+                                 line=25, node=skipped, t_range=skipped_span, reason=reason,
+                                 t_enter=t_skip)
+                break
+            best = self._traverse(ray, child, child_span, best, rec, line=26)
+        return best
