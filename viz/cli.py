@@ -81,7 +81,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     written = export_lesson(find_lesson(args.lesson), Path(args.out), fmt=args.format,
                             size=parse_size(args.size), transparent=args.transparent, steps=args.steps,
-                            force=args.force, frame_ms=args.frame_ms, all_steps=args.all, dpi=args.dpi)
+                            force=args.force, frame_ms=args.frame_ms, all_steps=args.all, dpi=args.dpi,
+                            query=args.query)
     for path in written:
         print(path)
     sys.stdout.flush()
@@ -113,6 +114,7 @@ def make_parser() -> argparse.ArgumentParser:
     export.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT, up to 3840x2160")
     export.add_argument("--transparent", action="store_true", help="transparent background (png, svg, gif)")
     export.add_argument("--steps", help="which steps, e.g. 3-10 or 1,4,6-8 (as numbered by `rayviz trace`)")
+    export.add_argument("--query", type=int, help="only this query of the lesson (1-based)")
     export.add_argument("--force", action="store_true", help="overwrite existing files")
     export.add_argument("--frame-ms", type=int, default=1200, help="time per frame of a gif/mp4, in ms")
     export.add_argument("--all", action="store_true", help="also the bookkeeping steps between the slide's steps")

@@ -170,7 +170,7 @@ def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
         states[node_id] = State.MISSED
     for node_id in event.pruned:
         states[node_id] = State.PRUNED
-    if event.node is not None and event.kind is not EventKind.DONE and event.node in states:
+    if event.node is not None and event.kind not in (EventKind.DONE, EventKind.PRUNE) and event.node in states:
         states[event.node] = State.TESTING
     return states
 

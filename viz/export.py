@@ -64,19 +64,30 @@ class Frame:
     number: int
 
 
-def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = False) -> list[Frame]:
-    """The frames of every query of a lesson: its key steps (the slide's), or every event."""
+def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = False,
+                  query: int | None = None) -> list[Frame]:
+    """The frames of every query of a lesson (or of query ``query``, 1-based):
+    its key steps (the slide's), or every event."""
     lesson = run.lesson
     frames: list[Frame] = []
     camera = lesson.spec.camera.model_dump() if lesson.spec.camera else None
-    for query in run.queries:
-        events = [k for k, e in enumerate(query.trace.events) if e.key or all_steps]
-        chosen = parse_steps(steps, len(events))
-        stem = lesson.id if len(run.queries) == 1 else f"{lesson.id}-q{query.number}"
-        title = lesson.spec.title if len(run.queries) == 1 else f"{lesson.spec.title} — {query.title}"
+    if query is not None and not 1 <= query <= len(run.queries):
+        raise ExportError(f"--query: lesson {lesson.id} has queries 1 to {len(run.queries)}")
+    for query_run in run.queries:
+        if query is not None and query_run.number != query:
+            continue
+        events = [k for k, e in enumerate(query_run.trace.events) if e.key or all_steps]
+        try:
+            chosen = parse_steps(steps, len(events))
+        except ExportError as error:
+            if len(run.queries) > 1 and query is None:
+                raise ExportError(f"{error} of query {query_run.number} (choose one with --query)") from None
+            raise
+        stem = lesson.id if len(run.queries) == 1 else f"{lesson.id}-q{query_run.number}"
+        title = lesson.spec.title if len(run.queries) == 1 else f"{lesson.spec.title} — {query_run.title}"
         for number in chosen:
-            caption = caption_for(lesson, query.number, number)
-            dl = draw_list(run.scene, run.structure, query.trace, events[number - 1], title=title,
+            caption = caption_for(lesson, query_run.number, number)
+            dl = draw_list(run.scene, run.structure, query_run.trace, events[number - 1], title=title,
                            caption=caption, camera=camera)
             frames.append(Frame(dl, stem, number))
     return frames
@@ -122,7 +133,7 @@ def targets(frames: list[Frame], fmt: str) -> dict[str, list[Frame]]:
 def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = (1920, 1080),
            transparent: bool = False, steps: str | None = None, force: bool = False,
            frame_ms: int = 1200, all_steps: bool = False, dpi: int = 144,
-           progress: bool = True) -> list[Path]:
+           progress: bool = True, query: int | None = None) -> list[Path]:
     """Write the lesson's frames into ``out``; return the files written."""
     if fmt not in FORMATS:
         raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)})")
@@ -134,7 +145,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         raise ExportError(f"--transparent: {fmt} has no transparent background (use png, svg or gif)")
     if fmt == "mp4" and (size[0] % 2 or size[1] % 2):
         raise ExportError(f"--size: mp4 needs an even width and height, got {size[0]}x{size[1]}")
-    frames = lesson_frames(run, steps, all_steps)
+    frames = lesson_frames(run, steps, all_steps, query)
     if not frames:
         raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
     files = targets(frames, fmt)
