@@ -1,0 +1,359 @@
+"""The k-d tree of the lecture: alternate between splitting along the coordinate
+axes until (at most) one shape per region.
+
+Shapes are not split: a shape that straddles a plane belongs to both sides
+(listed conservatively, by ``overlaps_box`` on the padded child regions).
+The splitting planes are axis-aligned; the "right" child is the side
+``p[axis] >= position``, the side the plane's normal (the slide's arrow) points to.
+
+A ray walks the tree near to far, as in the lecture's ``RayTreeIntersect``:
+split the ray's interval ``[t0, t1]`` at the plane, recurse down the near
+child first, and test the far child only if no hit lies before the plane.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from raycaster.events import EventKind, Recorder
+from raycaster.geometry import AABB, Plane, Ray
+from raycaster.hit import Hit, closer
+from raycaster.scene import Scene
+from raycaster.structures.base import (NodeView, Structure, check_choice, check_int, fmt,
+                                       register, thickness)
+
+AXES = "xyz"
+#: The largest ``max_depth`` accepted (a tree has at most ``2 ** (max_depth + 1)`` nodes).
+MAX_DEPTH_LIMIT = 32
+#: How many candidate planes the SAH build prices per axis.
+SAH_BINS = 32
+
+#: A split: axis, position, and the shapes of the left and right sides.
+Split = tuple[int, float, tuple[int, ...], tuple[int, ...]]
+
+PSEUDOCODE = (
+    "Intersection FindIntersection( Ray< 3 > ray , KdTree tree )",
+    "{",
+    "    { min_t , first_shape } = { ∞ , NULL }",
+    "    { t0 , t1 } = intersect( ray , tree.root.region )     // Test the root region",
+    "    if( no intersection ) return { ∞ , NULL }",
+    "    RayTreeIntersect( ray , tree.root , t0 , t1 )",
+    "    return { min_t , first_shape }",
+    "}",
+    "",
+    "void RayTreeIntersect( Ray< 3 > ray , KdNode node , float t0 , float t1 )",
+    "{",
+    "    if( node is a leaf )",
+    "    {",
+    "        foreach shape in node                              // Test the leaf's shapes",
+    "        {",
+    "            t = Intersect( ray , shape )",
+    "            if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    "        }",
+    "        return",
+    "    }",
+    "    if( ray.v[ node.axis ] == 0 )                           // Parallel: never crosses",
+    "        return RayTreeIntersect( ray , child containing ray.p0 , t0 , t1 )",
+    "    t_split = ( node.position - ray.p0[ node.axis ] ) / ray.v[ node.axis ]",
+    "    near_child = child of node that contains the start ( r(-∞) )",
+    "    far_child = other child of node",
+    "    if( t_split >= t1 ) return RayTreeIntersect( ray , near_child , t0 , t1 )",
+    "    if( t_split <= t0 ) return RayTreeIntersect( ray , far_child , t0 , t1 )",
+    "    RayTreeIntersect( ray , near_child , t0 , t_split )     // Recurse down near child first",
+    "    if( min_t <= t_split ) return                          // A hit before the plane: done",
+    "    RayTreeIntersect( ray , far_child , t_split , t1 )      // Otherwise test the far child",
+    "}",
+)
+
+
+class BuildStep(NamedTuple):
+    """One split of the build, in build order: node ``node`` cut at ``p[axis] = position``."""
+
+    node: int
+    axis: int
+    position: float
+
+
+@dataclass
+class _Node:
+    """A node under construction: its region, and either shapes (leaf) or a split."""
+
+    region: AABB
+    depth: int
+    parent: int | None
+    primitives: tuple[int, ...] = ()
+    axis: int = -1
+    position: float = 0.0
+    left: int = -1
+    right: int = -1
+
+    @property
+    def is_leaf(self) -> bool:
+        return self.left < 0
+
+
+def halves(region: AABB, axis: int, position: float) -> tuple[AABB, AABB]:
+    """The left (``p[axis] <= position``) and right (``>= position``) halves of ``region``."""
+    left_hi, right_lo = region.hi.copy(), region.lo.copy()
+    left_hi[axis] = right_lo[axis] = position
+    return AABB(region.lo.copy(), left_hi), AABB(right_lo, region.hi.copy())
+
+
+def surface_areas(extents: np.ndarray) -> np.ndarray:
+    """``(k, dim)`` box extents to ``(k,)`` surface areas (perimeters in 2D),
+    as :meth:`AABB.surface_area` computes them one box at a time."""
+    if extents.shape[1] == 2:
+        return 2.0 * extents.sum(axis=1)
+    e0, e1, e2 = extents.T
+    return 2.0 * (e0 * e1 + e1 * e2 + e2 * e0)
+
+
+@register
+class KdTree(Structure):
+    """The lecture's k-d tree: axis-aligned splits, shapes in every region they touch.
+
+    Parameters
+    ----------
+    scene : Scene
+    max_prims : int
+        A region with at most this many shapes is a leaf (the slide's "one shape per region").
+    max_depth : int
+        No split below this depth (0 to 32).
+    split : {"median", "sah"}
+        ``"median"``: the axis alternates with depth (``axis = depth % dim``, the
+        next axis if that one separates nothing), the plane at the median of the
+        shapes' centroids (halfway between the two middle ones, so with an odd
+        count the middle shape is not cut).  ``"sah"``: every axis, candidate
+        planes between the shapes' bound edges, priced by the surface area heuristic
+        ``1 + (SA_left N_left + SA_right N_right) / SA_node`` against ``N`` for a leaf.
+
+    Raises
+    ------
+    ValueError
+        On a bad parameter value; the message names the parameter.
+    """
+
+    kind = "kdtree"
+    pseudocode = PSEUDOCODE
+    defaults = {"max_prims": 1, "max_depth": 16, "split": "median"}
+    variants = ({}, {"max_prims": 2}, {"max_depth": 2}, {"split": "sah"},
+                {"split": "sah", "max_prims": 2})
+
+    def __init__(self, scene: Scene, **params: Any) -> None:
+        super().__init__(scene, **params)
+        self.max_prims = check_int(self.kind, "max_prims", self.params["max_prims"], 1)
+        self.max_depth = check_int(self.kind, "max_depth", self.params["max_depth"], 0)
+        if self.max_depth > MAX_DEPTH_LIMIT:
+            raise ValueError(f"{self.kind}: max_depth must be an integer <= {MAX_DEPTH_LIMIT}, "
+                             f"got {self.max_depth}")
+        check_choice(self.kind, "split", self.params["split"], ("median", "sah"))
+        self.split: str = self.params["split"]
+        self.pad = thickness(scene)
+        count, dim = len(scene), scene.dim
+        self._lo = np.array([scene.primitive_bounds(i).lo for i in range(count)]).reshape(count, dim)
+        self._hi = np.array([scene.primitive_bounds(i).hi for i in range(count)]).reshape(count, dim)
+        self._centroids = np.array([scene[i].centroid() for i in range(count)]).reshape(count, dim)
+        self._nodes: list[_Node] = []
+        self._build(scene.bounds.padded(self.pad), tuple(range(count)), 0, None)
+        self._views = [self._view(i) for i in range(len(self._nodes))]
+
+    # Build ---------------------------------------------------------------
+
+    def _build(self, region: AABB, prims: tuple[int, ...], depth: int, parent: int | None) -> int:
+        """Make the node of ``region`` holding ``prims`` and, unless it stops, its two children."""
+        node_id = len(self._nodes)  # preorder: a node's id comes before its children's
+        node = _Node(region, depth, parent, prims)
+        self._nodes.append(node)
+        if len(prims) <= self.max_prims or depth >= self.max_depth:
+            return node_id
+        found = self._median_split(region, prims, depth) if self.split == "median" \
+            else self._sah_split(region, prims)
+        if found is None:  # no plane reduces the count on both sides
+            return node_id
+        node.axis, node.position, left_prims, right_prims = found
+        node.primitives = ()
+        left_region, right_region = halves(region, node.axis, node.position)
+        node.left = self._build(left_region, left_prims, depth + 1, node_id)
+        node.right = self._build(right_region, right_prims, depth + 1, node_id)
+        return node_id
+
+    def _median_split(self, region: AABB, prims: tuple[int, ...], depth: int) -> Split | None:
+        """Split along ``depth % dim`` (or the next axis that separates) at the median centroid."""
+        for step in range(self.scene.dim):
+            axis = (depth + step) % self.scene.dim
+            lo, hi = float(region.lo[axis]), float(region.hi[axis])
+            centroids = np.sort(np.clip(self._centroids[list(prims), axis], lo, hi))
+            half = len(centroids) // 2  # the plane between the two middle centroids
+            position = float((centroids[half - 1] + centroids[half]) / 2)
+            if not lo < position < hi:  # keep the plane strictly inside the region
+                position = (lo + hi) / 2
+            if not lo < position < hi:
+                continue
+            left, right = self._distribute(region, prims, axis, position)
+            if len(left) < len(prims) and len(right) < len(prims):
+                return axis, position, left, right
+        return None
+
+    def _sah_split(self, region: AABB, prims: tuple[int, ...]) -> Split | None:
+        """The cheapest plane by the surface area heuristic, or ``None`` if a leaf is cheaper."""
+        count, index = len(prims), list(prims)
+        best_cost, best_plane = float(count), None
+        node_area = region.surface_area()
+        for axis in range(self.scene.dim):
+            los, his = np.sort(self._lo[index, axis]), np.sort(self._hi[index, axis])
+            edges = np.unique(np.concatenate([los, his]))
+            candidates = (edges[:-1] + edges[1:]) / 2  # between consecutive bound edges
+            candidates = candidates[(candidates > region.lo[axis]) & (candidates < region.hi[axis])]
+            if len(candidates) > SAH_BINS:
+                candidates = candidates[np.linspace(0, len(candidates) - 1, SAH_BINS).astype(int)]
+            # Shapes whose padded bounds reach each side (what _distribute lists, at most).
+            n_left = np.searchsorted(los, candidates + self.pad, side="right")
+            n_right = count - np.searchsorted(his, candidates - self.pad, side="left")
+            left_ext = np.tile(region.extent, (len(candidates), 1))
+            right_ext = left_ext.copy()
+            left_ext[:, axis] = candidates - region.lo[axis]
+            right_ext[:, axis] = region.hi[axis] - candidates
+            costs = 1.0 + (surface_areas(left_ext) * n_left
+                           + surface_areas(right_ext) * n_right) / node_area
+            costs[(n_left >= count) | (n_right >= count)] = np.inf  # no progress on a side
+            if len(costs) and costs.min() < best_cost:
+                best_cost, best_plane = float(costs.min()), (axis, float(candidates[costs.argmin()]))
+        if best_plane is None:
+            return None
+        axis, position = best_plane  # bound counts are upper bounds: both sides shrink
+        return (axis, position, *self._distribute(region, prims, axis, position))
+
+    def _distribute(self, region: AABB, prims: tuple[int, ...], axis: int,
+                    position: float) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        """The shapes of each side, conservatively: every padded half a shape touches.
+
+        A shape whose bounds lie clear of the plane goes to its side.  A shape
+        whose bounds straddle it is connected, so it crosses the plane; if its
+        bounds fit in the region along the other axes it crosses inside the
+        region and belongs to both sides.  Only the others need ``overlaps_box``.
+        """
+        index = np.array(prims, dtype=np.int64)
+        los, his = self._lo[index], self._hi[index]
+        outer = region.padded(self.pad)
+        within = (los >= outer.lo) & (his <= outer.hi)
+        within[:, axis] = True
+        only_left = his[:, axis] < position - self.pad
+        only_right = los[:, axis] > position + self.pad
+        both = ~only_left & ~only_right & within.all(axis=1)
+        left_box, right_box = (half.padded(self.pad) for half in halves(region, axis, position))
+        left: list[int] = []
+        right: list[int] = []
+        for i, shape_index in enumerate(prims):
+            on_left, on_right = not only_right[i], not only_left[i]
+            if on_left and on_right and not both[i]:
+                # The shape touches the region, so it touches one half at least; a
+                # half holding its centroid (a point of it) needs no test either.
+                shape, centroid = self.scene[shape_index], self._centroids[shape_index]
+                on_left = left_box.contains(centroid) or shape.overlaps_box(left_box)
+                on_right = (not on_left or right_box.contains(centroid)
+                            or shape.overlaps_box(right_box))
+            if on_left:
+                left.append(shape_index)
+            if on_right:
+                right.append(shape_index)
+        return tuple(left), tuple(right)
+
+    # What a viewer or lesson reads ---------------------------------------
+
+    def _view(self, node_id: int) -> NodeView:
+        node = self._nodes[node_id]
+        plane = None
+        if not node.is_leaf:
+            plane = Plane(np.eye(self.scene.dim)[node.axis], node.position)
+        return NodeView(id=node_id, name=str(node_id + 1), depth=node.depth, bounds=node.region,
+                        children=() if node.is_leaf else (node.left, node.right),
+                        primitives=node.primitives, parent=node.parent, plane=plane)
+
+    def nodes(self) -> list[NodeView]:
+        """Every node in build (preorder) order; ``children`` is ``(left, right)``."""
+        return list(self._views)
+
+    def build_steps(self) -> list[BuildStep]:
+        """The splits in the order the build made them: ``(node id, axis, position)``."""
+        return [BuildStep(i, n.axis, n.position) for i, n in enumerate(self._nodes) if not n.is_leaf]
+
+    def regions_of(self, primitive: int) -> list[int]:
+        """The ids of the leaves listing ``primitive`` (more than one if it straddles a plane)."""
+        return [i for i, n in enumerate(self._nodes) if n.is_leaf and primitive in n.primitives]
+
+    # Traversal -----------------------------------------------------------
+
+    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+        self.check_ray(ray)
+        rec = recorder
+        root = self._nodes[0]
+        interval = None if root.region.is_empty else root.region.intersect(ray)
+        if rec:
+            text = (f"Test the root region: t from {fmt(interval[0])} to {fmt(interval[1])}"
+                    if interval else "Test the root region: missed")
+            rec.emit(EventKind.BOX_TEST, text, line=4, node=0, t_range=interval,
+                     hit=interval is not None, interval=list(interval) if interval else None)
+        if interval is None:                                     # if( no intersection )
+            return self.finish(None, rec, line=5, narration="Missed the root region. No intersection!")
+        best = self._visit(ray, 0, interval[0], interval[1], None, rec)  # min_t = inf at first
+        return self.finish(best, rec, line=7)                    # return { min_t , first_shape }
+
+    def _visit(self, ray: Ray, node_id: int, t0: float, t1: float, best: Hit | None,
+               rec: Recorder | None) -> Hit | None:
+        """``RayTreeIntersect( ray , node , t0 , t1 )``: returns the new best hit."""
+        node = self._nodes[node_id]
+        if rec:
+            shapes = ", ".join(self.scene[i].name() for i in node.primitives) or "no shapes"
+            what = f"leaf {node_id + 1} ({shapes})" if node.is_leaf else f"node {node_id + 1}"
+            rec.emit(EventKind.NODE_ENTER, f"Enter {what}, t from {fmt(t0)} to {fmt(t1)}",
+                     line=10, node=node_id, t_range=(t0, t1))
+        if node.is_leaf:                                         # if( node is a leaf )
+            for index in node.primitives:                        # foreach shape in node
+                hit = self.test_primitive(ray, index, rec, line=16, node=node_id, t_range=(t0, t1))
+                if hit is not None and closer(hit.t, index, best):
+                    best = hit
+                    self.record_best(best, rec, line=17, node=node_id)
+            return best
+        axis, position = node.axis, node.position
+        o, v = float(ray.origin[axis]), float(ray.direction[axis])
+        plane = f"Split at {AXES[axis]} = {fmt(position)}"
+        if v == 0.0:                                             # parallel: never crosses
+            side = "right" if o >= position else "left"
+            if rec:
+                rec.emit(EventKind.SPLIT, f"{plane}: the ray is parallel to it, test only the {side}",
+                         line=22, node=node_id, t_range=(t0, t1), side=side, t_split=None,
+                         visit=[side])
+            child = node.right if side == "right" else node.left
+            return self._visit(ray, child, t0, t1, best, rec)
+        t_split = (position - o) / v
+        near, far = (node.left, node.right) if v > 0 else (node.right, node.left)
+        near_side, far_side = ("left", "right") if v > 0 else ("right", "left")
+        if t_split >= t1:                                        # crosses after t1: near only
+            if rec:
+                rec.emit(EventKind.SPLIT, f"{plane}: the ray crosses it at t = {fmt(t_split)}, after "
+                         f"t1 = {fmt(t1)}: test only near ({near_side})", line=26, node=node_id,
+                         t_range=(t0, t1), side=near_side, t_split=t_split, visit=[near_side])
+            return self._visit(ray, near, t0, t1, best, rec)
+        if t_split <= t0:                                        # crossed before t0: far only
+            if rec:
+                rec.emit(EventKind.SPLIT, f"{plane}: the ray crosses it at t = {fmt(t_split)}, before "
+                         f"t0 = {fmt(t0)}: test only far ({far_side})", line=27, node=node_id,
+                         t_range=(t0, t1), side=near_side, t_split=t_split, visit=[far_side])
+            return self._visit(ray, far, t0, t1, best, rec)
+        if rec:
+            rec.emit(EventKind.SPLIT, f"{plane}: test near ({near_side}) first, then far ({far_side})",
+                     line=28, node=node_id, t_range=(t0, t1), side=near_side, t_split=t_split,
+                     visit=[near_side, far_side])
+            rec.defer(far)
+        best = self._visit(ray, near, t0, t_split, best, rec)   # recurse down near child first
+        if best is not None and best.t <= t_split:               # a hit before the plane: done
+            if rec:
+                rec.emit(EventKind.PRUNE, f"Intersection with {best.label} at t = {fmt(best.t)} is "
+                         f"before the plane: skip far ({far_side})", line=29, node=far,
+                         t_range=(t_split, t1),
+                         reason=f"min_t = {fmt(best.t)} <= t_split = {fmt(t_split)}")
+            return best
+        return self._visit(ray, far, t_split, t1, best, rec)    # otherwise test the far child
