@@ -237,6 +237,14 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     view = _view_box(scene, trace)
     volume_states = _volume_states(structure, event)
     shape_states = _shape_states(structure, event)
+    built: set[int] | None = None
+    if trace.ray is None and trace.point is None:  # a build, node by node: show what exists so far
+        built = {e.node for e in trace.events[: step + 1] if e.node is not None}
+        volume_states = {node_id: State.UNTESTED for node_id in volume_states}
+        if event.node is not None:
+            volume_states[event.node] = State.TESTING
+            for i in _below(structure.nodes(), event.node):
+                shape_states[i] = State.TESTING
     best = event.best[1] if event.best is not None else None
     triangles = triangle_states = None
     if scene.dim == 3:
@@ -252,7 +260,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     volumes = []
     pending = set(event.pending)
     for node in structure.nodes():
-        if node.bounds is None or node.bounds.is_empty:
+        if node.bounds is None or node.bounds.is_empty or (built is not None and node.id not in built):
             continue
         polygon = None
         if structure.kind == "bsp" and scene.dim == 2:
@@ -276,7 +284,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     elif trace.point is not None:
         p = tuple(float(x) for x in trace.point)
         ray_item = RayItem(p, p, None, p if event.best is not None else None, point_query=True)
-    return DrawList(scene.dim, view, shapes, volumes, _planes(structure, view, volume_states), ray_item,
+    planes = [p for p in _planes(structure, view, volume_states) if built is None or p.node in built]
+    return DrawList(scene.dim, view, shapes, volumes, planes, ray_item,
                     title, event.narration, caption, step, len(trace.events),
                     counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
                     triangles=triangles, triangle_states=triangle_states,
