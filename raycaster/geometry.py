@@ -108,6 +108,8 @@ class Ray:
         object.__setattr__(self, "t_min", t_min)
         object.__setattr__(self, "t_max", t_max)
         object.__setattr__(self, "inv_direction", inv)
+        # Plain-float copies for the slab test (Python floats overflow to inf quietly).
+        object.__setattr__(self, "_floats", (tuple(origin.tolist()), tuple(direction.tolist()), tuple(inv.tolist())))
 
     @property
     def dim(self) -> int:
@@ -297,10 +299,12 @@ class AABB:
             return None
         t_near, t_far = ray.t_min, ray.t_max
         pad = 2.0 * gamma(3)
+        origin, direction, inverse = ray._floats  # type: ignore[attr-defined]
+        box_lo, box_hi = self.lo.tolist(), self.hi.tolist()
         for axis in range(ray.dim):
-            o, d = ray.origin[axis], ray.direction[axis]
-            lo, hi = self.lo[axis], self.hi[axis]
-            inv = ray.inv_direction[axis]
+            o, d = origin[axis], direction[axis]
+            lo, hi = box_lo[axis], box_hi[axis]
+            inv = inverse[axis]
             if d == 0.0 or math.isinf(inv):
                 # Parallel to this slab (or so nearly that 1/d overflows): inside it always, or never.
                 if o < lo or o > hi:
