@@ -46,7 +46,7 @@ def main() -> None:
         start = time.perf_counter()
         bvh = build("bvh", scene, leaf_size=4)
         results["3d_bvh_build_s"] = time.perf_counter() - start
-        trace = bvh.trace(Ray((2.5, 1.5, 2.5), (-1.0, -0.55, -0.9)))
+        trace = bvh.trace(Ray((2.5, 1.5, 2.5), (-1.5, -1.5, -2.5)))
         dls = [draw_list(scene, bvh, trace, k % len(trace.events), title="torus")
                for k in range(args.frames)]
         results["3d_triangles"] = len(scene)

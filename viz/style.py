@@ -106,3 +106,7 @@ def font_path() -> str:
     from matplotlib import font_manager
 
     return font_manager.findfont(font_manager.FontProperties(family="DejaVu Sans"), fallback_to_default=True)
+
+#: A 3D frame with more boxes than this draws only those the ray touched
+#: (tested, hit, missed, pruned) and the root: thousands of grey boxes read as noise.
+MAX_3D_QUIET_BOXES = 256

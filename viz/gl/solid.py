@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from viz import style
-from viz.drawlist import STATE_CODES, DrawList
+from viz.drawlist import State, STATE_CODES, DrawList
 from viz.gl.camera import Camera3D
 from viz.gl.shaders import (DASH_CODES, FRAGMENT_LINE, FRAGMENT_MESH, GEOMETRY_LINE, VERTEX_LINE,
                             VERTEX_MESH)
@@ -72,13 +72,25 @@ def lines(dl: DrawList, cam: Camera3D, lay: Layout, texts: list[Text]) -> tuple[
     if dl.triangles is not None and 0 < len(dl.triangles) <= MAX_EDGE_TRIANGLES:
         tri = np.asarray(dl.triangles, float)
         add(tri.reshape(-1, 3), np.roll(tri, -1, axis=1).reshape(-1, 3), rgba(style.GREY), 1.5 * u, 0.0)
-    for v in sorted(dl.volumes, key=lambda v: v.depth):
-        lk = style.look(v.state)
-        lo, hi = np.asarray(v.lo, float), np.asarray(v.hi, float)
-        corners = np.array([[(lo, hi)[i][0], (lo, hi)[j][1], (lo, hi)[k][2]]
-                            for i in (0, 1) for j in (0, 1) for k in (0, 1)])
-        add(corners[BOX_EDGES[:, 0]], corners[BOX_EDGES[:, 1]], rgba(lk.color), lk.width * u, DASH_CODES[lk.dash])
-        if v.name and len(dl.volumes) <= 32:
+    volumes = dl.volumes
+    if len(volumes) > style.MAX_3D_QUIET_BOXES:   # a big tree: only the boxes the ray touched
+        volumes = [v for v in volumes if v.state not in (State.UNTESTED, State.SKIPPED) or v.depth == 0]
+    for state in State:   # one batch of boxes per look, all edges at once
+        group = [v for v in volumes if v.state is state]
+        if not group:
+            continue
+        lk = style.look(state)
+        lo = np.array([v.lo for v in group], float)[:, None, :]
+        hi = np.array([v.hi for v in group], float)[:, None, :]
+        pick = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=bool)
+        corners = np.where(pick[None, :, :], hi, lo)                       # (n, 8, 3)
+        add(corners[:, BOX_EDGES[:, 0]].reshape(-1, 3), corners[:, BOX_EDGES[:, 1]].reshape(-1, 3),
+            rgba(lk.color), lk.width * u, DASH_CODES[lk.dash])
+    if len(dl.volumes) <= 32:
+        for v in dl.volumes:
+            if not v.name:
+                continue
+            lo, hi = np.asarray(v.lo, float), np.asarray(v.hi, float)
             at, front = cam.project(np.array([[lo[0], hi[1], hi[2]]]))
             if front[0]:
                 texts.append(Text(v.name, (float(at[0, 0]), float(at[0, 1]) - 0.6 * style.LEGEND_SIZE * u),
