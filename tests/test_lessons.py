@@ -142,3 +142,30 @@ def test_lessons_ship_in_the_wheel(tmp_path: Path) -> None:
     names = zipfile.ZipFile(wheel).namelist()
     for lesson_id in LESSON_IDS:
         assert f"lessons/{lesson_id}.toml" in names
+
+
+def test_mesh_path_resolves_relative_to_the_lesson(tmp_path: Path) -> None:
+    import trimesh
+
+    folder = tmp_path / "course"
+    (folder / "meshes").mkdir(parents=True)
+    trimesh.creation.icosphere(subdivisions=1).export(folder / "meshes" / "ball.obj")
+    lesson_file = folder / "ball.toml"
+    lesson_file.write_text(
+        'id = "ball"\ntitle = "A ball"\nslides = ["x"]\n\n[scene]\nmesh = "meshes/ball.obj"\n\n'
+        '[structure]\nkind = "bvh"\n\n[[queries]]\nray = { origin = [0.0, 0.0, 5.0], direction = [0.0, 0.0, -1.0] }\n'
+        '[queries.expect]\nhit = "T0"\n', encoding="utf-8")
+    run = run_lesson(find_lesson(str(lesson_file)))
+    assert len(run.scene) == 80
+    hit = run.queries[0].trace.hit
+    assert hit is not None and abs(hit.point[2] - 1.0) < 0.1
+
+
+def test_broken_mesh_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    (tmp_path / "broken.obj").write_text("v 0 0 0\nf 1 2 3 this is not a mesh\n")
+    lesson_file = tmp_path / "broken.toml"
+    lesson_file.write_text('id = "broken"\ntitle = "x"\nslides = ["x"]\n[scene]\nmesh = "broken.obj"\n'
+                           '[structure]\nkind = "bvh"\n', encoding="utf-8")
+    assert main(["trace", str(lesson_file)]) == 1
+    err = capsys.readouterr().err
+    assert "scene.mesh" in err and len(err.strip().splitlines()) == 1
