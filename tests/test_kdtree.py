@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
-from raycaster import AABB, Circle, EventKind, Polygon, Ray, Scene, Segment, Sphere, Triangle, build
+from raycaster import Circle, EventKind, Polygon, Ray, Scene, Segment, Sphere, Triangle, build
 from raycaster.hit import Hit
 from raycaster.structures.kdtree import KdTree
 

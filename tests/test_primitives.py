@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 
 from raycaster import Circle, Polygon, Ray, Scene, Segment, Sphere, Triangle
 from raycaster.geometry import AABB
-from raycaster.primitives.base import INSIDE_TOLERANCE
 from raycaster.scene import default_label
 
 from strategies import floats, lattice, points, rays, shapes2d, shapes3d

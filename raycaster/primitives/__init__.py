@@ -1,8 +1,9 @@
 """Ray-primitive tests, exactly as the slides teach them."""
 
 from raycaster.primitives.base import Primitive, PrimitiveHit
-from raycaster.primitives.shapes2d import Circle, Polygon, Segment
-from raycaster.primitives.shapes3d import Sphere, Triangle
+from raycaster.primitives.balls import Circle, Sphere
+from raycaster.primitives.shapes2d import Polygon, Segment
+from raycaster.primitives.shapes3d import Triangle
 
 __all__ = ["Primitive", "PrimitiveHit", "Segment", "Circle", "Polygon", "Triangle", "Sphere",
            "primitive_from_dict"]

@@ -10,7 +10,6 @@ from numpy.typing import ArrayLike
 
 from raycaster.geometry import AABB, Ray, Vector, as_point
 from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE, Primitive, PrimitiveHit, cross3, dot
-from raycaster.primitives.shapes2d import ball_overlaps_box, intersect_ball
 
 TriangleMethod = Literal["area", "moller"]
 
@@ -180,39 +179,3 @@ class Triangle(Primitive):
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "label": self.label, "vertices": self.vertices.tolist()}
-
-
-class Sphere(Primitive):
-    """The sphere of ``radius`` around ``center`` (hit on its surface)."""
-
-    kind = "sphere"
-
-    def __init__(self, center: ArrayLike, radius: float, label: str | None = None) -> None:
-        self.center = _point3(center, f"sphere {label}" if label else "sphere center")
-        self.radius = float(radius)
-        if not math.isfinite(self.radius) or self.radius <= 0:
-            raise ValueError(f"sphere {label or ''} radius must be a positive number, got {radius}")
-        self.label = label
-
-    @property
-    def dim(self) -> int:
-        return 3
-
-    def bounds(self) -> AABB:
-        return AABB(self.center - self.radius, self.center + self.radius)
-
-    def centroid(self) -> Vector:
-        return self.center
-
-    def intersect(self, ray: Ray) -> PrimitiveHit | None:
-        return intersect_ball(ray, self.center, self.radius)
-
-    def overlaps_box(self, box: AABB) -> bool:
-        return ball_overlaps_box(self.center, self.radius, box)
-
-    def contains_point(self, point: Vector, tolerance: float = 1e-9) -> bool:
-        return bool(np.linalg.norm(point - self.center) <= self.radius + tolerance)
-
-    def to_dict(self) -> dict[str, Any]:
-        return {"kind": self.kind, "label": self.label, "center": self.center.tolist(),
-                "radius": self.radius}
