@@ -50,3 +50,26 @@ def layout(drawlist: DrawList, width: int, height: int) -> Layout:
     return Layout(width, height, (x0, y0, x1, y1), (x1 + margin, y0, width - margin, y1),
                   (margin, 0.025 * height), (margin, y1 + 0.02 * height), (margin, y1 + 0.09 * height),
                   scale, offset)
+
+
+def legend_rows(dl: DrawList) -> list[tuple[str, object]]:
+    """The legend's rows, the same in every output: ``(label, a State or the
+    kind of swatch: "ray", "part", "hit", "plane" or "pending")``.
+
+    On a 3D mesh, states painted alike share one row ("untested, skipped").
+    """
+    rows: list[tuple[str, object]] = [(label, state) for state, label in dl.legend]
+    if dl.dim == 3:
+        merged: dict[tuple, list] = {}
+        for label, state in rows:
+            merged.setdefault(style.mesh_color(state), [[], state])[0].append(label)  # type: ignore[arg-type]
+        rows = [(", ".join(labels), state) for labels, state in merged.values()]
+    if dl.ray is not None and not dl.ray.point_query:
+        rows += [("ray", "ray"), ("part under test", "part")]
+    if dl.ray is not None:
+        rows.append(("query point" if dl.ray.point_query else "closest hit", "hit"))
+    if dl.planes:
+        rows.append(("split line", "plane"))
+    if any(not v.leaf for v in dl.volumes):   # a tree: nodes wait on a stack (the same rows every step)
+        rows.append(("pending (to visit)", "pending"))
+    return rows

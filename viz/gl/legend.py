@@ -9,26 +9,7 @@ from viz import style
 from viz.drawlist import DrawList, State
 from viz.gl.tessellate import Batch, arrow, fill_triangles, marker, rgba, stroke
 from viz.gl.text import Text, text_width, wrap
-from viz.layout import Layout
-
-
-def _rows(dl: DrawList) -> list[tuple[str, object]]:
-    """The legend's rows: (label, a State or the kind of swatch)."""
-    rows: list[tuple[str, object]] = [(label, state) for state, label in dl.legend]
-    if dl.dim == 3:   # states painted alike on a mesh share one row ("untested, skipped")
-        merged: dict[tuple, list] = {}
-        for label, state in rows:
-            merged.setdefault(style.mesh_color(state), [[], state])[0].append(label)
-        rows = [(", ".join(labels), state) for labels, state in merged.values()]
-    if dl.ray is not None and not dl.ray.point_query:
-        rows += [("ray", "ray"), ("part under test", "part")]
-    if dl.ray is not None:
-        rows.append(("query point" if dl.ray.point_query else "closest hit", "hit"))
-    if dl.planes:
-        rows.append(("split line", "plane"))
-    if any(not v.leaf for v in dl.volumes):   # a tree: nodes wait on a stack (the same rows every step)
-        rows.append(("pending (to visit)", "pending"))
-    return rows
+from viz.layout import Layout, legend_rows
 
 
 def paint_legend(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> None:
@@ -47,7 +28,7 @@ def paint_legend(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> 
     """
     x0, y0, x1, _ = lay.legend
     u = lay.unit
-    rows = _rows(dl)
+    rows = legend_rows(dl)
     size = style.LEGEND_SIZE * u
     swatch = 2.0 * size
     widest = max([text_width(label, size) for label, _ in rows] + [1.0])

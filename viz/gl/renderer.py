@@ -43,22 +43,33 @@ def check_size(size: tuple[int, int]) -> tuple[int, int]:
 
 
 class FrameRenderer:
-    """One headless GL context (EGL), reused for every frame it renders.
+    """One GL context, reused for every frame it renders: its own headless one
+    (EGL), or a window's.
 
     Parameters
     ----------
     samples : int
         MSAA samples wanted; capped by what the driver offers (llvmpipe: 4).
+    ctx : moderngl.Context, optional
+        A context to draw with instead of a new headless one, e.g. the
+        viewer window's (``moderngl.create_context()``).  The renderer draws
+        into its own framebuffers and leaves the caller's framebuffer bound
+        again after each frame; :meth:`close` does not release a context it
+        was given.
     """
 
-    def __init__(self, samples: int = 4) -> None:
+    def __init__(self, samples: int = 4, ctx: object | None = None) -> None:
         import moderngl
 
         self._gl = moderngl
-        try:
-            self.ctx = moderngl.create_standalone_context(backend="egl", require=330)
-        except Exception as error:  # no EGL / no GL driver: say so in one line
-            raise RuntimeError(f"cannot create an offscreen OpenGL context through EGL: {error}") from None
+        self._own_ctx = ctx is None
+        if ctx is not None:
+            self.ctx = ctx
+        else:
+            try:
+                self.ctx = moderngl.create_standalone_context(backend="egl", require=330)
+            except Exception as error:  # no EGL / no GL driver: say so in one line
+                raise RuntimeError(f"cannot create an offscreen OpenGL context through EGL: {error}") from None
         self.samples = min(int(samples), int(self.ctx.max_samples))
         if self.samples < 2:
             self.samples = 0
@@ -85,9 +96,16 @@ class FrameRenderer:
 
     def close(self) -> None:
         """Release the GL context and everything in it."""
+        for objects in self._targets.values():
+            for obj in objects:
+                obj.release()
         self._targets.clear()
+        cached = getattr(self._solid, "_mesh_cache", None)   # a shared context outlives us: free the mesh
+        if cached is not None and not self._own_ctx:
+            cached[1].release()
         self._solid.forget()
-        self.ctx.release()
+        if self._own_ctx:
+            self.ctx.release()
 
     def __enter__(self) -> "FrameRenderer":
         return self
@@ -103,6 +121,15 @@ class FrameRenderer:
         straight (un-premultiplied); otherwise alpha is 255 everywhere.
         """
         width, height = check_size(size)
+        if self._own_ctx:
+            # Several headless renderers may live in one thread: make ours current.
+            with self.ctx:
+                return self._render(drawlist, width, height, transparent)
+        return self._render(drawlist, width, height, transparent)
+
+    def _render(self, drawlist: DrawList, width: int, height: int, transparent: bool) -> Image.Image:
+        """:meth:`render` with this renderer's context current."""
+        caller_fbo = None if self._own_ctx else (self.ctx.fbo or self.ctx.screen)   # the window's, rebound after the frame
         lay = layout(drawlist, width, height)
         scene, batch = Batch(), Batch()   # scene: clipped to the drawing area
         texts: list[Text] = []
@@ -148,6 +175,8 @@ class FrameRenderer:
         pixels = np.frombuffer(plain.read(components=4, alignment=1), dtype=np.uint8)
         for obj in released:
             obj.release()
+        if caller_fbo is not None:
+            caller_fbo.use()
         rgba_pixels = pixels.reshape(height, width, 4)[::-1].copy()
         if transparent:
             rgba_pixels = unpremultiply(rgba_pixels)

@@ -6,30 +6,17 @@ from __future__ import annotations
 from matplotlib.patches import Rectangle
 
 from viz import style
-from viz.drawlist import DrawList, State
+from viz.drawlist import State
+from viz.layout import legend_rows
 from viz.vector.canvas import DASHES, Canvas, gid
 from viz.vector.text import cut, text_width, wrap
-
-
-def _rows(d: DrawList) -> list[tuple[str, object]]:
-    """The legend's rows: (label, a State or the kind of swatch)."""
-    rows: list[tuple[str, object]] = [(label, state) for state, label in d.legend]
-    if d.ray is not None and not d.ray.point_query:
-        rows += [("ray", "ray"), ("part under test", "part")]
-    if d.ray is not None:
-        rows.append(("query point" if d.ray.point_query else "closest hit", "hit"))
-    if d.planes:
-        rows.append(("split line", "plane"))
-    if any(not v.leaf for v in d.volumes):   # a tree: nodes wait on a stack (the same rows every step)
-        rows.append(("pending (to visit)", "pending"))
-    return rows
 
 
 def paint_legend(c: Canvas) -> None:
     """The legend column: a swatch and a label per row, shrunk to fit; then the counters."""
     x0, y0, x1, _ = c.frame.legend
     u, d = c.u, c.d
-    rows = _rows(d)
+    rows = legend_rows(d)
     size = style.LEGEND_SIZE * u
     widest = max([text_width(label, size) for label, _ in rows] + [1.0])
     size *= min(1.0, (x1 - x0 - 2.6 * size) / widest)      # shrink to fit a narrow legend column
