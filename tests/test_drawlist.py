@@ -66,3 +66,13 @@ def test_3d_draw_list_carries_triangles_and_camera() -> None:
                    camera=run.lesson.spec.camera.model_dump())
     assert dl.triangles is not None and dl.triangles.shape == (1, 3, 3)
     assert dl.camera["eye"] == [2.5, 1.5, 4.0]
+
+
+def test_step_counter_counts_the_slides_steps() -> None:
+    run = run_lesson(find_lesson("bsp-example-3"))
+    trace = run.queries[0].trace
+    counters = [draw_list(run.scene, run.structure, trace, k).counter for k in range(len(trace.events))]
+    keys = [c for c, e in zip(counters, trace.events) if e.key]
+    assert keys == [f"step {k} / 11" for k in range(1, 12)]
+    assert counters[0] == "step 0.1 / 11"          # "Enter node 1" comes before the first key step
+    assert all(c.count(".") == 1 for c, e in zip(counters, trace.events) if not e.key)

@@ -68,7 +68,7 @@ def test_svg_has_every_label_and_the_narration_as_text(bsp3: list[DrawList], tmp
     joined = " ".join(texts)
     assert frame.narration and frame.narration in joined
     assert frame.title in joined and frame.caption in joined
-    assert f"step 4 / {frame.steps}" in texts
+    assert frame.counter in texts and frame.counter.startswith("step ")
     for _, label in frame.legend:
         assert label in texts
     assert "DejaVuSans-" not in out.read_text()     # no glyphs drawn as paths
@@ -103,7 +103,7 @@ def test_pdf_has_one_page_per_draw_list_with_text_as_text(bsp3: list[DrawList], 
     for frame in bsp3:
         assert frame.narration in joined
     for k in range(len(bsp3)):
-        assert f"step {k + 1} / {len(bsp3)}" in texts
+        assert bsp3[k].counter in texts
 
 
 def test_pdf_of_a_bvh_lesson(tmp_path: Path) -> None:

@@ -90,10 +90,36 @@ def cmd_export(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_show(args: argparse.Namespace) -> int:
+    """Open the viewer window on a lesson or a mesh file (one line and status 1 without a display)."""
+    from viz.display import NO_DISPLAY, has_display
+
+    if not has_display():
+        print(NO_DISPLAY, file=sys.stderr)
+        return 1
+    from viz.app import show
+
+    return show(args.source)
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
-    """The main job: for now, the narration of the BSP ray query (Example 3)."""
-    print("rayviz demo: BSP tree, Example 3 — a ray query, step by step\n")
-    return cmd_trace(argparse.Namespace(lesson="bsp-example-3", query=None, jsonl=False, all=True))
+    """The viewer on the first lesson; without a display, its PNG frames in ``out/demo``."""
+    from viz.display import has_display
+
+    if has_display():
+        return cmd_show(argparse.Namespace(source=None))
+    from pathlib import Path
+
+    from lessons.loader import builtin_lessons
+    from lessons.runner import run_lesson
+    from viz.export import export
+
+    lesson = builtin_lessons()[0]
+    out = Path("out") / "demo"
+    written = export(run_lesson(lesson), out, fmt="png", force=True, progress=False)
+    print(f"rayviz demo: no display, so the frames of lesson {lesson.id!r} "
+          f"({len(written)} PNG files) were written to {out}/")
+    return 0
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -120,7 +146,13 @@ def make_parser() -> argparse.ArgumentParser:
     export.add_argument("--all", action="store_true", help="also the bookkeeping steps between the slide's steps")
     export.add_argument("--dpi", type=int, default=144, help="DPI written into PNG files")
     export.set_defaults(func=cmd_export)
-    sub.add_parser("demo", help="run the main demo").set_defaults(func=cmd_demo)
+    show = sub.add_parser("show", help="open the interactive viewer on a lesson or a mesh")
+    show.add_argument("source", nargs="?", default=None,
+                      help="a lesson id, a .toml lesson, or a mesh file (OBJ/PLY/STL/GLB/OFF); "
+                           "default: the first lesson")
+    show.set_defaults(func=cmd_show)
+    sub.add_parser("demo", help="open the viewer on the first lesson (no display: write its frames)"
+                   ).set_defaults(func=cmd_demo)
     return parser
 
 

@@ -104,6 +104,9 @@ class DrawList:
     caption: str
     step: int
     steps: int
+    #: "step k / n" in the slide's steps, as ``rayviz trace`` numbers them; a
+    #: bookkeeping step after key step k reads "step k.1 / n", "k.2" ...
+    counter: str = ""
     legend: list[tuple[State, str]] = field(default_factory=lambda: list(LEGEND))
     counters: dict[str, int] = field(default_factory=dict)
     #: True when the volumes partition space (grid, octree, k-d, BSP cells)
@@ -286,10 +289,23 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         ray_item = RayItem(p, p, None, p if event.best is not None else None, point_query=True)
     planes = [p for p in _planes(structure, view, volume_states) if built is None or p.node in built]
     return DrawList(scene.dim, view, shapes, volumes, planes, ray_item,
-                    title, event.narration, caption, step, len(trace.events),
+                    title, event.narration, caption, step, len(trace.events), step_counter(trace, step),
                     counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
                     triangles=triangles, triangle_states=triangle_states,
                     camera=(camera or default_camera(view)) if scene.dim == 3 else None)
+
+
+def step_counter(trace: Trace, step: int) -> str:
+    """``"step k / n"`` over the key steps; ``"step k.j / n"`` for the j-th
+    bookkeeping step after key step k."""
+    keys = [k for k, e in enumerate(trace.events) if e.key]
+    if not keys:
+        return f"step {step + 1} / {len(trace.events)}"
+    done = [k for k in keys if k <= step]
+    if trace.events[step].key:
+        return f"step {len(done)} / {len(keys)}"
+    since = step - (done[-1] if done else -1)
+    return f"step {len(done)}.{since} / {len(keys)}"
 
 
 def _triangle_array(scene: Scene) -> np.ndarray:

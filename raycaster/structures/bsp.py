@@ -156,6 +156,9 @@ class BSP(Structure):
                 queue.append((self._add_child(node_id, side), part))
 
     def _choose_plane(self, items: list, depth: int) -> tuple[Plane, list, list] | None:
+        """The candidate plane that cuts the fewest shapes and best balances the
+        sides; candidates are scored on a sample of at most 64 shapes, and only
+        the winner splits them all."""
         candidates: list[Plane] = []
         step = max(1, len(items) // 12)
         for index, _ in items[::step]:
@@ -164,16 +167,19 @@ class BSP(Structure):
         axis = axis_plane(centroids, depth)
         if axis is not None:
             candidates.append(axis)
-        best, best_score = None, math.inf
-        n = len(items)
+        sample = items[:: max(1, len(items) // 64)]
+        scored = []
         for plane in candidates:
+            left, right = self._split_items(sample, plane)
+            if len(left) < len(sample) or len(right) < len(sample) or len(sample) < len(items):
+                score = 4 * (len(left) + len(right) - len(sample)) + abs(len(left) - len(right))
+                scored.append((score, len(scored), plane))
+        n = len(items)
+        for _, _, plane in sorted(scored, key=lambda s: (s[0], s[1])):
             left, right = self._split_items(items, plane)
-            if len(left) >= n or len(right) >= n:
-                continue  # no progress on one side
-            score = 4 * (len(left) + len(right) - n) + abs(len(left) - len(right))
-            if score < best_score:
-                best, best_score = (plane, left, right), score
-        return best
+            if len(left) < n and len(right) < n:  # progress on both sides
+                return plane, left, right
+        return None
 
     def nodes(self) -> list[NodeView]:
         views = []

@@ -85,6 +85,12 @@ def split_shape(primitive: Primitive, points: np.ndarray, plane: Plane,
         distance = plane.phi(points[0]) / float(np.linalg.norm(plane.normal))
         reach = primitive.radius + pad
         return (points if distance <= reach else None), (points if distance >= -reach else None)
+    values = points @ plane.normal - plane.d
+    reach = pad * float(np.sqrt(plane.normal @ plane.normal))
+    if values.min() > reach:
+        return None, points   # wholly on the right
+    if values.max() < -reach:
+        return points, None   # wholly on the left
     left = _clip_points(points, [(plane, -1)], pad)
     right = _clip_points(points, [(plane, +1)], pad)
     return (left if len(left) else None), (right if len(right) else None)

@@ -85,7 +85,7 @@ def paint_captions(dl: DrawList, lay: Layout, texts: list[Text]) -> None:
     """
     w, h, u = lay.width, lay.height, lay.unit
     margin = lay.title_at[0]
-    counter = f"step {dl.step + 1} / {dl.steps}" if dl.steps else ""
+    counter = dl.counter
     counter_size = style.CAPTION_SIZE * u
     counter_w = text_width(counter, counter_size) if counter else 0.0
     title_size = style.TITLE_SIZE * u

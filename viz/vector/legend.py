@@ -66,7 +66,7 @@ def paint_words(c: Canvas) -> None:
     """
     f, u, d = c.frame, c.u, c.d
     w, h, margin = f.width, f.height, f.title_at[0]
-    counter = f"step {d.step + 1} / {d.steps}" if d.steps else ""
+    counter = d.counter
     counter_w = text_width(counter, style.CAPTION_SIZE * u) if counter else 0.0
     room = w - 2 * margin - counter_w - 2 * style.CAPTION_SIZE * u
     if d.title:

@@ -1,0 +1,192 @@
+"""``rayviz show``: the interactive viewer (imgui-bundle, a GLFW window, a moderngl canvas).
+
+The window is a dock space: the canvas in the middle, the build, ray and
+counters on the left, the narration and the structure tree on the right, the
+timeline under the canvas.  Each window is one ``gui_*`` function of
+:mod:`viz.panels` / :mod:`viz.panels_edit`; all of them read and change one
+:class:`~viz.app_state.AppState`.  Presenter keys (a clicker sends
+PageDown/PageUp/B) are handled here, once a frame, before the windows.
+
+:func:`runner_params` sets the app up without running it, so a test can run
+it under imgui's test engine (``imgui_bundle.immapp.testing.run``).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from imgui_bundle import hello_imgui, imgui, immapp
+
+from viz.app_state import AppState
+from viz.display import NO_DISPLAY, has_display, window_error
+from viz.panels import gui_blank, gui_canvas, gui_counters, gui_help, gui_narration, gui_status, gui_structure, \
+    gui_timeline
+from viz.panels_edit import gui_build, gui_ray
+from viz.sources import open_source
+
+__all__ = ["AppState", "has_display", "runner_params", "handle_keys", "toggle_fullscreen", "show", "NO_DISPLAY"]
+
+#: Window size at start (logical pixels).
+WINDOW_SIZE = (1280, 800)
+#: Font scale in presenter (fullscreen) mode.
+PRESENTER_FONT_SCALE = 1.6
+
+
+def handle_keys(state: AppState) -> None:
+    """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
+    B blank, F fullscreen, H help, Esc closes help and blank.  Ignored while a text field has focus."""
+    io = imgui.get_io()
+    if io.want_text_input:
+        return
+    key = imgui.Key
+    pressed = imgui.is_key_pressed
+    if state.blank:   # any key (or a click) brings the screen back; the key does nothing else
+        if any(pressed(k, False) for k in (key.b, key.escape, key.space, key.right_arrow, key.left_arrow,
+                                            key.page_down, key.page_up, key.period)):
+            state.blank = False
+        return
+    player = state.player
+    if pressed(key.right_arrow) or pressed(key.page_down):
+        player.next()
+    if pressed(key.left_arrow) or pressed(key.page_up):
+        player.back()
+    if pressed(key.space, False):
+        player.toggle()
+    if pressed(key.home, False):
+        player.first()
+    if pressed(key.end, False):
+        player.last()
+    if pressed(key.b, False) or pressed(key.period, False):   # clickers send "." or "b" for a black screen
+        state.blank = True
+    if pressed(key.h, False):
+        state.show_help = not state.show_help
+    if pressed(key.escape, False):
+        state.show_help = False
+    if pressed(key.f, False) or pressed(key.f5, False):
+        toggle_fullscreen(state)
+
+
+def toggle_fullscreen(state: AppState) -> None:
+    """The window on the whole primary monitor with large fonts, or back as it was."""
+    try:
+        import glfw
+        from imgui_bundle.glfw_utils import glfw_window_hello_imgui
+
+        window = glfw_window_hello_imgui()
+        if not state.fullscreen:
+            monitor = glfw.get_primary_monitor()
+            mode = glfw.get_video_mode(monitor)
+            state.shown["windowed"] = (*glfw.get_window_pos(window), *glfw.get_window_size(window))
+            glfw.set_window_monitor(window, monitor, 0, 0, mode.size.width, mode.size.height, mode.refresh_rate)
+        else:
+            x, y, w, h = state.shown.get("windowed", (40, 40, *WINDOW_SIZE))
+            glfw.set_window_monitor(window, None, x, y, w, h, 0)
+    except Exception as error:  # no glfw, no monitor: say so, keep running
+        state.status = f"rayviz: cannot switch to fullscreen: {error}"
+        return
+    state.fullscreen = not state.fullscreen
+    imgui.get_style().font_scale_main = PRESENTER_FONT_SCALE if state.fullscreen else 1.0
+
+
+def _dock_layout() -> tuple[list[hello_imgui.DockingSplit], list[tuple[str, str]]]:
+    """The splits of the main dock space, and which window goes where."""
+    def split(initial: str, new: str, direction: imgui.Dir, ratio: float) -> hello_imgui.DockingSplit:
+        s = hello_imgui.DockingSplit()
+        s.initial_dock, s.new_dock, s.direction, s.ratio = initial, new, direction, ratio
+        return s
+
+    splits = [split("MainDockSpace", "LeftSpace", imgui.Dir.left, 0.24),
+              split("MainDockSpace", "RightSpace", imgui.Dir.right, 0.30),
+              split("MainDockSpace", "BottomSpace", imgui.Dir.down, 0.17),
+              split("LeftSpace", "LeftMiddle", imgui.Dir.down, 0.62),
+              split("LeftMiddle", "LeftBottom", imgui.Dir.down, 0.5),
+              split("RightSpace", "RightBottom", imgui.Dir.down, 0.45)]
+    where = [("Canvas", "MainDockSpace"), ("Timeline", "BottomSpace"), ("Build", "LeftSpace"),
+             ("Ray", "LeftMiddle"), ("Counters", "LeftBottom"), ("Narration", "RightSpace"),
+             ("Structure", "RightBottom")]
+    return splits, where
+
+
+def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None = None) -> hello_imgui.RunnerParams:
+    """The app for :func:`imgui_bundle.immapp.run` (or its test engine), not yet running.
+
+    Parameters
+    ----------
+    state : AppState
+        What the windows show; ``state.canvas`` is set once the window's GL context exists.
+    on_frame : callable, optional
+        Called once a frame after the keys are handled (tests, benchmarks).
+    """
+    params = hello_imgui.RunnerParams()
+    params.app_window_params.window_title = f"rayviz — {state.title}"
+    params.app_window_params.window_geometry.size = WINDOW_SIZE
+    params.app_window_params.restore_previous_geometry = False
+    params.ini_disable = True
+    params.fps_idling.fps_idle = 15.0
+    params.imgui_window_params.default_imgui_window_type = \
+        hello_imgui.DefaultImGuiWindowType.provide_full_screen_dock_space
+    params.imgui_window_params.show_status_bar = True
+    params.imgui_window_params.show_status_fps = False
+    params.imgui_window_params.remember_status_bar_settings = False
+    splits, where = _dock_layout()
+    guis = {"Canvas": gui_canvas, "Timeline": gui_timeline, "Build": gui_build, "Ray": gui_ray,
+            "Counters": gui_counters, "Narration": gui_narration, "Structure": gui_structure}
+    windows = []
+    for label, space in where:
+        window = hello_imgui.DockableWindow()
+        window.label, window.dock_space_name = label, space
+        window.gui_function = (lambda f: (lambda: f(state)))(guis[label])
+        window.can_be_closed = False
+        if label == "Canvas":
+            window.imgui_window_flags = imgui.WindowFlags_.no_scrollbar | imgui.WindowFlags_.no_scroll_with_mouse
+        windows.append(window)
+    params.docking_params.docking_splits = splits
+    params.docking_params.dockable_windows = windows
+    params.docking_params.layout_condition = hello_imgui.DockingLayoutCondition.application_start
+
+    def post_init() -> None:
+        import moderngl
+
+        from viz.canvas import Canvas
+
+        io = imgui.get_io()   # arrows and Space are the presenter's keys, not widget navigation
+        io.config_flags &= ~imgui.ConfigFlags_.nav_enable_keyboard
+        state.canvas = Canvas(moderngl.create_context())
+
+    def before_exit() -> None:
+        if state.canvas is not None:
+            state.canvas.close()
+            state.canvas = None
+
+    def show_gui() -> None:
+        handle_keys(state)
+        state.player.tick(imgui.get_io().delta_time)
+        if on_frame is not None:
+            on_frame(state)
+        gui_help(state)
+        gui_blank(state)
+
+    params.callbacks.post_init = post_init
+    params.callbacks.before_exit = before_exit
+    params.callbacks.show_gui = show_gui
+    params.callbacks.show_status = lambda: gui_status(state)
+    return params
+
+
+def show(source: str | None = None) -> int:
+    """Open the viewer on a lesson id, a lesson file or a mesh file; returns the exit status.
+
+    Without a display this prints :data:`NO_DISPLAY` and returns 1.
+    """
+    import sys
+
+    if not has_display():
+        print(NO_DISPLAY, file=sys.stderr)
+        return 1
+    problem = window_error()
+    if problem is not None:
+        print(problem, file=sys.stderr)
+        return 1
+    state = open_source(source)
+    immapp.run(runner_params(state))
+    return 0

@@ -1,0 +1,295 @@
+"""The viewer's windows, one ``gui_*`` function each (imgui-bundle).
+
+Each function draws one window's contents from :class:`~viz.app_state.AppState`
+and changes it only through the functions of :mod:`viz.app_state` (or the
+timeline's :class:`~viz.timeline.Player`).  What a panel shows is also written
+to ``state.shown`` so a test can read what the user read.  The editing panels
+(build, ray) are in :mod:`viz.panels_edit`.
+"""
+
+from __future__ import annotations
+
+from imgui_bundle import imgui
+
+from raycaster.events import Counters
+from viz.app_state import JUMP_KINDS, AppState, node_at, select_query, set_ray
+
+#: Colour of the current pseudocode line and of the selected node's text.
+CURRENT = imgui.ImVec4(1.0, 0.78, 0.2, 1.0)
+COUNTER_NAMES = (("node_visits", "node visits"), ("box_tests", "box tests"), ("cell_visits", "cell visits"),
+                 ("primitive_tests", "primitive tests"), ("early_exits", "early exits"))
+#: Pixels around the ray's origin that grab it for dragging.
+GRAB_RADIUS = 14.0
+
+
+def gui_canvas(state: AppState) -> None:
+    """The frame of the current step, filling the window; click to pick a node, drag to move the ray.
+
+    Left-drag from the ray's origin moves it; right-drag (or shift+left-drag)
+    aims the ray at the mouse; a left click elsewhere selects the node under it.
+    """
+    canvas = state.canvas
+    if canvas is None:
+        imgui.text("(no GL context yet)")
+        return
+    avail = imgui.get_content_region_avail()
+    width, height = int(max(avail.x, 16)), int(max(avail.y, 16))
+    texture = canvas.update(state, (width, height))
+    top_left = imgui.get_cursor_screen_pos()
+    imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(width, height))
+    state.shown["canvas"] = (float(top_left.x), float(top_left.y), width, height)
+    if state.scene.dim == 2:
+        _canvas_mouse(state, top_left)
+
+
+def _canvas_mouse(state: AppState, top_left: imgui.ImVec2) -> None:
+    io = imgui.get_io()
+    canvas = state.canvas
+    local = (io.mouse_pos.x - top_left.x, io.mouse_pos.y - top_left.y)
+    world = canvas.to_world(local)
+    if world is None:
+        return
+    hovered = imgui.is_item_hovered()
+    if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.left):
+        origin_px = canvas.to_pixel(tuple(state.ray[0])) if state.ray is not None else None
+        if origin_px is not None and (origin_px[0] - local[0]) ** 2 + (origin_px[1] - local[1]) ** 2 <= GRAB_RADIUS ** 2:
+            state.dragging = "origin"
+        elif state.ray is not None and io.key_shift:
+            state.dragging = "aim"
+        else:
+            state.selected = node_at(state, world)
+            state.reveal = True
+    if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.right) and state.ray is not None:
+        state.dragging = "aim"
+    if state.dragging and state.ray is not None:
+        origin, direction = state.ray
+        if state.dragging == "origin":
+            if (world[0], world[1]) != (origin[0], origin[1]):
+                set_ray(state, [world[0], world[1]], direction)
+        else:
+            aim = [world[0] - origin[0], world[1] - origin[1]]
+            if any(aim) and aim != direction:
+                set_ray(state, origin, aim)
+        if not (imgui.is_mouse_down(imgui.MouseButton_.left) or imgui.is_mouse_down(imgui.MouseButton_.right)):
+            state.dragging = None
+
+
+def gui_timeline(state: AppState) -> None:
+    """Step, play at a speed, scrub, first/last, and jump to the next event of a kind."""
+    player = state.player
+    k, n = player.position
+    if imgui.button("|< First"):
+        player.first()
+    imgui.same_line()
+    if imgui.button("< Back"):
+        player.back()
+    imgui.same_line()
+    if imgui.button(("Pause" if player.playing else "Play") + "###play"):
+        player.toggle()
+    imgui.same_line()
+    if imgui.button("Next >"):
+        player.next()
+    imgui.same_line()
+    if imgui.button("Last >|"):
+        player.last()
+    imgui.same_line()
+    imgui.set_next_item_width(120)
+    _, player.speed = imgui.slider_float("speed", player.speed, 0.25, 8.0, "%.2f steps/s")
+    imgui.same_line()
+    changed, key_only = imgui.checkbox("key steps only", player.key_only)
+    if changed:   # stay on the same step, or on the last key step before it
+        player.key_only = key_only
+        player.seek(player.position[0])
+    imgui.set_next_item_width(-1)
+    changed, number = imgui.slider_int("##step", k, 1, max(n, 1), f"step %d of {n}")
+    if changed:
+        player.seek(number)
+    imgui.text("Jump to the next:")
+    for kind, label in JUMP_KINDS:
+        imgui.same_line()
+        if imgui.button(label):
+            player.next_of(kind)
+    if state.lesson is not None and len(state.lesson.spec.queries) > 1:
+        imgui.same_line()
+        imgui.set_next_item_width(260)
+        queries = state.lesson.spec.queries
+        if imgui.begin_combo("query", f"{state.query}. {_query_name(state, state.query)}"):
+            for number in range(1, len(queries) + 1):
+                if imgui.selectable(f"{number}. {_query_name(state, number)}", number == state.query)[0]:
+                    select_query(state, number)
+            imgui.end_combo()
+    state.shown["position"] = player.position
+
+
+def _query_name(state: AppState, number: int) -> str:
+    assert state.lesson is not None
+    spec = state.lesson.spec.queries[number - 1]
+    return spec.name or ("the build" if spec.build else "point query" if spec.point is not None else "ray query")
+
+
+def gui_narration(state: AppState) -> None:
+    """The section's caption, the step's narration and the pseudocode, its current line highlighted."""
+    event = state.player.event
+    section = _section_title(state)
+    caption = state.caption()
+    if section:
+        imgui.text_colored(CURRENT, section)
+    if caption:
+        imgui.text_wrapped(caption)
+        imgui.separator()
+    k, n = state.player.position
+    imgui.text(f"Step {k} of {n}")
+    imgui.text_wrapped(event.narration)
+    imgui.separator()
+    lines = state.trace.pseudocode
+    if lines:
+        imgui.text("Pseudocode")
+        imgui.begin_child("pseudocode", imgui.ImVec2(0, 0), imgui.ChildFlags_.borders,
+                          imgui.WindowFlags_.horizontal_scrollbar)
+        for number, line in enumerate(lines, start=1):
+            current = number == event.line
+            if current:
+                imgui.push_style_color(imgui.Col_.header, imgui.ImVec4(0.55, 0.38, 0.05, 1.0))
+            imgui.selectable(f"{number:>2}  {line}##pc{number}", current)
+            if current:
+                imgui.pop_style_color()
+                if state.shown.get("line") != number:
+                    imgui.set_scroll_here_y(0.5)
+        imgui.end_child()
+    state.shown.update(narration=event.narration, caption=caption, section=section, line=event.line)
+
+
+def _section_title(state: AppState) -> str:
+    if state.lesson is None:
+        return ""
+    title = ""
+    for section in state.lesson.spec.sections:
+        if section.query == state.query and section.step <= state.player.position[0]:
+            title = section.title
+    return title
+
+
+def gui_structure(state: AppState) -> None:
+    """The structure as a tree (or list of cells); a click selects a node and outlines it on the canvas."""
+    nodes = state.structure.nodes()
+    if not nodes:
+        imgui.text_wrapped(f"{state.kind}: no nodes; every shape is tested in turn.")
+        return
+    deepest = max(node.depth for node in nodes)
+    imgui.set_next_item_width(160)
+    _, state.max_depth = imgui.slider_int("max depth", min(state.max_depth, deepest), 0, max(deepest, 1))
+    stats = state.structure.stats()
+    imgui.text(f"{stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}")
+    now = state.player.event.node
+    reveal = _ancestors(nodes, state.selected) if state.reveal else set()
+    imgui.begin_child("tree")
+    for node in nodes:
+        if node.parent is None:
+            _tree_node(state, nodes, node.id, now, reveal)
+    imgui.end_child()
+    state.reveal = False
+    if state.selected is not None and 0 <= state.selected < len(nodes):
+        node = nodes[state.selected]
+        labels = ", ".join(state.scene[i].label or str(i) for i in node.primitives[:12])
+        state.shown["selected"] = f"{node.name}: depth {node.depth}, shapes {labels or '-'}"
+
+
+def _ancestors(nodes: list, node_id: int | None) -> set[int]:
+    found: set[int] = set()
+    while node_id is not None:
+        node_id = nodes[node_id].parent
+        if node_id is not None:
+            found.add(node_id)
+    return found
+
+
+def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reveal: set[int]) -> None:
+    node = nodes[node_id]
+    children = [c for c in node.children if nodes[c].depth <= state.max_depth]
+    flags = imgui.TreeNodeFlags_.open_on_arrow | imgui.TreeNodeFlags_.span_avail_width
+    if not children:
+        flags |= imgui.TreeNodeFlags_.leaf | imgui.TreeNodeFlags_.no_tree_push_on_open
+    if node.depth < 2:
+        flags |= imgui.TreeNodeFlags_.default_open
+    if node_id == state.selected:
+        flags |= imgui.TreeNodeFlags_.selected
+    if node_id in reveal:
+        imgui.set_next_item_open(True)
+    shapes = f", {len(node.primitives)} shape{'s' if len(node.primitives) != 1 else ''}" if node.primitives else ""
+    mark = "   <- now" if node_id == now else ""
+    opened = imgui.tree_node_ex(f"{node.name}{shapes}{mark}###node{node_id}", flags)
+    if imgui.is_item_clicked() and not imgui.is_item_toggled_open():
+        state.selected = None if state.selected == node_id else node_id
+    if opened and children:
+        for child in children[:500]:
+            _tree_node(state, nodes, child, now, reveal)
+        if len(children) > 500:
+            imgui.text(f"... {len(children) - 500} more")
+        imgui.tree_pop()
+
+
+def gui_counters(state: AppState) -> None:
+    """Node visits, box tests, cell visits, primitive tests and early exits: so far, in all, and naive's."""
+    total = state.trace.counters
+    so_far = Counters.of_events(state.trace.events[: state.player.step + 1])
+    naive = state.naive
+    shown: dict[str, tuple[int, int, int | None]] = {}
+    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.row_bg
+    if imgui.begin_table("counters", 4, flags):
+        imgui.table_setup_column("", imgui.TableColumnFlags_.width_stretch, 2.2)
+        for heading in ("so far", state.kind, "naive"):
+            imgui.table_setup_column(heading, imgui.TableColumnFlags_.width_stretch, 1.0)
+        imgui.table_headers_row()
+        for name, label in COUNTER_NAMES:
+            values = (getattr(so_far, name), getattr(total, name), getattr(naive, name) if naive else None)
+            shown[name] = values
+            imgui.table_next_row()
+            for text in (label, str(values[0]), str(values[1]), "-" if values[2] is None else str(values[2])):
+                imgui.table_next_column()
+                imgui.text(text)
+        imgui.end_table()
+    hit = state.trace.hit
+    imgui.text(f"hit: {hit.label} at t = {hit.t:.4g}" if hit is not None else "hit: none")
+    state.shown["counters"] = shown
+
+
+HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step"), ("Space", "play / pause"),
+             ("Home / End", "first / last step"), ("B", "blank screen (any key to come back)"),
+             ("F", "fullscreen, large fonts"), ("H", "this help"), ("Esc", "close help, leave blank screen"))
+
+
+def gui_help(state: AppState) -> None:
+    """The presenter keys, in a window over the middle of the screen (H toggles it)."""
+    if not state.show_help:
+        return
+    viewport = imgui.get_main_viewport()
+    imgui.set_next_window_pos(viewport.get_center(), imgui.Cond_.always, imgui.ImVec2(0.5, 0.5))
+    flags = imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.no_docking
+    imgui.set_next_window_bg_alpha(0.97)
+    opened, state.show_help = imgui.begin("Keys", state.show_help, flags)
+    if opened:
+        if imgui.begin_table("keys", 2):
+            for key, what in HELP_KEYS:
+                imgui.table_next_row()
+                imgui.table_next_column()
+                imgui.text_colored(CURRENT, key)
+                imgui.table_next_column()
+                imgui.text(what)
+            imgui.end_table()
+    imgui.end()
+    state.shown["help"] = [key for key, _ in HELP_KEYS]
+
+
+def gui_blank(state: AppState) -> None:
+    """A black screen over everything while ``state.blank`` (the B key of a presentation clicker)."""
+    if state.blank:
+        viewport = imgui.get_main_viewport()
+        draw = imgui.get_foreground_draw_list(viewport)
+        p0 = viewport.pos
+        p1 = imgui.ImVec2(p0.x + viewport.size.x, p0.y + viewport.size.y)
+        draw.add_rect_filled(p0, p1, imgui.IM_COL32(0, 0, 0, 255))
+
+
+def gui_status(state: AppState) -> None:
+    """The status line: errors, what was loaded or rebuilt."""
+    imgui.text(state.status or f"{state.title}  ·  {state.kind}")

@@ -1,0 +1,121 @@
+"""The viewer's editing windows: the build (structure kind and parameters) and the ray.
+
+Every change rebuilds or re-traces at once (:func:`~viz.app_state.rebuild`,
+:func:`~viz.app_state.set_ray`) and the timeline restarts at step 1.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from imgui_bundle import imgui
+
+from raycaster.structures import kinds, structure_class
+from lessons.loader import builtin_lessons
+from viz.app_state import AppState, from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle
+
+#: Parameters whose ``None`` default means "chosen by the build" (shown as 0 = auto).
+AUTO_INTS = ("resolution", "max_depth")
+
+
+def param_choices(kind: str, name: str) -> list[Any]:
+    """The values of a string parameter the structure's ``variants`` and ``defaults`` name."""
+    cls = structure_class(kind)
+    values = [cls.defaults.get(name)] + [v.get(name) for v in cls.variants if name in v]
+    return list(dict.fromkeys(v for v in values if isinstance(v, str)))
+
+
+def gui_build(state: AppState) -> None:
+    """The lesson, the structure kind and its parameters; any change rebuilds live."""
+    current = state.lesson.id if state.lesson is not None else state.title
+    imgui.set_next_item_width(-90)
+    if imgui.begin_combo("lesson", current):
+        for lesson in builtin_lessons():
+            if imgui.selectable(f"{lesson.id}###{lesson.id}", lesson.id == current)[0] and lesson.id != current:
+                try:
+                    replace_with(state, from_lesson(lesson))
+                except ValueError as error:
+                    state.status = f"rayviz: {error}"
+            imgui.set_item_tooltip(lesson.spec.title)
+        imgui.end_combo()
+    imgui.set_next_item_width(-90)
+    if imgui.begin_combo("structure", state.kind):
+        for kind in kinds():
+            if imgui.selectable(kind, kind == state.kind)[0] and kind != state.kind:
+                rebuild(state, kind)
+        imgui.end_combo()
+    params = dict(state.structure.params)
+    for name, default in structure_class(state.kind).defaults.items():
+        value = params.get(name, default)
+        new = _param_widget(state.kind, name, value, default)
+        if new is not _UNCHANGED and new != value:
+            rebuild(state, state.kind, {**params, name: new})
+            return
+    stats = state.structure.stats()
+    imgui.text(f"{stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}")
+    imgui.text(f"{stats['references_per_primitive']:.2f} references per shape")
+
+
+_UNCHANGED = object()
+
+
+def _param_widget(kind: str, name: str, value: Any, default: Any) -> Any:
+    """One parameter's widget; the new value, or ``_UNCHANGED``."""
+    imgui.set_next_item_width(-90)
+    if isinstance(default, bool) or isinstance(value, bool):
+        changed, new = imgui.checkbox(name, bool(value))
+        return new if changed else _UNCHANGED
+    if isinstance(value, str):
+        choices = param_choices(kind, name) or [value]
+        chosen: Any = _UNCHANGED
+        if imgui.begin_combo(name, value):
+            for choice in choices:
+                if imgui.selectable(choice, choice == value)[0]:
+                    chosen = choice
+            imgui.end_combo()
+        return chosen
+    if isinstance(value, float) and not isinstance(default, int):
+        changed, new = imgui.input_float(name, value, 0.25, 1.0, "%.2f")
+        return max(new, 0.01) if changed else _UNCHANGED
+    if isinstance(value, int) or (value is None and name in AUTO_INTS):
+        changed, new = imgui.input_int(name, 0 if value is None else value)
+        if name in AUTO_INTS:
+            imgui.set_item_tooltip("0 = chosen by the build")
+        if not changed:
+            return _UNCHANGED
+        return None if (new <= 0 and name in AUTO_INTS) else max(new, 1)
+    if value is not None:   # BSP planes, BVH groups, a grid's (nx, ny, nz): shown, not edited
+        text = f"{len(value)} given" if isinstance(value, (list, tuple)) and name in ("planes", "groups") else value
+        imgui.text(f"{name}: {text}")
+    return _UNCHANGED
+
+
+def gui_ray(state: AppState) -> None:
+    """The ray's origin and direction (2D: x, y and an angle; 3D: two vectors); the trace re-records."""
+    if state.ray is None:
+        imgui.text_wrapped("This query has no ray (it is the build, or a point query).")
+        return
+    origin, direction = state.ray
+    if state.scene.dim == 2:
+        imgui.set_next_item_width(-80)
+        changed_x, x = imgui.drag_float("origin x", origin[0], 0.05, 0.0, 0.0, "%.2f")
+        imgui.set_next_item_width(-80)
+        changed_y, y = imgui.drag_float("origin y", origin[1], 0.05, 0.0, 0.0, "%.2f")
+        if changed_x or changed_y:
+            set_ray(state, [x, y], direction)
+        imgui.set_next_item_width(-80)
+        changed, degrees = imgui.slider_float("direction", ray_angle(state), -180.0, 180.0, "%.1f deg")
+        if changed:
+            set_ray_angle(state, degrees)
+        imgui.text_wrapped("On the canvas: drag the origin; right-drag to aim.")
+    else:
+        imgui.set_next_item_width(-90)
+        changed_o, new_origin = imgui.drag_float3("origin", list(origin), 0.02, 0.0, 0.0, "%.2f")
+        imgui.set_next_item_width(-90)
+        changed_d, new_direction = imgui.drag_float3("direction", list(direction), 0.01, 0.0, 0.0, "%.3f")
+        if changed_o or changed_d:
+            set_ray(state, new_origin, new_direction)
+    if state.lesson is not None and imgui.button("Reset to the lesson's ray"):
+        from viz.app_state import select_query
+
+        select_query(state, state.query)

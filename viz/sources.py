@@ -1,0 +1,69 @@
+"""What ``rayviz show`` opens: a lesson (id or file) or a mesh file read through trimesh.
+
+A mesh becomes a scene with a BVH over it and a ray from the default camera;
+a mesh that fails to load opens the first lesson instead, with the error on
+the status line, so the window always opens.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from lessons.loader import builtin_lessons, find_lesson
+from raycaster.scene import Scene
+from raycaster.structures import build
+from viz.app_state import AppState, fallback_ray, from_lesson, naive_counters
+from viz.drawlist import default_camera
+from viz.timeline import Player
+
+#: File endings ``rayviz show`` reads as meshes (through trimesh).
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".glb", ".gltf", ".off")
+
+
+def from_mesh(path: str | Path, kind: str = "bvh") -> AppState:
+    """A mesh file as a scene, a ``kind`` structure over it and a ray from the default camera.
+
+    Raises ``ValueError`` (one line) when the file cannot be read as a triangle mesh.
+    """
+    import trimesh
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no such mesh file {str(path)!r}")
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
+        raise ValueError(f"cannot read mesh {str(path)!r}: {error}") from None
+    if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
+        raise ValueError(f"mesh {str(path)!r} has no triangles")
+    scene = Scene.from_trimesh(mesh)
+    if not len(scene):
+        raise ValueError(f"mesh {str(path)!r} has no usable triangles")
+    structure = build(kind, scene)
+    ray = fallback_ray(scene)
+    trace = structure.trace(ray)
+    state = AppState(scene, structure, trace, Player(trace), title=path.name)
+    state.camera = default_camera(scene.bounds.padded(0.08 * float(np.max(scene.bounds.extent))))
+    state.ray = (list(map(float, ray.origin)), list(map(float, ray.direction)))
+    state.naive = naive_counters(state)
+    state.status = f"{path.name}: {len(scene)} triangles" + (
+        f" ({len(scene.dropped)} degenerate ones dropped)" if getattr(scene, "dropped", None) else "")
+    return state
+
+
+def open_source(source: str | None) -> AppState:
+    """The viewer on a lesson id, a lesson file or a mesh file (default: the first lesson).
+
+    A mesh that fails to load opens the first lesson instead, with the error
+    in the status line; a lesson that fails raises its one-line ``ValueError``.
+    """
+    if source is not None and source.lower().endswith(MESH_SUFFIXES):
+        try:
+            return from_mesh(source)
+        except ValueError as error:
+            state = from_lesson(builtin_lessons()[0])
+            state.status = f"rayviz: {error}"
+            return state
+    return from_lesson(find_lesson(source) if source is not None else builtin_lessons()[0])
