@@ -1,7 +1,9 @@
-"""Frames per second of a 1920x1080 PNG export: a 2D lesson, and a 3D scene of a
-50k-triangle mesh (render + PNG encode, headless EGL, one reused context).
+"""Frames per second of `rayviz export` at 1920x1080 PNG: a 2D lesson
+(bsp-example-3) and a 3D lesson of a 50,176-triangle torus in a BVH
+(headless EGL on this machine's llvmpipe; render + PNG encode + file write,
+through the same code path as the command).
 
-    .venv/bin/python benchmarks/export_fps.py [--frames 20]
+    .venv/bin/python benchmarks/export_fps.py [--json]
 """
 
 from __future__ import annotations
@@ -12,50 +14,60 @@ import tempfile
 import time
 from pathlib import Path
 
-from lessons.loader import find_lesson
+from lessons.loader import find_lesson, load_lesson
 from lessons.runner import run_lesson
-from raycaster import Ray, Scene, build, meshes
-from viz.drawlist import draw_list
-from viz.gl import FrameRenderer
+from viz.export import export, lesson_frames
+
+TORUS_LESSON = """
+id = "torus-50k"
+title = "A 50k-triangle torus in a BVH"
+slides = ["Data Partition: BVH"]
+
+[scene.generator]
+kind = "torus"
+radius = 1.0
+sections = 224
+
+[structure]
+kind = "bvh"
+params = { leaf_size = 4 }
+
+[camera]
+eye = [2.6, 2.0, 3.2]
+
+[[queries]]
+ray = { origin = [2.5, 1.5, 2.5], direction = [-1.5, -1.5, -2.5] }
+"""
 
 
-def fps(drawlists: list, renderer: FrameRenderer, size: tuple[int, int], folder: Path) -> float:
-    renderer.render(drawlists[0], size=size)  # warm up: shaders, buffers, mesh upload
+def timed_export(run, folder: Path) -> tuple[float, int]:  # type: ignore[no-untyped-def]
+    frames = len(lesson_frames(run))
     start = time.perf_counter()
-    for k, dl in enumerate(drawlists):
-        renderer.render(dl, size=size).save(folder / f"frame-{k:03d}.png")
-    return len(drawlists) / (time.perf_counter() - start)
+    export(run, folder, fmt="png", size=(1920, 1080), force=True, progress=False)
+    return frames / (time.perf_counter() - start), frames
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--frames", type=int, default=20)
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    size = (1920, 1080)
-    results = {}
-    with FrameRenderer() as renderer, tempfile.TemporaryDirectory() as tmp:
-        run = run_lesson(find_lesson("bsp-example-3"))
-        trace = run.queries[0].trace
-        dls = [draw_list(run.scene, run.structure, trace, k % len(trace.events), title="bsp-example-3")
-               for k in range(args.frames)]
-        results["2d_bsp_example_3_fps"] = fps(dls, renderer, size, Path(tmp))
-
-        mesh = meshes.torus(radius=1.0, sections=224)
-        scene = Scene.from_trimesh(mesh)
+    results: dict[str, float] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        fps, frames = timed_export(run_lesson(find_lesson("bsp-example-3")), Path(tmp) / "2d")
+        results.update({"2d_lesson": "bsp-example-3", "2d_frames": frames, "2d_fps": fps})  # type: ignore[dict-item]
+        lesson_file = Path(tmp) / "torus-50k.toml"
+        lesson_file.write_text(TORUS_LESSON, encoding="utf-8")
         start = time.perf_counter()
-        bvh = build("bvh", scene, leaf_size=4)
-        results["3d_bvh_build_s"] = time.perf_counter() - start
-        trace = bvh.trace(Ray((2.5, 1.5, 2.5), (-1.5, -1.5, -2.5)))
-        dls = [draw_list(scene, bvh, trace, k % len(trace.events), title="torus")
-               for k in range(args.frames)]
-        results["3d_triangles"] = len(scene)
-        results["3d_mesh_fps"] = fps(dls, renderer, size, Path(tmp))
+        run = run_lesson(load_lesson(lesson_file))
+        results["3d_triangles"] = len(run.scene)
+        results["3d_build_and_trace_s"] = time.perf_counter() - start
+        fps, frames = timed_export(run, Path(tmp) / "3d")
+        results.update({"3d_frames": frames, "3d_fps": fps})
     if args.json:
         print(json.dumps(results, indent=2))
     else:
         for name, value in results.items():
-            print(f"{name:>24}: {value:.2f}" if isinstance(value, float) else f"{name:>24}: {value}")
+            print(f"{name:>22}: {value:.2f}" if isinstance(value, float) else f"{name:>22}: {value}")
 
 
 if __name__ == "__main__":

@@ -83,7 +83,7 @@ def make_scene(lesson: Lesson) -> Scene:
     elif g.kind == "displaced-icosphere":
         mesh = meshes.displaced_icosphere(g.subdivisions, g.radius, g.noise, g.seed)
     elif g.kind == "torus":
-        mesh = meshes.torus(g.radius)
+        mesh = meshes.torus(g.radius, g.sections)
     elif g.kind == "box":
         mesh = meshes.box(g.radius)
     else:

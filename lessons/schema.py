@@ -74,6 +74,7 @@ class GeneratorSpec(Strict):
     size: Annotated[float, Field(gt=0)] = 0.02
     noise: Annotated[float, Field(ge=0)] = 0.03
     seed: int = 0
+    sections: Annotated[int, Field(ge=3, le=1024)] = 24   # torus: segments around the ring
 
 
 class SceneSpec(Strict):

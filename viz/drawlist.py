@@ -148,6 +148,31 @@ def _view_box(scene: Scene, trace: Trace) -> AABB:
     return box.padded(margin)
 
 
+def _nodes(structure: Structure) -> list:
+    """``structure.nodes()``, computed once per structure (structures do not change once built)."""
+    cached = getattr(structure, "_drawlist_nodes", None)
+    if cached is None:
+        cached = structure.nodes()
+        structure._drawlist_nodes = cached  # type: ignore[attr-defined]
+    return cached
+
+
+def _boxes(structure: Structure) -> dict[int, tuple]:
+    """Each drawable node's ``(lo, hi, polygon)`` as plain floats, computed once per structure."""
+    cached = getattr(structure, "_drawlist_boxes", None)
+    if cached is None:
+        cached = {}
+        for node in _nodes(structure):
+            if node.bounds is None or node.bounds.is_empty:
+                continue
+            polygon = None
+            if structure.kind == "bsp" and structure.scene.dim == 2:
+                polygon = [(float(p[0]), float(p[1])) for p in structure.region(node.id)]  # type: ignore[attr-defined]
+            cached[node.id] = (_t(node.bounds.lo), _t(node.bounds.hi), polygon)
+        structure._drawlist_boxes = cached  # type: ignore[attr-defined]
+    return cached
+
+
 def _below(nodes: list, node_id: int) -> set[int]:
     found, stack = set(), [node_id]
     while stack:
@@ -158,7 +183,7 @@ def _below(nodes: list, node_id: int) -> set[int]:
 
 
 def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
-    nodes = structure.nodes()
+    nodes = _nodes(structure)
     states = {n.id: State.UNTESTED for n in nodes}
     skip_below = list(event.rejected) + list(event.pruned)
     for node_id in skip_below:  # the insides of a missed/pruned node are skipped
@@ -179,7 +204,7 @@ def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
 
 
 def _shape_states(structure: Structure, event: Event) -> dict[int, State]:
-    nodes = structure.nodes()
+    nodes = _nodes(structure)
     states = {i: State.UNTESTED for i in range(len(structure.scene))}
     if structure.kind == "bvh":
         for node_id in event.rejected:
@@ -214,7 +239,7 @@ def _planes(structure: Structure, view: AABB, states: dict[int, State]) -> list[
     items = []
     if structure.scene.dim != 2:
         return items
-    for node in structure.nodes():
+    for node in _nodes(structure):
         if node.plane is None:
             continue
         n = node.plane.normal / float(np.linalg.norm(node.plane.normal))
@@ -246,7 +271,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         volume_states = {node_id: State.UNTESTED for node_id in volume_states}
         if event.node is not None:
             volume_states[event.node] = State.TESTING
-            for i in _below(structure.nodes(), event.node):
+            for i in _below(_nodes(structure), event.node):
                 shape_states[i] = State.TESTING
     best = event.best[1] if event.best is not None else None
     triangles = triangle_states = None
@@ -262,14 +287,13 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                         _t(scene[i].centroid())) for i in listed]
     volumes = []
     pending = set(event.pending)
-    for node in structure.nodes():
-        if node.bounds is None or node.bounds.is_empty or (built is not None and node.id not in built):
+    nodes = _nodes(structure)
+    for node_id, (lo, hi, polygon) in _boxes(structure).items():
+        if built is not None and node_id not in built:
             continue
-        polygon = None
-        if structure.kind == "bsp" and scene.dim == 2:
-            polygon = [(float(p[0]), float(p[1])) for p in structure.region(node.id)]  # type: ignore[attr-defined]
-        volumes.append(VolumeItem(node.id, node.name, _t(node.bounds.lo), _t(node.bounds.hi), node.depth,
-                                  volume_states[node.id], node.is_leaf, node.id in pending, polygon))
+        node = nodes[node_id]
+        volumes.append(VolumeItem(node_id, node.name, lo, hi, node.depth, volume_states[node_id], node.is_leaf,
+                                  node_id in pending, polygon))
     ray_item = None
     if trace.ray is not None:
         ray = trace.ray
