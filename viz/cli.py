@@ -122,6 +122,46 @@ def cmd_demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_render(args: argparse.Namespace) -> int:
+    """Ray-cast a whole image of a mesh or a lesson, and optionally its cost heatmap."""
+    from viz.render import run_render
+
+    print(run_render(args.scene, args.structure, args.size, args.out, heatmap=args.heatmap, metric=args.metric,
+                     shading=args.shading, force=args.force))
+    return 0
+
+
+def add_render_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
+    """The ``render`` subcommand."""
+    render = sub.add_parser("render", help="ray-cast an image of a mesh or lesson, and a cost heatmap")
+    render.add_argument("scene", help="a mesh file (OBJ/PLY/STL/GLB/OFF), a lesson id or a .toml lesson")
+    render.add_argument("--structure", default="bvh", help="naive, bvh, grid, octree, kdtree or bsp (default: bvh)")
+    render.add_argument("--size", default="512x512", help="WIDTHxHEIGHT (default: 512x512)")
+    render.add_argument("--out", required=True, help="the image to write (PNG)")
+    render.add_argument("--heatmap", help="also write a heatmap of a counter per pixel, with a colour bar")
+    render.add_argument("--metric", default="primitive_tests",
+                        help="the heatmap's counter: primitive_tests (default), box_tests, node_visits, ...")
+    render.add_argument("--shading", default="normals", choices=("normals", "depth"), help="how pixels are coloured")
+    render.add_argument("--force", action="store_true", help="overwrite existing files")
+    render.set_defaults(func=cmd_render)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Benchmark the structures against each other and against real ray engines."""
+    from benchmarks.report import run
+
+    return run(args)
+
+
+def add_bench_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
+    """The ``bench`` subcommand (its options live with the benchmark, in benchmarks/report.py)."""
+    from benchmarks.options import add_arguments
+
+    bench = sub.add_parser("bench", help="benchmark the structures, and the batch BVH against embreex and trimesh")
+    add_arguments(bench)
+    bench.set_defaults(func=cmd_bench)
+
+
 def make_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="rayviz", description="Step through accelerated ray casting.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -153,6 +193,8 @@ def make_parser() -> argparse.ArgumentParser:
     show.set_defaults(func=cmd_show)
     sub.add_parser("demo", help="open the viewer on the first lesson (no display: write its frames)"
                    ).set_defaults(func=cmd_demo)
+    add_render_parser(sub)
+    add_bench_parser(sub)
     return parser
 
 

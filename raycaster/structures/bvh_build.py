@@ -41,11 +41,28 @@ def _surface_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> NDArray[n
 
 def split_median(items: IndexArray, centroids: NDArray[np.float64]) -> tuple[IndexArray, IndexArray]:
     """Object median along the widest axis of the centroids."""
+    if len(items) <= _SMALL:
+        return _split_median_small(items, centroids)
     c = centroids[items]
     axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
     order = items[np.argsort(c[:, axis], kind="stable")]
     half = len(order) // 2
     return order[:half], order[half:]
+
+
+#: Groups this small are split in plain Python (the same answer, without numpy's per-call cost).
+_SMALL = 8
+
+
+def _split_median_small(items: IndexArray, centroids: NDArray[np.float64]) -> tuple[IndexArray, IndexArray]:
+    """:func:`split_median` for a handful of primitives."""
+    rows = centroids[items].tolist()
+    spreads = [max(col) - min(col) for col in zip(*rows)]
+    axis = spreads.index(max(spreads))                   # np.argmax: the first widest axis
+    order = sorted(range(len(rows)), key=lambda k: rows[k][axis])   # stable, as argsort(kind="stable")
+    ordered = items[order]
+    half = len(order) // 2
+    return ordered[:half], ordered[half:]
 
 
 def split_midpoint(items: IndexArray, centroids: NDArray[np.float64]) -> tuple[IndexArray, IndexArray]:
@@ -64,38 +81,48 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
     """Binned SAH: the cheapest of ``bins - 1`` candidate planes on each axis.
 
     Groups of four or fewer are split at the median: with so few primitives
-    the choice barely changes the cost, and it saves most of the build time."""
+    the choice barely changes the cost, and it saves most of the build time.
+
+    All axes are binned at once: bin ``b`` of axis ``a`` is row ``a * bins + b``
+    of one table, and the cheapest plane is the first minimum in axis order,
+    then plane order (ties go to the earlier axis, then the lower plane)."""
     if len(items) <= 4:
         return split_median(items, centroids)
     c, blo, bhi = centroids[items], lo[items], hi[items]
+    n, dim = c.shape
     cmin, cmax = c.min(axis=0), c.max(axis=0)
-    best_cost, best = np.inf, None
-    for axis in range(c.shape[1]):
-        extent = cmax[axis] - cmin[axis]
-        if extent <= 0:
-            continue
-        which = np.minimum(((c[:, axis] - cmin[axis]) / extent * bins).astype(np.int64), bins - 1)
-        counts = np.bincount(which, minlength=bins)
-        bin_lo = np.full((bins, c.shape[1]), np.inf)
-        bin_hi = np.full((bins, c.shape[1]), -np.inf)
-        order = np.argsort(which, kind="stable")      # group the primitives by bin
-        used = np.flatnonzero(counts)
-        starts = np.concatenate([[0], np.cumsum(counts[used])[:-1]])
-        bin_lo[used] = np.minimum.reduceat(blo[order], starts, axis=0)
-        bin_hi[used] = np.maximum.reduceat(bhi[order], starts, axis=0)
-        # Sweep from the left and from the right: the boxes of bins [0, i] and (i, bins).
-        left_lo, left_hi = np.minimum.accumulate(bin_lo), np.maximum.accumulate(bin_hi)
-        right_lo = np.minimum.accumulate(bin_lo[::-1])[::-1]
-        right_hi = np.maximum.accumulate(bin_hi[::-1])[::-1]
-        left_n, right_n = np.cumsum(counts), np.cumsum(counts[::-1])[::-1]
-        cost = (_surface_area(left_lo[:-1], left_hi[:-1]) * left_n[:-1]
-                + _surface_area(right_lo[1:], right_hi[1:]) * right_n[1:])
-        cost = np.where((left_n[:-1] > 0) & (right_n[1:] > 0), cost, np.inf)
-        i = int(np.argmin(cost))
-        if cost[i] < best_cost:
-            best_cost, best = cost[i], which <= i
-    if best is None:
+    extent = cmax - cmin
+    usable = extent > 0
+    if not usable.any():
         return split_median(items, centroids)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        scaled = (c - cmin) / np.where(usable, extent, 1.0) * bins
+    which = np.minimum(scaled.astype(np.int64), bins - 1)                    # (n, dim): each one's bin per axis
+    keys = (which + np.arange(dim) * bins).T.reshape(-1)                      # axis-major: (dim * n,)
+    counts = np.bincount(keys, minlength=dim * bins)
+    order = np.argsort(keys, kind="stable")                                   # group the primitives by bin
+    member = order % n
+    used = np.flatnonzero(counts)
+    starts = np.concatenate([[0], np.cumsum(counts[used])[:-1]])
+    bin_lo = np.full((dim * bins, dim), np.inf)
+    bin_hi = np.full((dim * bins, dim), -np.inf)
+    bin_lo[used] = np.minimum.reduceat(blo[member], starts, axis=0)
+    bin_hi[used] = np.maximum.reduceat(bhi[member], starts, axis=0)
+    bin_lo, bin_hi = bin_lo.reshape(dim, bins, dim), bin_hi.reshape(dim, bins, dim)
+    counts = counts.reshape(dim, bins)
+    # Sweep from the left and from the right: the boxes of bins [0, i] and (i, bins).
+    left_lo, left_hi = np.minimum.accumulate(bin_lo, axis=1), np.maximum.accumulate(bin_hi, axis=1)
+    right_lo = np.minimum.accumulate(bin_lo[:, ::-1], axis=1)[:, ::-1]
+    right_hi = np.maximum.accumulate(bin_hi[:, ::-1], axis=1)[:, ::-1]
+    left_n, right_n = np.cumsum(counts, axis=1), np.cumsum(counts[:, ::-1], axis=1)[:, ::-1]
+    cost = (_surface_area(left_lo[:, :-1], left_hi[:, :-1]) * left_n[:, :-1]
+            + _surface_area(right_lo[:, 1:], right_hi[:, 1:]) * right_n[:, 1:])
+    cost = np.where((left_n[:, :-1] > 0) & (right_n[:, 1:] > 0) & usable[:, None], cost, np.inf)
+    flat = int(np.argmin(cost))
+    if not cost.flat[flat] < np.inf:
+        return split_median(items, centroids)
+    axis, plane = divmod(flat, bins - 1)
+    best = which[:, axis] <= plane
     return items[best], items[~best]
 
 

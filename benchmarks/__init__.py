@@ -1,0 +1,1 @@
+"""Benchmarks of rayviz: export frame rates, ray casting against real engines."""

@@ -1,0 +1,273 @@
+"""``rayviz bench``: how the structures scale, and how the batch BVH compares with real engines.
+
+Procedural meshes from 1k to 300k triangles (displaced icospheres, among them
+the 81,920-triangle target, and two triangle soups) plus any mesh given; one
+256x256 pinhole image of primary rays each.  Per structure and build option:
+build time, size, SAH cost, mean/max counters per ray, rays per second.  On
+the same rays, when installed (extra ``bench``): embreex and trimesh's default
+engine, their speed, our ratio to them, and how often the first hits agree.
+
+    rayviz bench                     # the table; the log-log plot in out/bench/
+    rayviz bench --json > bench.json
+    rayviz bench bunny.obj --max-triangles 0   # only the given mesh
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import time
+from dataclasses import dataclass
+from typing import Any, Callable
+
+import numpy as np
+import trimesh
+
+from benchmarks.engines import EngineRun, agreement, have_embreex, run_brute_force, run_embreex, run_trimesh
+from raycaster import CountingRecorder, Ray, Scene, build, meshes
+from raycaster.batch import compiled_path
+from raycaster.batch.pack import pack
+from raycaster.camera import Camera, primary_rays
+
+#: The mesh the issue's targets are measured on.
+TARGET = "displaced-icosphere-81920"
+
+
+@dataclass
+class MeshCase:
+    """A mesh to benchmark, and whether it is one of the growth series."""
+
+    name: str
+    make: Callable[[], trimesh.Trimesh]
+    triangles: int
+    series: bool = True
+
+
+def procedural_meshes(max_triangles: int) -> list[MeshCase]:
+    """Displaced icospheres of 1,280 to 327,680 triangles and soups of 1k and 10k, up to ``max_triangles``."""
+    cases = [MeshCase(f"displaced-icosphere-{20 * 4 ** s}", lambda s=s: meshes.displaced_icosphere(s), 20 * 4 ** s)
+             for s in range(3, 8)]
+    cases += [MeshCase(f"soup-{n}", lambda n=n: meshes.soup(n, size=0.6 / math.sqrt(n) * 3, seed=1), n, False)
+              for n in (1000, 10000)]
+    return sorted((c for c in cases if c.triangles <= max_triangles), key=lambda c: c.triangles)
+
+
+def file_mesh(path: str) -> MeshCase:
+    """A mesh file as a benchmark case (``ValueError`` if unreadable)."""
+    from viz.render import _load_mesh
+    from pathlib import Path
+
+    scene = _load_mesh(Path(path))  # validates; the mesh itself is read again below
+    mesh = trimesh.load(path, force="mesh")
+    return MeshCase(Path(path).name, lambda: mesh, len(scene), False)
+
+
+def bench_camera(mesh: trimesh.Trimesh, fov: float = 40.0) -> Camera:
+    """A camera whose image circle just holds the mesh's bounding sphere."""
+    center = (mesh.bounds[0] + mesh.bounds[1]) / 2
+    radius = float(np.max(np.linalg.norm(mesh.vertices - center, axis=1)))
+    view = np.array([0.5, 0.4, 1.0]) / np.linalg.norm([0.5, 0.4, 1.0])
+    return Camera(center + radius / math.sin(math.radians(fov) / 2) * view, center, fov=fov)
+
+
+def tree_sah_cost(structure: Any) -> float | None:
+    """The SAH cost over a tree's node regions (the k-d tree's analogue of ``bvh.sah_cost()``)."""
+    nodes = structure.nodes()
+    if not nodes or nodes[0].bounds is None or all(n.depth == 0 for n in nodes):
+        return None
+    root = nodes[0].bounds.surface_area()
+    if not root:
+        return None
+    total = sum(n.bounds.surface_area() * (len(n.primitives) if n.is_leaf else 1) for n in nodes if n.bounds)
+    return total / root
+
+
+def _counters(summary: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
+    for name, values in arrays.items():
+        summary[f"{name}_mean"] = float(values.mean()) if len(values) else 0.0
+        summary[f"{name}_max"] = int(values.max()) if len(values) else 0
+
+
+def _best_time(run: Callable[[], Any], repeats: int) -> tuple[float, Any]:
+    best, value = np.inf, None
+    for _ in range(repeats):
+        start = time.perf_counter()
+        value = run()
+        best = min(best, time.perf_counter() - start)
+    return best, value
+
+
+def bench_bvh(scene: Scene, params: dict[str, Any], origins: np.ndarray, directions: np.ndarray,
+              repeats: int, tree: Any = None) -> tuple[dict[str, Any], Any]:
+    """One BVH build option: build (unless ``tree`` has the same tree), traverse, count, time."""
+    row: dict[str, Any] = {"structure": "bvh", "params": dict(params)}
+    if tree is None:
+        start = time.perf_counter()
+        bvh = build("bvh", scene, **params)
+        row["build_s"] = time.perf_counter() - start
+    else:  # the same tree, the other traversal: ordering does not change the build
+        bvh = copy.copy(tree)
+        bvh.params = {**tree.params, "ordering": params["ordering"]}
+        row["build_s"] = None
+    row["sah_cost"] = bvh.sah_cost()
+    row.update(bvh.stats())
+    packed = pack(bvh)
+    row["memory_bytes"] = packed.nbytes
+    row["path"] = "compiled" if compiled_path(bvh) else "reference"
+    bvh.intersect_many(origins[:64], directions[:64])          # compile (or load the cache) first
+    threads = _threads()
+    if threads:
+        import numba
+
+        total = numba.get_num_threads()
+        numba.set_num_threads(1)
+        seconds, result = _best_time(lambda: bvh.intersect_many(origins, directions), repeats)
+        row["rays_per_s_1_thread"] = len(origins) / seconds
+        numba.set_num_threads(total)
+        seconds, result = _best_time(lambda: bvh.intersect_many(origins, directions), repeats)
+        row["threads"] = total
+    else:
+        seconds, result = _best_time(lambda: bvh.intersect_many(origins, directions), 1)
+        row["rays_per_s_1_thread"] = len(origins) / seconds
+        row["threads"] = 1
+    row["rays_per_s"] = len(origins) / seconds
+    _counters(row, {k: getattr(result, k) for k in ("node_visits", "box_tests", "primitive_tests", "early_exits")})
+    row["reference_checked_rays"], row["reference_agrees"] = check_against_reference(bvh, origins, directions, result)
+    return row, (bvh, result)
+
+
+def check_against_reference(bvh: Any, origins: np.ndarray, directions: np.ndarray, result: Any,
+                            count: int = 64) -> tuple[int, bool]:
+    """Do the batch hits and counters equal the reference's on ``count`` evenly spaced rays?"""
+    rows = np.unique(np.linspace(0, len(origins) - 1, count).astype(int))
+    for r in rows:
+        recorder = CountingRecorder()
+        hit = bvh.intersect(Ray(origins[r], directions[r]), recorder)
+        if (hit.primitive if hit else -1) != result.primitive[r] or result.counters(int(r)) != recorder.counters:
+            return len(rows), False
+    return len(rows), True
+
+
+def _threads() -> bool:
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def bench_reference(kind: str, scene: Scene, origins: np.ndarray, directions: np.ndarray,
+                    sample: int) -> dict[str, Any]:
+    """A structure without a batch traversal: build, then the reference on ``sample`` of the rays."""
+    start = time.perf_counter()
+    structure = build(kind, scene)
+    row: dict[str, Any] = {"structure": kind, "params": {}, "build_s": time.perf_counter() - start,
+                           "path": f"reference, {sample} rays sampled"}
+    row["sah_cost"] = tree_sah_cost(structure)
+    row.update(structure.stats())
+    rows = np.linspace(0, len(origins) - 1, sample).astype(int)
+    counts: dict[str, list[int]] = {k: [] for k in ("node_visits", "box_tests", "cell_visits", "primitive_tests",
+                                                    "early_exits")}
+    start = time.perf_counter()
+    for r in rows:
+        recorder = CountingRecorder()
+        structure.intersect(Ray(origins[r], directions[r]), recorder)
+        for name, value in recorder.counters.to_dict().items():
+            counts[name].append(value)
+    row["rays_per_s"] = row["rays_per_s_1_thread"] = sample / (time.perf_counter() - start)
+    _counters(row, {k: np.array(v) for k, v in counts.items()})
+    return row
+
+
+def bvh_options(case: MeshCase, given: bool) -> list[dict[str, Any]]:
+    """Every build option on the target and on given meshes; the default two elsewhere."""
+    if case.name == TARGET or given:
+        return [{"split": s, "leaf_size": n, "ordering": o} for s in ("sah", "median", "midpoint")
+                for n in (1, 4) for o in (True, False)]
+    return [{"split": "sah", "leaf_size": n, "ordering": True} for n in (1, 4)]
+
+
+def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max: int, sample: int,
+               trimesh_rays: int, brute_rays: int, log: Callable[[str], None]) -> dict[str, Any]:
+    """Everything measured on one mesh."""
+    mesh = case.make()
+    start = time.perf_counter()
+    scene = Scene.from_trimesh(mesh)
+    out: dict[str, Any] = {"mesh": case.name, "triangles": len(scene), "series": case.series,
+                           "scene_s": time.perf_counter() - start}
+    origins, directions = primary_rays(bench_camera(mesh), size, size)
+    out["rays"] = len(origins)
+    rows, reference = [], None
+    trees: dict[tuple[str, int], Any] = {}
+    for params in bvh_options(case, given):
+        key = (params["split"], params["leaf_size"])
+        log(f"{case.name}: bvh {params}")
+        row, (bvh, result) = bench_bvh(scene, params, origins, directions, repeats, trees.get(key))
+        trees.setdefault(key, bvh)
+        rows.append(row)
+        if params == {"split": "sah", "leaf_size": 1, "ordering": True}:
+            reference = result
+    out["hit_fraction"] = float((reference.primitive >= 0).mean()) if reference is not None else None
+    if len(scene) <= others_max:
+        for kind in ("grid", "octree", "kdtree"):
+            log(f"{case.name}: {kind}")
+            rows.append(bench_reference(kind, scene, origins, directions, sample))
+    rows.append({"structure": "naive", "params": {}, "build_s": 0.0, "path": "model: every primitive, every ray",
+                 "primitive_tests_mean": float(len(scene)), "primitive_tests_max": len(scene),
+                 "node_visits_mean": 0.0, "box_tests_mean": 0.0})
+    out["structures"] = rows
+    out["engines"] = _engines(case, mesh, scene, origins, directions, reference, trimesh_rays, brute_rays, log)
+    return out
+
+
+def _engines(case: MeshCase, mesh: trimesh.Trimesh, scene: Scene, origins: np.ndarray, directions: np.ndarray,
+             reference: Any, trimesh_rays: int, brute_rays: int, log: Callable[[str], None]) -> list[dict[str, Any]]:
+    triangles = np.array([p.vertices for p in scene.primitives])
+    runs: list[EngineRun] = []
+    if have_embreex():
+        log(f"{case.name}: embreex")
+        runs.append(run_embreex(triangles, origins, directions))
+    wanted = case.name == TARGET or not case.series
+    for name, count in (("trimesh", trimesh_rays), ("numpy brute force", brute_rays)):
+        if not (count and wanted):
+            continue
+        # Rays spread over the whole image (its first rows would be mostly misses).
+        index = np.unique(np.linspace(0, len(origins) - 1, min(count, len(origins))).astype(np.int64))
+        log(f"{case.name}: {name} ({len(index)} rays spread over the image)")
+        try:
+            if name == "trimesh":
+                faces = np.arange(3 * len(triangles)).reshape(-1, 3)
+                run = run_trimesh(triangles.reshape(-1, 3), faces, origins[index], directions[index])
+            else:
+                run = run_brute_force(triangles, origins[index], directions[index])
+        except ImportError as error:  # trimesh's default engine needs rtree (extra `bench`)
+            log(f"{case.name}: {name} skipped ({error})")
+            continue
+        run.index = index
+        runs.append(run)
+    engines = []
+    for run in runs:
+        same, tie = agreement(reference.primitive, reference.t, run)
+        engines.append({"engine": run.name, "rays": run.rays, "rays_per_s": run.rays_per_second,
+                        "agree_same_triangle": same, "agree_or_tie": tie})
+    return engines
+
+
+def cpu_info() -> dict[str, Any]:
+    """What machine the figures come from."""
+    info: dict[str, Any] = {"cpus": os.cpu_count()}
+    try:
+        import numba
+
+        info["numba"] = numba.__version__
+        info["numba_threads"] = numba.get_num_threads()
+    except ImportError:
+        info["numba"] = None
+    try:
+        import embreex
+
+        info["embreex"] = getattr(embreex, "__version__", "installed")
+    except ImportError:
+        info["embreex"] = None
+    return info

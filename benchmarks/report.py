@@ -1,0 +1,207 @@
+"""The benchmark's tables, the issue's targets, the log-log plot, and ``main``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from benchmarks.options import add_arguments
+from benchmarks.raybench import TARGET, bench_mesh, cpu_info, file_mesh, procedural_meshes
+
+#: The issue's reference figures, measured on the target mesh with a well-known C++ library.
+REFERENCE_SAH = 77.5
+DEFAULT = {"split": "sah", "leaf_size": 1, "ordering": True}
+
+
+def _fmt(x: Any, digits: int = 1) -> str:
+    if x is None:
+        return "-"
+    if isinstance(x, float):
+        if x >= 1e5:
+            return f"{x / 1e3:,.0f}k"
+        return f"{x:,.{digits}f}"
+    return f"{x:,}" if isinstance(x, int) else str(x)
+
+
+def _options(params: dict[str, Any]) -> str:
+    if not params:
+        return "default"
+    return " ".join(f"{k}={'T' if v is True else 'F' if v is False else v}" for k, v in params.items())
+
+
+def table(result: dict[str, Any]) -> str:
+    """One block per mesh: a row per structure and option, then the engines."""
+    lines = []
+    for mesh in result["meshes"]:
+        hits = mesh.get("hit_fraction")
+        lines.append(f"\n{mesh['mesh']}: {mesh['triangles']:,} triangles, {mesh['rays']:,} rays"
+                     + (f", {100 * hits:.1f}% hit" if hits is not None else ""))
+        lines.append(f"  {'structure':<10}{'options':<30}{'build s':>8}{'SAH':>8}{'nodes':>9}{'depth':>6}"
+                     f"{'visits':>13}{'boxes':>13}{'prims':>15}{'exits':>7}{'rays/s 1T':>11}{'rays/s':>10}")
+        for row in mesh["structures"]:
+            pair = (lambda name: f"{_fmt(row.get(name + '_mean'))}/{_fmt(row.get(name + '_max'))}")
+            lines.append(f"  {row['structure']:<9}{_options(row['params']):<31}{_fmt(row.get('build_s'), 2):>8}"
+                         f"{_fmt(row.get('sah_cost')):>8}{_fmt(row.get('nodes')):>9}{_fmt(row.get('depth')):>6}"
+                         f"{pair('node_visits'):>13}{pair('box_tests'):>13}{pair('primitive_tests'):>15}"
+                         f"{_fmt(row.get('early_exits_mean')):>7}{_fmt(row.get('rays_per_s_1_thread')):>11}"
+                         f"{_fmt(row.get('rays_per_s')):>10}")
+        ours = _default_row(mesh)
+        for engine in mesh["engines"]:
+            ratio = ours["rays_per_s_1_thread"] / engine["rays_per_s"] if ours else float("nan")
+            lines.append(f"  {engine['engine']:<18} {_fmt(engine['rays_per_s'])} rays/s on {engine['rays']:,} rays;"
+                         f" ours (1 thread) / theirs = {ratio:,.3g}; first hits agree on "
+                         f"{100 * engine['agree_same_triangle']:.3f}% ({100 * engine['agree_or_tie']:.3f}% "
+                         f"counting ties)")
+    return "\n".join(lines)
+
+
+def _default_row(mesh: dict[str, Any]) -> dict[str, Any] | None:
+    return next((r for r in mesh["structures"] if r["structure"] == "bvh" and r["params"] == DEFAULT), None)
+
+
+def growth(result: dict[str, Any]) -> tuple[list[dict[str, Any]], str]:
+    """Cost per ray against N on the displaced-icosphere series, and its log-log slope."""
+    rows = []
+    for mesh in result["meshes"]:
+        if not mesh["series"]:
+            continue
+        row: dict[str, Any] = {"triangles": mesh["triangles"]}
+        for s in mesh["structures"]:
+            if s["structure"] == "bvh" and s["params"] != DEFAULT:
+                continue
+            row[s["structure"]] = s.get("primitive_tests_mean")
+            if s["structure"] == "bvh":
+                row["bvh_node_visits"] = s.get("node_visits_mean")
+        rows.append(row)
+    kinds = ["naive", "bvh", "bvh_node_visits", "grid", "octree", "kdtree"]
+    lines = ["\nGrowth with N (mean primitive tests per ray; bvh node visits too), displaced icospheres:",
+             "  " + f"{'N':>9}" + "".join(f"{k:>17}" for k in kinds)]
+    for row in rows:
+        lines.append("  " + f"{row['triangles']:>9,}" + "".join(f"{_fmt(row.get(k), 2):>17}" for k in kinds))
+    slopes = []
+    for k in kinds:
+        pts = [(r["triangles"], r[k]) for r in rows if r.get(k)]
+        if len(pts) >= 2:
+            x, y = np.log([p[0] for p in pts]), np.log([p[1] for p in pts])
+            slopes.append(f"{k} {np.polyfit(x, y, 1)[0]:.2f}")
+    lines.append("  log-log slope (1 = linear, 0 = constant): " + ", ".join(slopes))
+    return rows, "\n".join(lines)
+
+
+def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
+    """The issue's targets on the 81,920-triangle mesh, each with the figure measured."""
+    mesh = next((m for m in result["meshes"] if m["mesh"] == TARGET), None)
+    if mesh is None:
+        return []
+    ours = _default_row(mesh)
+    engines = {e["engine"]: e for e in mesh["engines"]}
+    found = []
+
+    def add(name: str, value: float | None, ok: bool | None, detail: str) -> None:
+        found.append({"target": name, "value": value, "met": ok, "detail": detail})
+
+    if ours and "embreex" in engines:
+        e = engines["embreex"]
+        ratio1, ratio = ours["rays_per_s_1_thread"] / e["rays_per_s"], ours["rays_per_s"] / e["rays_per_s"]
+        add("batch BVH >= 1/10 of embreex rays/s", ratio1, ratio1 >= 0.1,
+            f"{_fmt(ours['rays_per_s_1_thread'])} rays/s on 1 thread ({ratio:.3f} of embreex with "
+            f"{ours['threads']} threads) vs embreex {_fmt(e['rays_per_s'])}: ratio {ratio1:.3f}")
+        add("first hits agree with embreex on >= 99.99%", e["agree_same_triangle"],
+            e["agree_same_triangle"] >= 0.9999,
+            f"{100 * e['agree_same_triangle']:.4f}% same triangle, {100 * e['agree_or_tie']:.4f}% counting ties")
+    if ours and "trimesh" in engines:
+        e = engines["trimesh"]
+        add("batch BVH > 1,000x trimesh's engine", ours["rays_per_s_1_thread"] / e["rays_per_s"],
+            ours["rays_per_s_1_thread"] / e["rays_per_s"] > 1000,
+            f"trimesh {_fmt(e['rays_per_s'])} rays/s on {e['rays']} rays")
+    for row in mesh["structures"]:
+        if row["structure"] == "bvh" and row["params"].get("split") == "sah" and row["params"]["ordering"]:
+            n = row["params"]["leaf_size"]
+            add(f"SAH cost <= {REFERENCE_SAH * 1.05:.1f} (leaf_size={n}, bins=16)", row["sah_cost"],
+                row["sah_cost"] <= REFERENCE_SAH * 1.05, f"{row['sah_cost']:.2f} vs the C++ library's {REFERENCE_SAH}")
+            add(f"binned SAH build < 10 s (leaf_size={n})", row["build_s"], row["build_s"] < 10,
+                f"{row['build_s']:.2f} s")
+    return found
+
+
+def plot(result: dict[str, Any], path: Path) -> None:
+    """Cost per ray against N, log-log (matplotlib's object API)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    rows, _ = growth(result)
+    figure = Figure(figsize=(7, 5), dpi=110, layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.add_subplot()
+    styles = {"naive": "k--", "bvh": "C0-o", "bvh_node_visits": "C0:s", "grid": "C1-^", "octree": "C2-v",
+              "kdtree": "C3-d"}
+    labels = {"bvh_node_visits": "bvh (node visits)"}
+    for key, style in styles.items():
+        pts = [(r["triangles"], r[key]) for r in rows if r.get(key)]
+        if pts:
+            axes.loglog(*zip(*pts), style, label=labels.get(key, f"{key} (primitive tests)"))
+    axes.set_xlabel("triangles N")
+    axes.set_ylabel("mean per ray (256x256 primary rays)")
+    axes.set_title("Cost of a ray against N: naive is linear, the structures close to logarithmic")
+    axes.grid(True, which="both", alpha=0.3)
+    axes.legend()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    figure.savefig(path)
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="rayviz bench", description=__doc__)
+    add_arguments(parser)
+    return parser
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark and print the tables (or JSON); the plot goes to ``args.plot``."""
+    cases = [(c, False) for c in procedural_meshes(args.max_triangles)] + [(file_mesh(m), True) for m in args.meshes]
+    if not cases:
+        raise ValueError("nothing to benchmark: give a mesh, or raise --max-triangles")
+    log = (lambda text: print(f"[bench] {text}", file=sys.stderr, flush=True))
+    result: dict[str, Any] = {"machine": cpu_info(), "size": [args.size, args.size], "meshes": []}
+    for case, given in cases:
+        result["meshes"].append(bench_mesh(case, given, args.size, args.repeats, args.others_max, args.sample,
+                                           args.trimesh_rays, args.brute_rays, log))
+    result["growth"], growth_text = growth(result)
+    result["targets"] = targets(result)
+    if args.plot:
+        plot(result, Path(args.plot))
+    if args.json:
+        print(json.dumps(result, indent=1, default=_json_default, allow_nan=False))
+        return 0
+    print(f"machine: {result['machine']}")
+    print(table(result))
+    print(growth_text)
+    if result["targets"]:
+        print("\nThe issue's targets, on the 81,920-triangle displaced icosphere:")
+        for t in result["targets"]:
+            print(f"  [{'met' if t['met'] else 'NOT met'}] {t['target']}: {t['detail']}")
+    if args.plot:
+        print(f"\nlog-log plot: {args.plot}")
+    return 0
+
+
+def _json_default(x: Any) -> Any:
+    if isinstance(x, (np.integer,)):
+        return int(x)
+    if isinstance(x, (np.floating,)):
+        return None if not math.isfinite(float(x)) else float(x)
+    raise TypeError(type(x).__name__)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m benchmarks.report``: the same as ``rayviz bench``."""
+    return run(make_parser().parse_args(argv))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

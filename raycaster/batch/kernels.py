@@ -1,0 +1,135 @@
+"""Compiled pieces of the batch traversal: the slab test and the two triangle
+tests, written operation for operation as the reference computes them.
+
+Every expression below mirrors one in :mod:`raycaster.geometry` or
+:mod:`raycaster.primitives.shapes3d` (same operands, same order), and every dot
+product is :func:`dot3`, which rounds like ``np.dot`` does on this machine
+(:func:`raycaster.batch.jit.dot_mode`).  That is what makes a kernel's
+``t``, hits and counters equal to the reference's, not merely close.
+
+Triangle rows of the packed table (see :mod:`raycaster.batch.pack`)::
+
+    0:3 v1   3:6 v2   6:9 v3   9:12 (v2 - v1) x (v3 - v1)   12:15 unit normal
+    15 |(v2 - v1) x (v3 - v1)|   16 method (AREA or MOLLER)
+
+Edges (``v3 - v2``...) are subtracted on the fly, as the reference does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from raycaster.batch.jit import fma, njit
+
+#: Kernel codes of the primitive tests.
+AREA, MOLLER = 0, 1
+
+
+@njit(inline="always")
+def dot3(ax: float, ay: float, az: float, bx: float, by: float, bz: float, fused: bool) -> float:
+    """``np.dot`` of two 3-vectors, rounded as the BLAS here rounds it."""
+    if fused:
+        return fma(az, bz, fma(ay, by, fma(ax, bx, 0.0)))
+    return ((0.0 + ax * bx) + ay * by) + az * bz
+
+
+@njit(inline="always")
+def _slab_axis(o: float, d: float, inv: float, lo: float, hi: float, t_near: float,
+               t_far: float, pad: float) -> tuple[float, float]:
+    """One axis of the slab test: ``[t_near, t_far]`` clipped to ``lo <= p <= hi``
+    (emptied, ``t_far = -inf``, if the ray is parallel to the slab and outside it).
+
+    Without the reference's early returns and swap, but the same numbers: the
+    interval only shrinks, so "empty after some axis" is "empty after the last",
+    and ``min``/``max`` round nothing."""
+    if d == 0.0 or math.isinf(inv):
+        return t_near, (-math.inf if (o < lo or o > hi) else t_far)
+    t0, t1 = (lo - o) * inv, (hi - o) * inv
+    near, far = min(t0, t1), max(t0, t1)
+    far += abs(far) * pad
+    return max(near, t_near), min(far, t_far)
+
+
+@njit(inline="always")
+def slab3(lo: np.ndarray, hi: np.ndarray, info: np.ndarray, node: int, ray: tuple) -> tuple[bool, float]:
+    """The slab test of node ``node`` of a 3D tree (``info[node, 4]`` is 1 for an empty box), the ray given as
+    ``(ox, oy, oz, dx, dy, dz, ix, iy, iz, t_min, t_max, pad)``: ``(hit, t_near)``."""
+    if info[node, 4]:
+        return False, 0.0
+    t_near, t_far = _slab_axis(ray[0], ray[3], ray[6], lo[node, 0], hi[node, 0], ray[9], ray[10], ray[11])
+    t_near, t_far = _slab_axis(ray[1], ray[4], ray[7], lo[node, 1], hi[node, 1], t_near, t_far, ray[11])
+    t_near, t_far = _slab_axis(ray[2], ray[5], ray[8], lo[node, 2], hi[node, 2], t_near, t_far, ray[11])
+    return t_near <= t_far, t_near
+
+
+@njit
+def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
+    """``Triangle.intersect_area`` of row ``k``: the hit's ``t``, or NaN on a miss.
+
+    ``parallel`` is ``PARALLEL_TOLERANCE * sqrt(<v, v>)`` of the ray."""
+    ox, oy, oz, dx, dy, dz, t_min, t_max = ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9], ray[10]
+    row = tris[k]
+    area = row[15]
+    sx, sy, sz = row[9], row[10], row[11]
+    denominator = dot3(dx, dy, dz, sx, sy, sz, fused)
+    if abs(denominator) <= parallel * area:
+        return np.nan
+    t = -dot3(ox - row[0], oy - row[1], oz - row[2], sx, sy, sz, fused) / denominator
+    if not (t_min <= t <= t_max):
+        return np.nan
+    px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
+    nx, ny, nz = row[12], row[13], row[14]
+    # alpha = <(v2 - p) x (v3 - v2), n> / whole, and so on round the triangle.
+    ax, ay, az = row[3] - px, row[4] - py, row[5] - pz
+    bx, by, bz = row[6] - row[3], row[7] - row[4], row[8] - row[5]
+    alpha = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
+    ax, ay, az = row[6] - px, row[7] - py, row[8] - pz
+    bx, by, bz = row[0] - row[6], row[1] - row[7], row[2] - row[8]
+    beta = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
+    ax, ay, az = row[0] - px, row[1] - py, row[2] - pz
+    bx, by, bz = row[3] - row[0], row[4] - row[1], row[5] - row[2]
+    gamma = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
+    smallest = alpha                        # min(weights), as Python's min compares
+    if beta < smallest:
+        smallest = beta
+    if gamma < smallest:
+        smallest = gamma
+    if smallest < -inside:
+        return np.nan
+    return t
+
+
+@njit
+def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
+    """``Triangle.intersect_moller_trumbore`` of row ``k``: the hit's ``t``, or NaN on a miss."""
+    ox, oy, oz, dx, dy, dz, t_min, t_max = ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9], ray[10]
+    row = tris[k]
+    e1x, e1y, e1z = row[3] - row[0], row[4] - row[1], row[5] - row[2]     # v2 - v1
+    e2x, e2y, e2z = row[6] - row[0], row[7] - row[1], row[8] - row[2]     # v3 - v1
+    px, py, pz = dy * e2z - dz * e2y, dz * e2x - dx * e2z, dx * e2y - dy * e2x     # v x e2
+    det = dot3(e1x, e1y, e1z, px, py, pz, fused)
+    if abs(det) <= parallel * row[15]:
+        return np.nan
+    inv_det = 1.0 / det
+    tx, ty, tz = ox - row[0], oy - row[1], oz - row[2]
+    u = dot3(tx, ty, tz, px, py, pz, fused) * inv_det
+    if u < -inside or u > 1.0 + inside:
+        return np.nan
+    qx, qy, qz = ty * e1z - tz * e1y, tz * e1x - tx * e1z, tx * e1y - ty * e1x     # tvec x e1
+    w = dot3(dx, dy, dz, qx, qy, qz, fused) * inv_det
+    if w < -inside or u + w > 1.0 + inside:
+        return np.nan
+    t = dot3(e2x, e2y, e2z, qx, qy, qz, fused) * inv_det
+    if not (t_min <= t <= t_max):
+        return np.nan
+    return t
+
+
+@njit
+def test_triangle(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
+    """``Intersect( ray , shape )`` for the triangle in row ``k``: its ``t`` or NaN."""
+    if tris[k, 16] == MOLLER:
+        return triangle_moller(tris, k, ray, parallel, inside, fused)
+    return triangle_area(tris, k, ray, parallel, inside, fused)

@@ -1,0 +1,107 @@
+"""What a batch traversal returns, and the checks its rays get (those of :class:`Ray`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from raycaster.events import Counters
+
+IntArray = NDArray[np.int64]
+
+
+@dataclass
+class BatchResult:
+    """Per-ray answers and counters of a batch traversal.
+
+    Attributes
+    ----------
+    t : (n,) float ndarray
+        The closest hit's ray parameter, ``inf`` on a miss.
+    primitive : (n,) int ndarray
+        The closest hit's primitive index, -1 on a miss.
+    node_visits, box_tests, primitive_tests, early_exits : (n,) int ndarray
+        What the reference's :class:`~raycaster.events.CountingRecorder` counts.
+    method : str
+        Which path traced the rays: ``"compiled"`` or ``"reference"``.
+    cell_visits : (n,) int ndarray
+        Grid cells visited (zero for a BVH).
+    """
+
+    t: NDArray[np.float64]
+    primitive: IntArray
+    node_visits: IntArray
+    box_tests: IntArray
+    primitive_tests: IntArray
+    early_exits: IntArray
+    method: str = "compiled"
+    cell_visits: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+
+    def __post_init__(self) -> None:
+        if len(self.cell_visits) != len(self.t):
+            self.cell_visits = np.zeros(len(self.t), dtype=np.int64)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    def counters(self, index: int) -> Counters:
+        """Ray ``index``'s counters, as the reference reports them."""
+        return Counters(node_visits=int(self.node_visits[index]), box_tests=int(self.box_tests[index]),
+                        cell_visits=int(self.cell_visits[index]),
+                        primitive_tests=int(self.primitive_tests[index]),
+                        early_exits=int(self.early_exits[index]))
+
+    def counter_arrays(self) -> dict[str, IntArray]:
+        """Every counter, by name (the names of :class:`~raycaster.events.Counters`)."""
+        return {name: getattr(self, name) for name in Counters().to_dict()}
+
+
+def check_rays(origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike, t_max: ArrayLike,
+               dim: int | None) -> tuple[NDArray[np.float64], ...]:
+    """The rays as contiguous float arrays, checked as :class:`~raycaster.geometry.Ray` checks one.
+
+    Parameters
+    ----------
+    origins, directions : (n, dim) array_like
+    t_min, t_max : float or (n,) array_like
+    dim : int or None
+        The scene's dimension (``None``: 2 or 3, as the arrays say).
+
+    Returns
+    -------
+    origins, directions : (n, dim) float ndarray
+    t_min, t_max : (n,) float ndarray
+
+    Raises
+    ------
+    ValueError
+        Naming the first offending row.
+    """
+    o = np.ascontiguousarray(origins, dtype=np.float64)
+    d = np.ascontiguousarray(directions, dtype=np.float64)
+    if o.ndim != 2 or o.shape != d.shape or o.shape[1] not in (2, 3):
+        raise ValueError(f"origins and directions must be (n, 2) or (n, 3) arrays of one shape, "
+                         f"got {o.shape} and {d.shape}")
+    if dim is not None and o.shape[1] != dim:
+        raise ValueError(f"{o.shape[1]}D rays cannot be cast into a {dim}D scene")
+    n = len(o)
+    lo = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, dtype=np.float64), (n,)))
+    hi = np.ascontiguousarray(np.broadcast_to(np.asarray(t_max, dtype=np.float64), (n,)))
+
+    def fail(mask: NDArray[np.bool_], message: str) -> None:
+        bad = np.flatnonzero(mask)
+        if len(bad):
+            raise ValueError(f"ray {int(bad[0])}: {message}")
+
+    fail(~np.isfinite(o).all(axis=1), "origin has a NaN or infinite component")
+    fail(~np.isfinite(d).all(axis=1), "direction has a NaN or infinite component")
+    fail(~(d != 0.0).any(axis=1), "direction is the zero vector")
+    with np.errstate(over="ignore", under="ignore"):
+        length2 = np.sum(d * d, axis=1)
+    fail((length2 == 0.0) | ~np.isfinite(length2), "direction is too small or too large to square")
+    fail(~np.isfinite(lo), "t_min must be finite")
+    fail(np.isnan(hi), "t_max is NaN")
+    fail(~(hi > lo), "t_max must be greater than t_min")
+    return o, d, lo, hi
