@@ -75,7 +75,7 @@ def make_scene(lesson: Lesson) -> Scene:
                 raise lesson.error(f"scene.shapes[{i}].label", f"label {label!r} is used twice")
         return scene
     if spec.mesh is not None:
-        return Scene.from_trimesh(load_mesh(lesson, spec.mesh))
+        return load_mesh(lesson, spec.mesh)
     g = spec.generator
     assert g is not None
     if g.kind == "icosphere":
@@ -91,20 +91,13 @@ def make_scene(lesson: Lesson) -> Scene:
     return Scene.from_trimesh(mesh)
 
 
-def load_mesh(lesson: Lesson, name: str) -> object:
-    """A mesh file, resolved relative to the lesson file."""
-    import trimesh
-
+def load_mesh(lesson: Lesson, name: str) -> Scene:
+    """A mesh file, resolved relative to the lesson file, as a scene."""
     path = (lesson.path.parent / name) if not Path(name).is_absolute() else Path(name)
-    if not path.is_file():
-        raise lesson.error("scene.mesh", f"no such mesh file {str(path)!r}")
     try:
-        mesh = trimesh.load(path, force="mesh")
-    except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
-        raise lesson.error("scene.mesh", f"cannot read mesh {str(path)!r}: {error}") from None
-    if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
-        raise lesson.error("scene.mesh", f"mesh {str(path)!r} has no triangles")
-    return mesh
+        return meshes.load_scene(path)
+    except ValueError as error:
+        raise lesson.error("scene.mesh", str(error)) from None
 
 
 def make_structure(lesson: Lesson, scene: Scene, kind: str | None = None) -> Structure:

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import TYPE_CHECKING
+
 import numpy as np
 import trimesh
+
+if TYPE_CHECKING:
+    from raycaster.scene import Scene
 
 
 def icosphere(subdivisions: int = 2, radius: float = 1.0) -> trimesh.Trimesh:
@@ -38,3 +44,31 @@ def soup(count: int = 1000, size: float = 0.01, seed: int = 0) -> trimesh.Trimes
     centers = rng.uniform(0.0, 1.0, (count, 1, 3))
     corners = centers + size * rng.uniform(-0.5, 0.5, (count, 3, 3))
     return trimesh.Trimesh(corners.reshape(-1, 3), np.arange(3 * count).reshape(-1, 3), process=False)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """A mesh file (OBJ, PLY, STL, GLB, OFF ... anything trimesh reads) as a scene of triangles.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file: missing, unreadable, or without usable triangles.
+    """
+    from raycaster.scene import Scene  # (scene imports nothing from here; kept local for clarity)
+
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"no such mesh file {str(path)!r}")
+    try:
+        mesh = trimesh.load(path, force="mesh")
+    except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
+        raise ValueError(f"cannot read mesh {str(path)!r}: {error}") from None
+    if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
+        raise ValueError(f"mesh {str(path)!r} has no triangles")
+    try:
+        scene = Scene.from_trimesh(mesh)
+    except ValueError as error:
+        raise ValueError(f"mesh {str(path)!r}: {error}") from None
+    if not len(scene):
+        raise ValueError(f"mesh {str(path)!r} has no usable triangles")
+    return scene

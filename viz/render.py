@@ -19,6 +19,7 @@ from typing import Any, Callable
 import numpy as np
 
 from raycaster.camera import COUNTER_NAMES, Camera, RenderResult, primary_rays, ray_cast
+from raycaster import meshes
 from raycaster.scene import Scene
 from raycaster.shading import hit_normals, shade
 from raycaster.structures import Structure, build, structure_class
@@ -80,20 +81,10 @@ def load_source(name: str) -> Source:
 
 
 def _load_mesh(path: Path) -> Scene:
-    import trimesh
-
-    if not path.is_file():
-        raise RenderError(f"no such mesh file {str(path)!r}")
     try:
-        mesh = trimesh.load(path, force="mesh")
-    except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
-        raise RenderError(f"cannot read mesh {str(path)!r}: {error}") from None
-    if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
-        raise RenderError(f"mesh {str(path)!r} has no triangles")
-    scene = Scene.from_trimesh(mesh)
-    if not len(scene):
-        raise RenderError(f"mesh {str(path)!r} has no usable triangles")
-    return scene
+        return meshes.load_scene(path)
+    except ValueError as error:
+        raise RenderError(str(error)) from None
 
 
 def make_structure(source: Source, kind: str) -> Structure:

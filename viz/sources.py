@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from lessons.loader import builtin_lessons, find_lesson
-from raycaster.scene import Scene
+from raycaster import meshes
 from raycaster.structures import build
 from viz.app_state import AppState, fallback_ray, from_lesson, naive_counters
 from viz.drawlist import default_camera
@@ -27,20 +27,8 @@ def from_mesh(path: str | Path, kind: str = "bvh") -> AppState:
 
     Raises ``ValueError`` (one line) when the file cannot be read as a triangle mesh.
     """
-    import trimesh
-
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"no such mesh file {str(path)!r}")
-    try:
-        mesh = trimesh.load(path, force="mesh")
-    except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
-        raise ValueError(f"cannot read mesh {str(path)!r}: {error}") from None
-    if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
-        raise ValueError(f"mesh {str(path)!r} has no triangles")
-    scene = Scene.from_trimesh(mesh)
-    if not len(scene):
-        raise ValueError(f"mesh {str(path)!r} has no usable triangles")
+    scene = meshes.load_scene(path)
     structure = build(kind, scene)
     ray = fallback_ray(scene)
     trace = structure.trace(ray)
