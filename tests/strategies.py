@@ -38,6 +38,27 @@ def shapes2d(draw: st.DrawFn, coord: st.SearchStrategy = lattice) -> object:
 
 
 @st.composite
+def mixed_shapes(draw: st.DrawFn, dim: int, coord: st.SearchStrategy = lattice,
+                 sizes: tuple[float, ...] = (0.25, 0.5, 1.0)) -> object:
+    """Segments, circles, rectangles and right triangles in 2D; triangles and
+    (one in five) spheres in 3D; sizes from ``sizes``."""
+    size = st.sampled_from(sizes)
+    if dim == 3:
+        if draw(st.integers(0, 4)) == 0:
+            return Sphere(draw(points(3, coord)), draw(size))
+        return Triangle(draw(points(3, coord)), draw(points(3, coord)), draw(points(3, coord)))
+    kind = draw(st.sampled_from(["segment", "segment", "circle", "rectangle", "triangle"]))
+    if kind == "segment":
+        return Segment(draw(points(2, coord)), draw(points(2, coord)))
+    if kind == "circle":
+        return Circle(draw(points(2, coord)), draw(size))
+    (x, y), w, h = draw(points(2, coord)), draw(size), draw(size)
+    if kind == "rectangle":
+        return Polygon([(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
+    return Polygon([(x, y), (x + w, y), (x, y + h)])
+
+
+@st.composite
 def shapes3d(draw: st.DrawFn, coord: st.SearchStrategy = lattice) -> object:
     if draw(st.integers(0, 5)) == 0:
         return Sphere(draw(points(3, coord)), draw(st.sampled_from([0.25, 0.5, 1.0])))

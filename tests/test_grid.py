@@ -14,6 +14,8 @@ from raycaster import Circle, EventKind, Polygon, Ray, Scene, Segment, Sphere, T
 from raycaster.events import Counters
 from raycaster.structures.grid import Grid
 
+from strategies import mixed_shapes, points
+
 VARIANTS = Grid.variants
 SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -24,26 +26,8 @@ wide_lattice = st.integers(-12, 12).map(lambda k: k / 4)
 floats = st.integers(-3_000_000, 3_000_000).map(lambda k: k / 1e6)
 
 
-def points(dim: int, coord: st.SearchStrategy) -> st.SearchStrategy:
-    return st.tuples(*[coord] * dim)
-
-
-@st.composite
-def shapes(draw: st.DrawFn, dim: int, coord: st.SearchStrategy = lattice) -> object:
-    size = st.sampled_from([0.25, 0.5, 1.0, 2.0])
-    if dim == 3:
-        if draw(st.integers(0, 4)) == 0:
-            return Sphere(draw(points(3, coord)), draw(size))
-        return Triangle(draw(points(3, coord)), draw(points(3, coord)), draw(points(3, coord)))
-    kind = draw(st.sampled_from(["segment", "segment", "circle", "rectangle", "triangle"]))
-    if kind == "segment":
-        return Segment(draw(points(2, coord)), draw(points(2, coord)))
-    if kind == "circle":
-        return Circle(draw(points(2, coord)), draw(size))
-    (x, y), w, h = draw(points(2, coord)), draw(size), draw(size)
-    if kind == "rectangle":
-        return Polygon([(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
-    return Polygon([(x, y), (x + w, y), (x, y + h)])
+def shapes(dim: int, coord: st.SearchStrategy = lattice) -> st.SearchStrategy:
+    return mixed_shapes(dim, coord, sizes=(0.25, 0.5, 1.0, 2.0))
 
 
 def scenes(dim: int, coord: st.SearchStrategy = lattice, max_size: int = 8) -> st.SearchStrategy:

@@ -16,6 +16,8 @@ from raycaster.hit import Hit
 from raycaster.primitives import primitive_from_dict
 from raycaster.structures.octree import Octree, subdivide
 
+from strategies import mixed_shapes, points
+
 VARIANTS = Octree.variants
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -27,27 +29,8 @@ lattice = st.integers(-8, 8).map(lambda k: k / 4)
 floats = st.floats(-2, 2, allow_nan=False, allow_infinity=False).filter(lambda x: x == 0 or abs(x) > 1e-6)
 
 
-def points(dim: int, coord: st.SearchStrategy[float]) -> st.SearchStrategy[tuple[float, ...]]:
-    return st.tuples(*[coord] * dim)
-
-
-@st.composite
-def shapes(draw: st.DrawFn, dim: int, coord: st.SearchStrategy[float]) -> object:
-    size = st.sampled_from([0.25, 0.5, 1.0])
-    if dim == 3:
-        if draw(st.integers(0, 4)) == 0:
-            return Sphere(draw(points(3, coord)), draw(size))
-        return Triangle(draw(points(3, coord)), draw(points(3, coord)), draw(points(3, coord)))
-    kind = draw(st.sampled_from(["segment", "segment", "circle", "rectangle", "triangle"]))
-    if kind == "segment":
-        return Segment(draw(points(2, coord)), draw(points(2, coord)))
-    if kind == "circle":
-        return Circle(draw(points(2, coord)), draw(size))
-    x, y = draw(points(2, coord))
-    w, h = draw(size), draw(size)
-    if kind == "rectangle":
-        return Polygon([(x, y), (x + w, y), (x + w, y + h), (x, y + h)])
-    return Polygon([(x, y), (x + w, y), (x, y + h)])
+def shapes(dim: int, coord: st.SearchStrategy[float]) -> st.SearchStrategy:
+    return mixed_shapes(dim, coord, sizes=(0.25, 0.5, 1.0))
 
 
 def scenes(dim: int, coord: st.SearchStrategy[float] = lattice) -> st.SearchStrategy[Scene]:
