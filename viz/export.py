@@ -133,8 +133,11 @@ def targets(frames: list[Frame], fmt: str) -> dict[str, list[Frame]]:
 def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = (1920, 1080),
            transparent: bool = False, steps: str | None = None, force: bool = False,
            frame_ms: int = 1200, all_steps: bool = False, dpi: int = 144,
-           progress: bool = True, query: int | None = None) -> list[Path]:
-    """Write the lesson's frames into ``out``; return the files written."""
+           progress: bool = True, query: int | None = None, renderer: object | None = None) -> list[Path]:
+    """Write the lesson's frames into ``out``; return the files written.
+
+    ``renderer`` is a :class:`viz.gl.FrameRenderer` to draw with (the viewer
+    passes its window's); by default a headless one is made."""
     if fmt not in FORMATS:
         raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)})")
     if fmt in ("svg", "pdf") and run.scene.dim == 3:
@@ -155,7 +158,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
     _check_out(out)
     staging = Path(tempfile.mkdtemp(prefix=".rayviz-export-", dir=out))
     try:
-        writer = _writer(fmt, size, transparent, frame_ms, dpi)
+        writer = _writer(fmt, size, transparent, frame_ms, dpi, renderer)
         with _progress(len(frames), progress and len(frames) > 3) as tick:
             for name, group in files.items():
                 writer(staging / name, [f.drawlist for f in group], tick)
@@ -171,7 +174,8 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
 Writer = Callable[[Path, list[DrawList], Callable[[], None]], None]
 
 
-def _writer(fmt: str, size: tuple[int, int], transparent: bool, frame_ms: int, dpi: int) -> Writer:
+def _writer(fmt: str, size: tuple[int, int], transparent: bool, frame_ms: int, dpi: int,
+            given: object | None = None) -> Writer:
     if fmt == "svg":
         from viz.vector import render_svg
 
@@ -189,7 +193,7 @@ def _writer(fmt: str, size: tuple[int, int], transparent: bool, frame_ms: int, d
         return write_pdf
     from viz.gl import FrameRenderer
 
-    renderer = FrameRenderer()
+    renderer = given if given is not None else FrameRenderer()
     if fmt == "png":
         def write_png(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
             renderer.render(dls[0], size=size, transparent=transparent).save(path, dpi=(dpi, dpi))

@@ -291,5 +291,20 @@ def gui_blank(state: AppState) -> None:
 
 
 def gui_status(state: AppState) -> None:
-    """The status line: errors, what was loaded or rebuilt."""
+    """The status line: errors, what was loaded or rebuilt; and the export buttons."""
+    from viz.app_export import export_frame, export_lesson
+
+    if imgui.small_button("Export frame"):
+        try:
+            state.status = f"wrote {export_frame(state)}"
+        except (OSError, ValueError) as error:
+            state.status = f"export failed: {error}"
+    imgui.same_line()
+    if state.lesson is not None and imgui.small_button("Export lesson"):
+        try:
+            written = export_lesson(state)
+            state.status = f"wrote {len(written)} frames to {written[0].parent}" if written else "nothing to export"
+        except (OSError, ValueError) as error:
+            state.status = f"export failed: {error}"
+    imgui.same_line()
     imgui.text(state.status or f"{state.title}  ·  {state.kind}")
