@@ -26,3 +26,12 @@ def test_export_whole_lesson(tmp_path: Path) -> None:
     written = export_lesson(state, tmp_path)
     assert [p.name for p in written] == ["bsp-example-2-001.png", "bsp-example-2-002.png", "bsp-example-2-003.png"]
     assert all(p.parent == tmp_path / "bsp-example-2" for p in written)
+
+
+def test_depth_filter_applies_to_the_canvas() -> None:
+    state = from_lesson(find_lesson("bsp-example-3"))
+    every = state.drawlist()
+    state.max_depth = 0
+    shallow = state.drawlist()
+    assert len(shallow.planes) == 1 and len(every.planes) == 4
+    assert all(v.depth == 0 for v in shallow.volumes) and len(shallow.volumes) < len(every.volumes)

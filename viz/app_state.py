@@ -23,7 +23,7 @@ from raycaster.geometry import Ray
 from raycaster.scene import Scene
 from raycaster.structures import Structure, build, structure_class
 from raycaster.trace import Trace
-from viz.drawlist import DrawList, default_camera, draw_list
+from viz.drawlist import node_views, DrawList, default_camera, draw_list
 from viz.export import caption_for
 from viz.timeline import Player
 
@@ -112,9 +112,14 @@ class AppState:
         return self.structure.kind
 
     def drawlist(self) -> DrawList:
-        """The frame of the current step, as the exporter would draw it."""
-        return draw_list(self.scene, self.structure, self.trace, self.player.step, title=self.title,
-                         caption=self.caption(), camera=self.camera)
+        """The frame of the current step, as the exporter would draw it, with the
+        structure tree's depth filter applied to the boxes, cells and planes."""
+        dl = draw_list(self.scene, self.structure, self.trace, self.player.step, title=self.title,
+                       caption=self.caption(), camera=self.camera)
+        nodes = node_views(self.structure)
+        dl.volumes = [v for v in dl.volumes if v.depth <= self.max_depth]
+        dl.planes = [p for p in dl.planes if nodes[p.node].depth <= self.max_depth]
+        return dl
 
     def caption(self) -> str:
         """The lesson section's caption at the current step ("" without a lesson)."""

@@ -148,7 +148,7 @@ def _view_box(scene: Scene, trace: Trace) -> AABB:
     return box.padded(margin)
 
 
-def _nodes(structure: Structure) -> list:
+def node_views(structure: Structure) -> list:
     """``structure.nodes()``, computed once per structure (structures do not change once built)."""
     cached = getattr(structure, "_drawlist_nodes", None)
     if cached is None:
@@ -162,7 +162,7 @@ def _boxes(structure: Structure) -> dict[int, tuple]:
     cached = getattr(structure, "_drawlist_boxes", None)
     if cached is None:
         cached = {}
-        for node in _nodes(structure):
+        for node in node_views(structure):
             if node.bounds is None or node.bounds.is_empty:
                 continue
             polygon = None
@@ -183,7 +183,7 @@ def _below(nodes: list, node_id: int) -> set[int]:
 
 
 def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
-    nodes = _nodes(structure)
+    nodes = node_views(structure)
     states = {n.id: State.UNTESTED for n in nodes}
     skip_below = list(event.rejected) + list(event.pruned)
     for node_id in skip_below:  # the insides of a missed/pruned node are skipped
@@ -204,7 +204,7 @@ def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
 
 
 def _shape_states(structure: Structure, event: Event) -> dict[int, State]:
-    nodes = _nodes(structure)
+    nodes = node_views(structure)
     states = {i: State.UNTESTED for i in range(len(structure.scene))}
     if structure.kind == "bvh":
         for node_id in event.rejected:
@@ -239,7 +239,7 @@ def _planes(structure: Structure, view: AABB, states: dict[int, State]) -> list[
     items = []
     if structure.scene.dim != 2:
         return items
-    for node in _nodes(structure):
+    for node in node_views(structure):
         if node.plane is None:
             continue
         n = node.plane.normal / float(np.linalg.norm(node.plane.normal))
@@ -271,7 +271,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         volume_states = {node_id: State.UNTESTED for node_id in volume_states}
         if event.node is not None:
             volume_states[event.node] = State.TESTING
-            for i in _below(_nodes(structure), event.node):
+            for i in _below(node_views(structure), event.node):
                 shape_states[i] = State.TESTING
     best = event.best[1] if event.best is not None else None
     triangles = triangle_states = None
@@ -287,7 +287,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                         _t(scene[i].centroid())) for i in listed]
     volumes = []
     pending = set(event.pending)
-    nodes = _nodes(structure)
+    nodes = node_views(structure)
     for node_id, (lo, hi, polygon) in _boxes(structure).items():
         if built is not None and node_id not in built:
             continue
