@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -73,3 +74,21 @@ def legend_rows(dl: DrawList) -> list[tuple[str, object]]:
     if any(not v.leaf for v in dl.volumes):   # a tree: nodes wait on a stack (the same rows every step)
         rows.append(("pending (to visit)", "pending"))
     return rows
+
+
+def wrap_words(text: str, width: float, measure: "Callable[[str], float]") -> list[str]:
+    """Greedy word wrap shared by every renderer: ``text`` (paragraphs split by
+    newlines) broken at spaces into non-empty lines whose ``measure`` (a width in
+    pixels, from the renderer's own font metrics) is at most ``width``, where words allow."""
+    lines: list[str] = []
+    for paragraph in text.splitlines() or [""]:
+        line = ""
+        for word in paragraph.split():
+            trial = f"{line} {word}".strip()
+            if line and measure(trial) > width:
+                lines.append(line)
+                line = word
+            else:
+                line = trial
+        lines.append(line)
+    return [line for line in lines if line]

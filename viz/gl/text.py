@@ -16,6 +16,7 @@ from pathlib import Path
 from PIL import Image, ImageDraw, ImageFont
 
 from viz import style
+from viz.layout import wrap_words
 from viz.gl.tessellate import Batch, rgba, rounded_rect, stroke
 
 
@@ -66,18 +67,7 @@ def wrap(text: str, size: float, width: float, bold: bool = False) -> list[str]:
     list of str
         The non-empty lines.
     """
-    lines: list[str] = []
-    for paragraph in text.splitlines() or [""]:
-        line = ""
-        for word in paragraph.split():
-            trial = f"{line} {word}".strip()
-            if line and text_width(trial, size, bold) > width:
-                lines.append(line)
-                line = word
-            else:
-                line = trial
-        lines.append(line)
-    return [line for line in lines if line] or []
+    return wrap_words(text, width, lambda line: text_width(line, size, bold))
 
 
 def text_box(t: Text) -> tuple[float, float, float, float]:

@@ -6,6 +6,7 @@ from functools import lru_cache
 from typing import TYPE_CHECKING
 
 from viz import style
+from viz.layout import wrap_words
 
 if TYPE_CHECKING:
     from matplotlib.ft2font import FT2Font
@@ -50,21 +51,9 @@ def wrap(text: str, size_px: float, max_width: float, bold: bool = False) -> lis
     Returns
     -------
     list of str
-        One entry per line; an empty paragraph gives an empty line.
+        The non-empty lines.
     """
-    space = text_width("a a", size_px, bold) - text_width("aa", size_px, bold)
-    lines: list[str] = []
-    for paragraph in text.splitlines() or [""]:
-        line, width = "", 0.0
-        for word in paragraph.split(" "):
-            w = text_width(word, size_px, bold)
-            if line and width + space + w > max_width:
-                lines.append(line)
-                line, width = word, w
-            else:
-                line, width = (f"{line} {word}", width + space + w) if line else (word, w)
-        lines.append(line)
-    return lines
+    return wrap_words(text, max_width, lambda line: text_width(line, size_px, bold))
 
 
 def cut(lines: list[str], size_px: float, width: float, bold: bool = False) -> list[str]:
