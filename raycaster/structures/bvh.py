@@ -82,6 +82,10 @@ class BVH(Structure):
         How the builder splits a group (see :mod:`raycaster.structures.bvh_build`).
     leaf_size : int
         Most primitives in a leaf.
+    stop : {"size", "sah"}
+        ``"size"``: every group of at most ``leaf_size`` primitives is a leaf;
+        ``"sah"``: such a group is a leaf only where the SAH says a leaf is
+        cheaper than splitting it (the usual builder's rule).
     ordering : bool
         Front-to-back ordering with early exit (the slide's second version).
     bins : int
@@ -91,14 +95,17 @@ class BVH(Structure):
     """
 
     kind = "bvh"
-    defaults = {"split": "sah", "leaf_size": 1, "ordering": True, "bins": 16, "groups": None}
+    defaults = {"split": "sah", "leaf_size": 1, "ordering": True, "bins": 16, "groups": None,
+                "stop": "size"}
     variants = tuple({"split": s, "ordering": o, "leaf_size": n}
-                     for s in ("sah", "median", "midpoint") for o in (True, False) for n in (1, 3))
+                     for s in ("sah", "median", "midpoint") for o in (True, False) for n in (1, 3)) + tuple(
+                     {"split": "sah", "ordering": o, "leaf_size": 4, "stop": "sah"} for o in (True, False))
 
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
         check_choice("bvh", "split", self.params["split"], ("sah", "median", "midpoint"))
         check_choice("bvh", "ordering", self.params["ordering"], (True, False))
+        check_choice("bvh", "stop", self.params["stop"], ("size", "sah"))
         leaf_size = check_int("bvh", "leaf_size", self.params["leaf_size"], 1)
         bins = check_int("bvh", "bins", self.params["bins"], 2)
         n = len(scene)
@@ -109,7 +116,7 @@ class BVH(Structure):
         else:
             lo = np.array([scene.primitive_bounds(i).lo for i in range(n)])
             hi = np.array([scene.primitive_bounds(i).hi for i in range(n)])
-            self._nodes = build_tree(lo, hi, self.params["split"], leaf_size, bins)
+            self._nodes = build_tree(lo, hi, self.params["split"], leaf_size, bins, self.params["stop"])
         self.boxes = self._compute_boxes(thickness(scene))
 
     @property

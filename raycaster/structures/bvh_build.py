@@ -5,7 +5,13 @@ Three ways, all on the primitives' bounding-box centroids along the widest axis:
 - ``median``: half the primitives on each side (object median);
 - ``midpoint``: split the centroids' extent in the middle (spatial median);
 - ``sah``: the binned surface area heuristic, choosing among ``bins - 1``
-  planes per axis the one minimising ``SA(left) N(left) + SA(right) N(right)``.
+  planes per axis the one minimising ``SA(left) N(left) + SA(right) N(right)``
+  (groups of a few primitives try every split, not bins).
+
+A group of at most ``leaf_size`` primitives becomes a leaf.  With
+``stop="sah"`` it becomes a leaf only if the SAH says a leaf is cheaper than
+its best split: ``N <= 1 + (SA(left) N(left) + SA(right) N(right)) / SA(node)``
+(traversal and intersection cost 1, as :meth:`BVH.sah_cost` counts).
 
 A lesson may also give the hierarchy by hand (``groups``), to mirror a slide.
 """
@@ -80,14 +86,15 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
               hi: NDArray[np.float64], bins: int) -> tuple[IndexArray, IndexArray]:
     """Binned SAH: the cheapest of ``bins - 1`` candidate planes on each axis.
 
-    Groups of four or fewer are split at the median: with so few primitives
-    the choice barely changes the cost, and it saves most of the build time.
+    Groups of :data:`_SMALL_SAH` or fewer try every split between sorted
+    centroids (:func:`_split_sah_small`), which is exact and, in plain Python,
+    cheaper than binning them.
 
     All axes are binned at once: bin ``b`` of axis ``a`` is row ``a * bins + b``
     of one table, and the cheapest plane is the first minimum in axis order,
     then plane order (ties go to the earlier axis, then the lower plane)."""
-    if len(items) <= 4:
-        return split_median(items, centroids)
+    if len(items) <= _SMALL_SAH:
+        return _split_sah_small(items, centroids, lo, hi)
     c, blo, bhi = centroids[items], lo[items], hi[items]
     n, dim = c.shape
     cmin, cmax = c.min(axis=0), c.max(axis=0)
@@ -126,9 +133,61 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
     return items[best], items[~best]
 
 
+#: Groups this small try every split (:func:`_split_sah_small`) instead of bins.
+_SMALL_SAH = 6
+
+
+def _area(lo: list[float], hi: list[float]) -> float:
+    """:func:`_surface_area` of one box, on plain floats."""
+    e = [max(b - a, 0.0) for a, b in zip(lo, hi)]
+    if len(e) == 2:
+        return 2.0 * (e[0] + e[1])
+    return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
+
+
+def _sweep_areas(order: list[int], blo: list[list[float]], bhi: list[list[float]]) -> list[float]:
+    """Surface areas of the boxes of ``order[:1]``, ``order[:2]``, ... (a sweep from the left)."""
+    box_lo, box_hi = list(blo[order[0]]), list(bhi[order[0]])
+    areas = [_area(box_lo, box_hi)]
+    for k in order[1:]:
+        box_lo = [min(a, b) for a, b in zip(box_lo, blo[k])]
+        box_hi = [max(a, b) for a, b in zip(box_hi, bhi[k])]
+        areas.append(_area(box_lo, box_hi))
+    return areas
+
+
+def _split_sah_small(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.float64],
+                     hi: NDArray[np.float64]) -> tuple[IndexArray, IndexArray]:
+    """Exact SAH for a few primitives: on each axis, sort by centroid and try
+    all ``n - 1`` places to cut (ties: the earlier axis, then the earlier cut)."""
+    c, blo, bhi = centroids[items].tolist(), lo[items].tolist(), hi[items].tolist()
+    n, best, chosen = len(c), np.inf, None
+    for axis in range(len(c[0])):
+        order = sorted(range(n), key=lambda k: c[k][axis])
+        left = _sweep_areas(order, blo, bhi)
+        right = _sweep_areas(order[::-1], blo, bhi)[::-1]
+        for cut in range(1, n):
+            cost = left[cut - 1] * cut + right[cut] * (n - cut)
+            if cost < best:
+                best, chosen = cost, (order, cut)
+    if chosen is None:
+        return split_median(items, centroids)
+    order, cut = chosen
+    ordered = items[order]
+    return ordered[:cut], ordered[cut:]
+
+
+def split_cost(left: IndexArray, right: IndexArray, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
+    """``SA(left) N(left) + SA(right) N(right)`` of a split, the boxes around each side's primitives."""
+    return float(sum(_surface_area(lo[part].min(axis=0), hi[part].max(axis=0)) * len(part) for part in (left, right)))
+
+
 def build_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, leaf_size: int,
-               bins: int) -> list[BuildNode]:
-    """Top-down build, numbered breadth first (the root is node 0, shown as "1")."""
+               bins: int, stop: str = "size") -> list[BuildNode]:
+    """Top-down build, numbered breadth first (the root is node 0, shown as "1").
+
+    ``stop="size"``: a group of at most ``leaf_size`` primitives is a leaf;
+    ``stop="sah"``: such a group is a leaf only if the SAH prefers it to its best split."""
     centroids = (lo + hi) / 2
     nodes = [BuildNode(depth=0)]
     queue: list[tuple[int, IndexArray]] = [(0, np.arange(len(lo)))]
@@ -137,7 +196,7 @@ def build_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, lea
         node_id, items = queue[head]
         head += 1
         node = nodes[node_id]
-        if len(items) <= leaf_size:
+        if len(items) <= leaf_size and (stop == "size" or len(items) == 1):
             node.primitives = sorted(items.tolist())
             continue
         if split == "sah":
@@ -146,6 +205,11 @@ def build_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, lea
             left, right = split_midpoint(items, centroids)
         else:
             left, right = split_median(items, centroids)
+        if len(items) <= leaf_size:   # stop="sah": is a leaf cheaper than this split?
+            area = float(_surface_area(lo[items].min(axis=0), hi[items].max(axis=0)))
+            if area <= 0.0 or len(items) * area <= area + split_cost(left, right, lo, hi):
+                node.primitives = sorted(items.tolist())
+                continue
         for part in (left, right):
             nodes.append(BuildNode(parent=node_id, depth=node.depth + 1))
             node.children.append(len(nodes) - 1)
