@@ -71,18 +71,6 @@ def bench_camera(mesh: trimesh.Trimesh, fov: float = 40.0) -> Camera:
     return Camera(center + radius / math.sin(math.radians(fov) / 2) * view, center, fov=fov)
 
 
-def tree_sah_cost(structure: Any) -> float | None:
-    """The SAH cost over a tree's node regions (the k-d tree's analogue of ``bvh.sah_cost()``)."""
-    nodes = structure.nodes()
-    if not nodes or nodes[0].bounds is None or all(n.depth == 0 for n in nodes):
-        return None
-    root = nodes[0].bounds.surface_area()
-    if not root:
-        return None
-    total = sum(n.bounds.surface_area() * (len(n.primitives) if n.is_leaf else 1) for n in nodes if n.bounds)
-    return total / root
-
-
 def _counters(summary: dict[str, Any], arrays: dict[str, np.ndarray]) -> None:
     for name, values in arrays.items():
         summary[f"{name}_mean"] = float(values.mean()) if len(values) else 0.0
@@ -164,7 +152,7 @@ def bench_reference(kind: str, scene: Scene, origins: np.ndarray, directions: np
     structure = build(kind, scene)
     row: dict[str, Any] = {"structure": kind, "params": {}, "build_s": time.perf_counter() - start,
                            "path": f"reference, {sample} rays sampled"}
-    row["sah_cost"] = tree_sah_cost(structure)
+    row["sah_cost"] = structure.sah_cost()
     row.update(structure.stats())
     rows = np.linspace(0, len(origins) - 1, sample).astype(int)
     counts: dict[str, list[int]] = {k: [] for k in ("node_visits", "box_tests", "cell_visits", "primitive_tests",
@@ -183,9 +171,11 @@ def bench_reference(kind: str, scene: Scene, origins: np.ndarray, directions: np
 def bvh_options(case: MeshCase, given: bool) -> list[dict[str, Any]]:
     """Every build option on the target and on given meshes; the default two elsewhere."""
     if case.name == TARGET or given:
-        return [{"split": s, "leaf_size": n, "ordering": o} for s in ("sah", "median", "midpoint")
-                for n in (1, 4) for o in (True, False)]
-    return [{"split": "sah", "leaf_size": n, "ordering": True} for n in (1, 4)]
+        return [{"split": s, "leaf_size": n, "ordering": o, "stop": "size"} for s in ("sah", "median", "midpoint")
+                for n in (1, 4) for o in (True, False)] + [
+                {"split": "sah", "leaf_size": 8, "ordering": o, "stop": "sah"} for o in (True, False)]
+    return [{"split": "sah", "leaf_size": n, "ordering": True, "stop": "size"} for n in (1, 4)] + [
+            {"split": "sah", "leaf_size": 8, "ordering": True, "stop": "sah"}]
 
 
 def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max: int, sample: int,
@@ -201,12 +191,12 @@ def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max:
     rows, reference = [], None
     trees: dict[tuple[str, int], Any] = {}
     for params in bvh_options(case, given):
-        key = (params["split"], params["leaf_size"])
+        key = (params["split"], params["leaf_size"], params["stop"])
         log(f"{case.name}: bvh {params}")
         row, (bvh, result) = bench_bvh(scene, params, origins, directions, repeats, trees.get(key))
         trees.setdefault(key, bvh)
         rows.append(row)
-        if params == {"split": "sah", "leaf_size": 1, "ordering": True}:
+        if params == {"split": "sah", "leaf_size": 1, "ordering": True, "stop": "size"}:
             reference = result
     out["hit_fraction"] = float((reference.primitive >= 0).mean()) if reference is not None else None
     if len(scene) <= others_max:

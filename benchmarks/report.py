@@ -16,7 +16,7 @@ from benchmarks.raybench import TARGET, bench_mesh, cpu_info, file_mesh, procedu
 
 #: The issue's reference figures, measured on the target mesh with a well-known C++ library.
 REFERENCE_SAH = 77.5
-DEFAULT = {"split": "sah", "leaf_size": 1, "ordering": True}
+DEFAULT = {"split": "sah", "leaf_size": 1, "ordering": True, "stop": "size"}
 
 
 def _fmt(x: Any, digits: int = 1) -> str:
@@ -122,10 +122,10 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
             f"trimesh {_fmt(e['rays_per_s'])} rays/s on {e['rays']} rays")
     for row in mesh["structures"]:
         if row["structure"] == "bvh" and row["params"].get("split") == "sah" and row["params"]["ordering"]:
-            n = row["params"]["leaf_size"]
-            add(f"SAH cost <= {REFERENCE_SAH * 1.05:.1f} (leaf_size={n}, bins=16)", row["sah_cost"],
+            n, stop = row["params"]["leaf_size"], row["params"].get("stop", "size")
+            add(f"SAH cost <= {REFERENCE_SAH * 1.05:.1f} (leaf_size={n}, stop={stop}, bins=16)", row["sah_cost"],
                 row["sah_cost"] <= REFERENCE_SAH * 1.05, f"{row['sah_cost']:.2f} vs the C++ library's {REFERENCE_SAH}")
-            add(f"binned SAH build < 10 s (leaf_size={n})", row["build_s"], row["build_s"] < 10,
+            add(f"binned SAH build < 10 s (leaf_size={n}, stop={stop})", row["build_s"], row["build_s"] < 10,
                 f"{row['build_s']:.2f} s")
     return found
 

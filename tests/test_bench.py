@@ -49,7 +49,7 @@ def test_every_figure_is_there(result: dict) -> None:
                             "node_visits_mean", "node_visits_max", "box_tests_mean", "primitive_tests_max"):
                     assert key in row, key
     torus = result["meshes"][-1]
-    assert len([r for r in torus["structures"] if r["structure"] == "bvh"]) == 12   # every option on a given mesh
+    assert len([r for r in torus["structures"] if r["structure"] == "bvh"]) == 14   # every option on a given mesh
     assert Path(result["_plot"]).stat().st_size > 0
 
 

@@ -69,3 +69,25 @@ def test_small_split_is_exact():
 def test_bad_stop_is_one_line():
     with pytest.raises(ValueError, match="stop"):
         build("bvh", Scene.from_trimesh(meshes.icosphere(1)), stop="never")
+
+
+def test_tree_sah_cost_of_other_structures(sphere):
+    """The k-d tree's and octree's analogue over their cells; None where there is no tree of boxes."""
+    for kind in ("kdtree", "octree"):
+        tree = build(kind, sphere)
+        cost = tree.sah_cost()
+        leaves = [n for n in tree.nodes() if n.is_leaf]
+        root = tree.nodes()[0].bounds.surface_area()
+        interior = sum(n.bounds.surface_area() for n in tree.nodes() if not n.is_leaf)
+        assert cost == pytest.approx((interior + sum(n.bounds.surface_area() * len(n.primitives) for n in leaves))
+                                     / root)
+        assert cost > 1.0
+    assert build("naive", sphere).sah_cost() is None
+    assert build("grid", sphere).sah_cost() is None
+
+
+def test_references_count_what_the_traversal_tests(sphere):
+    """An octree's interior nodes keep their build lists; only the leaves' count as references."""
+    octree = build("octree", sphere)
+    leaves = sum(len(n.primitives) for n in octree.nodes() if n.is_leaf)
+    assert octree.stats()["references_per_primitive"] == pytest.approx(leaves / len(sphere))

@@ -52,6 +52,21 @@ class NodeView:
         return not self.children
 
 
+def tree_sah_cost(nodes: list[NodeView]) -> float | None:
+    """:meth:`Structure.sah_cost` of ``nodes``; ``None`` unless they form one tree of boxes."""
+    roots = [n for n in nodes if n.parent is None]
+    if len(roots) != 1 or any(n.bounds is None for n in nodes):
+        return None
+    root_area = roots[0].bounds.surface_area() if not roots[0].bounds.is_empty else 0.0
+    if not root_area:
+        return 0.0
+    total = 0.0
+    for n in nodes:
+        area = n.bounds.surface_area() if not n.bounds.is_empty else 0.0
+        total += area * (len(n.primitives) if n.is_leaf else 1)
+    return total / root_area
+
+
 class Structure(ABC):
     """An acceleration structure over a :class:`Scene`.
 
@@ -62,6 +77,9 @@ class Structure(ABC):
     kind: ClassVar[str]
     pseudocode: ClassVar[tuple[str, ...]] = ()
     defaults: ClassVar[dict[str, Any]] = {}
+    #: True if the traversal tests primitives stored in interior nodes too (a
+    #: BVH given by hand); otherwise an interior node's list is only its build's.
+    interior_primitives: ClassVar[bool] = False
     #: Build options worth exercising (tests run every structure with each).
     variants: ClassVar[tuple[dict[str, Any], ...]] = ({},)
 
@@ -81,11 +99,18 @@ class Structure(ABC):
         """Size figures: nodes, leaves, depth, references per primitive."""
         nodes = self.nodes()
         leaves = [n for n in nodes if n.is_leaf]
-        refs = sum(len(n.primitives) for n in nodes)
+        refs = sum(len(n.primitives) for n in (nodes if self.interior_primitives else leaves))
         return {"nodes": len(nodes), "leaves": len(leaves),
                 "depth": max((n.depth for n in nodes), default=0),
                 "empty_leaves": sum(1 for n in leaves if not n.primitives),
                 "references_per_primitive": refs / len(self.scene) if len(self.scene) else 0.0}
+
+    def sah_cost(self) -> float | None:
+        """The SAH cost of a tree of boxes (traversal and intersection cost 1):
+        ``(sum of SA(interior) + sum of SA(leaf) x primitives(leaf)) / SA(root)``,
+        over the nodes' own boxes (a k-d tree's or octree's cells).  ``None``
+        for structures that are not one tree of bounded nodes (naive, grid, BSP)."""
+        return tree_sah_cost(self.nodes())
 
     def check_ray(self, ray: Ray) -> None:
         """Raise ``ValueError`` if the ray's dimension is not the scene's."""

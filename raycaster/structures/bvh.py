@@ -95,6 +95,7 @@ class BVH(Structure):
     """
 
     kind = "bvh"
+    interior_primitives = True
     defaults = {"split": "sah", "leaf_size": 1, "ordering": True, "bins": 16, "groups": None,
                 "stop": "size"}
     variants = tuple({"split": s, "ordering": o, "leaf_size": n}
