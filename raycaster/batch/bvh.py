@@ -66,8 +66,9 @@ def intersect_many(bvh: Any, origins: ArrayLike, directions: ArrayLike, t_min: A
     o, d, lo_t, hi_t = check_rays(origins, directions, t_min, t_max, bvh.scene.dim if len(bvh.scene) else None)
     if method == "compiled" and not compiled_path(bvh):
         raise ValueError("the compiled BVH traversal needs numba and a scene of 3D triangles")
-    if method == "reference" or not compiled_path(bvh):
+    if method == "reference" or not compiled_path(bvh) or o.shape[1] != 3:   # 2D rays into an empty scene
         return reference_many(bvh, o, d, lo_t, hi_t)
+    lo_t, hi_t = lo_t.copy(), hi_t.copy()   # writable: one compiled specialisation, not two
     return _compiled_many(bvh, o, d, lo_t, hi_t)
 
 

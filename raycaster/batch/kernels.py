@@ -64,6 +64,16 @@ def slab3(lo: np.ndarray, hi: np.ndarray, info: np.ndarray, node: int, ray: tupl
     return t_near <= t_far, t_near
 
 
+@njit(inline="always")
+def slab3_span(lo: np.ndarray, hi: np.ndarray, ray: tuple) -> tuple[bool, float, float]:
+    """The slab test of one (non-empty) 3D box ``[lo, hi]``, the ray as for :func:`slab3`:
+    ``(hit, t_near, t_far)``, the interval ``AABB.intersect`` returns when it hits."""
+    t_near, t_far = _slab_axis(ray[0], ray[3], ray[6], lo[0], hi[0], ray[9], ray[10], ray[11])
+    t_near, t_far = _slab_axis(ray[1], ray[4], ray[7], lo[1], hi[1], t_near, t_far, ray[11])
+    t_near, t_far = _slab_axis(ray[2], ray[5], ray[8], lo[2], hi[2], t_near, t_far, ray[11])
+    return t_near <= t_far, t_near, t_far
+
+
 @njit
 def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Triangle.intersect_area`` of row ``k``: the hit's ``t``, or NaN on a miss.
