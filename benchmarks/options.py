@@ -14,8 +14,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-triangles", type=int, default=400_000,
                         help="largest procedural mesh (0: none, only the given meshes)")
     parser.add_argument("--others-max", type=int, default=25_000,
-                        help="largest mesh to build grid, octree and k-d tree on (their builds are slow)")
-    parser.add_argument("--sample", type=int, default=200, help="rays traced by the reference-only structures")
+                        help="largest mesh to build grid, octree and k-d tree on (their pure-Python builds are slow)")
+    parser.add_argument("--bsp-max", type=int, default=5_000,
+                        help="largest mesh to build the BSP tree on (its autopartition is slow)")
     parser.add_argument("--trimesh-rays", type=int, default=2048, help="rays fed to trimesh (0: skip it)")
     parser.add_argument("--brute-rays", type=int, default=32, help="rays for the numpy brute force (0: skip)")
     parser.add_argument("--repeats", type=int, default=3, help="timed runs of each traversal (the best counts)")

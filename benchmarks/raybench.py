@@ -27,7 +27,7 @@ import trimesh
 from benchmarks.engines import EngineRun, agreement, have_embreex, run_brute_force, run_embreex, run_trimesh
 from raycaster import CountingRecorder, Ray, Scene, build, meshes
 from raycaster.batch import compiled_path
-from raycaster.batch.pack import pack
+from raycaster.batch.memory import packed_bytes
 from raycaster.camera import Camera, primary_rays
 
 #: The mesh the issue's targets are measured on.
@@ -86,52 +86,53 @@ def _best_time(run: Callable[[], Any], repeats: int) -> tuple[float, Any]:
     return best, value
 
 
-def bench_bvh(scene: Scene, params: dict[str, Any], origins: np.ndarray, directions: np.ndarray,
-              repeats: int, tree: Any = None) -> tuple[dict[str, Any], Any]:
-    """One BVH build option: build (unless ``tree`` has the same tree), traverse, count, time."""
-    row: dict[str, Any] = {"structure": "bvh", "params": dict(params)}
+def bench_batch(kind: str, scene: Scene, params: dict[str, Any], origins: np.ndarray, directions: np.ndarray,
+                repeats: int, tree: Any = None) -> tuple[dict[str, Any], Any]:
+    """One structure and build option: build (unless ``tree`` is the same tree), trace
+    every ray with ``intersect_many``, count, time, check against the reference."""
+    row: dict[str, Any] = {"structure": kind, "params": dict(params)}
     if tree is None:
         start = time.perf_counter()
-        bvh = build("bvh", scene, **params)
+        structure = build(kind, scene, **params)
         row["build_s"] = time.perf_counter() - start
     else:  # the same tree, the other traversal: ordering does not change the build
-        bvh = copy.copy(tree)
-        bvh.params = {**tree.params, "ordering": params["ordering"]}
+        structure = copy.copy(tree)
+        structure.params = {**tree.params, "ordering": params["ordering"]}
         row["build_s"] = None
-    row["sah_cost"] = bvh.sah_cost()
-    row.update(bvh.stats())
-    packed = pack(bvh)
-    row["memory_bytes"] = packed.nbytes
-    row["path"] = "compiled" if compiled_path(bvh) else "reference"
-    bvh.intersect_many(origins[:64], directions[:64])          # compile (or load the cache) first
-    threads = _threads()
-    if threads:
+    row["sah_cost"] = structure.sah_cost()
+    row.update(structure.stats())
+    row["memory_bytes"] = packed_bytes(structure)
+    row["path"] = "compiled" if compiled_path(structure) else "reference"
+    structure.intersect_many(origins[:64], directions[:64])          # compile (or load the cache) first
+    if _threads():
         import numba
 
         total = numba.get_num_threads()
         numba.set_num_threads(1)
-        seconds, result = _best_time(lambda: bvh.intersect_many(origins, directions), repeats)
+        seconds, result = _best_time(lambda: structure.intersect_many(origins, directions), repeats)
         row["rays_per_s_1_thread"] = len(origins) / seconds
         numba.set_num_threads(total)
-        seconds, result = _best_time(lambda: bvh.intersect_many(origins, directions), repeats)
+        seconds, result = _best_time(lambda: structure.intersect_many(origins, directions), repeats)
         row["threads"] = total
     else:
-        seconds, result = _best_time(lambda: bvh.intersect_many(origins, directions), 1)
+        seconds, result = _best_time(lambda: structure.intersect_many(origins, directions), 1)
         row["rays_per_s_1_thread"] = len(origins) / seconds
         row["threads"] = 1
     row["rays_per_s"] = len(origins) / seconds
-    _counters(row, {k: getattr(result, k) for k in ("node_visits", "box_tests", "primitive_tests", "early_exits")})
-    row["reference_checked_rays"], row["reference_agrees"] = check_against_reference(bvh, origins, directions, result)
-    return row, (bvh, result)
+    _counters(row, {k: getattr(result, k) for k in ("node_visits", "box_tests", "cell_visits", "primitive_tests",
+                                                    "early_exits")})
+    row["reference_checked_rays"], row["reference_agrees"] = check_against_reference(structure, origins, directions,
+                                                                                     result)
+    return row, (structure, result)
 
 
-def check_against_reference(bvh: Any, origins: np.ndarray, directions: np.ndarray, result: Any,
+def check_against_reference(structure: Any, origins: np.ndarray, directions: np.ndarray, result: Any,
                             count: int = 64) -> tuple[int, bool]:
     """Do the batch hits and counters equal the reference's on ``count`` evenly spaced rays?"""
     rows = np.unique(np.linspace(0, len(origins) - 1, count).astype(int))
     for r in rows:
         recorder = CountingRecorder()
-        hit = bvh.intersect(Ray(origins[r], directions[r]), recorder)
+        hit = structure.intersect(Ray(origins[r], directions[r]), recorder)
         if (hit.primitive if hit else -1) != result.primitive[r] or result.counters(int(r)) != recorder.counters:
             return len(rows), False
     return len(rows), True
@@ -145,29 +146,6 @@ def _threads() -> bool:
     return True
 
 
-def bench_reference(kind: str, scene: Scene, origins: np.ndarray, directions: np.ndarray,
-                    sample: int) -> dict[str, Any]:
-    """A structure without a batch traversal: build, then the reference on ``sample`` of the rays."""
-    start = time.perf_counter()
-    structure = build(kind, scene)
-    row: dict[str, Any] = {"structure": kind, "params": {}, "build_s": time.perf_counter() - start,
-                           "path": f"reference, {sample} rays sampled"}
-    row["sah_cost"] = structure.sah_cost()
-    row.update(structure.stats())
-    rows = np.linspace(0, len(origins) - 1, sample).astype(int)
-    counts: dict[str, list[int]] = {k: [] for k in ("node_visits", "box_tests", "cell_visits", "primitive_tests",
-                                                    "early_exits")}
-    start = time.perf_counter()
-    for r in rows:
-        recorder = CountingRecorder()
-        structure.intersect(Ray(origins[r], directions[r]), recorder)
-        for name, value in recorder.counters.to_dict().items():
-            counts[name].append(value)
-    row["rays_per_s"] = row["rays_per_s_1_thread"] = sample / (time.perf_counter() - start)
-    _counters(row, {k: np.array(v) for k, v in counts.items()})
-    return row
-
-
 def bvh_options(case: MeshCase, given: bool) -> list[dict[str, Any]]:
     """Every build option on the target and on given meshes; the default two elsewhere."""
     if case.name == TARGET or given:
@@ -178,7 +156,7 @@ def bvh_options(case: MeshCase, given: bool) -> list[dict[str, Any]]:
             {"split": "sah", "leaf_size": 8, "ordering": True, "stop": "sah"}]
 
 
-def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max: int, sample: int,
+def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max: int, bsp_max: int,
                trimesh_rays: int, brute_rays: int, log: Callable[[str], None]) -> dict[str, Any]:
     """Everything measured on one mesh."""
     mesh = case.make()
@@ -193,16 +171,16 @@ def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max:
     for params in bvh_options(case, given):
         key = (params["split"], params["leaf_size"], params["stop"])
         log(f"{case.name}: bvh {params}")
-        row, (bvh, result) = bench_bvh(scene, params, origins, directions, repeats, trees.get(key))
+        row, (bvh, result) = bench_batch("bvh", scene, params, origins, directions, repeats, trees.get(key))
         trees.setdefault(key, bvh)
         rows.append(row)
         if params == {"split": "sah", "leaf_size": 1, "ordering": True, "stop": "size"}:
             reference = result
     out["hit_fraction"] = float((reference.primitive >= 0).mean()) if reference is not None else None
-    if len(scene) <= others_max:
-        for kind in ("grid", "octree", "kdtree"):
+    for kind, limit in (("grid", others_max), ("octree", others_max), ("kdtree", others_max), ("bsp", bsp_max)):
+        if len(scene) <= limit:
             log(f"{case.name}: {kind}")
-            rows.append(bench_reference(kind, scene, origins, directions, sample))
+            rows.append(bench_batch(kind, scene, {}, origins, directions, repeats)[0])
     rows.append({"structure": "naive", "params": {}, "build_s": 0.0, "path": "model: every primitive, every ray",
                  "primitive_tests_mean": float(len(scene)), "primitive_tests_max": len(scene),
                  "node_visits_mean": 0.0, "box_tests_mean": 0.0})

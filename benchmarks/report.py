@@ -42,13 +42,18 @@ def table(result: dict[str, Any]) -> str:
         hits = mesh.get("hit_fraction")
         lines.append(f"\n{mesh['mesh']}: {mesh['triangles']:,} triangles, {mesh['rays']:,} rays"
                      + (f", {100 * hits:.1f}% hit" if hits is not None else ""))
-        lines.append(f"  {'structure':<10}{'options':<30}{'build s':>8}{'SAH':>8}{'nodes':>9}{'depth':>6}"
-                     f"{'visits':>13}{'boxes':>13}{'prims':>15}{'exits':>7}{'rays/s 1T':>11}{'rays/s':>10}")
+        lines.append(f"  {'structure':<10}{'options':<42}{'build s':>8}{'SAH':>8}{'nodes':>9}{'depth':>6}"
+                     f"{'refs':>6}{'empty':>7}{'MB':>7}{'visits':>13}{'boxes':>13}{'cells':>11}{'prims':>15}"
+                     f"{'exits':>7}{'rays/s 1T':>11}{'rays/s':>10}")
         for row in mesh["structures"]:
             pair = (lambda name: f"{_fmt(row.get(name + '_mean'))}/{_fmt(row.get(name + '_max'))}")
-            lines.append(f"  {row['structure']:<9}{_options(row['params']):<31}{_fmt(row.get('build_s'), 2):>8}"
+            memory = row.get("memory_bytes")
+            lines.append(f"  {row['structure']:<9}{_options(row['params']):<43}{_fmt(row.get('build_s'), 2):>8}"
                          f"{_fmt(row.get('sah_cost')):>8}{_fmt(row.get('nodes')):>9}{_fmt(row.get('depth')):>6}"
-                         f"{pair('node_visits'):>13}{pair('box_tests'):>13}{pair('primitive_tests'):>15}"
+                         f"{_fmt(row.get('references_per_primitive')):>6}{_fmt(row.get('empty_leaves')):>7}"
+                         f"{_fmt(memory / 1e6 if memory else None):>7}"
+                         f"{pair('node_visits'):>13}{pair('box_tests'):>13}{pair('cell_visits'):>11}"
+                         f"{pair('primitive_tests'):>15}"
                          f"{_fmt(row.get('early_exits_mean')):>7}{_fmt(row.get('rays_per_s_1_thread')):>11}"
                          f"{_fmt(row.get('rays_per_s')):>10}")
         ours = _default_row(mesh)
@@ -79,7 +84,7 @@ def growth(result: dict[str, Any]) -> tuple[list[dict[str, Any]], str]:
             if s["structure"] == "bvh":
                 row["bvh_node_visits"] = s.get("node_visits_mean")
         rows.append(row)
-    kinds = ["naive", "bvh", "bvh_node_visits", "grid", "octree", "kdtree"]
+    kinds = ["naive", "bvh", "bvh_node_visits", "grid", "octree", "kdtree", "bsp"]
     lines = ["\nGrowth with N (mean primitive tests per ray; bvh node visits too), displaced icospheres:",
              "  " + f"{'N':>9}" + "".join(f"{k:>17}" for k in kinds)]
     for row in rows:
@@ -140,7 +145,7 @@ def plot(result: dict[str, Any], path: Path) -> None:
     FigureCanvasAgg(figure)
     axes = figure.add_subplot()
     styles = {"naive": "k--", "bvh": "C0-o", "bvh_node_visits": "C0:s", "grid": "C1-^", "octree": "C2-v",
-              "kdtree": "C3-d"}
+              "kdtree": "C3-d", "bsp": "C4-x"}
     labels = {"bvh_node_visits": "bvh (node visits)"}
     for key, style in styles.items():
         pts = [(r["triangles"], r[key]) for r in rows if r.get(key)]
@@ -169,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
     log = (lambda text: print(f"[bench] {text}", file=sys.stderr, flush=True))
     result: dict[str, Any] = {"machine": cpu_info(), "size": [args.size, args.size], "meshes": []}
     for case, given in cases:
-        result["meshes"].append(bench_mesh(case, given, args.size, args.repeats, args.others_max, args.sample,
+        result["meshes"].append(bench_mesh(case, given, args.size, args.repeats, args.others_max, args.bsp_max,
                                            args.trimesh_rays, args.brute_rays, log))
     result["growth"], growth_text = growth(result)
     result["targets"] = targets(result)

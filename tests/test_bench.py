@@ -13,7 +13,7 @@ from benchmarks.report import growth
 from raycaster import meshes
 from viz.cli import main
 
-SMALL = ["--size", "16", "--max-triangles", "1300", "--others-max", "1300", "--sample", "6", "--repeats", "1",
+SMALL = ["--size", "16", "--max-triangles", "1300", "--others-max", "1300", "--bsp-max", "1300", "--repeats", "1",
          "--trimesh-rays", "32", "--brute-rays", "4"]
 
 
@@ -41,12 +41,14 @@ def test_every_figure_is_there(result: dict) -> None:
     for mesh in result["meshes"]:
         assert mesh["rays"] == 256
         kinds = {row["structure"] for row in mesh["structures"]}
-        assert {"bvh", "naive"} <= kinds
+        assert kinds == {"bvh", "naive", "grid", "octree", "kdtree", "bsp"}
         for row in mesh["structures"]:
-            if row["structure"] == "bvh":
+            if row["structure"] != "naive":
+                assert row["path"] == "compiled" and row["memory_bytes"] > 0
                 assert row["reference_agrees"] and row["reference_checked_rays"] > 0
-                for key in ("build_s", "sah_cost", "nodes", "depth", "memory_bytes", "rays_per_s",
-                            "node_visits_mean", "node_visits_max", "box_tests_mean", "primitive_tests_max"):
+                for key in ("build_s", "sah_cost", "nodes", "leaves", "depth", "empty_leaves", "references_per_primitive",
+                            "memory_bytes", "rays_per_s", "node_visits_mean", "node_visits_max", "box_tests_mean",
+                            "cell_visits_mean", "primitive_tests_max"):
                     assert key in row, key
     torus = result["meshes"][-1]
     assert len([r for r in torus["structures"] if r["structure"] == "bvh"]) == 14   # every option on a given mesh
