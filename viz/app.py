@@ -17,11 +17,15 @@ from typing import Callable
 
 from imgui_bundle import hello_imgui, imgui, immapp
 
+from viz import compare
 from viz.app_state import AppState
 from viz.display import NO_DISPLAY, has_display, window_error
+from viz.mesh_dialog import poll_dialog
 from viz.panels import gui_blank, gui_canvas, gui_counters, gui_help, gui_narration, gui_status, gui_structure, \
     gui_timeline
+from viz.panels_compare import close_compare_views, gui_compare
 from viz.panels_edit import gui_build, gui_ray
+from viz.panels_image import close_image_views, gui_image
 from viz.sources import open_source
 
 __all__ = ["AppState", "has_display", "runner_params", "handle_keys", "toggle_fullscreen", "show", "NO_DISPLAY"]
@@ -34,7 +38,8 @@ PRESENTER_FONT_SCALE = 1.6
 
 def handle_keys(state: AppState) -> None:
     """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
-    B blank, F fullscreen, H help, Esc closes help and blank.  Ignored while a text field has focus."""
+    B blank, F fullscreen, H help, C compare mode, Esc closes help and blank.  Ignored while a text
+    field has focus.  In compare mode the timeline keys step every pane (:mod:`viz.compare`)."""
     io = imgui.get_io()
     if io.want_text_input:
         return
@@ -45,7 +50,7 @@ def handle_keys(state: AppState) -> None:
                                             key.page_down, key.page_up, key.period)):
             state.blank = False
         return
-    player = state.player
+    player = compare.timeline(state)
     if pressed(key.right_arrow) or pressed(key.page_down):
         player.next()
     if pressed(key.left_arrow) or pressed(key.page_up):
@@ -60,6 +65,8 @@ def handle_keys(state: AppState) -> None:
         state.blank = True
     if pressed(key.h, False):
         state.show_help = not state.show_help
+    if pressed(key.c, False):
+        compare.toggle(state)
     if pressed(key.escape, False):
         state.show_help = False
     if pressed(key.f, False) or pressed(key.f5, False):
@@ -155,14 +162,19 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
 
     def before_exit() -> None:
         if state.canvas is not None:
+            close_compare_views(state)
+            close_image_views(state)
             state.canvas.close()
             state.canvas = None
 
     def show_gui() -> None:
         handle_keys(state)
-        state.player.tick(imgui.get_io().delta_time)
+        compare.timeline(state).tick(imgui.get_io().delta_time)
+        poll_dialog(state)
         if on_frame is not None:
             on_frame(state)
+        gui_compare(state)
+        gui_image(state)
         gui_help(state)
         gui_blank(state)
 

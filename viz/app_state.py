@@ -17,14 +17,16 @@ import numpy as np
 
 from lessons.loader import Lesson
 from lessons.runner import LessonRun, run_lesson
-from raycaster.build_trace import build_trace
 from raycaster.events import Counters, CountingRecorder, EventKind
 from raycaster.geometry import Ray
 from raycaster.scene import Scene
 from raycaster.structures import Structure, build, structure_class
 from raycaster.trace import Trace
+from viz.compare import Compare, query_trace
 from viz.drawlist import node_views, DrawList, default_camera, draw_list
 from viz.export import caption_for
+from viz.heatmap_view import ImageView
+from viz.mesh_dialog import MeshDialog
 from viz.timeline import Player
 
 #: Event kinds the timeline can jump to, with their button labels.
@@ -59,7 +61,9 @@ class AppState:
     naive : Counters or None
         What the naive loop costs for the same ray.
     camera : dict or None
-        The 3D view (a lesson's camera, or a default one).
+        The 3D view (a lesson's camera, or a default one); the canvas orbits, pans and zooms it.
+    home_camera : dict or None
+        The camera before the view was first moved ("Reset view" restores it).
     selected : int or None
         The node picked in the tree or on the canvas; highlighted in both.
     max_depth : int
@@ -76,9 +80,15 @@ class AppState:
     canvas : Canvas or None
         The window's canvas (GL texture and renderer), set by the app once the window exists.
     dragging : str or None
-        ``"origin"`` or ``"aim"`` while the mouse drags the 2D ray.
+        ``"origin"`` or ``"aim"`` while the mouse drags the 2D ray; ``"orbit"`` or ``"pan"`` the 3D view.
     reveal : bool
         Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
+    compare : Compare
+        Compare mode: two to four structures on the same query, stepping in lockstep (:mod:`viz.compare`).
+    image : ImageView
+        The Image window: a whole image of the structure, its cost heatmap, click-to-cast (:mod:`viz.heatmap_view`).
+    mesh_dialog : MeshDialog
+        The open-mesh dialog and path field (:mod:`viz.mesh_dialog`).
     """
 
     scene: Scene
@@ -93,6 +103,7 @@ class AppState:
     build_query: bool = False
     naive: Counters | None = None
     camera: dict | None = None
+    home_camera: dict | None = None
     selected: int | None = None
     max_depth: int = 64
     blank: bool = False
@@ -104,6 +115,9 @@ class AppState:
     canvas: Any = None
     dragging: str | None = None
     reveal: bool = False
+    compare: Compare = field(default_factory=Compare)
+    image: ImageView = field(default_factory=ImageView)
+    mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
     _naive_structure: Structure | None = None
 
     @property
@@ -144,7 +158,7 @@ def from_lesson(lesson: Lesson, query: int = 1, run: LessonRun | None = None) ->
 
 def replace_with(state: AppState, other: AppState) -> None:
     """Show ``other`` (another lesson or mesh) in ``state``'s window, keeping the window's own fields."""
-    keep = {"canvas", "blank", "show_help", "fullscreen"}
+    keep = {"canvas", "blank", "show_help", "fullscreen", "compare", "image", "mesh_dialog"}
     for f in fields(AppState):
         if f.name not in keep:
             setattr(state, f.name, getattr(other, f.name))
@@ -184,17 +198,7 @@ def retrace(state: AppState) -> bool:
     Returns False (and sets the status line, changing nothing) on a bad query.
     """
     try:
-        if state.build_query:
-            trace = build_trace(state.structure)
-        elif state.point is not None:
-            if not hasattr(state.structure, "trace_point"):
-                raise ValueError(f"a point query needs the bsp structure, not {state.kind}")
-            trace = state.structure.trace_point(state.point)  # type: ignore[attr-defined]
-        else:
-            assert state.ray is not None
-            ray = Ray(state.ray[0], state.ray[1])
-            state.structure.check_ray(ray)
-            trace = state.structure.trace(ray)
+        trace = query_trace(state.structure, state.ray, state.point, state.build_query)
     except ValueError as error:
         state.status = f"rayviz: {error}"
         return False
@@ -204,6 +208,15 @@ def retrace(state: AppState) -> bool:
     state.naive = naive_counters(state)
     state.version += 1
     return True
+
+
+def structure_stats(structure: Structure) -> dict[str, Any]:
+    """``structure.stats()``, computed once per structure (it does not change once built; a big tree's is slow)."""
+    cached = getattr(structure, "_viewer_stats", None)
+    if cached is None:
+        cached = structure.stats()
+        structure._viewer_stats = cached  # type: ignore[attr-defined]
+    return cached
 
 
 def naive_counters(state: AppState) -> Counters | None:

@@ -1,60 +1,162 @@
-"""The viewer's canvas: the current step's draw list, rendered by the exporter's
-:class:`~viz.gl.FrameRenderer` into a texture of the window's GL context.
+"""The viewer's canvas: the current step's frame, in a texture of the window's GL context.
 
-A frame is rendered only when what it shows changes (step, trace, size,
-selection); otherwise the texture of the last frame is drawn again.  The
-selected node is outlined on top of the frame (2D), and pixels map back to
+A 2D frame, and a 3D frame whose camera rests, is the exporter's: the draw
+list rendered by :class:`~viz.gl.FrameRenderer` (MSAA, text by Pillow) and
+uploaded as a texture, only when what it shows changes (step, trace, size,
+selection, camera, depth filter), so a still frame in the window is the
+exported frame.  While the 3D camera moves (a drag, the wheel, "Reset view"),
+each frame is drawn instead by the live painter (:class:`~viz.gl.live.LivePainter`)
+straight into a texture, without the text; once the camera has rested for
+``SETTLE_S`` seconds the exporter's frame replaces it.  Both draw the 3D view
+through the same camera into the same rectangle (``camera3d.rect``), so a
+click maps to the same ray either way.
+
+The selected node is outlined on top of a 2D frame, and pixels map back to
 world points so a click on the canvas can pick a node or move the ray.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import time
 from typing import Any
 
 import numpy as np
 from PIL import Image, ImageDraw
 
 from viz.app_state import AppState
+from viz.drawlist import DrawList, node_views
 from viz.layout import Layout, layout
 
 #: Outline colour of the node picked in the tree or on the canvas.
 HIGHLIGHT = (255, 0, 200, 255)
+#: Seconds the 3D camera rests before the exporter's frame replaces the live one.
+SETTLE_S = 0.25
+#: MSAA samples of the live 3D view (the still frame has the exporter's 4).
+LIVE_SAMPLES = 0
+#: Texture coordinates (top-left, bottom-right) of an uploaded image, and of a frame GL drew (rows bottom-up).
+IMAGE_UV = ((0.0, 0.0), (1.0, 1.0))
+GL_UV = ((0.0, 1.0), (1.0, 0.0))
+
+
+def _frozen(camera: dict | None) -> tuple | None:
+    """A camera dict as a hashable key."""
+    if camera is None:
+        return None
+    return tuple((k, tuple(map(float, np.ravel(v))) if np.ndim(v) else float(v)) for k, v in sorted(camera.items()))
 
 
 class Canvas:
-    """A texture of the window's context holding the last rendered frame.
+    """The textures of the window's context holding the frame shown.
 
     Parameters
     ----------
     ctx : moderngl.Context
         The window's context (``moderngl.create_context()`` after the window
-        exists); the frame renderer draws with it.
+        exists); the frame renderer and the live painter draw with it.
+    live_samples : int
+        MSAA samples of the live 3D view.
+
+    Attributes
+    ----------
+    mode : {"still", "live"}
+        Which frame the last :meth:`update` returned.
+    uv : ((float, float), (float, float))
+        The texture coordinates to show that frame with (the live one is drawn bottom-up).
+    camera3d : Camera3D or None
+        The projection of the 3D frame shown (its ``rect``: where the view lies in the canvas).
+    renders, live_frames : int
+        How many still and live frames were drawn.
+    cast : (Trace, (3,) ndarray) or None
+        The trace of the ray a click cast and its hit point (ringed while that trace is shown).
     """
 
-    def __init__(self, ctx: Any) -> None:
+    def __init__(self, ctx: Any, live_samples: int = LIVE_SAMPLES) -> None:
         from viz.gl import FrameRenderer
+        from viz.gl.live import LivePainter
 
         self.ctx = ctx
         self.renderer = FrameRenderer(ctx=ctx)
+        self.live = LivePainter(ctx, live_samples)
         self.texture: Any = None
         self.key: tuple | None = None
         self.layout: Layout | None = None
         self.image: Image.Image | None = None
         self.renders = 0
+        self.live_frames = 0
+        self.mode = "still"
+        self.uv = IMAGE_UV
+        self.camera3d: Any = None
+        self._live_key: tuple | None = None
+        self._drawlist: tuple | None = None     # (scene key, draw list)
+        self._camera_seen: tuple | None = None
+        self._scene_seen: tuple | None = None
+        self._moved_at = -math.inf
+        self._drag_moved = False
+        self.cast: tuple | None = None   # (trace, hit point) of the ray a click cast: ringed by viz.panels_view
 
     def update(self, state: AppState, size: tuple[int, int]) -> Any:
         """The texture showing ``state`` at ``size`` (width, height), re-rendered if anything changed."""
         width, height = max(16, min(3840, int(size[0]))), max(16, min(2160, int(size[1])))
-        key = (state.version, id(state.trace), state.player.step, width, height, state.selected)
+        if state.scene.dim == 3:
+            return self._update_3d(state, width, height)
+        self.mode, self.uv = "still", IMAGE_UV
+        key = (state.version, id(state.trace), state.player.step, width, height, state.selected, state.max_depth)
         if key != self.key or self.texture is None:
             drawlist = state.drawlist()
             image = self.renderer.render(drawlist, (width, height))
             self.layout = layout(drawlist, width, height)
-            if state.selected is not None and state.scene.dim == 2:
+            if state.selected is not None:
                 outline_node(image, self.layout, state)
             self._upload(image)
             self.image, self.key = image, key
             self.renders += 1
+        return self.texture
+
+    def drawlist(self, state: AppState) -> DrawList:
+        """``state.drawlist()`` with the current camera; made again only when the step or the scene changes."""
+        scene = (state.version, id(state.trace), state.player.step, state.max_depth)
+        if self._drawlist is None or self._drawlist[0] != scene:
+            self._drawlist = (scene, state.drawlist())
+        drawlist = self._drawlist[1]
+        if state.camera is None or state.camera == drawlist.camera:
+            return drawlist
+        return dataclasses.replace(drawlist, camera=dict(state.camera))
+
+    def _update_3d(self, state: AppState, width: int, height: int) -> Any:
+        """The live frame while the camera moves, else the exporter's frame (see the module's notes)."""
+        from viz.gl.camera import camera_3d
+
+        now = time.monotonic()
+        camera = _frozen(state.camera)
+        scene = (state.version, id(state.trace), state.player.step, state.max_depth)
+        dragging = state.dragging in ("orbit", "pan")
+        if camera != self._camera_seen:
+            if self._camera_seen is not None and scene == self._scene_seen:   # the view moved, nothing else
+                self._moved_at = now
+                self._drag_moved = self._drag_moved or dragging
+            self._camera_seen = camera
+        self._scene_seen = scene
+        self._drag_moved = self._drag_moved and dragging
+        drawlist = self.drawlist(state)
+        if self._drag_moved or now - self._moved_at < SETTLE_S:
+            key = (scene, camera, width, height)
+            if key != self._live_key or self.mode != "live":
+                _, self.camera3d = self.live.render(drawlist, (width, height))
+                self._live_key = key
+                self.live_frames += 1
+            self.mode, self.uv = "live", GL_UV
+            return self.live.texture
+        key = (scene, camera, width, height)
+        if key != self.key or self.texture is None:
+            image = self.renderer.render(drawlist, (width, height))
+            self.layout = layout(drawlist, width, height)
+            self.camera3d = camera_3d(drawlist, self.layout)   # the live frame of this camera has the same one
+            self._upload(image)
+            self.image, self.key = image, key
+            self.renders += 1
+        self.mode, self.uv = "still", IMAGE_UV
         return self.texture
 
     def _upload(self, image: Image.Image) -> None:
@@ -81,16 +183,17 @@ class Canvas:
         return float(p[0]), float(p[1])
 
     def close(self) -> None:
-        """Release the texture and the renderer's buffers (the context stays the window's)."""
+        """Release the textures and the renderers' buffers (the context stays the window's)."""
         if self.texture is not None:
             self.texture.release()
             self.texture = None
+        self.live.close()
         self.renderer.close()
 
 
 def outline_node(image: Image.Image, lay: Layout, state: AppState) -> None:
     """Draw the selected node's box (or BSP region) outline over ``image``, in place."""
-    nodes = state.structure.nodes()
+    nodes = node_views(state.structure)
     if state.selected is None or not 0 <= state.selected < len(nodes):
         return
     node = nodes[state.selected]

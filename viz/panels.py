@@ -12,7 +12,8 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from raycaster.events import Counters
-from viz.app_state import JUMP_KINDS, AppState, node_at, select_query, set_ray
+from viz.app_state import JUMP_KINDS, AppState, node_at, select_query, set_ray, structure_stats
+from viz.drawlist import node_views
 
 #: Colour of the current pseudocode line and of the selected node's text.
 CURRENT = imgui.ImVec4(1.0, 0.78, 0.2, 1.0)
@@ -27,6 +28,8 @@ def gui_canvas(state: AppState) -> None:
 
     Left-drag from the ray's origin moves it; right-drag (or shift+left-drag)
     aims the ray at the mouse; a left click elsewhere selects the node under it.
+    In 3D: drag orbits, right-drag pans, the wheel zooms, a click casts the
+    camera ray through that pixel (:mod:`viz.panels_view`).
     """
     canvas = state.canvas
     if canvas is None:
@@ -36,10 +39,15 @@ def gui_canvas(state: AppState) -> None:
     width, height = int(max(avail.x, 16)), int(max(avail.y, 16))
     texture = canvas.update(state, (width, height))
     top_left = imgui.get_cursor_screen_pos()
-    imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(width, height))
+    uv0, uv1 = canvas.uv   # a live 3D frame is drawn bottom-up
+    imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(width, height), imgui.ImVec2(*uv0), imgui.ImVec2(*uv1))
     state.shown["canvas"] = (float(top_left.x), float(top_left.y), width, height)
     if state.scene.dim == 2:
         _canvas_mouse(state, top_left)
+    else:   # orbit, pan, zoom; a click casts the ray through the pixel
+        from viz.panels_view import canvas_mouse_3d
+
+        canvas_mouse_3d(state, top_left, (width, height))
 
 
 def _canvas_mouse(state: AppState, top_left: imgui.ImVec2) -> None:
@@ -171,14 +179,14 @@ def _section_title(state: AppState) -> str:
 
 def gui_structure(state: AppState) -> None:
     """The structure as a tree (or list of cells); a click selects a node and outlines it on the canvas."""
-    nodes = state.structure.nodes()
+    nodes = node_views(state.structure)   # computed once per structure: a big tree's take seconds
     if not nodes:
         imgui.text_wrapped(f"{state.kind}: no nodes; every shape is tested in turn.")
         return
-    deepest = max(node.depth for node in nodes)
+    stats = structure_stats(state.structure)
+    deepest = stats["depth"]
     imgui.set_next_item_width(160)
     _, state.max_depth = imgui.slider_int("max depth", min(state.max_depth, deepest), 0, max(deepest, 1))
-    stats = state.structure.stats()
     imgui.text(f"{stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}")
     now = state.player.event.node
     reveal = _ancestors(nodes, state.selected) if state.reveal else set()
@@ -255,7 +263,8 @@ def gui_counters(state: AppState) -> None:
 
 HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step"), ("Space", "play / pause"),
              ("Home / End", "first / last step"), ("B", "blank screen (any key to come back)"),
-             ("F", "fullscreen, large fonts"), ("H", "this help"), ("Esc", "close help, leave blank screen"))
+             ("F", "fullscreen, large fonts"), ("C", "compare mode: 2 to 4 structures in step"), ("H", "this help"),
+             ("Esc", "close help, leave blank screen"))
 
 
 def gui_help(state: AppState) -> None:

@@ -12,7 +12,10 @@ from imgui_bundle import imgui
 
 from raycaster.structures import kinds, structure_class
 from lessons.loader import builtin_lessons
-from viz.app_state import AppState, from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle
+from viz import compare
+from viz.app_state import AppState, from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle, \
+    structure_stats
+from viz.mesh_dialog import gui_open_mesh
 
 #: Parameters whose ``None`` default means "chosen by the build" (shown as 0 = auto).
 AUTO_INTS = ("resolution", "max_depth")
@@ -51,9 +54,16 @@ def gui_build(state: AppState) -> None:
         if new is not _UNCHANGED and new != value:
             rebuild(state, state.kind, {**params, name: new})
             return
-    stats = state.structure.stats()
+    stats = structure_stats(state.structure)
     imgui.text(f"{stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}")
     imgui.text(f"{stats['references_per_primitive']:.2f} references per shape")
+    imgui.separator()
+    if imgui.button("Compare... (C)"):
+        compare.toggle(state)
+    imgui.same_line()
+    if imgui.button("Image..."):
+        state.image.on = not state.image.on
+    gui_open_mesh(state)
 
 
 _UNCHANGED = object()
@@ -91,7 +101,14 @@ def _param_widget(kind: str, name: str, value: Any, default: Any) -> Any:
 
 
 def gui_ray(state: AppState) -> None:
-    """The ray's origin and direction (2D: x, y and an angle; 3D: two vectors); the trace re-records."""
+    """The ray's origin and direction (2D: x, y and an angle; 3D: two vectors); the trace re-records.
+
+    In 3D, also "Reset view": the camera as the lesson had it.
+    """
+    if state.scene.dim == 3:
+        from viz.panels_view import gui_view_buttons
+
+        gui_view_buttons(state)
     if state.ray is None:
         imgui.text_wrapped("This query has no ray (it is the build, or a point query).")
         return

@@ -6,6 +6,9 @@
   key and a fill light.
 - ``VERTEX_LINE`` / ``GEOMETRY_LINE`` / ``FRAGMENT_LINE``: 3D lines widened into screen-space
   quads of exact pixel width, solid, dashed (1) or dotted (2), as ``DASH_CODES`` says.
+- ``VERTEX_BOX``: the same wide lines for wireframe boxes drawn instanced: a unit cube's
+  edges (corners 0 or 1 per axis) stretched to each instance's ``lo`` .. ``hi``; it feeds
+  ``GEOMETRY_LINE`` / ``FRAGMENT_LINE``.
 """
 
 DASH_CODES = {"solid": 0.0, "dashed": 1.0, "dotted": 2.0}
@@ -124,5 +127,28 @@ void main() {
         if (mod(max(v_s, 0.0), on + off) > on) discard;
     }
     f_color = v_color;
+}
+"""
+VERTEX_BOX = """
+#version 330
+uniform mat4 u_mvp;
+uniform float u_bias;
+in vec3 in_corner;    // per vertex: a corner of the unit cube, 0 or 1 on each axis
+in vec3 in_lo;        // per box (instance): its corners, look and depth bias
+in vec3 in_hi;
+in vec4 in_color;
+in float in_width;
+in float in_dash;
+in float in_bias;
+out vec4 g_color;
+out float g_width;
+out float g_dash;
+void main() {
+    vec3 corner = mix(in_lo, in_hi, greaterThan(in_corner, vec3(0.5)));   // picks lo or hi exactly
+    gl_Position = u_mvp * vec4(corner, 1.0);
+    gl_Position.z -= (u_bias + in_bias) * gl_Position.w;
+    g_color = in_color;
+    g_width = in_width;
+    g_dash = in_dash;
 }
 """

@@ -1,34 +1,40 @@
 """The 3D painter: the shaded mesh, spheres, wireframe boxes and the ray, depth-tested.
 
-:class:`SolidPainter` owns the mesh and wide-line programs of a GL context
-and the uploaded mesh (kept while the same triangle array is drawn again).
-Lines are widened to exact pixel widths by a geometry shader; the part of the
-ray hidden behind surfaces is drawn again, faint and dashed.  Markers and
-labels go on top, flat, through :func:`overlay`.
+:class:`SolidPainter` owns the mesh and wide-line programs of a GL context,
+the instanced-box painter (:mod:`viz.gl.instanced`) and the uploaded mesh
+(kept while the same triangle array is drawn again).  Lines are widened to
+exact pixel widths by a geometry shader; the part of the ray hidden behind
+surfaces is drawn again, faint and dashed.  Markers and labels go on top,
+flat, through :func:`overlay`.
+
+A frame's lines (:mod:`viz.gl.lines3d`) come in batches: a small mesh's
+edges, the boxes (all of them in one instanced draw call), the ray.  The
+exporter (:meth:`SolidPainter.draw`) and the viewer's live view
+(:mod:`viz.gl.live`) draw a frame through the same :meth:`SolidPainter.draw_scene`.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from viz import style
-from viz.drawlist import State, STATE_CODES, DrawList
+from viz.drawlist import STATE_CODES, DrawList
 from viz.gl.camera import Camera3D
-from viz.gl.shaders import (DASH_CODES, FRAGMENT_LINE, FRAGMENT_MESH, GEOMETRY_LINE, VERTEX_LINE,
-                            VERTEX_MESH)
-from viz.gl.tessellate import RGBA, Batch, discs, marker, rgba
+from viz.gl.instanced import BoxBatch, BoxPainter
+from viz.gl.lines3d import box_names, lines
+from viz.gl.shaders import FRAGMENT_LINE, FRAGMENT_MESH, GEOMETRY_LINE, VERTEX_LINE, VERTEX_MESH
+from viz.gl.tessellate import Batch, discs, marker, rgba
 from viz.gl.text import Text
 from viz.layout import Layout
 
 if TYPE_CHECKING:
     import moderngl
 
-MAX_EDGE_TRIANGLES = 200   # meshes up to this size get their edges drawn
 HIT_RADIUS_3D = 8.0        # the closest hit's marker, pixels at 1080p (a little smaller than in 2D)
-BOX_EDGES = np.array([[0, 1], [2, 3], [4, 5], [6, 7], [0, 2], [1, 3], [4, 6], [5, 7],
-                      [0, 4], [1, 5], [2, 6], [3, 7]])   # corner k has x, y, z from bits 2, 1, 0 of k
+LINE_FORMAT = ("3f 4f 1f 1f 1f", "in_pos", "in_color", "in_width", "in_dash", "in_bias")
+HIDDEN_RAY_FADE = 0.35     # the hidden part of the ray: this opaque, dashed
 
 
 def sphere_triangles(center: np.ndarray, radius: float, rings: int = 24, sectors: int = 48) -> np.ndarray:
@@ -51,74 +57,18 @@ def mesh_data(triangles: np.ndarray) -> np.ndarray:
     return np.concatenate([tri, normals], axis=2).reshape(-1, 6).astype(np.float32)
 
 
-def lines(dl: DrawList, cam: Camera3D, lay: Layout, texts: list[Text]) -> tuple[np.ndarray, np.ndarray]:
-    """The wide lines of a 3D frame: small meshes' edges, boxes, the ray; box names go to ``texts``.
+def triangle_colors(dl: DrawList) -> np.ndarray:
+    """The colour of each of ``dl.triangles`` by its state: ``(m, 3)`` float32."""
+    count = 0 if dl.triangles is None else len(dl.triangles)
+    states = (np.asarray(dl.triangle_states, dtype=np.int64) if dl.triangle_states is not None
+              else np.zeros(count, dtype=np.int64))
+    palette = np.array([style.mesh_color(s) for s in STATE_CODES], dtype=np.float32)
+    return palette[states]
 
-    Returns
-    -------
-    lines : (2k, 10) float32
-        Both ends of every line: position, rgba, width (pixels), dash code, depth bias.
-    ray : (2j, 10) float32
-        The ray's lines alone (drawn again where surfaces hide them).
-    """
-    u = lay.unit
-    rows = []
 
-    def add(a: np.ndarray, b: np.ndarray, color: RGBA, width: float, dash: float) -> None:
-        a, b = np.asarray(a, float).reshape(-1, 3), np.asarray(b, float).reshape(-1, 3)
-        attrs = np.broadcast_to(np.array([*color, width, dash, 2e-4 + 2e-5 * len(rows)]), (len(a), 7))
-        rows.append(np.stack([np.hstack([a, attrs]), np.hstack([b, attrs])], axis=1).reshape(-1, 10))
-
-    if dl.triangles is not None and 0 < len(dl.triangles) <= MAX_EDGE_TRIANGLES:
-        tri = np.asarray(dl.triangles, float)
-        add(tri.reshape(-1, 3), np.roll(tri, -1, axis=1).reshape(-1, 3), rgba(style.GREY), 1.5 * u, 0.0)
-    volumes = dl.volumes
-    if len(volumes) > style.MAX_3D_QUIET_BOXES:   # a big tree: only the boxes the ray touched
-        volumes = [v for v in volumes if v.state not in (State.UNTESTED, State.SKIPPED) or v.depth == 0]
-    for state in State:   # one batch of boxes per look, all edges at once
-        group = [v for v in volumes if v.state is state]
-        if not group:
-            continue
-        lk = style.look(state)
-        lo = np.array([v.lo for v in group], float)[:, None, :]
-        hi = np.array([v.hi for v in group], float)[:, None, :]
-        pick = np.array([[i, j, k] for i in (0, 1) for j in (0, 1) for k in (0, 1)], dtype=bool)
-        corners = np.where(pick[None, :, :], hi, lo)                       # (n, 8, 3)
-        add(corners[:, BOX_EDGES[:, 0]].reshape(-1, 3), corners[:, BOX_EDGES[:, 1]].reshape(-1, 3),
-            rgba(lk.color), lk.width * u, DASH_CODES[lk.dash])
-    if len(dl.volumes) <= 32:
-        for v in dl.volumes:
-            if not v.name:
-                continue
-            lo, hi = np.asarray(v.lo, float), np.asarray(v.hi, float)
-            at, front = cam.project(np.array([[lo[0], hi[1], hi[2]]]))
-            if front[0]:
-                texts.append(Text(v.name, (float(at[0, 0]), float(at[0, 1]) - 0.6 * style.LEGEND_SIZE * u),
-                                  style.LEGEND_SIZE * u, style.TEXT, "lm", True, pending=v.pending))
-    ray_rows_start = len(rows)
-    ray = dl.ray
-    if ray is not None and not ray.point_query:
-        origin, end = np.asarray(ray.origin, float), np.asarray(ray.end, float)
-        d = end - origin
-        length = float(np.linalg.norm(d))
-        pieces = [(0.0, 1.0)]
-        if ray.part is not None and length > 0:   # the thin ray around the thick part, never under it
-            s0, s1 = sorted(float(np.dot(np.asarray(q, float) - origin, d)) / length ** 2 for q in ray.part)
-            pieces = [(a, b) for a, b in ((0.0, s0), (s1, 1.0)) if b > a]
-        for a, b in pieces:
-            add(origin + a * d, origin + b * d, rgba(style.RAY_COLOR), style.RAY_WIDTH * u, 0.0)
-        side = np.cross(d, cam.eye - end)
-        if length > 0 and np.linalg.norm(side) > 0:   # an arrowhead in the plane facing the camera
-            d, side = d / length, side / np.linalg.norm(side)
-            head = min(style.ARROW_HEAD * u / cam.pixels_per_unit(end), 0.3 * length)
-            add(np.array([end, end]), np.array([end - head * (d - 0.55 * side), end - head * (d + 0.55 * side)]),
-                rgba(style.RAY_COLOR), style.ARROW_WIDTH * u, 0.0)
-        if ray.part is not None:
-            add(ray.part[0], ray.part[1], rgba(style.RAY_PART_COLOR), style.RAY_PART_WIDTH * u, 0.0)
-    data = np.concatenate(rows).astype(np.float32) if rows else np.zeros((0, 10), np.float32)
-    ray_data = (np.concatenate(rows[ray_rows_start:]).astype(np.float32) if len(rows) > ray_rows_start
-                else np.zeros((0, 10), np.float32))
-    return data, ray_data
+def state_colors(dl: DrawList) -> np.ndarray:
+    """The colour of each corner of ``dl.triangles`` by its triangle's state: ``(3m, 3)`` float32."""
+    return np.repeat(triangle_colors(dl), 3, axis=0)
 
 
 def overlay(dl: DrawList, cam: Camera3D, lay: Layout, batch: Batch, texts: list[Text]) -> None:
@@ -152,18 +102,42 @@ class SolidPainter:
         self._mesh = ctx.program(vertex_shader=VERTEX_MESH, fragment_shader=FRAGMENT_MESH)
         self._line = ctx.program(vertex_shader=VERTEX_LINE, geometry_shader=GEOMETRY_LINE,
                                  fragment_shader=FRAGMENT_LINE)
+        self.boxes = BoxPainter(ctx)
         self._mesh_cache: tuple | None = None   # (triangles array, vbo of positions + normals)
 
-    def _mesh_vbo(self, triangles: np.ndarray) -> moderngl.Buffer:
+    def mesh_vbo(self, triangles: np.ndarray) -> moderngl.Buffer:
+        """The positions and normals of ``triangles`` in a GL buffer, uploaded once while the array stays."""
         if self._mesh_cache is None or self._mesh_cache[0] is not triangles:
             if self._mesh_cache is not None:
                 self._mesh_cache[1].release()
             self._mesh_cache = (triangles, self.ctx.buffer(mesh_data(triangles).tobytes()))
         return self._mesh_cache[1]
 
+    def mesh_vao(self, vbo: moderngl.Buffer, colors: moderngl.Buffer) -> moderngl.VertexArray:
+        """A vertex array of mesh corners ``vbo`` (positions, normals) and their ``colors`` (rgb)."""
+        return self.ctx.vertex_array(self._mesh, [(vbo, "3f 3f", "in_pos", "in_normal"), (colors, "3f", "in_color")])
+
     def forget(self) -> None:
         """Drop the cached mesh (its buffer goes with the context)."""
         self._mesh_cache = None
+
+    def release_mesh(self) -> None:
+        """Free the cached mesh's buffer now (a context that outlives the painter keeps nothing)."""
+        if self._mesh_cache is not None:
+            self._mesh_cache[1].release()
+        self.forget()
+
+    def spheres(self, dl: DrawList) -> list:
+        """Vertex arrays of ``dl``'s sphere shapes and the buffers behind them (release all of them after)."""
+        made = []
+        for s in dl.shapes:
+            if s.geometry.get("kind") == "sphere":
+                tri = sphere_triangles(np.asarray(s.geometry["center"], float), float(s.geometry["radius"]))
+                colors = np.broadcast_to(np.array(style.mesh_color(s.state), np.float32), (3 * len(tri), 3))
+                vbo = self.ctx.buffer(mesh_data(tri).tobytes())
+                cbo = self.ctx.buffer(np.ascontiguousarray(colors).tobytes())
+                made += [self.mesh_vao(vbo, cbo), vbo, cbo]
+        return made
 
     def draw(self, dl: DrawList, cam: Camera3D, lay: Layout, texts: list[Text]) -> list:
         """Draw the mesh, spheres, boxes and ray of ``dl`` inside ``cam.viewport``, into the bound framebuffer.
@@ -171,53 +145,73 @@ class SolidPainter:
         Box names are appended to ``texts``.  Returns the GL objects to release
         once the frame is read back.
         """
+        released: list = []
+        meshes = []
+        if dl.triangles is not None and len(dl.triangles):
+            cbo = self.ctx.buffer(state_colors(dl).tobytes())
+            meshes.append(self.mesh_vao(self.mesh_vbo(dl.triangles), cbo))
+            released += [meshes[-1], cbo]
+        made = self.spheres(dl)
+        meshes += made[0::3]
+        released += made
+        meshes = [(vao, None) for vao in meshes]
+        frame_lines = lines(dl, cam, lay)
+        box_names(dl, cam, lay, texts)
+        boxes = self.boxes.batch(frame_lines.boxes)
+        released += self.draw_scene(cam, meshes, frame_lines.edges, boxes, frame_lines.ray)
+        boxes.release()
+        return released
+
+    def draw_scene(self, cam: Camera3D, meshes: list[tuple[Any, str | None]], edges: np.ndarray, boxes: BoxBatch,
+                   ray: np.ndarray) -> list:
+        """The GL passes of a 3D frame, into the bound framebuffer inside ``cam.viewport``.
+
+        ``meshes`` are pairs of a vertex array of :meth:`mesh_vao` and ``None``
+        (draw both sides) or the winding of its front faces, ``"ccw"`` or
+        ``"cw"`` (cull its back faces: see :mod:`viz.gl.closed`); ``edges`` and
+        ``ray`` rows of :class:`FrameLines`; ``boxes`` the frame's boxes.
+        Returns the line buffers made for this frame, to release once it is drawn.
+        """
         gl, ctx = self._gl, self.ctx
         ctx.viewport = cam.viewport
         ctx.scissor = cam.viewport
         ctx.enable(gl.DEPTH_TEST)
         ctx.depth_func = "<"
         mvp = cam.mvp.T.astype("f4").tobytes()   # GLSL wants column-major
-        released = []
         key = cam.up * 0.35 - cam.right * 0.3 - cam.forward   # a headlight, a little up and left
         fill = cam.right * 0.6 - cam.forward * 0.3 - cam.up * 0.4
         self._mesh["u_mvp"].write(mvp)
         self._mesh["u_key"].value = tuple(key / np.linalg.norm(key))
         self._mesh["u_fill"].value = tuple(fill / np.linalg.norm(fill))
-        parts = []
-        if dl.triangles is not None and len(dl.triangles):
-            states = (np.asarray(dl.triangle_states, dtype=np.int64) if dl.triangle_states is not None
-                      else np.zeros(len(dl.triangles), dtype=np.int64))
-            palette = np.array([style.mesh_color(s) for s in STATE_CODES], dtype=np.float32)
-            colors = np.repeat(palette[states], 3, axis=0)
-            parts.append((self._mesh_vbo(dl.triangles), colors, False))
-        for s in dl.shapes:
-            if s.geometry.get("kind") == "sphere":
-                tri = sphere_triangles(np.asarray(s.geometry["center"], float), float(s.geometry["radius"]))
-                colors = np.broadcast_to(np.array(style.mesh_color(s.state), np.float32), (3 * len(tri), 3))
-                vbo = ctx.buffer(mesh_data(tri).tobytes())
-                parts.append((vbo, np.ascontiguousarray(colors), True))
-        for vbo, colors, own in parts:
-            cbo = ctx.buffer(np.ascontiguousarray(colors, dtype=np.float32).tobytes())
-            vao = ctx.vertex_array(self._mesh, [(vbo, "3f 3f", "in_pos", "in_normal"), (cbo, "3f", "in_color")])
+        for vao, front in meshes:
+            if front is not None:
+                ctx.front_face = front
+                ctx.enable(gl.CULL_FACE)
             vao.render(gl.TRIANGLES)
-            released += [vao, cbo] + ([vbo] if own else [])
-        wide, ray = lines(dl, cam, lay, texts)
+            ctx.disable(gl.CULL_FACE)   # never for lines: they are widened into triangles
         self._line["u_mvp"].write(mvp)
         self._line["u_viewport"].value = (float(cam.viewport[2]), float(cam.viewport[3]))
-        for data, bias, func, fade in ((wide, 0.0, "<=", None), (ray, 1e-3, ">", 0.35)):
-            if not len(data):
-                continue
-            if fade is not None:   # the part of the ray hidden behind surfaces: faint and dashed
-                data = data.copy()
-                data[:, 6] *= fade
-                data[:, 8] = 1.0
-            ctx.depth_func = func
-            self._line["u_bias"].value = bias
-            vbo = ctx.buffer(data.tobytes())
-            vao = ctx.vertex_array(self._line, [(vbo, "3f 4f 1f 1f 1f", "in_pos", "in_color", "in_width", "in_dash",
-                                                 "in_bias")])
-            vao.render(gl.LINES)
-            released += [vao, vbo]
+        self._line["u_bias"].value = 0.0
+        ctx.depth_func = "<="
+        released = self._wide(edges)
+        self.boxes.draw(boxes, mvp, cam.viewport)
+        released += self._wide(ray)
+        if len(ray):   # the part of the ray hidden behind surfaces: faint and dashed
+            hidden = ray.copy()
+            hidden[:, 6] *= HIDDEN_RAY_FADE
+            hidden[:, 8] = 1.0
+            ctx.depth_func = ">"
+            self._line["u_bias"].value = 1e-3
+            released += self._wide(hidden)
         ctx.depth_func = "<"
         ctx.scissor = None
         return released
+
+    def _wide(self, data: np.ndarray) -> list[Any]:
+        """Draw wide-line rows ``data`` with the line program as it is set up; the buffers made."""
+        if not len(data):
+            return []
+        vbo = self.ctx.buffer(np.ascontiguousarray(data, dtype=np.float32).tobytes())
+        vao = self.ctx.vertex_array(self._line, [(vbo, *LINE_FORMAT)])
+        vao.render(self._gl.LINES)
+        return [vao, vbo]

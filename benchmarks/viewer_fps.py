@@ -1,0 +1,213 @@
+"""Frames per second of the viewer's live 3D view while the camera orbits, on a ~100k-triangle mesh.
+
+A torus of 99,856 triangles in a BVH (leaf size 4), opened as ``rayviz show
+torus.ply`` opens a mesh, with the camera turned one degree every frame, so
+every frame is a live frame (:class:`viz.gl.live.LivePainter`).  Two ways:
+
+``--offscreen`` (the default)
+    The live painter alone in a headless EGL context (Mesa llvmpipe here),
+    1280x800, ``ctx.finish()`` after each frame: the mesh and the boxes the
+    viewer shows (half way through the trace), with and without back-face
+    culling; the mesh alone; the mesh with every box of the tree down to
+    ``--depth`` (one instanced draw call); the boxes alone; each without and
+    with 4x MSAA; and the exporter's frame, which the canvas drew for every
+    camera before.
+``--window``
+    The whole viewer in a real 1280x800 window (run it under
+    ``xvfb-run -a -s "-screen 0 1920x1080x24"``), every panel drawn, the
+    canvas docked in the middle; the frame interval, and the part of it spent
+    drawing the canvas.
+
+::
+
+    .venv/bin/python benchmarks/viewer_fps.py [--seconds 3] [--json]
+    xvfb-run -a -s "-screen 0 1920x1080x24" .venv/bin/python benchmarks/viewer_fps.py --window
+
+Not a test: it measures and reports, it asserts nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+SIZE = (1280, 800)
+SECTIONS = 316   # torus(1, 316): 316 x 158 x 2 = 99,856 triangles
+
+
+def open_torus() -> tuple[Any, float]:
+    """The viewer's state on the torus (as ``rayviz show torus.ply``), and the seconds it took."""
+    from raycaster import meshes
+    from viz.sources import from_mesh
+
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"torus-{SECTIONS}.ply"
+        meshes.torus(1.0, SECTIONS).export(path)
+        state = from_mesh(path)
+    return state, time.perf_counter() - start
+
+
+def timed(frame: Callable[[int], None], seconds: float) -> dict[str, float]:
+    """Call ``frame(k)`` for ``seconds`` (after one warm-up frame); frames per second and ms per frame."""
+    frame(0)
+    times = []
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        t = time.perf_counter()
+        frame(len(times) + 1)
+        times.append(time.perf_counter() - t)
+    mean = float(np.mean(times))
+    return {"frames": len(times), "fps": 1.0 / mean, "ms_mean": 1000 * mean, "ms_median": 1000 * float(np.median(times))}
+
+
+def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, float]]:
+    """The live painter alone, headless, in each configuration, without and with 4x MSAA."""
+    import moderngl
+
+    from viz.drawlist import State
+    from viz.gl.live import LivePainter
+    from viz.orbit import orbit
+
+    ctx = moderngl.create_standalone_context(backend="egl", require=330)
+    shown = state.drawlist()
+    tree = [dataclasses.replace(v, state=State.MISSED) for v in shown.volumes if v.depth <= depth]   # none quiet
+    configs = {"mesh + boxes shown": (shown, True),
+               "mesh + boxes shown, no culling": (shown, False),
+               "mesh only": (dataclasses.replace(shown, volumes=[]), True),
+               f"mesh + every box to depth {depth}": (dataclasses.replace(shown, volumes=tree), True),
+               "boxes shown only": (dataclasses.replace(shown, triangles=None, triangle_states=None), True)}
+    results = {}
+    for samples in (0, 4):
+        for name, (dl, cull) in configs.items():
+            live = LivePainter(ctx, samples, cull=cull)
+            camera = dict(shown.camera)
+
+            def frame(k: int, live: LivePainter = live, dl: Any = dl) -> None:
+                nonlocal camera
+                camera = orbit(camera, 1.0, 0.0)
+                live.render(dataclasses.replace(dl, camera=camera), SIZE)
+                ctx.finish()
+
+            result: dict[str, Any] = timed(frame, seconds)
+            result["boxes"] = live._boxes[2].count if live._boxes is not None else 0
+            result["culled"] = live.culled
+            results[f"{name}, {'MSAA 4x' if samples else 'no MSAA'}"] = result
+            live.close()
+    results["exporter's frame (the canvas before)"] = exporter(ctx, shown, seconds)
+    ctx.release()
+    return results
+
+
+def exporter(ctx: Any, dl: Any, seconds: float) -> dict[str, float]:
+    """The still frame of every camera: FrameRenderer (4x MSAA, readback, Pillow text), as the canvas had it."""
+    from viz.gl import FrameRenderer
+    from viz.orbit import orbit
+
+    renderer = FrameRenderer(ctx=ctx)
+    camera = dict(dl.camera)
+
+    def frame(k: int) -> None:
+        nonlocal camera
+        camera = orbit(camera, 1.0, 0.0)
+        renderer.render(dataclasses.replace(dl, camera=camera), SIZE)
+
+    result = timed(frame, seconds)
+    renderer.close()
+    return result
+
+
+def window(state: Any, seconds: float) -> dict[str, dict[str, float]]:
+    """The whole viewer in a window, the camera turned every frame; frame intervals and canvas time."""
+    from imgui_bundle import hello_imgui, immapp
+
+    from viz.app import runner_params
+    from viz.display import NO_DISPLAY, has_display, window_error
+    from viz.orbit import orbit
+
+    if not has_display() or window_error() is not None:
+        raise SystemExit(window_error() or NO_DISPLAY)
+    ticks: list[float] = []
+    canvas_times: list[float] = []
+    seen: dict[str, Any] = {}
+
+    def on_frame(state: Any) -> None:
+        canvas = state.canvas
+        if canvas is not None and "wrapped" not in seen:   # time the canvas's part of each frame
+            update = canvas.update
+
+            def timed_update(*args: Any) -> Any:
+                t = time.perf_counter()
+                texture = update(*args)
+                canvas.ctx.finish()
+                canvas_times.append(time.perf_counter() - t)
+                seen["mode"], seen["size"] = canvas.mode, args[1]
+                return texture
+            canvas.update = timed_update
+            seen["wrapped"] = True
+        state.camera = orbit(state.camera, 1.0, 0.0)
+        ticks.append(time.perf_counter())
+        if len(ticks) > 5 and ticks[-1] - ticks[5] > seconds:
+            hello_imgui.get_runner_params().app_shall_exit = True
+
+    params = runner_params(state, on_frame=on_frame)
+    params.fps_idling.enable_idling = False
+    immapp.run(params)
+    intervals = np.diff(ticks[5:])   # the first frames open the window and upload the mesh
+    inside = np.asarray(canvas_times[5:])
+    return {"window 1280x800, whole viewer": {
+        "frames": len(intervals), "fps": 1.0 / float(np.mean(intervals)), "ms_mean": 1000 * float(np.mean(intervals)),
+        "ms_median": 1000 * float(np.median(intervals)), "canvas_ms_mean": 1000 * float(np.mean(inside)),
+        "canvas_size": list(seen.get("size", ())), "canvas_mode": seen.get("mode")}}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--offscreen", action="store_true", help="the live painter alone, EGL (the default)")
+    where.add_argument("--window", action="store_true", help="the whole viewer in a window (needs a display)")
+    parser.add_argument("--seconds", type=float, default=3.0, help="orbiting time per configuration")
+    parser.add_argument("--depth", type=int, default=10, help="the tree's boxes drawn in the 'every box' run")
+    parser.add_argument("--source", help="a 3D lesson or mesh file instead of the torus (as `rayviz show` opens it)")
+    parser.add_argument("--json", action="store_true")
+    args = parser.parse_args()
+    if not args.seconds > 0:
+        raise SystemExit(f"viewer_fps: --seconds must be positive, got {args.seconds}")
+    if args.source:
+        from viz.sources import open_source
+
+        start = time.perf_counter()
+        try:
+            state = open_source(args.source)
+        except ValueError as error:
+            raise SystemExit(f"viewer_fps: {error}") from None
+        setup = time.perf_counter() - start
+        if state.scene.dim != 3:
+            raise SystemExit(f"viewer_fps: {args.source} is not a 3D scene")
+    else:
+        state, setup = open_torus()
+    state.player.seek(state.player.position[1] // 2)   # half way: the boxes the ray has touched so far
+    print(f"{len(state.scene)} triangles, {len(state.structure.nodes())} BVH nodes, set up in {setup:.1f} s",
+          file=sys.stderr)
+    results = window(state, args.seconds) if args.window else offscreen(state, args.seconds, args.depth)
+    if args.json:
+        print(json.dumps({"triangles": len(state.scene), "results": results}, indent=2))
+        return
+    for name, r in results.items():
+        extra = "".join(f", {k} {v:.1f}" if isinstance(v, float) else f", {k}: {v}" for k, v in r.items()
+                        if k not in ("frames", "fps", "ms_mean", "ms_median"))
+        print(f"{name:>40}: {r['fps']:6.1f} fps, {r['ms_mean']:6.1f} ms/frame (median {r['ms_median']:.1f}, "
+              f"{r['frames']} frames{extra})")
+
+
+if __name__ == "__main__":
+    main()

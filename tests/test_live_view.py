@@ -1,0 +1,180 @@
+"""The live 3D view offscreen (EGL): instanced boxes, the live painter, back-face culling, the canvas's switch.
+
+The live painter must draw what the exporter draws (less the text), upload
+the mesh once, and put every box in one instanced draw call; the canvas shows
+live frames while the camera moves and the exporter's frame once it rests.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+LESSON = "bvh-3d"
+
+
+@pytest.fixture(scope="module")
+def gl_context():
+    import moderngl
+
+    try:
+        ctx = moderngl.create_standalone_context(backend="egl", require=330)
+    except Exception as error:  # pragma: no cover - no EGL here
+        pytest.fail(f"no EGL context: {error}")
+    yield ctx
+    ctx.release()
+
+
+def _state(max_depth: int = 64):
+    from lessons.loader import find_lesson
+    from viz.app_state import from_lesson
+
+    state = from_lesson(find_lesson(LESSON))
+    state.max_depth = max_depth
+    return state
+
+
+@pytest.mark.parametrize("depth", [0, 1, 2, 3, 64])
+def test_one_instance_per_box_shown_at_the_depth_filter(depth):
+    from viz.gl.instanced import box_instances, shown_volumes
+
+    state = _state(depth)
+    state.player.seek(8)
+    dl = state.drawlist()
+    shown = shown_volumes(dl)
+    instances, batches = box_instances(shown, 1.0)
+    nodes = [n for n in state.structure.nodes() if n.bounds is not None and not n.bounds.is_empty]
+    assert len(dl.volumes) == sum(1 for n in nodes if n.depth <= depth)
+    assert len(instances) == len(shown) == len(dl.volumes)   # bvh-3d: few enough boxes to show them all
+    assert batches == len({v.state for v in shown})
+    by_node = {v.node: v for v in shown}
+    assert {tuple(np.round(r[:3], 5)) for r in instances} == \
+        {tuple(np.round(np.float32(v.lo), 5)) for v in by_node.values()}
+
+
+def test_a_big_tree_shows_only_the_boxes_the_ray_touched():
+    from viz import style
+    from viz.drawlist import State
+    from viz.gl.instanced import shown_volumes
+
+    state = _state()
+    dl = state.drawlist()
+    many = [dl.volumes[0]] * (style.MAX_3D_QUIET_BOXES + 1)
+    dl.volumes = many + dl.volumes
+    shown = shown_volumes(dl)
+    assert all(v.state not in (State.UNTESTED, State.SKIPPED) or v.depth == 0 for v in shown)
+
+
+def test_all_boxes_go_in_one_instanced_draw_call(gl_context):
+    from viz.gl.live import LivePainter
+
+    state = _state()
+    state.player.seek(10)
+    live = LivePainter(gl_context)
+    calls = live.solid.boxes.draw_calls
+    live.render(state.drawlist(), (640, 400))
+    assert live.solid.boxes.draw_calls == calls + 1 and live._boxes[2].count == len(state.drawlist().volumes)
+    live.close()
+
+
+def test_live_frame_is_the_exported_frame_without_the_text(gl_context):
+    """With the exporter's MSAA the live view draws the 3D rectangle pixel for pixel as the exporter."""
+    from viz.gl import FrameRenderer
+    from viz.gl.live import LivePainter
+
+    state = _state()
+    state.player.seek(12)
+    dl = state.drawlist()
+    still = np.asarray(FrameRenderer(ctx=gl_context).render(dl, (720, 480))).astype(int)
+    live = LivePainter(gl_context, samples=4)
+    _, cam = live.render(dl, (720, 480))
+    frame = live.read().astype(int)
+    x0, y0, x1, y1 = cam.rect
+    difference = np.abs(frame[y0:y1, x0:x1] - still[y0:y1, x0:x1])
+    assert difference.mean() < 0.5 and (difference.max(axis=2) > 48).mean() < 0.001
+    assert live.culled   # even without the sphere's back faces
+    assert (frame[: y0 - 10] >= 250).all()   # no title: the text is left out
+    live.close()
+
+
+def test_live_painter_uploads_the_mesh_once_and_colours_per_step(gl_context):
+    from viz.gl.live import LivePainter
+    from viz.orbit import orbit
+
+    state = _state()
+    live = LivePainter(gl_context)
+    dl = state.drawlist()
+    first = live.render(dl, (320, 200))[0]
+    first_pixels = live.read()
+    for k in range(5):   # the camera moves: nothing is uploaded again
+        dl.camera = orbit(dl.camera, 10.0, 2.0)
+        live.render(dl, (320, 200))
+    assert live.uploads == {"mesh": 1, "colors": 1, "boxes": 1}
+    assert not np.array_equal(live.read(), first_pixels)
+    state.player.seek(20)
+    live.render(state.drawlist(), (320, 200))   # a new step: its colours and boxes, not the mesh
+    assert live.uploads == {"mesh": 1, "colors": 2, "boxes": 2}
+    assert live.texture is first   # the same texture, drawn again
+    live.close()
+
+
+def test_canvas_goes_live_while_the_camera_moves_and_still_once_it_rests(gl_context, monkeypatch):
+    from viz.canvas import GL_UV, IMAGE_UV, Canvas
+    from viz.view3d import orbit_view
+
+    state = _state()
+    canvas = Canvas(gl_context)
+    state.canvas = canvas
+    monkeypatch.setattr("viz.canvas.SETTLE_S", 3600.0)   # the camera never rests...
+    canvas.update(state, (480, 320))
+    assert canvas.mode == "still" and canvas.uv == IMAGE_UV and canvas.renders == 1
+    orbit_view(state, 30.0, 0.0)
+    texture = canvas.update(state, (480, 320))
+    assert canvas.mode == "live" and canvas.uv == GL_UV and texture is canvas.live.texture
+    assert canvas.renders == 1 and canvas.live_frames == 1
+    canvas.update(state, (480, 320))   # nothing changed: nothing drawn
+    assert canvas.live_frames == 1
+    state.player.seek(3)                # a step while it moves: a live frame of that step
+    canvas.update(state, (480, 320))
+    assert canvas.live_frames == 2 and canvas.live.uploads["colors"] == 2
+    monkeypatch.setattr("viz.canvas.SETTLE_S", 0.0)      # ...until it has
+    canvas.update(state, (480, 320))
+    assert canvas.mode == "still" and canvas.renders == 2
+    assert canvas.camera3d.rect == canvas.live.render(canvas.drawlist(state), (480, 320))[1].rect
+    state.max_depth = 1                 # the depth filter: a new still frame
+    canvas.update(state, (480, 320))
+    assert canvas.renders == 3
+    canvas.close()
+
+
+def test_winding_tells_closed_meshes_from_open_and_inconsistent_ones():
+    from raycaster import meshes
+    from viz.gl.closed import winding
+
+    sphere = np.asarray(meshes.icosphere(2).triangles)
+    assert winding(sphere) == 1 and winding(np.asarray(meshes.torus(1.0, 24).triangles)) == 1
+    assert winding(sphere[:, ::-1]) == -1                                      # wound the other way
+    assert winding(sphere[1:]) == 0                                            # a hole
+    assert winding(np.concatenate([sphere[:1, ::-1], sphere[1:]])) == 0        # one triangle flipped
+    assert winding(np.concatenate([sphere, sphere])) == 0                      # every edge used twice
+    assert winding(np.zeros((0, 3, 3))) == 0
+
+
+def test_culling_back_faces_changes_no_pixel_and_stops_inside(gl_context):
+    from viz.gl.live import LivePainter
+    from viz.orbit import dolly
+
+    state = _state()
+    state.player.seek(12)
+    dl = state.drawlist()
+    culled, both = LivePainter(gl_context, cull=True), LivePainter(gl_context, cull=False)
+    culled.render(dl, (640, 400))
+    both.render(dl, (640, 400))
+    assert culled.culled and not both.culled
+    difference = np.abs(culled.read().astype(int) - both.read().astype(int))
+    assert difference.mean() < 0.05 and (difference.max(axis=2) > 48).mean() < 0.0005
+    dl.camera = dolly(dl.camera, 40.0)   # the eye inside the sphere: every face may show
+    culled.render(dl, (640, 400))
+    assert not culled.culled
+    culled.close()
+    both.close()

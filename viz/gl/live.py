@@ -1,0 +1,241 @@
+"""The viewer's live 3D view: a frame drawn straight into a texture, for every frame the camera moves.
+
+The exporter's :class:`~viz.gl.FrameRenderer` reads each frame back and
+writes its text with Pillow: right for a still frame, too slow to follow the
+mouse round a big mesh.  :class:`LivePainter` draws the same 3D scene with the
+same painter (:class:`~viz.gl.solid.SolidPainter`), into the same rectangle of
+the frame and through the same camera (:func:`~viz.gl.camera.camera_3d`), into
+a texture attached to a framebuffer of the window's context — nothing is read
+back — and leaves out the text (labels, legend, title, narration).
+
+What does not change while the camera moves stays on the GPU: the mesh is
+uploaded once per scene, its per-triangle state colours are written again
+only when the step changes, and the boxes' instance rows only when the boxes
+(the step, the depth filter) or the frame height change.  Only the ray and the
+markers, which face the camera, are made again each frame.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from viz import style
+from viz.drawlist import DrawList
+from viz.gl.camera import Camera3D, camera_3d
+from viz.gl.closed import outside, winding
+from viz.gl.instanced import BoxBatch, box_instances, shown_volumes
+from viz.gl.lines3d import edge_lines, ray_lines
+from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
+from viz.gl.solid import SolidPainter, overlay, state_colors
+from viz.gl.tessellate import Batch, rgba
+from viz.layout import layout
+
+if TYPE_CHECKING:
+    import moderngl
+
+_UNSET = object()   # no colours written yet
+
+
+@dataclasses.dataclass
+class _Mesh:
+    """A mesh on the GPU: its corners (shared with the painter's cache), their colours, and its extremes."""
+
+    triangles: np.ndarray
+    colors: Any             # moderngl.Buffer, rgb per corner
+    vao: Any
+    extremes: np.ndarray    # (1, 2, 3): the least and greatest corner coordinates
+    winding: int            # +1 / -1: closed, front faces counter-clockwise / clockwise; 0: draw both sides
+    states: Any = _UNSET    # the triangle_states array the colours were written from
+
+
+class LivePainter:
+    """Live 3D frames of draw lists, into a texture of ``ctx``.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        The window's context (or any other); the painter binds its own
+        framebuffer while it draws and the caller's again after.
+    samples : int
+        MSAA samples (0: none); capped by what the driver offers.
+    cull : bool
+        Skip the back faces of a closed, consistently wound mesh seen from
+        outside (:mod:`viz.gl.closed`): the same pixels, half the triangles filled.
+
+    Attributes
+    ----------
+    texture : moderngl.Texture or None
+        The last frame, RGBA; its first row is the frame's bottom (GL's
+        convention: show it with the v coordinate flipped).
+    uploads : dict of str to int
+        How many times the mesh, its colours and the boxes were uploaded (for tests).
+    culled : bool
+        Whether the last frame skipped the mesh's back faces.
+    """
+
+    def __init__(self, ctx: moderngl.Context, samples: int = 0, cull: bool = True) -> None:
+        import moderngl
+
+        self._gl, self.ctx = moderngl, ctx
+        self.samples = min(int(samples), int(ctx.max_samples))
+        if self.samples < 2:
+            self.samples = 0
+        self.cull = cull
+        self.culled = False
+        self.solid = SolidPainter(ctx)
+        self._flat = ctx.program(vertex_shader=VERTEX_2D, fragment_shader=FRAGMENT_2D)
+        self.texture: Any = None
+        self._targets: tuple | None = None   # (size, framebuffer to draw into, texture's framebuffer, objects)
+        self._mesh: _Mesh | None = None
+        self._boxes: tuple | None = None     # (volumes, (unit, first row), batch, line batches used)
+        self.uploads = {"mesh": 0, "colors": 0, "boxes": 0}
+
+    def _framebuffers(self, size: tuple[int, int]) -> tuple:
+        if self._targets is None or self._targets[0] != size:
+            self._release_targets()
+            ctx = self.ctx
+            texture = ctx.texture(size, 4)
+            texture.filter = (self._gl.NEAREST, self._gl.NEAREST)
+            if self.samples:
+                color = ctx.renderbuffer(size, 4, samples=self.samples)
+                depth = ctx.depth_renderbuffer(size, samples=self.samples)
+                draw, shown = ctx.framebuffer([color], depth), ctx.framebuffer([texture])
+                objects = (draw, shown, color, depth, texture)
+            else:
+                depth = ctx.depth_renderbuffer(size)
+                draw = shown = ctx.framebuffer([texture], depth)
+                objects = (draw, depth, texture)
+            self.texture = texture
+            self._targets = (size, draw, shown, objects)
+        return self._targets
+
+    def _live_mesh(self, dl: DrawList) -> _Mesh | None:
+        """The mesh on the GPU: uploaded once per scene, its colours written again when the states change."""
+        triangles = dl.triangles
+        if triangles is None or not len(triangles):
+            return None
+        if self._mesh is None or self._mesh.triangles is not triangles:
+            self._release_mesh()
+            corners = np.asarray(triangles, dtype=np.float64).reshape(-1, 3)
+            colors = self.ctx.buffer(reserve=9 * 4 * len(triangles))
+            vao = self.solid.mesh_vao(self.solid.mesh_vbo(triangles), colors)
+            extremes = np.stack([corners.min(axis=0), corners.max(axis=0)])[None]
+            self._mesh = _Mesh(triangles, colors, vao, extremes, winding(triangles) if self.cull else 0)
+            self.uploads["mesh"] += 1
+        if self._mesh.states is not dl.triangle_states:
+            self._mesh.colors.write(state_colors(dl).tobytes())
+            self._mesh.states = dl.triangle_states
+            self.uploads["colors"] += 1
+        return self._mesh
+
+    def _box_batch(self, dl: DrawList, unit: float, first_row: int) -> tuple[BoxBatch, int]:
+        """The boxes' instance rows in a GL buffer, made again only when the boxes or the unit change."""
+        if self._boxes is None or self._boxes[0] is not dl.volumes or self._boxes[1] != (unit, first_row):
+            if self._boxes is not None:
+                self._boxes[2].release()
+            instances, batches = box_instances(shown_volumes(dl), unit, first_row)
+            self._boxes = (dl.volumes, (unit, first_row), self.solid.boxes.batch(instances), batches)
+            self.uploads["boxes"] += 1
+        return self._boxes[2], self._boxes[3]
+
+    def render(self, dl: DrawList, size: tuple[int, int]) -> tuple[Any, Camera3D]:
+        """Draw the 3D scene of ``dl`` at ``size`` (width, height) into :attr:`texture`.
+
+        Returns the texture and the camera it was drawn with (its ``rect`` is
+        where the view lies in the frame, as in the exported frame).
+        """
+        gl, ctx = self._gl, self.ctx
+        width, height = int(size[0]), int(size[1])
+        _, draw, shown, _ = self._framebuffers((width, height))
+        caller = ctx.fbo or ctx.screen   # (after a resize released ours)
+        lay = layout(dl, width, height)
+        mesh = self._live_mesh(dl)
+        # The camera's near and far planes are fitted to the mesh's extreme corners, not to all 3m of them.
+        cam = camera_3d(dl if mesh is None else dataclasses.replace(dl, triangles=mesh.extremes), lay)
+        draw.use()
+        ctx.viewport = (0, 0, width, height)
+        ctx.scissor = None
+        draw.clear(*rgba(style.BACKGROUND), depth=1.0)
+        ctx.enable(gl.BLEND)
+        ctx.blend_func = (gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA, gl.ONE, gl.ONE_MINUS_SRC_ALPHA)
+        ctx.disable(gl.CULL_FACE)
+        spheres = self.solid.spheres(dl)
+        edges = edge_lines(dl, lay.unit)
+        boxes, batches = self._box_batch(dl, lay.unit, 1 if len(edges) else 0)
+        ray = ray_lines(dl, cam, lay.unit, (1 if len(edges) else 0) + batches)
+        meshes = [(vao, None) for vao in spheres[0::3]]
+        if mesh is not None:
+            front = None
+            if mesh.winding and outside(cam, mesh.extremes[0]):   # back faces are all hidden: skip them
+                front = "ccw" if mesh.winding > 0 else "cw"
+            meshes.insert(0, (mesh.vao, front))
+        self.culled = bool(meshes and meshes[0][1] is not None)
+        released = self.solid.draw_scene(cam, meshes, edges, boxes, ray) + spheres
+        released += self._markers(dl, cam, lay)
+        if shown is not draw:
+            ctx.copy_framebuffer(shown, draw)   # the MSAA resolve, on the GPU
+        for obj in released:
+            obj.release()
+        ctx.disable(gl.DEPTH_TEST)
+        if caller is not None:   # a headless context has no screen
+            caller.use()
+        return self.texture, cam
+
+    def _markers(self, dl: DrawList, cam: Camera3D, lay: Any) -> list:
+        """The ray's origin and the closest hit, flat on top (as the exporter draws them; no labels)."""
+        batch = Batch()
+        overlay(dl, cam, lay, batch, [])
+        data = batch.data()
+        if not len(data):
+            return []
+        gl, ctx = self._gl, self.ctx
+        ctx.disable(gl.DEPTH_TEST)
+        ctx.viewport = (0, 0, lay.width, lay.height)
+        x0, y0, x1, y1 = lay.draw
+        pad = 8 * lay.unit
+        ctx.scissor = (int(x0 - pad), int(lay.height - y1 - pad), int(x1 - x0 + 2 * pad + 1),
+                       int(y1 - y0 + 2 * pad + 1))
+        self._flat["u_size"].value = (float(lay.width), float(lay.height))
+        vbo = ctx.buffer(data.tobytes())
+        vao = ctx.vertex_array(self._flat, [(vbo, "2f 4f", "in_pos", "in_color")])
+        vao.render(gl.TRIANGLES)
+        ctx.scissor = None
+        return [vao, vbo]
+
+    def read(self) -> np.ndarray:
+        """The last frame as ``(height, width, 4)`` uint8, top row first (tests and screenshots only)."""
+        if self.texture is None:
+            raise ValueError("no live frame drawn yet")
+        width, height = self.texture.size
+        pixels = np.frombuffer(self.texture.read(alignment=1), dtype=np.uint8)
+        return pixels.reshape(height, width, 4)[::-1].copy()
+
+    def _release_targets(self) -> None:
+        if self._targets is not None:
+            if any(self.ctx.fbo is fbo for fbo in self._targets[1:3]):   # never leave a released one bound
+                if self.ctx.screen is not None:
+                    self.ctx.screen.use()
+                else:
+                    self.ctx.fbo = None
+            for obj in self._targets[3]:
+                obj.release()
+        self._targets, self.texture = None, None
+
+    def _release_mesh(self) -> None:
+        if self._mesh is not None:
+            self._mesh.vao.release()
+            self._mesh.colors.release()
+        self._mesh = None
+
+    def close(self) -> None:
+        """Release the texture, the framebuffers and the buffers (the context stays the caller's)."""
+        self._release_targets()
+        self._release_mesh()
+        if self._boxes is not None:
+            self._boxes[2].release()
+            self._boxes = None
+        self.solid.release_mesh()
+        self.solid.boxes.release()

@@ -1,0 +1,90 @@
+"""The 3D canvas's mouse: orbit, pan, zoom, and a click that casts the camera ray through a pixel.
+
+- left-drag orbits around the target;
+- right-drag, middle-drag or shift+left-drag pans;
+- the wheel dollies towards the target (up) or away (down);
+- a left click without a drag casts the ray through the pixel clicked; the
+  hit it finds is ringed on the canvas (where it is, from any view) while
+  that trace is shown, even at the steps before the traversal reaches it.
+
+An invisible button over the canvas image takes the mouse, so a drag never
+moves or undocks the window.  What a gesture does to the camera is in
+:mod:`viz.view3d` (and its math in :mod:`viz.orbit`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from imgui_bundle import imgui
+
+from viz import style
+from viz.app_state import AppState
+from viz.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, zoom_view
+
+_BUTTONS = imgui.ButtonFlags_.mouse_button_left | imgui.ButtonFlags_.mouse_button_right | \
+    imgui.ButtonFlags_.mouse_button_middle
+
+
+def canvas_mouse_3d(state: AppState, top_left: imgui.ImVec2, size: tuple[int, int]) -> None:
+    """Handle the mouse over the 3D canvas drawn at ``top_left`` (screen pixels), ``size`` pixels large."""
+    canvas = state.canvas
+    imgui.set_cursor_screen_pos(top_left)
+    imgui.invisible_button("##view3d", imgui.ImVec2(*size), _BUTTONS)
+    io = imgui.get_io()
+    left, right, middle = imgui.MouseButton_.left, imgui.MouseButton_.right, imgui.MouseButton_.middle
+    if imgui.is_item_activated():
+        pans = imgui.is_mouse_clicked(right) or imgui.is_mouse_clicked(middle) or io.key_shift
+        state.dragging = "pan" if pans else "orbit"
+    if imgui.is_item_active() and state.dragging in ("orbit", "pan"):
+        button = next((b for b in (left, right, middle) if imgui.is_mouse_down(b)), left)
+        if imgui.is_mouse_dragging(button):
+            delta = imgui.get_mouse_drag_delta(button)
+            imgui.reset_mouse_drag_delta(button)
+            if delta.x or delta.y:
+                if state.dragging == "orbit":
+                    orbit_view(state, delta.x, delta.y)
+                else:
+                    rect = canvas.camera3d.rect if canvas.camera3d is not None else (0, 0, size[0], size[1])
+                    pan_view(state, delta.x, delta.y, rect[3] - rect[1])
+    if imgui.is_item_deactivated():
+        moved = io.mouse_drag_max_distance_sqr[left] >= io.mouse_drag_threshold ** 2
+        clicked = state.dragging == "orbit" and not moved
+        state.dragging = None
+        if clicked and canvas.camera3d is not None:
+            pixel = (io.mouse_pos.x - top_left.x, io.mouse_pos.y - top_left.y)
+            if cast_through_pixel(state, pixel, canvas.camera3d.rect) and state.trace.hit is not None:
+                origin, direction = (np.asarray(v, float) for v in state.ray)
+                canvas.cast = (state.trace, origin + state.trace.hit.t * direction)
+    if imgui.is_item_hovered() and io.mouse_wheel:
+        zoom_view(state, io.mouse_wheel)
+    _ring_cast_hit(state, top_left)
+    state.shown["camera"] = dict(state.camera) if state.camera is not None else None
+
+
+def _ring_cast_hit(state: AppState, top_left: imgui.ImVec2) -> None:
+    """A ring round the hit of the ray cast by a click, while its trace is shown."""
+    canvas = state.canvas
+    cast = canvas.cast
+    if cast is None or cast[0] is not state.trace or canvas.camera3d is None:
+        state.shown["cast_hit"] = None
+        return
+    (pixel,), front = canvas.camera3d.project(cast[1][None])
+    if not front[0]:
+        return
+    at = imgui.ImVec2(top_left.x + float(pixel[0]), top_left.y + float(pixel[1]))
+    draw = imgui.get_window_draw_list()
+    r, g, b = (int(round(255 * c)) for c in style.HIT_COLOR)
+    draw.add_circle(at, 11.0, imgui.IM_COL32(255, 255, 255, 255), 0, 5.0)
+    draw.add_circle(at, 11.0, imgui.IM_COL32(r, g, b, 255), 0, 2.5)
+    state.shown["cast_hit"] = (float(pixel[0]), float(pixel[1]))
+
+
+def gui_view_buttons(state: AppState) -> None:
+    """The 3D view's "Reset view" button and a line on what the mouse does."""
+    if imgui.button("Reset view"):
+        reset_view(state)
+    imgui.set_item_tooltip("back to the lesson's camera")
+    imgui.same_line()
+    imgui.text_disabled("(?)")
+    imgui.set_item_tooltip("On the canvas: drag to orbit, right-drag (or shift+drag) to pan, "
+                           "wheel to zoom, click to cast the ray through that pixel.")

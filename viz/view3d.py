@@ -1,0 +1,70 @@
+"""The viewer's 3D view: the operations that move its camera or cast a ray from it.
+
+No imgui and no GL here: the canvas's mouse handling
+(:mod:`viz.panels_view`) calls these, and so can a test.  The camera lives in
+``state.camera`` (the dict the draw list, the exporter and every other window
+read), so whatever moves it moves every view of it.  Before the first move,
+the camera the scene opened with is kept in ``state.home_camera``:
+:func:`reset_view` puts it back.
+"""
+
+from __future__ import annotations
+
+from viz import orbit
+from viz.app_state import AppState, set_ray
+
+
+def view_camera(state: AppState) -> dict:
+    """``state.camera``; a scene without one gets the default camera it is drawn with, from now on."""
+    if state.camera is None:
+        state.camera = dict(state.drawlist().camera or {})
+    return state.camera
+
+
+def _move(state: AppState, camera: dict) -> None:
+    if state.home_camera is None:
+        state.home_camera = dict(view_camera(state))
+    state.camera = camera
+
+
+def orbit_view(state: AppState, dx: float, dy: float) -> None:
+    """Turn the view around its target for a drag of ``(dx, dy)`` pixels (see :func:`viz.orbit.orbit_pixels`)."""
+    _move(state, orbit.orbit_pixels(view_camera(state), dx, dy))
+
+
+def pan_view(state: AppState, dx: float, dy: float, view_height: float) -> None:
+    """Slide the view for a drag of ``(dx, dy)`` pixels over a view ``view_height`` pixels high."""
+    _move(state, orbit.pan(view_camera(state), dx, dy, view_height))
+
+
+def zoom_view(state: AppState, steps: float) -> None:
+    """Dolly the eye towards the target by ``steps`` wheel notches (negative: away)."""
+    _move(state, orbit.dolly(view_camera(state), steps))
+
+
+def reset_view(state: AppState) -> bool:
+    """Put back the camera the scene opened with; False when the view was never moved."""
+    if state.home_camera is None:
+        return False
+    state.camera = dict(state.home_camera)
+    return True
+
+
+def cast_through_pixel(state: AppState, pixel: tuple[float, float], rect: tuple[float, float, float, float]) -> bool:
+    """Cast the camera ray through ``pixel`` of the view drawn into ``rect`` as the query's ray.
+
+    The query is traced again and the timeline restarts at its first step
+    (:func:`viz.app_state.set_ray`).  Returns False, with the status line
+    saying why, when the pixel is outside the view or the query has no ray.
+    """
+    try:
+        origin, direction = orbit.pixel_ray(view_camera(state), pixel, rect)
+    except ValueError as error:
+        state.status = f"rayviz: {error}"
+        return False
+    if not set_ray(state, list(origin), list(direction)):
+        return False
+    hit = state.trace.hit
+    state.status = (f"cast through pixel ({pixel[0]:.0f}, {pixel[1]:.0f}): "
+                    + (f"hits {hit.label} at t = {hit.t:.4g}" if hit is not None else "misses"))
+    return True
