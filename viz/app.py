@@ -130,6 +130,12 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     params.app_window_params.restore_previous_geometry = False
     params.ini_disable = True
     params.fps_idling.fps_idle = 15.0
+    # No MSAA for the window itself: imgui anti-aliases its own shapes and text, the canvas
+    # is a texture rendered with its own MSAA, and a multisampled window costs a software
+    # renderer (llvmpipe) more than everything else in the frame.
+    gl_options = hello_imgui.OpenGlOptions()
+    gl_options.anti_aliasing_samples = 0
+    params.renderer_backend_options.open_gl_options = gl_options
     params.imgui_window_params.default_imgui_window_type = \
         hello_imgui.DefaultImGuiWindowType.provide_full_screen_dock_space
     params.imgui_window_params.show_status_bar = True

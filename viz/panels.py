@@ -191,15 +191,26 @@ def gui_structure(state: AppState) -> None:
     now = state.player.event.node
     reveal = _ancestors(nodes, state.selected) if state.reveal else set()
     imgui.begin_child("tree")
-    for node in nodes:
-        if node.parent is None:
-            _tree_node(state, nodes, node.id, now, reveal)
+    roots = _roots(state.structure, nodes)
+    for root in roots[:500]:
+        _tree_node(state, nodes, root, now, reveal)
+    if len(roots) > 500:
+        imgui.text(f"... {len(roots) - 500} more")
     imgui.end_child()
     state.reveal = False
     if state.selected is not None and 0 <= state.selected < len(nodes):
         node = nodes[state.selected]
         labels = ", ".join(state.scene[i].label or str(i) for i in node.primitives[:12])
         state.shown["selected"] = f"{node.name}: depth {node.depth}, shapes {labels or '-'}"
+
+
+def _roots(structure: object, nodes: list) -> list[int]:
+    """The ids of the nodes without a parent, found once per structure (a big tree has 200k nodes)."""
+    cached = getattr(structure, "_viewer_roots", None)
+    if cached is None:
+        cached = [node.id for node in nodes if node.parent is None]
+        structure._viewer_roots = cached  # type: ignore[attr-defined]
+    return cached
 
 
 def _ancestors(nodes: list, node_id: int | None) -> set[int]:
