@@ -43,14 +43,14 @@ def table(result: dict[str, Any]) -> str:
         lines.append(f"\n{mesh['mesh']}: {mesh['triangles']:,} triangles, {mesh['rays']:,} rays"
                      + (f", {100 * hits:.1f}% hit" if hits is not None else ""))
         lines.append(f"  {'structure':<10}{'options':<42}{'build s':>8}{'SAH':>8}{'nodes':>9}{'depth':>6}"
-                     f"{'refs':>6}{'empty':>7}{'MB':>7}{'visits':>13}{'boxes':>13}{'cells':>11}{'prims':>15}"
+                     f"{'refs':>6}{'empty':>9}{'MB':>7}{'visits':>13}{'boxes':>13}{'cells':>11}{'prims':>15}"
                      f"{'exits':>7}{'rays/s 1T':>11}{'rays/s':>10}")
         for row in mesh["structures"]:
             pair = (lambda name: f"{_fmt(row.get(name + '_mean'))}/{_fmt(row.get(name + '_max'))}")
             memory = row.get("memory_bytes")
             lines.append(f"  {row['structure']:<9}{_options(row['params']):<43}{_fmt(row.get('build_s'), 2):>8}"
                          f"{_fmt(row.get('sah_cost')):>8}{_fmt(row.get('nodes')):>9}{_fmt(row.get('depth')):>6}"
-                         f"{_fmt(row.get('references_per_primitive')):>6}{_fmt(row.get('empty_leaves')):>7}"
+                         f"{_fmt(row.get('references_per_primitive')):>6}{_fmt(row.get('empty_leaves')):>9}"
                          f"{_fmt(memory / 1e6 if memory else None):>7}"
                          f"{pair('node_visits'):>13}{pair('box_tests'):>13}{pair('cell_visits'):>11}"
                          f"{pair('primitive_tests'):>15}"

@@ -129,20 +129,25 @@ class BVH(Structure):
         thickened by a small amount in each dimension (the slide's WARNING:
         a box around flat, axis-aligned geometry would otherwise be singular;
         the margin also covers the primitive tests' own tolerance)."""
-        dim, count = self.scene.dim, len(self._nodes)
+        dim, count, n = self.scene.dim, len(self._nodes), len(self.scene)
         lo, hi = np.full((count, dim), np.inf), np.full((count, dim), -np.inf)
-        prim_lo = [self.scene.primitive_bounds(i).lo for i in range(len(self.scene))]
-        prim_hi = [self.scene.primitive_bounds(i).hi for i in range(len(self.scene))]
-        for node_id in reversed(range(count)):  # children come after parents
-            node = self._nodes[node_id]
-            for i in node.primitives:
-                lo[node_id] = np.minimum(lo[node_id], prim_lo[i])
-                hi[node_id] = np.maximum(hi[node_id], prim_hi[i])
-            for child in node.children:
-                lo[node_id] = np.minimum(lo[node_id], lo[child])
-                hi[node_id] = np.maximum(hi[node_id], hi[child])
+        if n:
+            prim_lo = np.array([self.scene.primitive_bounds(i).lo for i in range(n)])
+            prim_hi = np.array([self.scene.primitive_bounds(i).hi for i in range(n)])
+            owner = np.array([k for k, node in enumerate(self._nodes) for _ in node.primitives], dtype=np.int64)
+            stored = np.array([i for node in self._nodes for i in node.primitives], dtype=np.int64)
+            np.minimum.at(lo, owner, prim_lo[stored])        # each node around its own shapes...
+            np.maximum.at(hi, owner, prim_hi[stored])
+        depth = np.array([node.depth for node in self._nodes])
+        parent = np.array([-1 if node.parent is None else node.parent for node in self._nodes])
+        for level in range(int(depth.max()), 0, -1):         # ... then around its children, bottom up
+            ids = np.flatnonzero(depth == level)
+            np.minimum.at(lo, parent[ids], lo[ids])
+            np.maximum.at(hi, parent[ids], hi[ids])
         self.tight_boxes = [AABB(lo[i], hi[i]) for i in range(count)]
-        return [b if b.is_empty else b.padded(min_extent) for b in self.tight_boxes]
+        empty = (lo > hi).any(axis=1)
+        lo_p, hi_p = lo - min_extent, hi + min_extent
+        return [self.tight_boxes[i] if empty[i] else AABB(lo_p[i], hi_p[i]) for i in range(count)]
 
     def nodes(self) -> list[NodeView]:
         return [NodeView(i, str(i + 1), n.depth, self.boxes[i], tuple(n.children),

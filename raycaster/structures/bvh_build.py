@@ -137,29 +137,33 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
 _SMALL_SAH = 6
 
 
-def _area(lo: list[float], hi: list[float]) -> float:
-    """:func:`_surface_area` of one box, on plain floats."""
-    e = [max(b - a, 0.0) for a, b in zip(lo, hi)]
-    if len(e) == 2:
-        return 2.0 * (e[0] + e[1])
-    return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
-
-
 def _sweep_areas(order: list[int], blo: list[list[float]], bhi: list[list[float]]) -> list[float]:
-    """Surface areas of the boxes of ``order[:1]``, ``order[:2]``, ... (a sweep from the left)."""
-    box_lo, box_hi = list(blo[order[0]]), list(bhi[order[0]])
-    areas = [_area(box_lo, box_hi)]
-    for k in order[1:]:
-        box_lo = [min(a, b) for a, b in zip(box_lo, blo[k])]
-        box_hi = [max(a, b) for a, b in zip(box_hi, bhi[k])]
-        areas.append(_area(box_lo, box_hi))
+    """Surface areas (perimeters in 2D) of the boxes of ``order[:1]``, ``order[:2]``, ...
+    (a sweep from the left), on plain floats."""
+    lo, hi = list(blo[order[0]]), list(bhi[order[0]])
+    dim, areas = len(lo), []
+    for k in order:
+        a, b = blo[k], bhi[k]
+        for axis in range(dim):
+            if a[axis] < lo[axis]:
+                lo[axis] = a[axis]
+            if b[axis] > hi[axis]:
+                hi[axis] = b[axis]
+        if dim == 2:
+            areas.append(2.0 * ((hi[0] - lo[0]) + (hi[1] - lo[1])))
+        else:
+            ex, ey, ez = hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]
+            areas.append(2.0 * (ex * ey + ey * ez + ez * ex))
     return areas
 
 
 def _split_sah_small(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.float64],
                      hi: NDArray[np.float64]) -> tuple[IndexArray, IndexArray]:
     """Exact SAH for a few primitives: on each axis, sort by centroid and try
-    all ``n - 1`` places to cut (ties: the earlier axis, then the earlier cut)."""
+    all ``n - 1`` places to cut (ties: the earlier axis, then the earlier cut).
+    Two primitives can only be cut one way: at the median of the widest axis."""
+    if len(items) <= 2:
+        return split_median(items, centroids)
     c, blo, bhi = centroids[items].tolist(), lo[items].tolist(), hi[items].tolist()
     n, best, chosen = len(c), np.inf, None
     for axis in range(len(c[0])):
