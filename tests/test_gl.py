@@ -288,3 +288,25 @@ def test_golden_frame(renderer, lesson_id, step):
     difference = np.abs(actual - expected)
     assert difference.mean(axis=(0, 1)).max() < 2.0, "frame differs from its golden: mean difference"
     assert (difference.max(axis=-1) > 48).mean() < 0.001, "frame differs from its golden: >0.1% pixels changed"
+
+
+def test_a_compact_frame_is_the_drawing_alone(renderer):
+    """Compare panes: no title, legend or narration; the drawing fills the frame, labels twice as large."""
+    import dataclasses
+
+    from viz.layout import COMPACT_ZOOM, layout
+
+    dl = lesson_frame("bsp-example-3", 5)
+    compact = dataclasses.replace(dl, compact=True)
+    full, small = layout(dl, *SIZE), layout(compact, *SIZE)
+    assert small.scale > full.scale and small.unit == pytest.approx(COMPACT_ZOOM * full.unit)
+    image = np.asarray(renderer.render(compact, SIZE).convert("RGB"), dtype=int)
+    background = np.array(style.BACKGROUND[:3]) * 255
+    x0, y0, x1, y1 = (round(v) for v in full.legend)
+    legend_ink = np.abs(image[y0:y1, x0:x1] - background).sum(axis=2) > 60
+    full_ink = np.abs(np.asarray(renderer.render(dl, SIZE).convert("RGB"), dtype=int)[y0:y1, x0:x1]
+                      - background).sum(axis=2) > 60
+    assert legend_ink.mean() < 0.5 * full_ink.mean()   # the scene may reach there, the legend is gone
+    words = dataclasses.replace(compact, title="A TITLE", narration="Some narration", caption="A caption")
+    assert np.array_equal(np.asarray(renderer.render(words, SIZE)), np.asarray(renderer.render(
+        dataclasses.replace(compact, title="", narration="", caption="", counter=""), SIZE)))   # no text around it

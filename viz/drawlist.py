@@ -118,6 +118,9 @@ class DrawList:
     triangle_states: np.ndarray | None = None
     #: 3D only: ``{"eye", "target", "up", "fov"}`` (a lesson's camera, or a default view).
     camera: dict | None = None
+    #: No title, legend, narration or caption: the drawing fills the frame
+    #: (the viewer's compare panes, which show those as text beside it).
+    compact: bool = False
 
 
 STATE_CODES = list(State)

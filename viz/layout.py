@@ -25,11 +25,12 @@ class Layout:
     caption_at: tuple[float, float]             # top-left of the caption text
     scale: float                                # pixels per world unit (2D)
     offset: tuple[float, float]                 # pixel position of world (0, 0) (2D)
+    zoom: float = 1.0                           # labels and strokes this much larger (compact frames)
 
     @property
     def unit(self) -> float:
         """Pixels per style point: sizes in style are for a 1080-pixel-high frame."""
-        return self.height / 1080.0
+        return self.zoom * self.height / 1080.0
 
     def to_pixels(self, points: np.ndarray) -> np.ndarray:
         """World ``(n, 2)`` points to pixel ``(n, 2)`` points (y flipped)."""
@@ -37,11 +38,17 @@ class Layout:
         return np.column_stack([self.offset[0] + self.scale * p[:, 0], self.offset[1] - self.scale * p[:, 1]])
 
 
+#: How much larger labels and strokes are in a compact frame (a small pane, read from afar).
+COMPACT_ZOOM = 2.0
+
+
 def layout(drawlist: DrawList, width: int, height: int) -> Layout:
     """The frame layout of ``drawlist`` at ``width`` x ``height`` pixels."""
     margin = 0.02 * width
     x0, y0 = margin, style.TOP_MARGIN * height
     x1, y1 = width * (1 - style.LEGEND_WIDTH) - margin, height * (1 - style.BOTTOM_MARGIN)
+    if drawlist.compact:   # the drawing alone, edge to edge
+        y0, x1, y1 = margin, width - margin, height - margin
     lo, hi = drawlist.view.lo[:2], drawlist.view.hi[:2]
     extent = np.maximum(hi - lo, 1e-12)
     scale = float(min((x1 - x0) / extent[0], (y1 - y0) / extent[1]))
@@ -50,7 +57,7 @@ def layout(drawlist: DrawList, width: int, height: int) -> Layout:
     offset = (center_pixel[0] - scale * center_world[0], center_pixel[1] + scale * center_world[1])
     return Layout(width, height, (x0, y0, x1, y1), (x1 + margin, y0, width - margin, y1),
                   (margin, 0.025 * height), (margin, y1 + 0.02 * height), (margin, y1 + 0.09 * height),
-                  scale, offset)
+                  scale, offset, COMPACT_ZOOM if drawlist.compact else 1.0)
 
 
 def legend_rows(dl: DrawList) -> list[tuple[str, object]]:

@@ -11,6 +11,8 @@ every pane re-traces.  The logic (which step each pane shows) is
 
 from __future__ import annotations
 
+import dataclasses
+
 from typing import Any
 
 import numpy as np
@@ -153,8 +155,8 @@ def _frame(state: AppState, index: int, pane: cmp.Pane, size: tuple[int, int]) -
     width, height = max(16, min(3840, size[0])), max(16, min(2160, size[1]))
     key = (id(pane.trace), pane.player.step, width, height, repr(state.camera))
     if slot.get("key") != key:
-        dl = draw_list(state.scene, pane.structure, pane.trace, pane.player.step, title=pane.kind,
-                       camera=state.camera)
+        dl = dataclasses.replace(draw_list(state.scene, pane.structure, pane.trace, pane.player.step,
+                                           title=pane.kind, camera=state.camera), compact=True)
         image = views["renderer"].render(dl, (width, height))
         slot["layout"] = layout(dl, width, height)
         _upload(state, slot, image.convert("RGBA"))

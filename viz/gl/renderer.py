@@ -154,11 +154,12 @@ class FrameRenderer:
         clip = (int(x0 - pad), int(height - y1 - pad), int(x1 - x0 + 2 * pad + 1), int(y1 - y0 + 2 * pad + 1))
         texts = [t for t in texts if x0 - pad <= t.xy[0] <= x1 + pad and y0 - pad <= t.xy[1] <= y1 + pad]
         pending_boxes(scene, texts, lay.unit)   # on top of the scene, under the names
-        legend_texts: list[Text] = []
-        paint_legend(drawlist, lay, batch, legend_texts)
-        pending_boxes(batch, legend_texts, lay.unit)   # the legend's own "pending" swatch
-        texts += legend_texts
-        paint_captions(drawlist, lay, texts)
+        if not drawlist.compact:
+            legend_texts: list[Text] = []
+            paint_legend(drawlist, lay, batch, legend_texts)
+            pending_boxes(batch, legend_texts, lay.unit)   # the legend's own "pending" swatch
+            texts += legend_texts
+            paint_captions(drawlist, lay, texts)
         ctx.viewport = (0, 0, width, height)
         ctx.disable(gl.DEPTH_TEST)
         self._flat["u_size"].value = (float(width), float(height))
