@@ -162,23 +162,31 @@ def _split_sah_small(items: IndexArray, centroids: NDArray[np.float64], lo: NDAr
     """Exact SAH for a few primitives: on each axis, sort by centroid and try
     all ``n - 1`` places to cut (ties: the earlier axis, then the earlier cut).
     Two primitives can only be cut one way: at the median of the widest axis."""
-    if len(items) <= 2:
-        return split_median(items, centroids)
+    left, right, _, _ = _small_split(items, centroids, lo, hi)
+    return left, right
+
+
+def _small_split(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.float64],
+                 hi: NDArray[np.float64]) -> tuple[IndexArray, IndexArray, float, float]:
+    """:func:`_split_sah_small`, with the split's :func:`split_cost` and the group's
+    surface area, which its sweeps find on the way (the SAH stopping rule needs both)."""
     c, blo, bhi = centroids[items].tolist(), lo[items].tolist(), hi[items].tolist()
-    n, best, chosen = len(c), np.inf, None
+    n, best, chosen, area = len(c), np.inf, None, 0.0
     for axis in range(len(c[0])):
         order = sorted(range(n), key=lambda k: c[k][axis])
         left = _sweep_areas(order, blo, bhi)
         right = _sweep_areas(order[::-1], blo, bhi)[::-1]
+        area = left[-1]
         for cut in range(1, n):
             cost = left[cut - 1] * cut + right[cut] * (n - cut)
             if cost < best:
                 best, chosen = cost, (order, cut)
-    if chosen is None:
-        return split_median(items, centroids)
+    if n <= 2 or chosen is None:
+        first, second = split_median(items, centroids)
+        return first, second, (best if chosen is not None else split_cost(first, second, lo, hi)), area
     order, cut = chosen
     ordered = items[order]
-    return ordered[:cut], ordered[cut:]
+    return ordered[:cut], ordered[cut:], best, area
 
 
 def split_cost(left: IndexArray, right: IndexArray, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
@@ -203,15 +211,20 @@ def build_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, lea
         if len(items) <= leaf_size and (stop == "size" or len(items) == 1):
             node.primitives = sorted(items.tolist())
             continue
-        if split == "sah":
+        cost = area = None
+        if split == "sah" and len(items) <= min(leaf_size, _SMALL_SAH):
+            left, right, cost, area = _small_split(items, centroids, lo, hi)
+        elif split == "sah":
             left, right = split_sah(items, centroids, lo, hi, bins)
         elif split == "midpoint":
             left, right = split_midpoint(items, centroids)
         else:
             left, right = split_median(items, centroids)
         if len(items) <= leaf_size:   # stop="sah": is a leaf cheaper than this split?
-            area = float(_surface_area(lo[items].min(axis=0), hi[items].max(axis=0)))
-            if area <= 0.0 or len(items) * area <= area + split_cost(left, right, lo, hi):
+            if area is None:
+                area = float(_surface_area(lo[items].min(axis=0), hi[items].max(axis=0)))
+                cost = split_cost(left, right, lo, hi)
+            if area <= 0.0 or len(items) * area <= area + cost:
                 node.primitives = sorted(items.tolist())
                 continue
         for part in (left, right):
