@@ -3,7 +3,8 @@
 - ``VERTEX_2D`` / ``FRAGMENT_2D``: flat triangles in pixels (y down), one colour per corner;
   everything 2D, the 3D overlay, the legend.
 - ``VERTEX_MESH`` / ``FRAGMENT_MESH``: a triangle mesh with face normals, lit two-sided by a
-  key and a fill light.
+  key and a fill light, once per triangle in the vertex shader (one ``flat`` colour: no
+  interpolated varyings, which is most of a software rasterizer's cost per triangle).
 - ``VERTEX_LINE`` / ``GEOMETRY_LINE`` / ``FRAGMENT_LINE``: 3D lines widened into screen-space
   quads of exact pixel width, solid, dashed (1) or dotted (2), as ``DASH_CODES`` says.
 - ``VERTEX_BOX``: the same wide lines for wireframe boxes drawn instanced: a unit cube's
@@ -33,29 +34,24 @@ void main() { f_color = v_color; }
 VERTEX_MESH = """
 #version 330
 uniform mat4 u_mvp;
+uniform vec3 u_key;     // towards the key light
+uniform vec3 u_fill;    // towards the fill light
 in vec3 in_pos;
 in vec3 in_normal;
 in vec3 in_color;
-out vec3 v_normal;
-out vec3 v_color;
+flat out vec3 v_rgb;    // one colour per triangle: its corners share the face's normal and state
 void main() {
     gl_Position = u_mvp * vec4(in_pos, 1.0);
-    v_normal = in_normal;
-    v_color = in_color;
+    vec3 n = normalize(in_normal);
+    float light = 0.32 + 0.72 * abs(dot(n, u_key)) + 0.10 * abs(dot(n, u_fill));  // two-sided Lambert
+    v_rgb = min(in_color * light, vec3(1.0));
 }
 """
 FRAGMENT_MESH = """
 #version 330
-uniform vec3 u_key;     // towards the key light
-uniform vec3 u_fill;    // towards the fill light
-in vec3 v_normal;
-in vec3 v_color;
+flat in vec3 v_rgb;
 out vec4 f_color;
-void main() {
-    vec3 n = normalize(v_normal);
-    float light = 0.32 + 0.72 * abs(dot(n, u_key)) + 0.10 * abs(dot(n, u_fill));  // two-sided Lambert
-    f_color = vec4(min(v_color * light, vec3(1.0)), 1.0);
-}
+void main() { f_color = vec4(v_rgb, 1.0); }
 """
 VERTEX_LINE = """
 #version 330
