@@ -15,7 +15,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="largest procedural mesh (0: none, only the given meshes)")
     parser.add_argument("--others-max", type=int, default=25_000,
                         help="largest mesh to build grid, octree and k-d tree on (their pure-Python builds are slow)")
-    parser.add_argument("--bsp-max", type=int, default=5_000,
+    parser.add_argument("--bsp-max", type=int, default=6_000,
                         help="largest mesh to build the BSP tree on (its autopartition is slow)")
     parser.add_argument("--trimesh-rays", type=int, default=2048, help="rays fed to trimesh (0: skip it)")
     parser.add_argument("--brute-rays", type=int, default=32, help="rays for the numpy brute force (0: skip)")

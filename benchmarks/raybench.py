@@ -177,10 +177,11 @@ def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max:
         if params == {"split": "sah", "leaf_size": 1, "ordering": True, "stop": "size"}:
             reference = result
     out["hit_fraction"] = float((reference.primitive >= 0).mean()) if reference is not None else None
-    for kind, limit in (("grid", others_max), ("octree", others_max), ("kdtree", others_max), ("bsp", bsp_max)):
+    for kind, params, limit in (("grid", {}, others_max), ("octree", {}, others_max), ("kdtree", {}, others_max),
+                                ("kdtree", {"split": "sah"}, others_max), ("bsp", {}, bsp_max)):
         if len(scene) <= limit:
-            log(f"{case.name}: {kind}")
-            rows.append(bench_batch(kind, scene, {}, origins, directions, repeats)[0])
+            log(f"{case.name}: {kind} {params or ''}")
+            rows.append(bench_batch(kind, scene, params, origins, directions, repeats)[0])
     rows.append({"structure": "naive", "params": {}, "build_s": 0.0, "path": "model: every primitive, every ray",
                  "primitive_tests_mean": float(len(scene)), "primitive_tests_max": len(scene),
                  "node_visits_mean": 0.0, "box_tests_mean": 0.0})

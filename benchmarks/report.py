@@ -80,11 +80,12 @@ def growth(result: dict[str, Any]) -> tuple[list[dict[str, Any]], str]:
         for s in mesh["structures"]:
             if s["structure"] == "bvh" and s["params"] != DEFAULT:
                 continue
-            row[s["structure"]] = s.get("primitive_tests_mean")
+            name = s["structure"] + ("_sah" if s["structure"] == "kdtree" and s["params"].get("split") == "sah" else "")
+            row[name] = s.get("primitive_tests_mean")
             if s["structure"] == "bvh":
                 row["bvh_node_visits"] = s.get("node_visits_mean")
         rows.append(row)
-    kinds = ["naive", "bvh", "bvh_node_visits", "grid", "octree", "kdtree", "bsp"]
+    kinds = ["naive", "bvh", "bvh_node_visits", "grid", "octree", "kdtree", "kdtree_sah", "bsp"]
     lines = ["\nGrowth with N (mean primitive tests per ray; bvh node visits too), displaced icospheres:",
              "  " + f"{'N':>9}" + "".join(f"{k:>17}" for k in kinds)]
     for row in rows:
@@ -145,8 +146,9 @@ def plot(result: dict[str, Any], path: Path) -> None:
     FigureCanvasAgg(figure)
     axes = figure.add_subplot()
     styles = {"naive": "k--", "bvh": "C0-o", "bvh_node_visits": "C0:s", "grid": "C1-^", "octree": "C2-v",
-              "kdtree": "C3-d", "bsp": "C4-x"}
-    labels = {"bvh_node_visits": "bvh (node visits)"}
+              "kdtree": "C3-d", "kdtree_sah": "C3:d", "bsp": "C4-x"}
+    labels = {"bvh_node_visits": "bvh (node visits)", "kdtree": "kdtree, median (primitive tests)",
+              "kdtree_sah": "kdtree, SAH (primitive tests)"}
     for key, style in styles.items():
         pts = [(r["triangles"], r[key]) for r in rows if r.get(key)]
         if pts:
