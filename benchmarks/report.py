@@ -142,7 +142,7 @@ def plot(result: dict[str, Any], path: Path) -> None:
     from matplotlib.figure import Figure
 
     rows, _ = growth(result)
-    figure = Figure(figsize=(7, 5), dpi=110, layout="constrained")
+    figure = Figure(figsize=(9.5, 5), dpi=110, layout="constrained")
     FigureCanvasAgg(figure)
     axes = figure.add_subplot()
     styles = {"naive": "k--", "bvh": "C0-o", "bvh_node_visits": "C0:s", "grid": "C1-^", "octree": "C2-v",
@@ -157,7 +157,7 @@ def plot(result: dict[str, Any], path: Path) -> None:
     axes.set_ylabel("mean per ray (256x256 primary rays)")
     axes.set_title("Cost of a ray against N: naive is linear, the structures close to logarithmic")
     axes.grid(True, which="both", alpha=0.3)
-    axes.legend()
+    axes.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     path.parent.mkdir(parents=True, exist_ok=True)
     figure.savefig(path)
 
