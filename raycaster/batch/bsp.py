@@ -23,12 +23,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from raycaster.batch.bvh import reference_many
-from raycaster.batch.jit import HAVE_NUMBA, dot_mode
-from raycaster.batch.kdtree import METHODS, writable
-from raycaster.batch.pack import pack_triangles, triangles_only
-from raycaster.batch.result import BatchResult, check_rays
+from raycaster.batch.dispatch import compiled_path, run
+from raycaster.batch.jit import dot_mode
+from raycaster.batch.pack import pack_triangles
+from raycaster.batch.result import BatchResult
 from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
+
+__all__ = ["PackedBSP", "compiled_path", "intersect_many", "pack"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,11 +89,6 @@ def pack(tree: Any) -> PackedBSP:
     return packed
 
 
-def compiled_path(tree: Any) -> bool:
-    """True if :func:`intersect_many` traces ``tree`` with the compiled kernel."""
-    return HAVE_NUMBA and dot_mode() is not None and tree.scene.dim == 3 and triangles_only(tree.scene)
-
-
 def intersect_many(tree: Any, origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike = 0.0,
                    t_max: ArrayLike = np.inf, method: str = "auto") -> BatchResult:
     """Trace many rays through a BSP tree (its ``RayTreeIntersect``).
@@ -121,14 +117,12 @@ def intersect_many(tree: Any, origins: ArrayLike, directions: ArrayLike, t_min: 
         On a malformed ray (naming the first bad row), an unknown ``method``, or
         ``"compiled"`` where the kernel does not apply.
     """
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r} (expected: {', '.join(METHODS)})")
-    o, d, lo_t, hi_t = check_rays(origins, directions, t_min, t_max, tree.scene.dim if len(tree.scene) else None)
-    if method == "compiled" and not compiled_path(tree):
-        raise ValueError("the compiled BSP traversal needs numba and a scene of 3D triangles")
-    if method == "reference" or not compiled_path(tree) or o.shape[1] != 3:   # (2D rays: an empty scene)
-        return reference_many(tree, o, d, lo_t, hi_t)
-    o, d, lo_t, hi_t = writable(o, d, lo_t, hi_t)
+    return run(tree, origins, directions, t_min, t_max, method, "BSP traversal",
+               lambda o, d, inverses, lo, hi: _compiled_many(tree, o, d, inverses, lo, hi))
+
+
+def _compiled_many(tree: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray, lo_t: np.ndarray,
+                   hi_t: np.ndarray) -> BatchResult:
     from raycaster.batch.bsp_traverse import trace_many
 
     packed = pack(tree)

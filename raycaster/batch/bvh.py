@@ -21,17 +21,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from raycaster.batch.jit import HAVE_NUMBA, dot_mode
-from raycaster.batch.pack import pack, triangles_only
-from raycaster.batch.result import BatchResult, check_rays
-from raycaster.events import CountingRecorder
-from raycaster.geometry import Ray, gamma
+from raycaster.batch.dispatch import compiled_path, reference_many, run
+from raycaster.batch.jit import dot_mode
+from raycaster.batch.pack import pack
+from raycaster.batch.result import BatchResult
+from raycaster.geometry import gamma
 from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
-
-def compiled_path(bvh: Any) -> bool:
-    """True if :func:`intersect_many` traces ``bvh`` with the compiled kernel."""
-    return HAVE_NUMBA and dot_mode() is not None and bvh.scene.dim == 3 and triangles_only(bvh.scene)
+__all__ = ["compiled_path", "intersect_many", "reference_many"]
 
 
 def intersect_many(bvh: Any, origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike = 0.0,
@@ -61,25 +58,17 @@ def intersect_many(bvh: Any, origins: ArrayLike, directions: ArrayLike, t_min: A
         On a malformed ray (NaN, infinite, zero direction, ``t_max <= t_min``,
         wrong dimension), naming the first bad row; or an unknown ``method``.
     """
-    if method not in ("auto", "compiled", "reference"):
-        raise ValueError(f"unknown method {method!r} (expected: auto, compiled, reference)")
-    o, d, lo_t, hi_t = check_rays(origins, directions, t_min, t_max, bvh.scene.dim if len(bvh.scene) else None)
-    if method == "compiled" and not compiled_path(bvh):
-        raise ValueError("the compiled BVH traversal needs numba and a scene of 3D triangles")
-    if method == "reference" or not compiled_path(bvh) or o.shape[1] != 3:   # 2D rays into an empty scene
-        return reference_many(bvh, o, d, lo_t, hi_t)
-    lo_t, hi_t = lo_t.copy(), hi_t.copy()   # writable: one compiled specialisation, not two
-    return _compiled_many(bvh, o, d, lo_t, hi_t)
+    return run(bvh, origins, directions, t_min, t_max, method, "BVH traversal",
+               lambda o, d, inverses, lo, hi: _compiled_many(bvh, o, d, inverses, lo, hi))
 
 
-def _compiled_many(bvh: Any, o: np.ndarray, d: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> BatchResult:
+def _compiled_many(bvh: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray, t_min: np.ndarray,
+                   t_max: np.ndarray) -> BatchResult:
     from raycaster.batch.traverse import trace_many
 
     packed = pack(bvh)
     count = len(o)
     fused = dot_mode() == "fma"
-    with np.errstate(divide="ignore", over="ignore"):  # as Ray does: 1/d of a subnormal d is inf
-        inverses = np.where(d != 0.0, 1.0 / np.where(d != 0.0, d, 1.0), np.inf)
     t_out = np.empty(count)
     p_out = np.empty(count, dtype=np.int64)
     counts = np.zeros((count, 4), dtype=np.int64)
@@ -91,20 +80,3 @@ def _compiled_many(bvh: Any, o: np.ndarray, d: np.ndarray, t_min: np.ndarray, t_
                        counts[:, 3].copy(), method="compiled")
 
 
-def reference_many(structure: Any, origins: np.ndarray, directions: np.ndarray, t_min: np.ndarray,
-                   t_max: np.ndarray) -> BatchResult:
-    """The reference ``intersect`` with a :class:`CountingRecorder`, ray after ray
-    (any structure; checked arrays as :func:`~raycaster.batch.result.check_rays` returns)."""
-    count = len(origins)
-    t = np.full(count, np.inf)
-    primitive = np.full(count, -1, dtype=np.int64)
-    counters = np.zeros((count, 5), dtype=np.int64)
-    for r in range(count):
-        recorder = CountingRecorder()
-        hit = structure.intersect(Ray(origins[r], directions[r], float(t_min[r]), float(t_max[r])), recorder)
-        if hit is not None:
-            t[r], primitive[r] = hit.t, hit.primitive
-        c = recorder.counters
-        counters[r] = (c.node_visits, c.box_tests, c.primitive_tests, c.early_exits, c.cell_visits)
-    return BatchResult(t, primitive, *(counters[:, k].copy() for k in range(4)), method="reference",
-                       cell_visits=counters[:, 4].copy())

@@ -21,10 +21,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from raycaster.batch.bvh import compiled_path, reference_many
+from raycaster.batch.dispatch import run
 from raycaster.batch.jit import dot_mode
 from raycaster.batch.pack import pack_triangles
-from raycaster.batch.result import BatchResult, check_rays
+from raycaster.batch.result import BatchResult
 from raycaster.geometry import gamma
 from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
@@ -96,7 +96,7 @@ def intersect_many(grid: Any, origins: ArrayLike, directions: ArrayLike, t_min: 
         Each ray's parameter interval (default ``[0, inf]``).
     method : {"auto", "compiled", "reference"}
         ``"auto"`` takes the compiled kernel where it applies
-        (:func:`~raycaster.batch.bvh.compiled_path`); ``"reference"`` loops over the rays in Python.
+        (:func:`~raycaster.batch.dispatch.compiled_path`); ``"reference"`` loops over the rays in Python.
 
     Returns
     -------
@@ -109,22 +109,15 @@ def intersect_many(grid: Any, origins: ArrayLike, directions: ArrayLike, t_min: 
     ValueError
         On a malformed ray (naming the first bad row) or an unknown ``method``.
     """
-    if method not in ("auto", "compiled", "reference"):
-        raise ValueError(f"unknown method {method!r} (expected: auto, compiled, reference)")
-    o, d, lo_t, hi_t = check_rays(origins, directions, t_min, t_max, grid.scene.dim if len(grid.scene) else None)
-    if method == "compiled" and not compiled_path(grid):
-        raise ValueError("the compiled grid traversal needs numba and a scene of 3D triangles")
-    if method == "reference" or not compiled_path(grid) or o.shape[1] != 3:   # 2D rays into an empty scene
-        return reference_many(grid, o, d, lo_t, hi_t)
-    return _compiled_many(grid, o, d, lo_t.copy(), hi_t.copy())   # writable: one compiled specialisation
+    return run(grid, origins, directions, t_min, t_max, method, "grid traversal",
+               lambda o, d, inverses, lo, hi: _compiled_many(grid, o, d, inverses, lo, hi))
 
 
-def _compiled_many(grid: Any, o: np.ndarray, d: np.ndarray, t_min: np.ndarray, t_max: np.ndarray) -> BatchResult:
+def _compiled_many(grid: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray, t_min: np.ndarray,
+                   t_max: np.ndarray) -> BatchResult:
     from raycaster.batch.grid_traverse import trace_many
 
     count = len(o)
-    with np.errstate(divide="ignore", over="ignore"):  # as Ray does: 1/d of a subnormal d is inf
-        inverses = np.where(d != 0.0, 1.0 / np.where(d != 0.0, d, 1.0), np.inf)
     t_out = np.full(count, np.inf)
     p_out = np.full(count, -1, dtype=np.int64)
     counts = np.zeros((count, 2), dtype=np.int64)

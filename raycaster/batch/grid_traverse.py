@@ -30,12 +30,7 @@ import numpy as np
 
 from raycaster.batch.jit import njit, prange
 from raycaster.batch.kernels import dot3, slab3_span, test_triangle
-
-
-@njit(inline="always")
-def _closer(t: float, p: int, best_t: float, best_p: int) -> bool:
-    """:func:`raycaster.hit.closer`: nearer, or as near with a smaller index."""
-    return best_p < 0 or t < best_t or (t == best_t and p < best_p)
+from raycaster.batch.traverse import _closer
 
 
 @njit

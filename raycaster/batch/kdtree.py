@@ -22,15 +22,14 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from raycaster.batch.bvh import reference_many
-from raycaster.batch.jit import HAVE_NUMBA, dot_mode
-from raycaster.batch.pack import pack_triangles, triangles_only
-from raycaster.batch.result import BatchResult, check_rays
+from raycaster.batch.dispatch import compiled_path, run
+from raycaster.batch.jit import dot_mode
+from raycaster.batch.pack import pack_triangles
+from raycaster.batch.result import BatchResult
 from raycaster.geometry import gamma
 from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
-METHODS = ("auto", "compiled", "reference")
-
+__all__ = ["PackedKdTree", "compiled_path", "intersect_many", "pack"]
 
 @dataclass(frozen=True, eq=False)
 class PackedKdTree:
@@ -92,23 +91,6 @@ def pack(tree: Any) -> PackedKdTree:
     return packed
 
 
-def compiled_path(tree: Any) -> bool:
-    """True if :func:`intersect_many` traces ``tree`` with the compiled kernel."""
-    return HAVE_NUMBA and dot_mode() is not None and tree.scene.dim == 3 and triangles_only(tree.scene)
-
-
-def inverses_of(d: np.ndarray) -> np.ndarray:
-    """``1 / d`` per component as :class:`~raycaster.geometry.Ray` computes it (inf where ``d`` is 0)."""
-    with np.errstate(divide="ignore", over="ignore"):  # 1/d of a subnormal d is inf
-        return np.where(d != 0.0, 1.0 / np.where(d != 0.0, d, 1.0), np.inf)
-
-
-def writable(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:
-    """The arrays as writable C arrays (a read-only one, as ``broadcast_to`` gives
-    for a single ray, would be one more compiled specialisation of the kernel)."""
-    return tuple(np.require(a, requirements="CW") for a in arrays)
-
-
 def intersect_many(tree: Any, origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike = 0.0,
                    t_max: ArrayLike = np.inf, method: str = "auto") -> BatchResult:
     """Trace many rays through a k-d tree.
@@ -136,14 +118,12 @@ def intersect_many(tree: Any, origins: ArrayLike, directions: ArrayLike, t_min: 
         On a malformed ray (naming the first bad row), an unknown ``method``, or
         ``"compiled"`` where the kernel does not apply.
     """
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r} (expected: {', '.join(METHODS)})")
-    o, d, lo_t, hi_t = check_rays(origins, directions, t_min, t_max, tree.scene.dim if len(tree.scene) else None)
-    if method == "compiled" and not compiled_path(tree):
-        raise ValueError("the compiled k-d tree traversal needs numba and a scene of 3D triangles")
-    if method == "reference" or not compiled_path(tree) or o.shape[1] != 3:   # (2D rays: an empty scene)
-        return reference_many(tree, o, d, lo_t, hi_t)
-    o, d, lo_t, hi_t = writable(o, d, lo_t, hi_t)
+    return run(tree, origins, directions, t_min, t_max, method, "k-d tree traversal",
+               lambda o, d, inverses, lo, hi: _compiled_many(tree, o, d, inverses, lo, hi))
+
+
+def _compiled_many(tree: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray, lo_t: np.ndarray,
+                   hi_t: np.ndarray) -> BatchResult:
     from raycaster.batch.kdtree_traverse import trace_many
 
     packed = pack(tree)
@@ -152,7 +132,7 @@ def intersect_many(tree: Any, origins: ArrayLike, directions: ArrayLike, t_min: 
     p_out = np.empty(count, dtype=np.int64)
     counts = np.zeros((count, 4), dtype=np.int64)
     if count:
-        trace_many(packed.arrays(), packed.region, o, d, inverses_of(d), lo_t, hi_t, PARALLEL_TOLERANCE,
+        trace_many(packed.arrays(), packed.region, o, d, inverses, lo_t, hi_t, PARALLEL_TOLERANCE,
                    2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma", packed.depth, t_out, p_out, counts)
     return BatchResult(t_out, p_out, counts[:, 0].copy(), counts[:, 1].copy(), counts[:, 2].copy(),
                        counts[:, 3].copy(), method="compiled")

@@ -9,7 +9,7 @@ from typing import Any
 def packed_bytes(structure: Any) -> int | None:
     """Bytes of ``structure``'s packed arrays; ``None`` where there is no packed
     form (2D scenes, spheres: the reference traverses Python objects)."""
-    from raycaster.batch.bvh import compiled_path
+    from raycaster.batch.dispatch import compiled_path
 
     if not compiled_path(structure):
         return None

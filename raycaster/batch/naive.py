@@ -16,11 +16,11 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from raycaster.batch.bvh import compiled_path, reference_many
+from raycaster.batch.dispatch import run
 from raycaster.batch.jit import dot_mode, njit, prange
 from raycaster.batch.kernels import dot3, test_triangle
 from raycaster.batch.pack import pack_triangles
-from raycaster.batch.result import BatchResult, check_rays
+from raycaster.batch.result import BatchResult
 from raycaster.batch.traverse import _closer
 from raycaster.geometry import gamma
 from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
@@ -55,19 +55,16 @@ def intersect_many(naive: Any, origins: ArrayLike, directions: ArrayLike, t_min:
     BatchResult
         ``t``, ``primitive`` and ``primitive_tests`` (the scene's size); the other counters are zero.
     """
-    if method not in ("auto", "compiled", "reference"):
-        raise ValueError(f"unknown method {method!r} (expected: auto, compiled, reference)")
-    o, d, lo_t, hi_t = check_rays(origins, directions, t_min, t_max, naive.scene.dim if len(naive.scene) else None)
-    if method == "compiled" and not compiled_path(naive):
-        raise ValueError("the compiled naive loop needs numba and a scene of 3D triangles")
-    if method == "reference" or not compiled_path(naive) or o.shape[1] != 3:
-        return reference_many(naive, o, d, lo_t, hi_t)
+    return run(naive, origins, directions, t_min, t_max, method, "naive loop",
+               lambda o, d, inverses, lo, hi: _compiled_many(naive, o, d, inverses, lo, hi))
+
+
+def _compiled_many(naive: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray, lo_t: np.ndarray,
+                   hi_t: np.ndarray) -> BatchResult:
     count = len(o)
-    with np.errstate(divide="ignore", over="ignore"):  # as Ray does: 1/d of a subnormal d is inf
-        inverses = np.where(d != 0.0, 1.0 / np.where(d != 0.0, d, 1.0), np.inf)
     t_out, p_out = np.full(count, np.inf), np.full(count, -1, dtype=np.int64)
     if count and len(naive.scene):
-        trace_many(pack_triangles(naive.scene), o, d, inverses, lo_t.copy(), hi_t.copy(), PARALLEL_TOLERANCE,
+        trace_many(pack_triangles(naive.scene), o, d, inverses, lo_t, hi_t, PARALLEL_TOLERANCE,
                    2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma", t_out, p_out)
     zeros = np.zeros(count, dtype=np.int64)
     tests = np.full(count, len(naive.scene), dtype=np.int64)
