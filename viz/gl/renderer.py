@@ -96,6 +96,12 @@ class FrameRenderer:
 
     def close(self) -> None:
         """Release the GL context and everything in it."""
+        mine = [obj for objects in self._targets.values() for obj in objects]
+        if not self._own_ctx and any(self.ctx.fbo is obj for obj in mine):   # never leave a released one bound
+            if self.ctx.screen is not None:
+                self.ctx.screen.use()
+            else:
+                self.ctx.fbo = None
         for objects in self._targets.values():
             for obj in objects:
                 obj.release()
