@@ -47,6 +47,18 @@ def _frozen(camera: dict | None) -> tuple | None:
     return tuple((k, tuple(map(float, np.ravel(v))) if np.ndim(v) else float(v)) for k, v in sorted(camera.items()))
 
 
+def upload(ctx: Any, texture: Any, image: Image.Image) -> Any:
+    """``image`` (RGBA) in a texture of ``ctx``: written into ``texture`` if it has
+    the image's size, else a new texture (``texture`` is released)."""
+    data = image.convert("RGBA").tobytes()
+    if texture is not None and texture.size == image.size:
+        texture.write(data)
+        return texture
+    if texture is not None:
+        texture.release()
+    return ctx.texture(image.size, 4, data)
+
+
 class Canvas:
     """The textures of the window's context holding the frame shown.
 
@@ -160,13 +172,7 @@ class Canvas:
         return self.texture
 
     def _upload(self, image: Image.Image) -> None:
-        data = image.convert("RGBA").tobytes()
-        if self.texture is None or self.texture.size != image.size:
-            if self.texture is not None:
-                self.texture.release()
-            self.texture = self.ctx.texture(image.size, 4, data)
-        else:
-            self.texture.write(data)
+        self.texture = upload(self.ctx, self.texture, image)
 
     def to_world(self, pixel: tuple[float, float]) -> tuple[float, float] | None:
         """The 2D world point under canvas ``pixel`` (relative to the image's top-left)."""

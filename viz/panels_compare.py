@@ -21,6 +21,7 @@ from imgui_bundle import imgui
 from raycaster.structures import kinds
 from viz import compare as cmp
 from viz.app_state import AppState, set_ray
+from viz.canvas import upload
 from viz.drawlist import draw_list
 from viz.layout import Layout, layout
 from viz.panels import COUNTER_NAMES, CURRENT, GRAB_RADIUS
@@ -159,20 +160,9 @@ def _frame(state: AppState, index: int, pane: cmp.Pane, size: tuple[int, int]) -
                                            title=pane.kind, camera=state.camera), compact=True)
         image = views["renderer"].render(dl, (width, height))
         slot["layout"] = layout(dl, width, height)
-        _upload(state, slot, image.convert("RGBA"))
+        slot["texture"] = upload(state.canvas.ctx, slot.get("texture"), image)
         slot["key"], slot["image"] = key, image
     return slot["texture"], slot.get("layout")
-
-
-def _upload(state: AppState, slot: dict[str, Any], image: Any) -> None:
-    data = image.tobytes()
-    texture = slot.get("texture")
-    if texture is None or texture.size != image.size:
-        if texture is not None:
-            texture.release()
-        slot["texture"] = state.canvas.ctx.texture(image.size, 4, data)
-    else:
-        texture.write(data)
 
 
 def _drag_ray(state: AppState, index: int, lay: Layout, top_left: imgui.ImVec2) -> None:
