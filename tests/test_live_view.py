@@ -147,6 +147,67 @@ def test_canvas_goes_live_while_the_camera_moves_and_still_once_it_rests(gl_cont
     canvas.close()
 
 
+def test_a_frame_drawn_into_a_window_framebuffer_is_the_texture_frame_at_its_place(gl_context):
+    """``render(into=...)`` draws the same pixels, at the offset asked, and leaves the rest alone."""
+    from viz.gl.live import LivePainter
+
+    state = _state()
+    state.player.seek(12)
+    dl = state.drawlist()
+    live = LivePainter(gl_context)
+    _, cam = live.render(dl, (320, 200))
+    alone = live.read().astype(int)
+    window = gl_context.framebuffer([gl_context.texture((640, 400), 4)], gl_context.depth_renderbuffer((640, 400)))
+    window.clear(0.2, 0.1, 0.3, 1.0)
+    texture, placed = live.render(dl, (320, 200), into=(window, (100, 50)))
+    assert texture is None and placed.rect == cam.rect   # clicks map through the same camera
+    pixels = np.frombuffer(window.read(components=4), np.uint8).reshape(400, 640, 4)[::-1].astype(int)
+    top = 400 - 50 - 200   # GL's y = 50 is the bottom of the frame
+    assert np.abs(pixels[top:top + 200, 100:420] - alone).max() <= 1
+    outside = np.ones((400, 640), bool)
+    outside[top:top + 200, 100:420] = False
+    assert np.abs(pixels[0, 0] - [51, 26, 77, 255]).max() <= 1
+    assert (pixels[outside] == pixels[0, 0]).all()   # not a pixel outside the frame changed
+    window.release()
+    live.close()
+
+
+def test_the_canvas_leaves_a_live_frame_for_the_window_and_draws_it_where_placed(gl_context, monkeypatch):
+    from viz.canvas import Canvas
+    from viz.view3d import orbit_view
+
+    state = _state()
+    window = gl_context.framebuffer([gl_context.texture((640, 480), 4)], gl_context.depth_renderbuffer((640, 480)))
+    bound = gl_context.fbo
+    window.use()
+    monkeypatch.setattr(type(gl_context), "screen", property(lambda ctx: window))   # as the window's would be
+    canvas = Canvas(gl_context, direct=True)
+    state.canvas = canvas
+    monkeypatch.setattr("viz.canvas.SETTLE_S", 3600.0)
+    assert canvas.update(state, (320, 240), into_window=True) is not None   # a still frame: a texture
+    orbit_view(state, 30.0, 0.0)
+    assert canvas.update(state, (320, 240), into_window=True) is None
+    assert canvas.mode == "live" and canvas.pending is not None and canvas.camera3d is not None
+    assert not canvas.draw_into_window(480)   # not placed yet: nothing drawn
+    canvas.update(state, (320, 240), into_window=True)
+    canvas.place((40.0, 100.0))
+    window.clear(0.0, 0.0, 0.0, 1.0)
+    assert canvas.draw_into_window(480) and canvas.pending is None and canvas.window_frames == 1
+    pixels = np.frombuffer(window.read(components=3), np.uint8).reshape(480, 640, 3)[::-1]
+    frame = pixels[100:340, 40:360]
+    assert (frame >= 250).all(axis=2).mean() > 0.3   # the white background of the view, with the mesh on it
+    assert not (frame >= 250).all()
+    pixels_out = np.concatenate([pixels[:100].reshape(-1, 3), pixels[340:].reshape(-1, 3)])
+    assert (pixels_out == 0).all()
+    assert not canvas.draw_into_window(480)   # once a frame: the next one is left pending again
+    canvas.close()
+    if bound is not None:   # never leave the released framebuffer bound for the next test
+        bound.use()
+    else:
+        gl_context.fbo = None
+    window.release()
+
+
 def test_winding_tells_closed_meshes_from_open_and_inconsistent_ones():
     from raycaster import meshes
     from viz.gl.closed import winding

@@ -58,6 +58,8 @@ def test_drag_orbits_the_camera_around_its_target(session):
 def test_the_view_is_live_while_moving_and_the_exporters_frame_once_it_rests(session):
     orbit = session["orbit"]
     assert orbit["mode_during"] == "live" and orbit["live_frames"] > 0
+    # the window has a depth buffer here: the live frames went straight into it, not through a texture
+    assert orbit["direct"] and orbit["window_frames"] == orbit["live_frames"]
     assert orbit["mode_after"] == "still" and orbit["renders_after"] > orbit["renders_before"]
     assert orbit["mesh_uploads"] == 1   # the mesh went up once, however many frames were drawn
 
@@ -175,6 +177,7 @@ def drive(out: Path) -> None:
         settle(ctx)
         results["orbit"] = {**during, "camera": camera(), "mode_after": canvas.mode, "renders_before": renders,
                             "renders_after": canvas.renders, "live_frames": canvas.live_frames,
+                            "window_frames": canvas.window_frames, "direct": canvas.direct,
                             "mesh_uploads": canvas.live.uploads["mesh"], "dragging_after": state.dragging}
         testing.capture(ctx, str(out / "orbit_still.png"))
 

@@ -95,6 +95,40 @@ def toggle_fullscreen(state: AppState) -> None:
     imgui.get_style().font_scale_main = PRESENTER_FONT_SCALE if state.fullscreen else 1.0
 
 
+def see_through_panels(params: hello_imgui.RunnerParams) -> None:
+    """Docked windows draw no background of their own: the window is cleared to the colour they showed.
+
+    A software renderer (llvmpipe) pays for every pixel imgui fills; a docked
+    window's background is a blended quad over its whole area, drawn over the
+    dock space's own, so the backgrounds alone cost about 10 ms a frame at
+    1280x800.  The clear colour becomes what those two translucent layers gave
+    (the same picture), the windows' background fully transparent (imgui then
+    skips the quad).  Floating windows ask for their background back
+    (``imgui.set_next_window_bg_alpha(1.0)``; :func:`_panel` for an undocked panel).
+    """
+    style = imgui.get_style()
+    bg, under = style.color_(imgui.Col_.window_bg), params.imgui_window_params.background_color
+    if bg.w == 0.0:   # done already (a theme change calls this again)
+        return
+    through = (1.0 - bg.w) ** 2   # the share of the clear colour left under two layers
+    shown = [c * (1.0 - through) + u * through for c, u in zip((bg.x, bg.y, bg.z), (under.x, under.y, under.z))]
+    params.imgui_window_params.background_color = imgui.ImVec4(*shown, 1.0)
+    style.set_color_(imgui.Col_.window_bg, imgui.ImVec4(*shown, 0.0))
+
+
+def _panel(gui: Callable[[AppState], None], state: AppState) -> Callable[[], None]:
+    """A panel's window function: its background drawn by hand while it floats (see :func:`see_through_panels`)."""
+    def function() -> None:
+        if not imgui.is_window_docked():
+            pos, size = imgui.get_window_pos(), imgui.get_window_size()
+            colour = imgui.get_style().color_(imgui.Col_.window_bg)
+            imgui.get_window_draw_list().add_rect_filled(
+                pos, imgui.ImVec2(pos.x + size.x, pos.y + size.y),
+                imgui.color_convert_float4_to_u32(imgui.ImVec4(colour.x, colour.y, colour.z, 1.0)))
+        gui(state)
+    return function
+
+
 def _dock_layout() -> tuple[list[hello_imgui.DockingSplit], list[tuple[str, str]]]:
     """The splits of the main dock space, and which window goes where."""
     def split(initial: str, new: str, direction: imgui.Dir, ratio: float) -> hello_imgui.DockingSplit:
@@ -148,7 +182,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     for label, space in where:
         window = hello_imgui.DockableWindow()
         window.label, window.dock_space_name = label, space
-        window.gui_function = (lambda f: (lambda: f(state)))(guis[label])
+        window.gui_function = _panel(guis[label], state)
         window.can_be_closed = False
         if label == "Canvas":
             window.imgui_window_flags = imgui.WindowFlags_.no_scrollbar | imgui.WindowFlags_.no_scroll_with_mouse
@@ -160,11 +194,16 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     def post_init() -> None:
         import moderngl
 
-        from viz.canvas import Canvas
+        from viz.canvas import Canvas, window_has_depth
 
         io = imgui.get_io()   # arrows and Space are the presenter's keys, not widget navigation
         io.config_flags &= ~imgui.ConfigFlags_.nav_enable_keyboard
-        state.canvas = Canvas(moderngl.create_context())
+        ctx = moderngl.create_context()
+        state.canvas = Canvas(ctx, direct=window_has_depth(ctx))
+
+    def before_imgui_render() -> None:   # the window is cleared: a live 3D frame goes in under the panels
+        if state.canvas is not None:
+            state.canvas.draw_into_window(int(imgui.get_io().display_size.y))
 
     def before_exit() -> None:
         if state.canvas is not None:
@@ -184,7 +223,17 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         gui_help(state)
         gui_blank(state)
 
+    theme_style = params.callbacks.setup_imgui_style
+
+    def setup_style() -> None:
+        if theme_style is not None:
+            theme_style()
+        see_through_panels(params)
+
+    params.callbacks.setup_imgui_style = setup_style
+    params.callbacks.theme_changed = lambda: see_through_panels(params)
     params.callbacks.post_init = post_init
+    params.callbacks.before_imgui_render = before_imgui_render
     params.callbacks.before_exit = before_exit
     params.callbacks.show_gui = show_gui
     params.callbacks.show_status = lambda: gui_status(state)

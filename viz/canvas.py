@@ -69,6 +69,9 @@ class Canvas:
         exists); the frame renderer and the live painter draw with it.
     live_samples : int
         MSAA samples of the live 3D view.
+    direct : bool
+        Whether live frames may be drawn straight into the window's framebuffer
+        (``update(..., into_window=True)``); it needs a depth buffer (:func:`window_has_depth`).
 
     Attributes
     ----------
@@ -78,13 +81,16 @@ class Canvas:
         The texture coordinates to show that frame with (the live one is drawn bottom-up).
     camera3d : Camera3D or None
         The projection of the 3D frame shown (its ``rect``: where the view lies in the canvas).
-    renders, live_frames : int
-        How many still and live frames were drawn.
+    renders, live_frames, window_frames : int
+        How many still and live frames were drawn, and how many of the live ones straight into the window.
     cast : (Trace, (3,) ndarray) or None
         The trace of the ray a click cast and its hit point (ringed while that trace is shown).
+    pending : (DrawList, (int, int), (float, float) or None) or None
+        A live frame left to draw straight into the window (:meth:`draw_into_window`):
+        its draw list, size, and the window pixel of its top-left corner.
     """
 
-    def __init__(self, ctx: Any, live_samples: int = LIVE_SAMPLES) -> None:
+    def __init__(self, ctx: Any, live_samples: int = LIVE_SAMPLES, direct: bool = False) -> None:
         from viz.gl import FrameRenderer
         from viz.gl.live import LivePainter
 
@@ -97,6 +103,7 @@ class Canvas:
         self.image: Image.Image | None = None
         self.renders = 0
         self.live_frames = 0
+        self.window_frames = 0
         self.mode = "still"
         self.uv = IMAGE_UV
         self.camera3d: Any = None
@@ -107,12 +114,22 @@ class Canvas:
         self._moved_at = -math.inf
         self._drag_moved = False
         self.cast: tuple | None = None   # (trace, hit point) of the ray a click cast: ringed by viz.panels_view
+        self.pending: tuple | None = None
+        self.direct = direct
 
-    def update(self, state: AppState, size: tuple[int, int]) -> Any:
-        """The texture showing ``state`` at ``size`` (width, height), re-rendered if anything changed."""
+    def update(self, state: AppState, size: tuple[int, int], into_window: bool = False) -> Any:
+        """The texture showing ``state`` at ``size`` (width, height), re-rendered if anything changed.
+
+        With ``into_window`` a live 3D frame is not drawn into a texture: it is
+        left :attr:`pending` and None is returned; the caller says where it goes
+        (:meth:`place`) and has it drawn into the window's framebuffer before
+        the panels (:meth:`draw_into_window`), which saves a software renderer
+        the textured quad of a whole canvas each frame.
+        """
         width, height = max(16, min(3840, int(size[0]))), max(16, min(2160, int(size[1])))
+        self.pending = None
         if state.scene.dim == 3:
-            return self._update_3d(state, width, height)
+            return self._update_3d(state, width, height, into_window)
         self.mode, self.uv = "still", IMAGE_UV
         key = (state.version, id(state.trace), state.player.step, width, height, state.selected, state.max_depth)
         if key != self.key or self.texture is None:
@@ -136,7 +153,7 @@ class Canvas:
             return drawlist
         return dataclasses.replace(drawlist, camera=dict(state.camera))
 
-    def _update_3d(self, state: AppState, width: int, height: int) -> Any:
+    def _update_3d(self, state: AppState, width: int, height: int, into_window: bool = False) -> Any:
         """The live frame while the camera moves, else the exporter's frame (see the module's notes)."""
         from viz.gl.camera import camera_3d
 
@@ -153,6 +170,12 @@ class Canvas:
         self._drag_moved = self._drag_moved and dragging
         drawlist = self.drawlist(state)
         if self._drag_moved or now - self._moved_at < SETTLE_S:
+            self.mode = "live"
+            if into_window:   # drawn every frame: the window is cleared every frame
+                self.camera3d = self.live.camera(drawlist, (width, height))
+                self.pending = (drawlist, (width, height), None)
+                self._live_key = None
+                return None
             key = (scene, camera, width, height)
             if key != self._live_key or self.mode != "live":
                 _, self.camera3d = self.live.render(drawlist, (width, height))
@@ -170,6 +193,25 @@ class Canvas:
             self.renders += 1
         self.mode, self.uv = "still", IMAGE_UV
         return self.texture
+
+    def place(self, top_left: tuple[float, float]) -> None:
+        """Where the :attr:`pending` live frame goes: the window pixel (y down) of its top-left corner."""
+        if self.pending is not None:
+            self.pending = (*self.pending[:2], (float(top_left[0]), float(top_left[1])))
+
+    def draw_into_window(self, window_height: int) -> bool:
+        """Draw the :attr:`pending` live frame into the window's framebuffer (``window_height``
+        pixels high), once it is placed; whether one was drawn.  Call it after the window is
+        cleared and before imgui draws (hello_imgui's ``before_imgui_render``)."""
+        pending, self.pending = self.pending, None
+        if pending is None or pending[2] is None or self.ctx.screen is None:
+            return False
+        drawlist, (width, height), (left, top) = pending
+        bottom = int(round(window_height - top - height))
+        self.camera3d = self.live.render(drawlist, (width, height), into=(self.ctx.screen, (int(round(left)), bottom)))[1]
+        self.live_frames += 1
+        self.window_frames += 1
+        return True
 
     def _upload(self, image: Image.Image) -> None:
         self.texture = upload(self.ctx, self.texture, image)
@@ -195,6 +237,13 @@ class Canvas:
             self.texture = None
         self.live.close()
         self.renderer.close()
+
+
+def window_has_depth(ctx: Any) -> bool:
+    """Whether the window's framebuffer of ``ctx`` has a depth buffer a live frame can be drawn with."""
+    screen = getattr(ctx, "screen", None)
+    bits = getattr(screen, "bits", None) or {}
+    return int(bits.get("depth", 0)) >= 16
 
 
 def outline_node(image: Image.Image, lay: Layout, state: AppState) -> None:

@@ -37,10 +37,19 @@ def gui_canvas(state: AppState) -> None:
         return
     avail = imgui.get_content_region_avail()
     width, height = int(max(avail.x, 16)), int(max(avail.y, 16))
-    texture = canvas.update(state, (width, height))
+    # A live 3D frame goes straight into the window under the panels (no textured quad), where
+    # nothing else can lie over the canvas: the canvas window docked, no framebuffer scaling.
+    scale = imgui.get_io().display_framebuffer_scale
+    into_window = canvas.direct and imgui.is_window_docked() and scale.x == 1.0 and scale.y == 1.0
+    texture = canvas.update(state, (width, height), into_window)
     top_left = imgui.get_cursor_screen_pos()
-    uv0, uv1 = canvas.uv   # a live 3D frame is drawn bottom-up
-    imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(width, height), imgui.ImVec2(*uv0), imgui.ImVec2(*uv1))
+    if texture is None:   # drawn by Canvas.draw_into_window before imgui draws: keep its place
+        canvas.place((top_left.x, top_left.y))
+        imgui.dummy(imgui.ImVec2(width, height))
+    else:
+        uv0, uv1 = canvas.uv   # a live 3D frame is drawn bottom-up
+        imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(width, height), imgui.ImVec2(*uv0),
+                    imgui.ImVec2(*uv1))
     state.shown["canvas"] = (float(top_left.x), float(top_left.y), width, height)
     if state.scene.dim == 2:
         _canvas_mouse(state, top_left)

@@ -141,24 +141,32 @@ class LivePainter:
             self.uploads["boxes"] += 1
         return self._boxes[2], self._boxes[3]
 
-    def render(self, dl: DrawList, size: tuple[int, int]) -> tuple[Any, Camera3D]:
+    def render(self, dl: DrawList, size: tuple[int, int],
+               into: tuple[Any, tuple[int, int]] | None = None) -> tuple[Any, Camera3D]:
         """Draw the 3D scene of ``dl`` at ``size`` (width, height) into :attr:`texture`.
 
-        Returns the texture and the camera it was drawn with (its ``rect`` is
-        where the view lies in the frame, as in the exported frame).
+        With ``into = (framebuffer, (x, y))`` the frame goes instead straight
+        into that framebuffer (which needs a depth buffer), its bottom-left
+        corner at GL pixel ``(x, y)``, and nothing outside that rectangle
+        changes: the window's own framebuffer, so the frame costs no texture
+        and no textured quad.  Returns the texture (None when drawn ``into``)
+        and the camera it was drawn with (its ``rect`` is where the view lies
+        in the frame, as in the exported frame).
         """
         gl, ctx = self._gl, self.ctx
         width, height = int(size[0]), int(size[1])
-        _, draw, shown, _ = self._framebuffers((width, height))
         caller = ctx.fbo or ctx.screen   # (after a resize released ours)
-        lay = layout(dl, width, height)
-        mesh = self._live_mesh(dl)
-        # The camera's near and far planes are fitted to the mesh's extreme corners, not to all 3m of them.
-        cam = camera_3d(dl if mesh is None else dataclasses.replace(dl, triangles=mesh.extremes), lay)
+        if into is None:
+            _, draw, shown, _ = self._framebuffers((width, height))
+            at = (0, 0)
+        else:
+            (draw, at), shown = into, into[0]
+        lay, mesh, cam = self._frame(dl, width, height)
         draw.use()
-        ctx.viewport = (0, 0, width, height)
-        ctx.scissor = None
-        draw.clear(*rgba(style.BACKGROUND), depth=1.0)
+        frame = (int(at[0]), int(at[1]), width, height)
+        ctx.viewport = frame
+        ctx.scissor = frame
+        draw.clear(*rgba(style.BACKGROUND), depth=1.0, viewport=frame)
         ctx.enable(gl.BLEND)
         ctx.blend_func = (gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA, gl.ONE, gl.ONE_MINUS_SRC_ALPHA)
         ctx.disable(gl.CULL_FACE)
@@ -173,18 +181,32 @@ class LivePainter:
                 front = "ccw" if mesh.winding > 0 else "cw"
             meshes.insert(0, (mesh.vao, front))
         self.culled = bool(meshes and meshes[0][1] is not None)
-        released = self.solid.draw_scene(cam, meshes, edges, boxes, ray) + spheres
-        released += self._markers(dl, cam, lay)
+        x, y, w, h = cam.viewport
+        placed = dataclasses.replace(cam, viewport=(x + frame[0], y + frame[1], w, h))
+        released = self.solid.draw_scene(placed, meshes, edges, boxes, ray) + spheres
+        released += self._markers(dl, cam, lay, frame)
         if shown is not draw:
             ctx.copy_framebuffer(shown, draw)   # the MSAA resolve, on the GPU
         for obj in released:
             obj.release()
         ctx.disable(gl.DEPTH_TEST)
+        ctx.scissor = None
         if caller is not None:   # a headless context has no screen
             caller.use()
-        return self.texture, cam
+        return (self.texture if into is None else None), cam
 
-    def _markers(self, dl: DrawList, cam: Camera3D, lay: Any) -> list:
+    def camera(self, dl: DrawList, size: tuple[int, int]) -> Camera3D:
+        """The camera :meth:`render` draws ``dl`` at ``size`` with, without drawing (clicks map through it)."""
+        return self._frame(dl, int(size[0]), int(size[1]))[2]
+
+    def _frame(self, dl: DrawList, width: int, height: int) -> tuple[Any, _Mesh | None, Camera3D]:
+        """The frame's layout, the mesh on the GPU, and the camera."""
+        lay = layout(dl, width, height)
+        mesh = self._live_mesh(dl)
+        # The camera's near and far planes are fitted to the mesh's extreme corners, not to all 3m of them.
+        return lay, mesh, camera_3d(dl if mesh is None else dataclasses.replace(dl, triangles=mesh.extremes), lay)
+
+    def _markers(self, dl: DrawList, cam: Camera3D, lay: Any, frame: tuple[int, int, int, int]) -> list:
         """The ray's origin and the closest hit, flat on top (as the exporter draws them; no labels)."""
         batch = Batch()
         overlay(dl, cam, lay, batch, [])
@@ -193,16 +215,17 @@ class LivePainter:
             return []
         gl, ctx = self._gl, self.ctx
         ctx.disable(gl.DEPTH_TEST)
-        ctx.viewport = (0, 0, lay.width, lay.height)
+        ctx.viewport = frame
         x0, y0, x1, y1 = lay.draw
         pad = 8 * lay.unit
-        ctx.scissor = (int(x0 - pad), int(lay.height - y1 - pad), int(x1 - x0 + 2 * pad + 1),
-                       int(y1 - y0 + 2 * pad + 1))
+        left, bottom = max(0, int(x0 - pad)), max(0, int(lay.height - y1 - pad))   # inside the frame
+        right, top = min(lay.width, int(x1 + pad) + 1), min(lay.height, int(lay.height - y0 + pad) + 1)
+        ctx.scissor = (frame[0] + left, frame[1] + bottom, max(0, right - left), max(0, top - bottom))
         self._flat["u_size"].value = (float(lay.width), float(lay.height))
         vbo = ctx.buffer(data.tobytes())
         vao = ctx.vertex_array(self._flat, [(vbo, "2f 4f", "in_pos", "in_color")])
         vao.render(gl.TRIANGLES)
-        ctx.scissor = None
+        ctx.scissor = frame
         return [vao, vbo]
 
     def read(self) -> np.ndarray:
