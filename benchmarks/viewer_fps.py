@@ -8,20 +8,23 @@ every frame is a live frame (:class:`viz.gl.live.LivePainter`).  Two ways:
     The live painter alone in a headless EGL context (Mesa llvmpipe here),
     1280x800, ``ctx.finish()`` after each frame: the mesh and the boxes the
     viewer shows (half way through the trace), with and without back-face
-    culling; the mesh alone; the mesh with every box of the tree down to
-    ``--depth`` (one instanced draw call); the boxes alone; each without and
-    with 4x MSAA; and the exporter's frame, which the canvas drew for every
-    camera before.
+    culling, with every triangle and simplified to the viewer's budget on a
+    software renderer (``viz.canvas.LIVE_BUDGET``); the mesh alone; the mesh
+    with every box of the tree down to ``--depth`` (one instanced draw call);
+    the boxes alone; each without and with 4x MSAA; and the exporter's frame,
+    which the canvas drew for every camera before.
 ``--window``
     The whole viewer in a real 1280x800 window (run it under
     ``xvfb-run -a -s "-screen 0 1920x1080x24"``), every panel drawn, the
-    canvas docked in the middle; the frame interval, and the part of it spent
-    drawing the canvas.
+    canvas docked in the middle, as ``rayviz show`` opens it (so on llvmpipe
+    the mesh is simplified while the camera moves; ``--full-mesh`` draws
+    every triangle); the frame interval, and the part of it spent drawing the
+    canvas (with a ``glFinish`` after it, which the viewer itself does not do).
 
 ::
 
     .venv/bin/python benchmarks/viewer_fps.py [--seconds 3] [--json]
-    xvfb-run -a -s "-screen 0 1920x1080x24" .venv/bin/python benchmarks/viewer_fps.py --window
+    xvfb-run -a -s "-screen 0 1920x1080x24" .venv/bin/python benchmarks/viewer_fps.py --window [--full-mesh]
 
 Not a test: it measures and reports, it asserts nothing.
 """
@@ -74,6 +77,7 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
     """The live painter alone, headless, in each configuration, without and with 4x MSAA."""
     import moderngl
 
+    from viz.canvas import LIVE_BUDGET
     from viz.drawlist import State
     from viz.gl.live import LivePainter
     from viz.orbit import orbit
@@ -81,15 +85,19 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
     ctx = moderngl.create_standalone_context(backend="egl", require=330)
     shown = state.drawlist()
     tree = [dataclasses.replace(v, state=State.MISSED) for v in shown.volumes if v.depth <= depth]   # none quiet
-    configs = {"mesh + boxes shown": (shown, True),
-               "mesh + boxes shown, no culling": (shown, False),
-               "mesh only": (dataclasses.replace(shown, volumes=[]), True),
-               f"mesh + every box to depth {depth}": (dataclasses.replace(shown, volumes=tree), True),
-               "boxes shown only": (dataclasses.replace(shown, triangles=None, triangle_states=None), True)}
+    simpler = f"simplified to {LIVE_BUDGET:,}"
+    configs = {"mesh + boxes shown": (shown, True, None),
+               f"mesh {simpler} + boxes shown": (shown, True, LIVE_BUDGET),
+               "mesh + boxes shown, no culling": (shown, False, None),
+               "mesh only": (dataclasses.replace(shown, volumes=[]), True, None),
+               f"mesh {simpler} only": (dataclasses.replace(shown, volumes=[]), True, LIVE_BUDGET),
+               f"mesh + every box to depth {depth}": (dataclasses.replace(shown, volumes=tree), True, None),
+               "boxes shown only": (dataclasses.replace(shown, triangles=None, triangle_states=None), True, None)}
     results = {}
     for samples in (0, 4):
-        for name, (dl, cull) in configs.items():
-            live = LivePainter(ctx, samples, cull=cull)
+        for name, (dl, cull, budget) in configs.items():
+            live = LivePainter(ctx, samples, cull=cull, budget=budget)
+            live.prepare(dl)   # the viewer simplifies the mesh with its first still frame
             camera = dict(shown.camera)
 
             def frame(k: int, live: LivePainter = live, dl: Any = dl) -> None:
@@ -101,6 +109,7 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
             result: dict[str, Any] = timed(frame, seconds)
             result["boxes"] = live._boxes[2].count if live._boxes is not None else 0
             result["culled"] = live.culled
+            result["triangles drawn"] = live.simplified or (len(dl.triangles) if dl.triangles is not None else 0)
             results[f"{name}, {'MSAA 4x' if samples else 'no MSAA'}"] = result
             live.close()
     results["exporter's frame (the canvas before)"] = exporter(ctx, shown, seconds)
@@ -126,7 +135,7 @@ def exporter(ctx: Any, dl: Any, seconds: float) -> dict[str, float]:
     return result
 
 
-def window(state: Any, seconds: float) -> dict[str, dict[str, float]]:
+def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, float]]:
     """The whole viewer in a window, the camera turned every frame; frame intervals and canvas time."""
     from imgui_bundle import hello_imgui, immapp
 
@@ -140,34 +149,42 @@ def window(state: Any, seconds: float) -> dict[str, dict[str, float]]:
     canvas_times: list[float] = []
     seen: dict[str, Any] = {}
 
-    def on_frame(state: Any) -> None:
-        canvas = state.canvas
-        if canvas is not None and "wrapped" not in seen:   # time the canvas's part of each frame
-            update = canvas.update
+    def timed(method: Callable[..., Any]) -> Callable[..., Any]:
+        def call(*args: Any) -> Any:
+            t = time.perf_counter()
+            result = method(*args)
+            canvas.ctx.finish()
+            canvas_times.append(time.perf_counter() - t)
+            return result
+        return call
 
-            def timed_update(*args: Any) -> Any:
-                t = time.perf_counter()
-                texture = update(*args)
-                canvas.ctx.finish()
-                canvas_times.append(time.perf_counter() - t)
-                seen["mode"], seen["size"] = canvas.mode, args[1]
-                return texture
-            canvas.update = timed_update
-            seen["wrapped"] = True
+    def on_frame(state: Any) -> None:
+        nonlocal canvas
+        if state.canvas is not None and canvas is None:   # time the canvas's part of each frame
+            canvas = state.canvas
+            if full_mesh:
+                canvas.live.budget = None
+            canvas.update, canvas.draw_into_window = timed(canvas.update), timed(canvas.draw_into_window)
+        if canvas is not None:
+            seen["mode"], seen["into window"] = canvas.mode, canvas.window_frames > 0
+            seen["triangles drawn"] = canvas.live.simplified or len(state.scene)
         state.camera = orbit(state.camera, 1.0, 0.0)
         ticks.append(time.perf_counter())
         if len(ticks) > 5 and ticks[-1] - ticks[5] > seconds:
             hello_imgui.get_runner_params().app_shall_exit = True
 
+    canvas: Any = None
     params = runner_params(state, on_frame=on_frame)
     params.fps_idling.enable_idling = False
     immapp.run(params)
     intervals = np.diff(ticks[5:])   # the first frames open the window and upload the mesh
-    inside = np.asarray(canvas_times[5:])
+    frames = len(intervals)
+    inside = np.asarray(canvas_times[-2 * frames:]).reshape(-1, 2).sum(axis=1) if frames else np.zeros(1)
     return {"window 1280x800, whole viewer": {
-        "frames": len(intervals), "fps": 1.0 / float(np.mean(intervals)), "ms_mean": 1000 * float(np.mean(intervals)),
+        "frames": frames, "fps": 1.0 / float(np.mean(intervals)), "ms_mean": 1000 * float(np.mean(intervals)),
         "ms_median": 1000 * float(np.median(intervals)), "canvas_ms_mean": 1000 * float(np.mean(inside)),
-        "canvas_size": list(seen.get("size", ())), "canvas_mode": seen.get("mode")}}
+        "canvas_mode": seen.get("mode"), "into window": seen.get("into window"),
+        "triangles drawn": seen.get("triangles drawn")}}
 
 
 def main() -> None:
@@ -178,6 +195,8 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=3.0, help="orbiting time per configuration")
     parser.add_argument("--depth", type=int, default=10, help="the tree's boxes drawn in the 'every box' run")
     parser.add_argument("--source", help="a 3D lesson or mesh file instead of the torus (as `rayviz show` opens it)")
+    parser.add_argument("--full-mesh", action="store_true",
+                        help="--window: every triangle while the camera moves, even on a software renderer")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     if not args.seconds > 0:
@@ -198,7 +217,7 @@ def main() -> None:
     state.player.seek(state.player.position[1] // 2)   # half way: the boxes the ray has touched so far
     print(f"{len(state.scene)} triangles, {len(state.structure.nodes())} BVH nodes, set up in {setup:.1f} s",
           file=sys.stderr)
-    results = window(state, args.seconds) if args.window else offscreen(state, args.seconds, args.depth)
+    results = window(state, args.seconds, args.full_mesh) if args.window else offscreen(state, args.seconds, args.depth)
     if args.json:
         print(json.dumps({"triangles": len(state.scene), "results": results}, indent=2))
         return

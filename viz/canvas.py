@@ -35,6 +35,9 @@ HIGHLIGHT = (255, 0, 200, 255)
 SETTLE_S = 0.25
 #: MSAA samples of the live 3D view (the still frame has the exporter's 4).
 LIVE_SAMPLES = 0
+#: The most triangles a live 3D frame draws on a software renderer; a bigger mesh is
+#: drawn simplified to about this many while the camera moves (:mod:`viz.gl.live_mesh`).
+LIVE_BUDGET = 10_000
 #: Texture coordinates (top-left, bottom-right) of an uploaded image, and of a frame GL drew (rows bottom-up).
 IMAGE_UV = ((0.0, 0.0), (1.0, 1.0))
 GL_UV = ((0.0, 1.0), (1.0, 0.0))
@@ -72,6 +75,10 @@ class Canvas:
     direct : bool
         Whether live frames may be drawn straight into the window's framebuffer
         (``update(..., into_window=True)``); it needs a depth buffer (:func:`window_has_depth`).
+    live_budget : int, None or "auto"
+        The live painter's triangle budget (:class:`~viz.gl.live.LivePainter`):
+        "auto" is :data:`LIVE_BUDGET` on a software renderer (llvmpipe) and
+        None (every triangle, always) on a GPU.
 
     Attributes
     ----------
@@ -90,13 +97,17 @@ class Canvas:
         its draw list, size, and the window pixel of its top-left corner.
     """
 
-    def __init__(self, ctx: Any, live_samples: int = LIVE_SAMPLES, direct: bool = False) -> None:
+    def __init__(self, ctx: Any, live_samples: int = LIVE_SAMPLES, direct: bool = False,
+                 live_budget: int | None | str = "auto") -> None:
         from viz.gl import FrameRenderer
         from viz.gl.live import LivePainter
+        from viz.gl.proxy import software_renderer
 
         self.ctx = ctx
         self.renderer = FrameRenderer(ctx=ctx)
-        self.live = LivePainter(ctx, live_samples)
+        if live_budget == "auto":
+            live_budget = LIVE_BUDGET if software_renderer(ctx) else None
+        self.live = LivePainter(ctx, live_samples, budget=live_budget)
         self.texture: Any = None
         self.key: tuple | None = None
         self.layout: Layout | None = None
@@ -191,6 +202,7 @@ class Canvas:
             self._upload(image)
             self.image, self.key = image, key
             self.renders += 1
+            self.live.prepare(drawlist)   # a big mesh is simplified now, not when the first drag starts
         self.mode, self.uv = "still", IMAGE_UV
         return self.texture
 

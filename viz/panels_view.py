@@ -80,7 +80,8 @@ def _ring_cast_hit(state: AppState, top_left: imgui.ImVec2) -> None:
 
 
 def gui_view_buttons(state: AppState) -> None:
-    """The 3D view's "Reset view" button and a line on what the mouse does."""
+    """The 3D view's "Reset view" button, a line on what the mouse does, and, for a mesh
+    bigger than the live view's budget, whether it is drawn simplified while the camera moves."""
     if imgui.button("Reset view"):
         reset_view(state)
     imgui.set_item_tooltip("back to the lesson's camera")
@@ -88,3 +89,24 @@ def gui_view_buttons(state: AppState) -> None:
     imgui.text_disabled("(?)")
     imgui.set_item_tooltip("On the canvas: drag to orbit, right-drag (or shift+drag) to pan, "
                            "wheel to zoom, click to cast the ray through that pixel.")
+    gui_simpler_while_moving(state)
+
+
+def gui_simpler_while_moving(state: AppState) -> None:
+    """The "simpler mesh while moving" switch of the live view (:mod:`viz.gl.live_mesh`), for a big mesh."""
+    from viz.canvas import LIVE_BUDGET
+
+    canvas = state.canvas
+    count = len(state.scene)
+    if canvas is None or count <= LIVE_BUDGET:
+        return
+    live = canvas.live
+    changed, simpler = imgui.checkbox("simpler mesh while moving", live.budget is not None)
+    if changed:
+        live.budget = LIVE_BUDGET if simpler else None
+        live.prepare(canvas.drawlist(state))   # simplified now, not at the first frame of the next drag
+    renderer = str(canvas.ctx.info.get("GL_RENDERER", "this renderer"))
+    imgui.set_item_tooltip(f"While the camera moves, draw the {count:,}-triangle mesh simplified to about "
+                           f"{LIVE_BUDGET:,} triangles (the tested ones exactly, on top); every triangle comes "
+                           f"back once the camera rests. On by default on a software renderer ({renderer}).")
+    state.shown["simpler_while_moving"] = live.budget is not None

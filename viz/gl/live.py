@@ -1,15 +1,17 @@
-"""The viewer's live 3D view: a frame drawn straight into a texture, for every frame the camera moves.
+"""The viewer's live 3D view: a frame drawn on the GPU, for every frame the camera moves.
 
 The exporter's :class:`~viz.gl.FrameRenderer` reads each frame back and
 writes its text with Pillow: right for a still frame, too slow to follow the
 mouse round a big mesh.  :class:`LivePainter` draws the same 3D scene with the
 same painter (:class:`~viz.gl.solid.SolidPainter`), into the same rectangle of
 the frame and through the same camera (:func:`~viz.gl.camera.camera_3d`), into
-a texture attached to a framebuffer of the window's context — nothing is read
-back — and leaves out the text (labels, legend, title, narration).
+a texture attached to a framebuffer of the window's context, or straight into
+the window's own framebuffer — nothing is read back — and leaves out the
+text (labels, legend, title, narration).
 
 What does not change while the camera moves stays on the GPU: the mesh is
-uploaded once per scene, its per-triangle state colours are written again
+uploaded once per scene (:mod:`viz.gl.live_mesh`; simplified to a triangle
+budget if it has more), its per-triangle state colours are written again
 only when the step changes, and the boxes' instance rows only when the boxes
 (the step, the depth filter) or the frame height change.  Only the ray and the
 markers, which face the camera, are made again each frame.
@@ -25,31 +27,17 @@ import numpy as np
 from viz import style
 from viz.drawlist import DrawList
 from viz.gl.camera import Camera3D, camera_3d
-from viz.gl.closed import outside, winding
+from viz.gl.closed import outside
 from viz.gl.instanced import BoxBatch, box_instances, shown_volumes
 from viz.gl.lines3d import edge_lines, ray_lines
+from viz.gl.live_mesh import LiveMesh
 from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
-from viz.gl.solid import SolidPainter, overlay, state_colors
+from viz.gl.solid import SolidPainter, overlay
 from viz.gl.tessellate import Batch, rgba
 from viz.layout import layout
 
 if TYPE_CHECKING:
     import moderngl
-
-_UNSET = object()   # no colours written yet
-
-
-@dataclasses.dataclass
-class _Mesh:
-    """A mesh on the GPU: its corners (shared with the painter's cache), their colours, and its extremes."""
-
-    triangles: np.ndarray
-    colors: Any             # moderngl.Buffer, rgb per corner
-    vao: Any
-    extremes: np.ndarray    # (1, 2, 3): the least and greatest corner coordinates
-    winding: int            # +1 / -1: closed, front faces counter-clockwise / clockwise; 0: draw both sides
-    states: Any = _UNSET    # the triangle_states array the colours were written from
-
 
 class LivePainter:
     """Live 3D frames of draw lists, into a texture of ``ctx``.
@@ -64,6 +52,10 @@ class LivePainter:
     cull : bool
         Skip the back faces of a closed, consistently wound mesh seen from
         outside (:mod:`viz.gl.closed`): the same pixels, half the triangles filled.
+    budget : int or None
+        The most triangles of a mesh drawn per frame; a bigger mesh is drawn
+        simplified to about that many (:mod:`viz.gl.live_mesh`). None: every triangle.
+        May be changed between frames.
 
     Attributes
     ----------
@@ -76,7 +68,8 @@ class LivePainter:
         Whether the last frame skipped the mesh's back faces.
     """
 
-    def __init__(self, ctx: moderngl.Context, samples: int = 0, cull: bool = True) -> None:
+    def __init__(self, ctx: moderngl.Context, samples: int = 0, cull: bool = True,
+                 budget: int | None = None) -> None:
         import moderngl
 
         self._gl, self.ctx = moderngl, ctx
@@ -84,12 +77,13 @@ class LivePainter:
         if self.samples < 2:
             self.samples = 0
         self.cull = cull
+        self.budget = budget
         self.culled = False
         self.solid = SolidPainter(ctx)
         self._flat = ctx.program(vertex_shader=VERTEX_2D, fragment_shader=FRAGMENT_2D)
         self.texture: Any = None
         self._targets: tuple | None = None   # (size, framebuffer to draw into, texture's framebuffer, objects)
-        self._mesh: _Mesh | None = None
+        self._mesh: LiveMesh | None = None
         self._boxes: tuple | None = None     # (volumes, (unit, first row), batch, line batches used)
         self.uploads = {"mesh": 0, "colors": 0, "boxes": 0}
 
@@ -112,24 +106,28 @@ class LivePainter:
             self._targets = (size, draw, shown, objects)
         return self._targets
 
-    def _live_mesh(self, dl: DrawList) -> _Mesh | None:
-        """The mesh on the GPU: uploaded once per scene, its colours written again when the states change."""
+    def _live_mesh(self, dl: DrawList) -> LiveMesh | None:
+        """The mesh on the GPU: uploaded once per scene (and budget), its colours written again when the states change."""
         triangles = dl.triangles
         if triangles is None or not len(triangles):
             return None
-        if self._mesh is None or self._mesh.triangles is not triangles:
+        if self._mesh is None or not self._mesh.matches(triangles, self.budget):
             self._release_mesh()
-            corners = np.asarray(triangles, dtype=np.float64).reshape(-1, 3)
-            colors = self.ctx.buffer(reserve=9 * 4 * len(triangles))
-            vao = self.solid.mesh_vao(self.solid.mesh_vbo(triangles), colors)
-            extremes = np.stack([corners.min(axis=0), corners.max(axis=0)])[None]
-            self._mesh = _Mesh(triangles, colors, vao, extremes, winding(triangles) if self.cull else 0)
+            self._mesh = LiveMesh(self.solid, triangles, self.cull, self.budget)
             self.uploads["mesh"] += 1
-        if self._mesh.states is not dl.triangle_states:
-            self._mesh.colors.write(state_colors(dl).tobytes())
-            self._mesh.states = dl.triangle_states
+        if self._mesh.recolor(dl):
             self.uploads["colors"] += 1
         return self._mesh
+
+    def prepare(self, dl: DrawList) -> None:
+        """Upload (and simplify) ``dl``'s mesh now, so the first live frame does not wait for it."""
+        self._live_mesh(dl)
+
+    @property
+    def simplified(self) -> int | None:
+        """How many triangles the mesh is drawn with when simplified (None: it is drawn whole)."""
+        proxy = self._mesh.proxy if self._mesh is not None else None
+        return None if proxy is None else len(proxy.triangles)
 
     def _box_batch(self, dl: DrawList, unit: float, first_row: int) -> tuple[BoxBatch, int]:
         """The boxes' instance rows in a GL buffer, made again only when the boxes or the unit change."""
@@ -174,12 +172,12 @@ class LivePainter:
         edges = edge_lines(dl, lay.unit)
         boxes, batches = self._box_batch(dl, lay.unit, 1 if len(edges) else 0)
         ray = ray_lines(dl, cam, lay.unit, (1 if len(edges) else 0) + batches)
-        meshes = [(vao, None) for vao in spheres[0::3]]
+        meshes = [(vao, None, 0.0) for vao in spheres[0::3]]
         if mesh is not None:
             front = None
             if mesh.winding and outside(cam, mesh.extremes[0]):   # back faces are all hidden: skip them
                 front = "ccw" if mesh.winding > 0 else "cw"
-            meshes.insert(0, (mesh.vao, front))
+            meshes = mesh.draws(front) + meshes
         self.culled = bool(meshes and meshes[0][1] is not None)
         x, y, w, h = cam.viewport
         placed = dataclasses.replace(cam, viewport=(x + frame[0], y + frame[1], w, h))
@@ -199,7 +197,7 @@ class LivePainter:
         """The camera :meth:`render` draws ``dl`` at ``size`` with, without drawing (clicks map through it)."""
         return self._frame(dl, int(size[0]), int(size[1]))[2]
 
-    def _frame(self, dl: DrawList, width: int, height: int) -> tuple[Any, _Mesh | None, Camera3D]:
+    def _frame(self, dl: DrawList, width: int, height: int) -> tuple[Any, LiveMesh | None, Camera3D]:
         """The frame's layout, the mesh on the GPU, and the camera."""
         lay = layout(dl, width, height)
         mesh = self._live_mesh(dl)
@@ -249,8 +247,7 @@ class LivePainter:
 
     def _release_mesh(self) -> None:
         if self._mesh is not None:
-            self._mesh.vao.release()
-            self._mesh.colors.release()
+            self._mesh.release()
         self._mesh = None
 
     def close(self) -> None:

@@ -34,6 +34,7 @@ void main() { f_color = v_color; }
 VERTEX_MESH = """
 #version 330
 uniform mat4 u_mvp;
+uniform float u_bias;   // pulls the mesh towards the camera (exact triangles over a simplified mesh)
 uniform vec3 u_key;     // towards the key light
 uniform vec3 u_fill;    // towards the fill light
 in vec3 in_pos;
@@ -42,6 +43,7 @@ in vec3 in_color;
 flat out vec3 v_rgb;    // one colour per triangle: its corners share the face's normal and state
 void main() {
     gl_Position = u_mvp * vec4(in_pos, 1.0);
+    gl_Position.z -= u_bias * gl_Position.w;
     vec3 n = normalize(in_normal);
     float light = 0.32 + 0.72 * abs(dot(n, u_key)) + 0.10 * abs(dot(n, u_fill));  // two-sided Lambert
     v_rgb = min(in_color * light, vec3(1.0));

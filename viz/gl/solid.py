@@ -154,7 +154,7 @@ class SolidPainter:
         made = self.spheres(dl)
         meshes += made[0::3]
         released += made
-        meshes = [(vao, None) for vao in meshes]
+        meshes = [(vao, None, 0.0) for vao in meshes]
         frame_lines = lines(dl, cam, lay)
         box_names(dl, cam, lay, texts)
         boxes = self.boxes.batch(frame_lines.boxes)
@@ -162,13 +162,15 @@ class SolidPainter:
         boxes.release()
         return released
 
-    def draw_scene(self, cam: Camera3D, meshes: list[tuple[Any, str | None]], edges: np.ndarray, boxes: BoxBatch,
-                   ray: np.ndarray) -> list:
+    def draw_scene(self, cam: Camera3D, meshes: list[tuple[Any, str | None, float]], edges: np.ndarray,
+                   boxes: BoxBatch, ray: np.ndarray) -> list:
         """The GL passes of a 3D frame, into the bound framebuffer inside ``cam.viewport``.
 
-        ``meshes`` are pairs of a vertex array of :meth:`mesh_vao` and ``None``
-        (draw both sides) or the winding of its front faces, ``"ccw"`` or
-        ``"cw"`` (cull its back faces: see :mod:`viz.gl.closed`); ``edges`` and
+        ``meshes`` are, in drawing order, triples of a vertex array of
+        :meth:`mesh_vao`; ``None`` (draw both sides) or the winding of its front
+        faces, ``"ccw"`` or ``"cw"`` (cull its back faces: see
+        :mod:`viz.gl.closed`); and a depth bias towards the camera (0: none; clip
+        space z per w, as the lines' ``u_bias``).  ``edges`` and
         ``ray`` rows of :class:`FrameLines`; ``boxes`` the frame's boxes.
         Returns the line buffers made for this frame, to release once it is drawn.
         """
@@ -183,7 +185,8 @@ class SolidPainter:
         self._mesh["u_mvp"].write(mvp)
         self._mesh["u_key"].value = tuple(key / np.linalg.norm(key))
         self._mesh["u_fill"].value = tuple(fill / np.linalg.norm(fill))
-        for vao, front in meshes:
+        for vao, front, bias in meshes:
+            self._mesh["u_bias"].value = float(bias)
             if front is not None:
                 ctx.front_face = front
                 ctx.enable(gl.CULL_FACE)
