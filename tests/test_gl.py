@@ -6,6 +6,7 @@ llvmpipe; they are rewritten only with ``RAYVIZ_UPDATE_GOLDEN=1``.
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import time
 from functools import lru_cache
@@ -211,8 +212,7 @@ def test_pending_names_get_a_dashed_box(renderer):
     dl = lesson_frame("bsp-example-3", 5)   # split lines 3 and 4 wait on the stack
     assert any(v.pending for v in dl.volumes)
     marked = draw_box(renderer.render(dl, (960, 540)), dl)
-    for v in dl.volumes:
-        v.pending = False
+    dl.volumes = [dataclasses.replace(v, pending=False) for v in dl.volumes]
     plain = draw_box(renderer.render(dl, (960, 540)), dl)
     changed = np.any(marked != plain, axis=-1)
     assert changed.sum() > 40, "a box round each pending name"

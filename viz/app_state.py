@@ -128,12 +128,8 @@ class AppState:
     def drawlist(self) -> DrawList:
         """The frame of the current step, as the exporter would draw it, with the
         structure tree's depth filter applied to the boxes, cells and planes."""
-        dl = draw_list(self.scene, self.structure, self.trace, self.player.step, title=self.title,
-                       caption=self.caption(), camera=self.camera)
-        nodes = node_views(self.structure)
-        dl.volumes = [v for v in dl.volumes if v.depth <= self.max_depth]
-        dl.planes = [p for p in dl.planes if nodes[p.node].depth <= self.max_depth]
-        return dl
+        return draw_list(self.scene, self.structure, self.trace, self.player.step, title=self.title,
+                         caption=self.caption(), camera=self.camera, max_depth=self.max_depth)
 
     def caption(self) -> str:
         """The lesson section's caption at the current step ("" without a lesson)."""

@@ -12,26 +12,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import Enum
 
 import numpy as np
 
-from raycaster.events import Event, EventKind
 from raycaster.geometry import AABB
 from raycaster.scene import Scene
 from raycaster.structures import Structure
 from raycaster.trace import Trace
+from viz.drawstates import CODE, STATE_CODES, State, node_views, shape_codes, tree_order, volume_codes, \
+    volume_items
 
-
-class State(str, Enum):
-    """How an element stands at this step."""
-
-    UNTESTED = "untested"
-    TESTING = "testing"        # being tested at this very step
-    MISSED = "missed"          # tested, and the ray missed it
-    HIT = "hit"                # tested, and the ray hit it (or the box was entered)
-    PRUNED = "pruned"          # skipped by early exit
-    SKIPPED = "skipped"        # never needed: inside a box the ray missed
+__all__ = ["State", "STATE_CODES", "LEGEND", "ShapeItem", "VolumeItem", "PlaneItem", "RayItem", "DrawList",
+           "draw_list", "node_views", "default_camera", "step_counter"]
 
 
 LEGEND = [(State.UNTESTED, "untested"), (State.TESTING, "being tested"), (State.MISSED, "tested, missed"),
@@ -50,9 +42,14 @@ class ShapeItem:
     label_at: tuple[float, ...] = ()
 
 
-@dataclass
+@dataclass(frozen=True)
 class VolumeItem:
-    """A box (BVH, octree, k-d region), a grid cell, or a BSP region."""
+    """A box (BVH, octree, k-d region), a grid cell, or a BSP region.
+
+    Frozen: a node's item in one state is made once and shared by every step
+    that shows it so (:func:`viz.drawstates.volume_items`); make a changed
+    copy with ``dataclasses.replace``.
+    """
 
     node: int
     name: str
@@ -123,9 +120,6 @@ class DrawList:
     compact: bool = False
 
 
-STATE_CODES = list(State)
-
-
 def default_camera(view: AABB) -> dict:
     """A camera looking at the middle of ``view`` from the front, above and right."""
     center = view.center
@@ -151,15 +145,6 @@ def _view_box(scene: Scene, trace: Trace) -> AABB:
     return box.padded(margin)
 
 
-def node_views(structure: Structure) -> list:
-    """``structure.nodes()``, computed once per structure (structures do not change once built)."""
-    cached = getattr(structure, "_drawlist_nodes", None)
-    if cached is None:
-        cached = structure.nodes()
-        structure._drawlist_nodes = cached  # type: ignore[attr-defined]
-    return cached
-
-
 def _boxes(structure: Structure) -> dict[int, tuple]:
     """Each drawable node's ``(lo, hi, polygon)`` as plain floats, computed once per structure."""
     cached = getattr(structure, "_drawlist_boxes", None)
@@ -176,54 +161,6 @@ def _boxes(structure: Structure) -> dict[int, tuple]:
     return cached
 
 
-def _below(nodes: list, node_id: int) -> set[int]:
-    found, stack = set(), [node_id]
-    while stack:
-        node = nodes[stack.pop()]
-        found.update(node.primitives)
-        stack += node.children
-    return found
-
-
-def _volume_states(structure: Structure, event: Event) -> dict[int, State]:
-    nodes = node_views(structure)
-    states = {n.id: State.UNTESTED for n in nodes}
-    skip_below = list(event.rejected) + list(event.pruned)
-    for node_id in skip_below:  # the insides of a missed/pruned node are skipped
-        stack = list(nodes[node_id].children)
-        while stack:
-            child = stack.pop()
-            states[child] = State.SKIPPED
-            stack += nodes[child].children
-    for node_id in list(event.box_hits) + list(event.visited):
-        states[node_id] = State.HIT
-    for node_id in event.rejected:
-        states[node_id] = State.MISSED
-    for node_id in event.pruned:
-        states[node_id] = State.PRUNED
-    if event.node is not None and event.kind not in (EventKind.DONE, EventKind.PRUNE) and event.node in states:
-        states[event.node] = State.TESTING
-    return states
-
-
-def _shape_states(structure: Structure, event: Event) -> dict[int, State]:
-    nodes = node_views(structure)
-    states = {i: State.UNTESTED for i in range(len(structure.scene))}
-    if structure.kind == "bvh":
-        for node_id in event.rejected:
-            for i in _below(nodes, node_id):
-                states[i] = State.SKIPPED
-        for node_id in event.pruned:
-            for i in _below(nodes, node_id):
-                states[i] = State.PRUNED
-    hits = set(event.hit_primitives)
-    for i in event.tested:
-        states[i] = State.HIT if i in hits else State.MISSED
-    if event.kind is EventKind.PRIM_TEST and event.primitive is not None:
-        states[event.primitive] = State.TESTING
-    return states
-
-
 def _clip_line(point: np.ndarray, direction: np.ndarray, box: AABB) -> tuple[float, float] | None:
     """The parameter range of ``point + s * direction`` inside ``box`` (2D)."""
     s0, s1 = -math.inf, math.inf
@@ -238,7 +175,7 @@ def _clip_line(point: np.ndarray, direction: np.ndarray, box: AABB) -> tuple[flo
     return (s0, s1) if s0 <= s1 else None
 
 
-def _planes(structure: Structure, view: AABB, states: dict[int, State]) -> list[PlaneItem]:
+def _planes(structure: Structure, view: AABB, codes: np.ndarray) -> list[PlaneItem]:
     items = []
     if structure.scene.dim != 2:
         return items
@@ -256,47 +193,54 @@ def _planes(structure: Structure, view: AABB, states: dict[int, State]) -> list[
         middle = (a + b) / 2
         arrow = 0.06 * float(np.max(view.extent))
         items.append(PlaneItem(node.id, node.name, _t(a), _t(b), _t(middle),
-                               _t(middle + arrow * n), states.get(node.id, State.UNTESTED)))
+                               _t(middle + arrow * n), STATE_CODES[int(codes[node.id])]))
     return items
 
 
 def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title: str = "",
-              caption: str = "", camera: dict | None = None) -> DrawList:
-    """The frame of ``trace`` at event ``step`` (0-based; clamped to the trace)."""
+              caption: str = "", camera: dict | None = None, max_depth: int | None = None) -> DrawList:
+    """The frame of ``trace`` at event ``step`` (0-based; clamped to the trace).
+
+    ``max_depth`` leaves out the boxes, cells and planes deeper than that (the
+    viewer's depth filter).
+    """
     step = max(0, min(step, len(trace.events) - 1))
     event = trace.events[step]
     view = _view_box(scene, trace)
-    volume_states = _volume_states(structure, event)
-    shape_states = _shape_states(structure, event)
+    nodes = node_views(structure)
+    volume_states = volume_codes(structure, event)
+    shape_states = shape_codes(structure, event)
+    keep = _drawable(structure).copy()
     built: set[int] | None = None
     if trace.ray is None and trace.point is None:  # a build, node by node: show what exists so far
         built = {e.node for e in trace.events[: step + 1] if e.node is not None}
-        volume_states = {node_id: State.UNTESTED for node_id in volume_states}
+        shown = np.zeros(len(nodes), dtype=bool)
+        shown[_ids_of(built)] = True
+        keep &= shown
+        volume_states[:] = CODE[State.UNTESTED]
         if event.node is not None:
-            volume_states[event.node] = State.TESTING
-            for i in _below(node_views(structure), event.node):
-                shape_states[i] = State.TESTING
+            volume_states[event.node] = CODE[State.TESTING]
+            shape_states[tree_order(structure).subtree_prims(event.node)] = CODE[State.TESTING]
+    if max_depth is not None:
+        keep &= _depths(structure) <= max_depth
     best = event.best[1] if event.best is not None else None
     triangles = triangle_states = None
     if scene.dim == 3:
-        is_triangle = np.array([p.kind == "triangle" for p in scene.primitives], dtype=bool)
+        is_triangle = _is_triangle(scene)
         triangles = _triangle_array(scene)
-        codes = {state: k for k, state in enumerate(STATE_CODES)}
-        triangle_states = np.array([codes[shape_states[i]] for i in np.flatnonzero(is_triangle)], dtype=np.int8)
-        listed = [i for i in range(len(scene)) if not is_triangle[i]]
+        triangle_states = shape_states[is_triangle].astype(np.int8)
+        listed = [int(i) for i in np.flatnonzero(~is_triangle)]
     else:
         listed = list(range(len(scene)))
-    shapes = [ShapeItem(i, scene[i].label or "", scene[i].to_dict(), shape_states[i], best == i,
+    shapes = [ShapeItem(i, scene[i].label or "", scene[i].to_dict(), STATE_CODES[int(shape_states[i])], best == i,
                         _t(scene[i].centroid())) for i in listed]
-    volumes = []
-    pending = set(event.pending)
-    nodes = node_views(structure)
-    for node_id, (lo, hi, polygon) in _boxes(structure).items():
-        if built is not None and node_id not in built:
-            continue
-        node = nodes[node_id]
-        volumes.append(VolumeItem(node_id, node.name, lo, hi, node.depth, volume_states[node_id], node.is_leaf,
-                                  node_id in pending, polygon))
+    boxes = _boxes(structure)
+
+    def item(node_id: int, state: State, pending: bool) -> VolumeItem:
+        node, (lo, hi, polygon) = nodes[node_id], boxes[node_id]
+        return VolumeItem(node_id, node.name, lo, hi, node.depth, state, node.is_leaf, pending, polygon)
+
+    volumes = volume_items(structure, volume_states, keep, set(event.pending), item)
     ray_item = None
     if trace.ray is not None:
         ray = trace.ray
@@ -314,7 +258,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     elif trace.point is not None:
         p = tuple(float(x) for x in trace.point)
         ray_item = RayItem(p, p, None, p if event.best is not None else None, point_query=True)
-    planes = [p for p in _planes(structure, view, volume_states) if built is None or p.node in built]
+    planes = [p for p in _planes(structure, view, volume_states) if (built is None or p.node in built)
+              and (max_depth is None or nodes[p.node].depth <= max_depth)]
     return DrawList(scene.dim, view, shapes, volumes, planes, ray_item,
                     title, event.narration, caption, step, len(trace.events), step_counter(trace, step),
                     counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
@@ -333,6 +278,38 @@ def step_counter(trace: Trace, step: int) -> str:
         return f"step {len(done)} / {len(keys)}"
     since = step - (done[-1] if done else -1)
     return f"step {len(done)}.{since} / {len(keys)}"
+
+
+def _ids_of(values: object) -> np.ndarray:
+    return np.asarray(list(values), dtype=np.int64)  # type: ignore[call-overload]
+
+
+def _drawable(structure: Structure) -> np.ndarray:
+    """A mask over node ids: the nodes with a box or region to draw (cached on the structure)."""
+    cached = getattr(structure, "_drawlist_drawable", None)
+    if cached is None:
+        cached = np.zeros(len(node_views(structure)), dtype=bool)
+        cached[_ids_of(_boxes(structure))] = True
+        structure._drawlist_drawable = cached  # type: ignore[attr-defined]
+    return cached
+
+
+def _depths(structure: Structure) -> np.ndarray:
+    """Every node's depth (cached on the structure)."""
+    cached = getattr(structure, "_drawlist_depths", None)
+    if cached is None:
+        cached = np.array([n.depth for n in node_views(structure)], dtype=np.int64)
+        structure._drawlist_depths = cached  # type: ignore[attr-defined]
+    return cached
+
+
+def _is_triangle(scene: Scene) -> np.ndarray:
+    """A mask over the scene's primitives: the triangles (cached on the scene)."""
+    cached = getattr(scene, "_drawlist_is_triangle", None)
+    if cached is None:
+        cached = np.array([p.kind == "triangle" for p in scene.primitives], dtype=bool)
+        scene._drawlist_is_triangle = cached  # type: ignore[attr-defined]
+    return cached
 
 
 def _triangle_array(scene: Scene) -> np.ndarray:
