@@ -22,10 +22,14 @@ import pytest
 from PIL import Image
 from test_viewer import display_env  # noqa: F401  (the fixture: the session's display or an Xvfb)
 
+from raycaster import meshes
+
 ROOT = Path(__file__).resolve().parent.parent
 LESSON = "all-structures"
 KINDS = ["bvh", "grid", "kdtree"]
 PRESSES = 9        # "next", pressed in compare mode (the grid's trace is 7 key steps long)
+BIG_SECTIONS = 104   # a torus of 104 x 52 x 2 = 10,816 triangles: more than the live view's budget
+BIG_TRIANGLES = BIG_SECTIONS * (BIG_SECTIONS // 2) * 2
 CUBE_OBJ = """v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1
 f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 4 8 7\nf 4 7 3\nf 1 5 8\nf 1 8 4\nf 2 3 7\nf 2 7 6
 """
@@ -60,6 +64,7 @@ def session(display_env, tmp_path_factory) -> dict:  # noqa: F811
             out.mkdir(exist_ok=True)
             (out / "cube.obj").write_text(CUBE_OBJ)
             (out / "broken.obj").write_text("v 0 0 0\nf 1 2 oops\nthis is not a mesh\n")
+            meshes.torus(1.0, BIG_SECTIONS).export(out / "big.ply")
             done = subprocess.run([sys.executable, __file__, str(out)], env=display_env, cwd=ROOT,
                                   capture_output=True, text=True, timeout=300, check=False)
             assert done.returncode == 0 and results.is_file(), \
@@ -169,6 +174,21 @@ def test_a_file_that_fails_is_one_status_line_and_the_scene_stays(session, case,
     assert name in result["status"] and "\n" not in result["status"] and result["status"].startswith("rayviz:")
 
 
+def test_a_big_mesh_is_simplified_while_moving_until_switched_off(session):
+    from viz.canvas import LIVE_BUDGET
+
+    big = session["big"]
+    assert big["load"]["loaded"] and big["load"]["size"] == BIG_TRIANGLES > LIVE_BUDGET
+    if not big["software"]:   # on a GPU every triangle is drawn, always (the switch starts off)
+        assert big["budget"] is None and big["moving"]["simplified"] is None
+        return
+    assert big["switch_shown"] is True and big["budget"] == LIVE_BUDGET
+    assert big["moving"]["mode"] == "live" and 0.9 * LIVE_BUDGET <= big["moving"]["simplified"] <= LIVE_BUDGET
+    off = big["switched_off"]
+    assert off["shown"] is False and off["budget"] is None
+    assert off["moving"]["mode"] == "live" and off["moving"]["simplified"] is None
+
+
 def test_open_mesh_says_when_there_is_no_file_dialog(session):
     dialog = session["mesh"]["dialog"]
     if dialog["available"]:
@@ -265,6 +285,7 @@ def drive(out: Path) -> None:
 
     from raycaster.camera import construct_ray_through_pixel
     from viz.app import runner_params
+    from viz.gl.proxy import software_renderer
     from viz.mesh_dialog import dialog_available
     from viz.sources import open_source
 
@@ -347,6 +368,31 @@ def drive(out: Path) -> None:
             state.mesh_dialog.pending.kill()
             state.mesh_dialog.pending = None
         results["mesh"] = mesh
+
+        def drag_canvas() -> dict:   # orbit a little, and see what the live frame drew
+            x, y, w, h = state.shown["canvas"]
+            middle = imgui.ImVec2(x + w / 2, y + h / 2)
+            ctx.mouse_move_to_pos(middle)
+            ctx.mouse_down(0)
+            ctx.mouse_move_to_pos(imgui.ImVec2(middle.x + 60, middle.y + 10))
+            ctx.yield_(2)
+            seen = {"mode": state.canvas.mode, "simplified": state.canvas.live.simplified,
+                    "exact": state.canvas.live._mesh.exact if state.canvas.live._mesh is not None else None}
+            ctx.mouse_up(0)
+            ctx.yield_(2)
+            return seen
+
+        big = {"load": load(str(out / "big.ply"))}
+        big["switch_shown"] = state.shown.get("simpler_while_moving")
+        big["software"] = software_renderer(state.canvas.ctx)
+        big["budget"] = state.canvas.live.budget
+        big["moving"] = drag_canvas()
+        testing.capture(ctx, str(out / "big_moving.png"))
+        ctx.item_click("//Ray/simpler mesh while moving")
+        ctx.yield_(2)
+        big["switched_off"] = {"shown": state.shown.get("simpler_while_moving"), "budget": state.canvas.live.budget,
+                               "moving": drag_canvas()}
+        results["big"] = big
 
         ctx.set_ref("//Build")
         ctx.combo_click("lesson/bvh-3d###bvh-3d")
