@@ -19,7 +19,8 @@ every frame is a live frame (:class:`viz.gl.live.LivePainter`).  Two ways:
     canvas docked in the middle, as ``rayviz show`` opens it (so on llvmpipe
     the mesh is simplified while the camera moves; ``--full-mesh`` draws
     every triangle); the frame interval, and the part of it spent drawing the
-    canvas (with a ``glFinish`` after it, which the viewer itself does not do).
+    canvas, timed on one frame in ``SAMPLE_EVERY`` with a ``glFinish`` after
+    it (which the viewer itself does not do).
 
 ::
 
@@ -45,6 +46,7 @@ import numpy as np
 
 SIZE = (1280, 800)
 SECTIONS = 316   # torus(1, 316): 316 x 158 x 2 = 99,856 triangles
+SAMPLE_EVERY = 8   # --window: the canvas is timed (with a glFinish) on one frame in this many
 
 
 def open_torus() -> tuple[Any, float]:
@@ -151,6 +153,8 @@ def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, f
 
     def timed(method: Callable[..., Any]) -> Callable[..., Any]:
         def call(*args: Any) -> Any:
+            if len(ticks) % SAMPLE_EVERY:   # most frames untouched: a glFinish stalls the pipeline
+                return method(*args)
             t = time.perf_counter()
             result = method(*args)
             canvas.ctx.finish()
@@ -179,7 +183,8 @@ def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, f
     immapp.run(params)
     intervals = np.diff(ticks[5:])   # the first frames open the window and upload the mesh
     frames = len(intervals)
-    inside = np.asarray(canvas_times[-2 * frames:]).reshape(-1, 2).sum(axis=1) if frames else np.zeros(1)
+    sampled = len(canvas_times) // 2 * 2
+    inside = np.asarray(canvas_times[:sampled]).reshape(-1, 2).sum(axis=1)[1:] if sampled > 2 else np.zeros(1)
     return {"window 1280x800, whole viewer": {
         "frames": frames, "fps": 1.0 / float(np.mean(intervals)), "ms_mean": 1000 * float(np.mean(intervals)),
         "ms_median": 1000 * float(np.median(intervals)), "canvas_ms_mean": 1000 * float(np.mean(inside)),
