@@ -11,8 +11,10 @@ every frame is a live frame (:class:`viz.gl.live.LivePainter`).  Two ways:
     culling, with every triangle and simplified to the viewer's budget on a
     software renderer (``viz.canvas.LIVE_BUDGET``); the mesh alone; the mesh
     with every box of the tree down to ``--depth`` (one instanced draw call);
-    the boxes alone; each without and with 4x MSAA; and the exporter's frame,
-    which the canvas drew for every camera before.
+    the boxes alone; each without and with 4x MSAA; the exporter's frame,
+    which the canvas drew for every camera before; and what a step (Next)
+    costs the canvas at its size in the window: the step's draw list and its
+    still frame (the "fps" of that row is steps per second).
 ``--window``
     The whole viewer in a real 1280x800 window (run it under
     ``xvfb-run -a -s "-screen 0 1920x1080x24"``), every panel drawn, the
@@ -46,6 +48,7 @@ import numpy as np
 
 SIZE = (1280, 800)
 SECTIONS = 316   # torus(1, 316): 316 x 158 x 2 = 99,856 triangles
+CANVAS = (663, 601)   # the canvas's size in the 1280x800 window
 SAMPLE_EVERY = 8   # --window: the canvas is timed (with a glFinish) on one frame in this many
 
 
@@ -115,6 +118,7 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
             results[f"{name}, {'MSAA 4x' if samples else 'no MSAA'}"] = result
             live.close()
     results["exporter's frame (the canvas before)"] = exporter(ctx, shown, seconds)
+    results["a step: draw list + the still frame"] = stepping(ctx, state)
     ctx.release()
     return results
 
@@ -135,6 +139,31 @@ def exporter(ctx: Any, dl: Any, seconds: float) -> dict[str, float]:
     result = timed(frame, seconds)
     renderer.close()
     return result
+
+
+def stepping(ctx: Any, state: Any) -> dict[str, float]:
+    """What Next costs on the canvas: the step's draw list and its still frame, at the canvas's size."""
+    from viz.canvas import Canvas
+
+    canvas = Canvas(ctx)
+    state.canvas, first = canvas, state.player.step
+    last = state.player.position[1]
+    canvas.update(state, CANVAS)   # the first frame builds the caches
+    times, draw_lists = [], []
+    for k in range(1, min(last, 40)):
+        state.player.seek(k)
+        t = time.perf_counter()
+        canvas.drawlist(state)          # the step's draw list (the canvas keeps it for the frame)
+        middle = time.perf_counter()
+        canvas.update(state, CANVAS)    # and its still frame
+        times.append(time.perf_counter() - t)
+        draw_lists.append(middle - t)
+    state.player.seek(first)
+    state.canvas = None
+    canvas.close()
+    mean = float(np.mean(times))
+    return {"frames": len(times), "fps": 1.0 / mean, "ms_mean": 1000 * mean, "ms_median": 1000 * float(np.median(times)),
+            "draw_list_ms_mean": 1000 * float(np.mean(draw_lists))}
 
 
 def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, float]]:
