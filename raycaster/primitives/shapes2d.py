@@ -68,8 +68,9 @@ def segment_overlaps_box(a: Vector, b: Vector, box: AABB) -> bool:
             if a[axis] < box.lo[axis] or a[axis] > box.hi[axis]:
                 return False
             continue
-        s0 = (box.lo[axis] - a[axis]) / delta[axis]
-        s1 = (box.hi[axis] - a[axis]) / delta[axis]
+        with np.errstate(over="ignore"):   # a tiny step to a far side: +-inf, which compares right
+            s0 = (box.lo[axis] - a[axis]) / delta[axis]
+            s1 = (box.hi[axis] - a[axis]) / delta[axis]
         if s0 > s1:
             s0, s1 = s1, s0
         u0, u1 = max(u0, s0), min(u1, s1)
