@@ -21,12 +21,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from raycaster.batch.dispatch import compiled_path, reference_many, run
-from raycaster.batch.jit import dot_mode
+from raycaster.batch.dispatch import compiled_path, reference_many, run, triangle_constants
 from raycaster.batch.pack import pack
 from raycaster.batch.result import BatchResult
-from raycaster.geometry import gamma
-from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
 __all__ = ["compiled_path", "intersect_many", "reference_many"]
 
@@ -68,15 +65,12 @@ def _compiled_many(bvh: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray,
 
     packed = pack(bvh)
     count = len(o)
-    fused = dot_mode() == "fma"
     t_out = np.empty(count)
     p_out = np.empty(count, dtype=np.int64)
     counts = np.zeros((count, 4), dtype=np.int64)
     if count:
-        trace_many(packed.arrays(), bool(bvh.params["ordering"]), o, d, inverses, t_min, t_max, PARALLEL_TOLERANCE,
-                   2.0 * gamma(3), INSIDE_TOLERANCE, fused, packed.depth, packed.max_children,
-                   t_out, p_out, counts)
-    return BatchResult(t_out, p_out, counts[:, 0].copy(), counts[:, 1].copy(), counts[:, 2].copy(),
-                       counts[:, 3].copy(), method="compiled")
+        trace_many(packed.arrays(), bool(bvh.params["ordering"]), o, d, inverses, t_min, t_max,
+                   *triangle_constants(), packed.depth, packed.max_children, t_out, p_out, counts)
+    return BatchResult.of_counts(t_out, p_out, counts)
 
 

@@ -18,7 +18,8 @@ from raycaster.batch.jit import HAVE_NUMBA, dot_mode
 from raycaster.batch.pack import triangles_only
 from raycaster.batch.result import BatchResult, check_rays
 from raycaster.events import CountingRecorder
-from raycaster.geometry import Ray
+from raycaster.geometry import Ray, gamma
+from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
 #: The values of ``method``.
 METHODS = ("auto", "compiled", "reference")
@@ -98,5 +99,13 @@ def reference_many(structure: Any, origins: np.ndarray, directions: np.ndarray, 
             t[r], primitive[r] = hit.t, hit.primitive
         c = recorder.counters
         counters[r] = (c.node_visits, c.box_tests, c.primitive_tests, c.early_exits, c.cell_visits)
-    return BatchResult(t, primitive, *(counters[:, k].copy() for k in range(4)), method="reference",
-                       cell_visits=counters[:, 4].copy())
+    result = BatchResult.of_counts(t, primitive, counters, method="reference")
+    result.cell_visits = counters[:, 4].copy()
+    return result
+
+
+def triangle_constants() -> tuple[float, float, float, bool]:
+    """What the kernels' triangle and slab tests take from the reference: the parallel
+    tolerance, the slab's rounding bound ``2 gamma(3)``, the inside tolerance, and whether
+    dot products are fused (:func:`raycaster.batch.jit.dot_mode`)."""
+    return PARALLEL_TOLERANCE, 2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma"

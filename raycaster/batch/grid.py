@@ -21,12 +21,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from raycaster.batch.dispatch import run
-from raycaster.batch.jit import dot_mode
+from raycaster.batch.dispatch import run, triangle_constants
 from raycaster.batch.pack import pack_triangles
 from raycaster.batch.result import BatchResult
-from raycaster.geometry import gamma
-from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
 
 @dataclass(frozen=True, eq=False)
@@ -122,8 +119,8 @@ def _compiled_many(grid: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray
     p_out = np.full(count, -1, dtype=np.int64)
     counts = np.zeros((count, 2), dtype=np.int64)
     if count and len(grid.scene):        # an empty scene: every ray misses, counting nothing
-        trace_many(pack_grid(grid).arrays(), o, d, inverses, t_min, t_max, PARALLEL_TOLERANCE, 2.0 * gamma(3),
-                   INSIDE_TOLERANCE, dot_mode() == "fma", len(grid.scene), t_out, p_out, counts)
+        trace_many(pack_grid(grid).arrays(), o, d, inverses, t_min, t_max, *triangle_constants(),
+                   len(grid.scene), t_out, p_out, counts)
     zeros = np.zeros(count, dtype=np.int64)
     return BatchResult(t_out, p_out, zeros, zeros.copy(), counts[:, 1].copy(), zeros.copy(), method="compiled",
                        cell_visits=counts[:, 0].copy())

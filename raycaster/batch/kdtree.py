@@ -22,12 +22,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from raycaster.batch.dispatch import compiled_path, run
-from raycaster.batch.jit import dot_mode
+from raycaster.batch.dispatch import compiled_path, run, triangle_constants
 from raycaster.batch.pack import pack_triangles
 from raycaster.batch.result import BatchResult
-from raycaster.geometry import gamma
-from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
 __all__ = ["PackedKdTree", "compiled_path", "intersect_many", "pack"]
 
@@ -132,7 +129,6 @@ def _compiled_many(tree: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray
     p_out = np.empty(count, dtype=np.int64)
     counts = np.zeros((count, 4), dtype=np.int64)
     if count:
-        trace_many(packed.arrays(), packed.region, o, d, inverses, lo_t, hi_t, PARALLEL_TOLERANCE,
-                   2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma", packed.depth, t_out, p_out, counts)
-    return BatchResult(t_out, p_out, counts[:, 0].copy(), counts[:, 1].copy(), counts[:, 2].copy(),
-                       counts[:, 3].copy(), method="compiled")
+        trace_many(packed.arrays(), packed.region, o, d, inverses, lo_t, hi_t,
+                   *triangle_constants(), packed.depth, t_out, p_out, counts)
+    return BatchResult.of_counts(t_out, p_out, counts)

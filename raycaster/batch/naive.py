@@ -16,14 +16,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from raycaster.batch.dispatch import run
-from raycaster.batch.jit import dot_mode, njit, prange
+from raycaster.batch.dispatch import run, triangle_constants
+from raycaster.batch.jit import njit, prange
 from raycaster.batch.kernels import dot3, test_triangle
 from raycaster.batch.pack import pack_triangles
 from raycaster.batch.result import BatchResult
 from raycaster.batch.traverse import _closer
-from raycaster.geometry import gamma
-from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
 
 @njit(parallel=True)
@@ -64,8 +62,8 @@ def _compiled_many(naive: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarra
     count = len(o)
     t_out, p_out = np.full(count, np.inf), np.full(count, -1, dtype=np.int64)
     if count and len(naive.scene):
-        trace_many(pack_triangles(naive.scene), o, d, inverses, lo_t, hi_t, PARALLEL_TOLERANCE,
-                   2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma", t_out, p_out)
+        trace_many(pack_triangles(naive.scene), o, d, inverses, lo_t, hi_t, *triangle_constants(),
+                   t_out, p_out)
     zeros = np.zeros(count, dtype=np.int64)
     tests = np.full(count, len(naive.scene), dtype=np.int64)
     return BatchResult(t_out, p_out, zeros, zeros.copy(), tests, zeros.copy(), method="compiled")

@@ -21,12 +21,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from raycaster.batch.dispatch import run
-from raycaster.batch.jit import dot_mode
+from raycaster.batch.dispatch import run, triangle_constants
 from raycaster.batch.pack import pack_triangles
 from raycaster.batch.result import BatchResult
-from raycaster.geometry import gamma
-from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
 
 @dataclass(frozen=True, eq=False)
@@ -139,7 +136,6 @@ def _compiled_many(tree: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray
     counts = np.zeros((count, 4), dtype=np.int64)
     if count and len(tree.scene):        # an empty scene has no root: every ray misses, counting nothing
         packed = pack_octree(tree)
-        trace_many(packed.arrays(), o, d, inverses, t_min, t_max, PARALLEL_TOLERANCE, 2.0 * gamma(3),
-                   INSIDE_TOLERANCE, dot_mode() == "fma", packed.stack, packed.max_children, t_out, p_out, counts)
-    return BatchResult(t_out, p_out, counts[:, 0].copy(), counts[:, 1].copy(), counts[:, 2].copy(),
-                       counts[:, 3].copy(), method="compiled")
+        trace_many(packed.arrays(), o, d, inverses, t_min, t_max, *triangle_constants(),
+                   packed.stack, packed.max_children, t_out, p_out, counts)
+    return BatchResult.of_counts(t_out, p_out, counts)

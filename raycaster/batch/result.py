@@ -46,6 +46,12 @@ class BatchResult:
     def __len__(self) -> int:
         return len(self.t)
 
+    @classmethod
+    def of_counts(cls, t: NDArray[np.float64], primitive: IntArray, counts: IntArray,
+                  method: str = "compiled") -> BatchResult:
+        """A result from a kernel's ``(n, 4)`` counts: node visits, box tests, primitive tests, early exits."""
+        return cls(t, primitive, *(counts[:, k].copy() for k in range(4)), method=method)
+
     def counters(self, index: int) -> Counters:
         """Ray ``index``'s counters, as the reference reports them."""
         return Counters(node_visits=int(self.node_visits[index]), box_tests=int(self.box_tests[index]),
