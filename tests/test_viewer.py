@@ -67,17 +67,27 @@ def display_env():
             server.kill()
 
 
+def run_driver(script: str, out: Path, env: dict, timeout: float, what: str) -> None:
+    """Run a viewer driver (``python script OUT``) in a child under ``env``; it must write ``OUT/results.json``."""
+    done = subprocess.run([sys.executable, script, str(out)], env=env, cwd=ROOT,
+                          capture_output=True, text=True, timeout=timeout, check=False)
+    assert done.returncode == 0 and (out / "results.json").is_file(), \
+        f"the {what} driver failed (status {done.returncode}):\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
+
+
+def read_results(out: Path) -> dict:
+    """A driver's observations, keyed by scenario, with ``"out"``: the folder of its screenshots."""
+    data = json.loads((out / "results.json").read_text())
+    data["out"] = str(out)
+    return data
+
+
 @pytest.fixture(scope="module")
 def session(display_env, tmp_path_factory) -> dict:
     """Run the driver once; its observations, keyed by scenario."""
     out = tmp_path_factory.mktemp("viewer")
-    done = subprocess.run([sys.executable, __file__, str(out)], env=display_env, cwd=ROOT,
-                          capture_output=True, text=True, timeout=120)
-    results = out / "results.json"
-    assert done.returncode == 0 and results.is_file(), \
-        f"the viewer driver failed (status {done.returncode}):\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
-    data = json.loads(results.read_text())
-    data["out"] = str(out)
+    run_driver(__file__, out, display_env, 120, "viewer")
+    data = read_results(out)
     return data
 
 

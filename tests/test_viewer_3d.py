@@ -11,14 +11,13 @@ tests/test_live_view.py.
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
-from test_viewer import display_env  # noqa: F401  (a fixture: the display for the child)
+from test_viewer import display_env, read_results, run_driver  # noqa: F401  (display_env: a fixture)
 
 ROOT = Path(__file__).resolve().parent.parent
 LESSON = "bvh-3d"
@@ -31,14 +30,8 @@ HIT_RGB = np.array([213, 94, 0])   # style.HIT_COLOR
 def session(display_env, tmp_path_factory) -> dict:  # noqa: F811
     """Run the driver once; its observations, keyed by scenario."""
     out = tmp_path_factory.mktemp("viewer3d")
-    done = subprocess.run([sys.executable, __file__, str(out)], env=display_env, cwd=ROOT,
-                          capture_output=True, text=True, timeout=180)
-    results = out / "results.json"
-    assert done.returncode == 0 and results.is_file(), \
-        f"the 3D viewer driver failed (status {done.returncode}):\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
-    data = json.loads(results.read_text())
-    data["out"] = str(out)
-    return data
+    run_driver(__file__, out, display_env, 180, "3D viewer")
+    return read_results(out)
 
 
 def _distance(camera: dict) -> float:

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
 import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -20,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from PIL import Image
-from test_viewer import display_env  # noqa: F401  (the fixture: the session's display or an Xvfb)
+from test_viewer import display_env, read_results, run_driver  # noqa: F401  (display_env: a fixture)
 
 from raycaster import meshes
 
@@ -65,13 +64,8 @@ def session(display_env, tmp_path_factory) -> dict:  # noqa: F811
             (out / "cube.obj").write_text(CUBE_OBJ)
             (out / "broken.obj").write_text("v 0 0 0\nf 1 2 oops\nthis is not a mesh\n")
             meshes.torus(1.0, BIG_SECTIONS).export(out / "big.ply")
-            done = subprocess.run([sys.executable, __file__, str(out)], env=display_env, cwd=ROOT,
-                                  capture_output=True, text=True, timeout=300, check=False)
-            assert done.returncode == 0 and results.is_file(), \
-                f"the viewer driver failed (status {done.returncode}):\n{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
-    data = json.loads(results.read_text())
-    data["out"] = str(out)
-    return data
+            run_driver(__file__, out, display_env, 300, "viewer")
+    return read_results(out)
 
 
 def _reference(kind: str, ray: list) -> object:
