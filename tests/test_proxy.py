@@ -8,7 +8,6 @@ drawn with it must look like the frame drawn with every triangle.
 
 from __future__ import annotations
 
-import dataclasses
 import sys
 
 import numpy as np
@@ -150,7 +149,7 @@ def test_the_simplified_mesh_is_recoloured_by_the_states_of_the_triangles_it_sta
     expected = triangle_colors(dl)[mesh.proxy.source]
     assert np.array_equal(written[:, 0], expected) and np.array_equal(written[:, 2], expected)
     torus_state.player.first()   # another step: new colours, the same simplified mesh
-    live.render(dataclasses.replace(torus_state.drawlist()), (320, 240))
+    live.render(torus_state.drawlist(), (320, 240))
     assert live.uploads["mesh"] == 1 and live.uploads["colors"] == 2
     torus_state.player.last()
     live.close()

@@ -220,7 +220,8 @@ class Canvas:
             return False
         drawlist, (width, height), (left, top) = pending
         bottom = int(round(window_height - top - height))
-        self.camera3d = self.live.render(drawlist, (width, height), into=(self.ctx.screen, (int(round(left)), bottom)))[1]
+        at = (int(round(left)), bottom)   # the camera of update(), which clicks this frame were mapped through
+        self.camera3d = self.live.render(drawlist, (width, height), into=(self.ctx.screen, at), cam=self.camera3d)[1]
         self.live_frames += 1
         self.window_frames += 1
         return True

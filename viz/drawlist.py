@@ -19,7 +19,7 @@ from raycaster.geometry import AABB
 from raycaster.scene import Scene
 from raycaster.structures import Structure
 from raycaster.trace import Trace
-from viz.drawstates import CODE, STATE_CODES, State, node_views, shape_codes, tree_order, volume_codes, \
+from viz.drawstates import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
     volume_items
 
 __all__ = ["State", "STATE_CODES", "LEGEND", "ShapeItem", "VolumeItem", "PlaneItem", "RayItem", "DrawList",
@@ -215,7 +215,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     if trace.ray is None and trace.point is None:  # a build, node by node: show what exists so far
         built = {e.node for e in trace.events[: step + 1] if e.node is not None}
         shown = np.zeros(len(nodes), dtype=bool)
-        shown[_ids_of(built)] = True
+        shown[as_ids(built)] = True
         keep &= shown
         volume_states[:] = CODE[State.UNTESTED]
         if event.node is not None:
@@ -280,16 +280,12 @@ def step_counter(trace: Trace, step: int) -> str:
     return f"step {len(done)}.{since} / {len(keys)}"
 
 
-def _ids_of(values: object) -> np.ndarray:
-    return np.asarray(list(values), dtype=np.int64)  # type: ignore[call-overload]
-
-
 def _drawable(structure: Structure) -> np.ndarray:
     """A mask over node ids: the nodes with a box or region to draw (cached on the structure)."""
     cached = getattr(structure, "_drawlist_drawable", None)
     if cached is None:
         cached = np.zeros(len(node_views(structure)), dtype=bool)
-        cached[_ids_of(_boxes(structure))] = True
+        cached[as_ids(_boxes(structure))] = True
         structure._drawlist_drawable = cached  # type: ignore[attr-defined]
     return cached
 

@@ -108,7 +108,8 @@ def tree_order(structure: Structure) -> TreeOrder:
     return cached
 
 
-def _ids(values: Any) -> np.ndarray:
+def as_ids(values: Any) -> np.ndarray:
+    """Node or shape ids (any iterable of ints) as an int64 array, for indexing."""
     return np.asarray(list(values), dtype=np.int64)
 
 
@@ -135,10 +136,10 @@ def volume_codes(structure: Structure, event: Event) -> np.ndarray:
     codes = np.full(count, CODE[State.UNTESTED], dtype=np.int8)
     if not count:
         return codes
-    rejected, pruned = _ids(event.rejected), _ids(event.pruned)
+    rejected, pruned = as_ids(event.rejected), as_ids(event.pruned)
     codes[_below_mark(tree_order(structure), np.concatenate([rejected, pruned]), count, itself=False)] = \
         CODE[State.SKIPPED]
-    codes[_ids([*event.box_hits, *event.visited])] = CODE[State.HIT]
+    codes[as_ids([*event.box_hits, *event.visited])] = CODE[State.HIT]
     codes[rejected] = CODE[State.MISSED]
     codes[pruned] = CODE[State.PRUNED]
     if event.node is not None and event.kind not in (EventKind.DONE, EventKind.PRUNE) and 0 <= event.node < count:
@@ -160,9 +161,9 @@ def shape_codes(structure: Structure, event: Event) -> np.ndarray:
             codes[order.subtree_prims(node_id)] = CODE[State.SKIPPED]
         for node_id in event.pruned:
             codes[order.subtree_prims(node_id)] = CODE[State.PRUNED]
-    tested = _ids(event.tested)
+    tested = as_ids(event.tested)
     if len(tested):
-        hit = np.isin(tested, _ids(event.hit_primitives))
+        hit = np.isin(tested, as_ids(event.hit_primitives))
         codes[tested] = np.where(hit, CODE[State.HIT], CODE[State.MISSED])
     if event.kind is EventKind.PRIM_TEST and event.primitive is not None:
         codes[event.primitive] = CODE[State.TESTING]
@@ -192,7 +193,7 @@ def volume_items(structure: Structure, codes: np.ndarray, keep: np.ndarray, pend
         have[ids] = True
         items[rows] = made[ids]
     if pending:
-        for row in np.flatnonzero(np.isin(chosen, _ids(pending))):
+        for row in np.flatnonzero(np.isin(chosen, as_ids(pending))):
             node_id = int(chosen[row])
             items[row] = make(node_id, STATE_CODES[int(codes[node_id])], True)
     return items.tolist()

@@ -139,8 +139,8 @@ class LivePainter:
             self.uploads["boxes"] += 1
         return self._boxes[2], self._boxes[3]
 
-    def render(self, dl: DrawList, size: tuple[int, int],
-               into: tuple[Any, tuple[int, int]] | None = None) -> tuple[Any, Camera3D]:
+    def render(self, dl: DrawList, size: tuple[int, int], into: tuple[Any, tuple[int, int]] | None = None,
+               cam: Camera3D | None = None) -> tuple[Any, Camera3D]:
         """Draw the 3D scene of ``dl`` at ``size`` (width, height) into :attr:`texture`.
 
         With ``into = (framebuffer, (x, y))`` the frame goes instead straight
@@ -149,7 +149,8 @@ class LivePainter:
         changes: the window's own framebuffer, so the frame costs no texture
         and no textured quad.  Returns the texture (None when drawn ``into``)
         and the camera it was drawn with (its ``rect`` is where the view lies
-        in the frame, as in the exported frame).
+        in the frame, as in the exported frame): ``cam``, if :meth:`camera`
+        gave it already for this draw list and size.
         """
         gl, ctx = self._gl, self.ctx
         width, height = int(size[0]), int(size[1])
@@ -159,7 +160,7 @@ class LivePainter:
             at = (0, 0)
         else:
             (draw, at), shown = into, into[0]
-        lay, mesh, cam = self._frame(dl, width, height)
+        lay, mesh, cam = self._frame(dl, width, height, cam)
         draw.use()
         frame = (int(at[0]), int(at[1]), width, height)
         ctx.viewport = frame
@@ -197,10 +198,13 @@ class LivePainter:
         """The camera :meth:`render` draws ``dl`` at ``size`` with, without drawing (clicks map through it)."""
         return self._frame(dl, int(size[0]), int(size[1]))[2]
 
-    def _frame(self, dl: DrawList, width: int, height: int) -> tuple[Any, LiveMesh | None, Camera3D]:
-        """The frame's layout, the mesh on the GPU, and the camera."""
+    def _frame(self, dl: DrawList, width: int, height: int,
+               cam: Camera3D | None = None) -> tuple[Any, LiveMesh | None, Camera3D]:
+        """The frame's layout, the mesh on the GPU, and the camera (``cam`` if given)."""
         lay = layout(dl, width, height)
         mesh = self._live_mesh(dl)
+        if cam is not None:
+            return lay, mesh, cam
         # The camera's near and far planes are fitted to the mesh's extreme corners, not to all 3m of them.
         return lay, mesh, camera_3d(dl if mesh is None else dataclasses.replace(dl, triangles=mesh.extremes), lay)
 
