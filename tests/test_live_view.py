@@ -118,6 +118,57 @@ def test_live_painter_uploads_the_mesh_once_and_colours_per_step(gl_context):
     live.close()
 
 
+def test_the_ray_and_markers_reuse_their_buffers_from_frame_to_frame(gl_context):
+    from viz.gl.live import LivePainter
+    from viz.orbit import orbit
+
+    state = _state()
+    state.player.seek(state.player.position[1])   # the end: a hit, its marker and the ray
+    live = LivePainter(gl_context)
+    dl = state.drawlist()
+    live.render(dl, (320, 200))
+    made = live.solid.scratch.made
+    assert made >= 3   # the ray, its hidden part and the markers
+    for k in range(4):
+        dl.camera = orbit(dl.camera, 15.0, 0.0)
+        live.render(dl, (320, 200))
+        pixels = live.read()
+    assert live.solid.scratch.made == made
+    fresh = LivePainter(gl_context)   # the same frame from new buffers: the same picture
+    fresh.render(dl, (320, 200))
+    assert np.array_equal(fresh.read(), pixels)
+    fresh.close()
+    live.close()
+
+
+def test_scratch_buffers_are_written_over_and_grow_when_outgrown(gl_context):
+    from viz.gl.scratch import MIN_BYTES, Scratch
+    from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
+
+    program = gl_context.program(vertex_shader=VERTEX_2D, fragment_shader=FRAGMENT_2D)
+    other = gl_context.program(vertex_shader=VERTEX_2D, fragment_shader=FRAGMENT_2D)
+    layout = ("2f 4f", "in_pos", "in_color")
+    scratch = Scratch(gl_context)
+    rows = np.arange(18, dtype=np.float32).reshape(3, 6)
+    vao, count = scratch.vertex_array("a", program, rows, layout)
+    assert count == 3 and scratch.made == 1
+    again, count = scratch.vertex_array("a", program, rows[:2], layout)
+    assert again is vao and count == 2 and scratch.made == 1
+    assert np.frombuffer(scratch._slots["a"][0].read(), np.float32)[:12].tolist() == rows[:2].ravel().tolist()
+    big = np.ones((MIN_BYTES // 24 * 3, 6), np.float32)   # more than the first buffer holds
+    grown, count = scratch.vertex_array("a", program, big, layout)
+    assert grown is not vao and count == len(big) and scratch.made == 2
+    scratch.vertex_array("b", program, rows, layout)   # another use, another program: their own
+    scratch.vertex_array("a", other, rows, layout)
+    assert scratch.made == 4
+    empty, count = scratch.vertex_array("b", program, np.zeros((0, 6), np.float32), layout)
+    assert count == 0 and scratch.made == 4
+    scratch.release()
+    assert scratch._slots == {}
+    program.release()
+    other.release()
+
+
 def test_canvas_goes_live_while_the_camera_moves_and_still_once_it_rests(gl_context, monkeypatch):
     from viz.canvas import GL_UV, IMAGE_UV, Canvas
     from viz.view3d import orbit_view

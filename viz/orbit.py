@@ -22,6 +22,7 @@ import math
 import numpy as np
 
 from raycaster.camera import Camera, construct_ray_through_pixel
+from raycaster.primitives.base import cross3
 
 #: Degrees the view turns per pixel of mouse drag.
 DEGREES_PER_PIXEL = 0.4
@@ -71,11 +72,11 @@ def frame(camera: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The unit ``(forward, right, up)`` of the image plane (as :meth:`raycaster.camera.Camera.frame`)."""
     eye, target, up, _ = parts(camera)
     forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, up)
+    right = cross3(forward, up)
     if np.linalg.norm(right) < 1e-12:   # looking along up: any right will do, as the renderer picks
-        right = np.cross(forward, [0.0, 0.0, 1.0] if abs(forward[2]) < 0.9 else [0.0, 1.0, 0.0])
+        right = cross3(forward, [0.0, 0.0, 1.0] if abs(forward[2]) < 0.9 else [0.0, 1.0, 0.0])
     right /= np.linalg.norm(right)
-    return forward, right, np.cross(right, forward)
+    return forward, right, cross3(right, forward)
 
 
 def orbit(camera: dict, yaw: float, pitch: float) -> dict:
@@ -91,9 +92,9 @@ def orbit(camera: dict, yaw: float, pitch: float) -> dict:
         raise ValueError(f"orbit angles must be finite, got yaw={yaw}, pitch={pitch}")
     offset = eye - target
     radius = float(np.linalg.norm(offset))
-    a = np.cross(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0])   # a, b, up: right-handed
+    a = cross3(up, [1.0, 0.0, 0.0] if abs(up[0]) < 0.9 else [0.0, 1.0, 0.0])   # a, b, up: right-handed
     a /= np.linalg.norm(a)
-    b = np.cross(up, a)
+    b = cross3(up, a)
     polar = math.acos(max(-1.0, min(1.0, float(np.dot(offset, up)) / radius)))
     azimuth = math.atan2(float(np.dot(offset, b)), float(np.dot(offset, a)))
     margin = math.radians(POLE_MARGIN)

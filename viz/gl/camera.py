@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from raycaster.primitives.base import cross3
 from viz.drawlist import DrawList
 from viz.layout import Layout
 
@@ -15,11 +16,11 @@ def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:
     """The ``(4, 4)`` view matrix of a camera at ``eye`` looking at ``target`` (``up`` fixed if parallel)."""
     f = target - eye
     f = f / (np.linalg.norm(f) or 1.0)
-    if np.linalg.norm(np.cross(f, up)) < 1e-6:
+    if np.linalg.norm(cross3(f, up)) < 1e-6:
         up = np.array([0.0, 0.0, 1.0]) if abs(f[2]) < 0.9 else np.array([0.0, 1.0, 0.0])
-    s = np.cross(f, up)
+    s = cross3(f, up)
     s /= np.linalg.norm(s)
-    t = np.cross(s, f)
+    t = cross3(s, f)
     m = np.eye(4)
     m[0, :3], m[1, :3], m[2, :3] = s, t, -f
     m[:3, 3] = -m[:3, :3] @ eye

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from raycaster.primitives.base import cross3
 from viz import style
 from viz.drawlist import DrawList
 from viz.gl.camera import Camera3D
@@ -85,7 +86,7 @@ def ray_lines(dl: DrawList, cam: Camera3D, unit: float, first_row: int) -> np.nd
         pieces = [(a, b) for a, b in ((0.0, s0), (s1, 1.0)) if b > a]
     for a, b in pieces:
         rows.add(origin + a * d, origin + b * d, rgba(style.RAY_COLOR), style.RAY_WIDTH * unit, 0.0)
-    side = np.cross(d, cam.eye - end)
+    side = cross3(d, cam.eye - end)
     if length > 0 and np.linalg.norm(side) > 0:   # an arrowhead in the plane facing the camera
         d, side = d / length, side / np.linalg.norm(side)
         head = min(style.ARROW_HEAD * unit / cam.pixels_per_unit(end), 0.3 * length)

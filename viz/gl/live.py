@@ -182,11 +182,11 @@ class LivePainter:
         self.culled = bool(meshes and meshes[0][1] is not None)
         x, y, w, h = cam.viewport
         placed = dataclasses.replace(cam, viewport=(x + frame[0], y + frame[1], w, h))
-        released = self.solid.draw_scene(placed, meshes, edges, boxes, ray) + spheres
-        released += self._markers(dl, cam, lay, frame)
+        self.solid.draw_scene(placed, meshes, edges, boxes, ray)
+        self._markers(dl, cam, lay, frame)
         if shown is not draw:
             ctx.copy_framebuffer(shown, draw)   # the MSAA resolve, on the GPU
-        for obj in released:
+        for obj in spheres:
             obj.release()
         ctx.disable(gl.DEPTH_TEST)
         ctx.scissor = None
@@ -208,13 +208,13 @@ class LivePainter:
         # The camera's near and far planes are fitted to the mesh's extreme corners, not to all 3m of them.
         return lay, mesh, camera_3d(dl if mesh is None else dataclasses.replace(dl, triangles=mesh.extremes), lay)
 
-    def _markers(self, dl: DrawList, cam: Camera3D, lay: Any, frame: tuple[int, int, int, int]) -> list:
+    def _markers(self, dl: DrawList, cam: Camera3D, lay: Any, frame: tuple[int, int, int, int]) -> None:
         """The ray's origin and the closest hit, flat on top (as the exporter draws them; no labels)."""
         batch = Batch()
         overlay(dl, cam, lay, batch, [])
         data = batch.data()
         if not len(data):
-            return []
+            return
         gl, ctx = self._gl, self.ctx
         ctx.disable(gl.DEPTH_TEST)
         ctx.viewport = frame
@@ -224,11 +224,9 @@ class LivePainter:
         right, top = min(lay.width, int(x1 + pad) + 1), min(lay.height, int(lay.height - y0 + pad) + 1)
         ctx.scissor = (frame[0] + left, frame[1] + bottom, max(0, right - left), max(0, top - bottom))
         self._flat["u_size"].value = (float(lay.width), float(lay.height))
-        vbo = ctx.buffer(data.tobytes())
-        vao = ctx.vertex_array(self._flat, [(vbo, "2f 4f", "in_pos", "in_color")])
-        vao.render(gl.TRIANGLES)
+        vao, rows = self.solid.scratch.vertex_array("markers", self._flat, data, ("2f 4f", "in_pos", "in_color"))
+        vao.render(gl.TRIANGLES, vertices=rows)
         ctx.scissor = frame
-        return [vao, vbo]
 
     def read(self) -> np.ndarray:
         """The last frame as ``(height, width, 4)`` uint8, top row first (tests and screenshots only)."""
@@ -263,3 +261,4 @@ class LivePainter:
             self._boxes = None
         self.solid.release_mesh()
         self.solid.boxes.release()
+        self.solid.scratch.release()

@@ -110,6 +110,8 @@ class FrameRenderer:
         if cached is not None and not self._own_ctx:
             cached[1].release()
         self._solid.forget()
+        if not self._own_ctx:
+            self._solid.scratch.release()
         if self._own_ctx:
             self.ctx.release()
 

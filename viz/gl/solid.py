@@ -24,6 +24,7 @@ from viz.drawlist import STATE_CODES, DrawList
 from viz.gl.camera import Camera3D
 from viz.gl.instanced import BoxBatch, BoxPainter
 from viz.gl.lines3d import box_names, lines
+from viz.gl.scratch import Scratch
 from viz.gl.shaders import FRAGMENT_LINE, FRAGMENT_MESH, GEOMETRY_LINE, VERTEX_LINE, VERTEX_MESH
 from viz.gl.tessellate import Batch, discs, marker, rgba
 from viz.gl.text import Text
@@ -103,6 +104,7 @@ class SolidPainter:
         self._line = ctx.program(vertex_shader=VERTEX_LINE, geometry_shader=GEOMETRY_LINE,
                                  fragment_shader=FRAGMENT_LINE)
         self.boxes = BoxPainter(ctx)
+        self.scratch = Scratch(ctx)   # the lines' buffers, written again each frame
         self._mesh_cache: tuple | None = None   # (triangles array, vbo of positions + normals)
 
     def mesh_vbo(self, triangles: np.ndarray) -> moderngl.Buffer:
@@ -158,12 +160,12 @@ class SolidPainter:
         frame_lines = lines(dl, cam, lay)
         box_names(dl, cam, lay, texts)
         boxes = self.boxes.batch(frame_lines.boxes)
-        released += self.draw_scene(cam, meshes, frame_lines.edges, boxes, frame_lines.ray)
+        self.draw_scene(cam, meshes, frame_lines.edges, boxes, frame_lines.ray)
         boxes.release()
         return released
 
     def draw_scene(self, cam: Camera3D, meshes: list[tuple[Any, str | None, float]], edges: np.ndarray,
-                   boxes: BoxBatch, ray: np.ndarray) -> list:
+                   boxes: BoxBatch, ray: np.ndarray) -> None:
         """The GL passes of a 3D frame, into the bound framebuffer inside ``cam.viewport``.
 
         ``meshes`` are, in drawing order, triples of a vertex array of
@@ -172,7 +174,7 @@ class SolidPainter:
         :mod:`viz.gl.closed`); and a depth bias towards the camera (0: none; clip
         space z per w, as the lines' ``u_bias``).  ``edges`` and
         ``ray`` rows of :class:`FrameLines`; ``boxes`` the frame's boxes.
-        Returns the line buffers made for this frame, to release once it is drawn.
+        The lines go through :attr:`scratch`'s buffers: nothing to release after.
         """
         gl, ctx = self._gl, self.ctx
         ctx.viewport = cam.viewport
@@ -196,25 +198,22 @@ class SolidPainter:
         self._line["u_viewport"].value = (float(cam.viewport[2]), float(cam.viewport[3]))
         self._line["u_bias"].value = 0.0
         ctx.depth_func = "<="
-        released = self._wide(edges)
+        self._wide("edges", edges)
         self.boxes.draw(boxes, mvp, cam.viewport)
-        released += self._wide(ray)
+        self._wide("ray", ray)
         if len(ray):   # the part of the ray hidden behind surfaces: faint and dashed
             hidden = ray.copy()
             hidden[:, 6] *= HIDDEN_RAY_FADE
             hidden[:, 8] = 1.0
             ctx.depth_func = ">"
             self._line["u_bias"].value = 1e-3
-            released += self._wide(hidden)
+            self._wide("hidden ray", hidden)
         ctx.depth_func = "<"
         ctx.scissor = None
-        return released
 
-    def _wide(self, data: np.ndarray) -> list[Any]:
-        """Draw wide-line rows ``data`` with the line program as it is set up; the buffers made."""
+    def _wide(self, use: str, data: np.ndarray) -> None:
+        """Draw wide-line rows ``data`` with the line program as it is set up, through the ``use`` buffer."""
         if not len(data):
-            return []
-        vbo = self.ctx.buffer(np.ascontiguousarray(data, dtype=np.float32).tobytes())
-        vao = self.ctx.vertex_array(self._line, [(vbo, *LINE_FORMAT)])
-        vao.render(self._gl.LINES)
-        return [vao, vbo]
+            return
+        vao, rows = self.scratch.vertex_array(use, self._line, data, LINE_FORMAT)
+        vao.render(self._gl.LINES, vertices=rows)

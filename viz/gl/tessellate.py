@@ -9,6 +9,8 @@ corners of its triangles as an ``(3k, 2)`` float array, ready for a
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 
 from viz import style
@@ -58,12 +60,20 @@ def discs(centers: np.ndarray, radius: float, segments: int | None = None) -> np
         Triangles per disc; by default more for bigger discs (8 to 96).
     """
     centers = np.asarray(centers, dtype=float).reshape(-1, 2)
-    n = segments or int(np.clip(radius * 2.0, 8, 96))
-    angles = np.linspace(0.0, 2 * np.pi, n + 1)
-    ring = radius * np.column_stack([np.cos(angles), np.sin(angles)])
+    n = segments or int(min(max(radius * 2.0, 8), 96))
+    ring = radius * _unit_ring(n)
     c = np.broadcast_to(centers[:, None, :], (len(centers), n, 2))
     tris = np.stack([c, centers[:, None, :] + ring[None, :-1], centers[:, None, :] + ring[None, 1:]], axis=2)
     return tris.reshape(-1, 2)
+
+
+@lru_cache(maxsize=128)
+def _unit_ring(n: int) -> np.ndarray:
+    """``n + 1`` points round the unit circle, the first repeated last (read-only: shared)."""
+    angles = np.linspace(0.0, 2 * np.pi, n + 1)
+    ring = np.column_stack([np.cos(angles), np.sin(angles)])
+    ring.flags.writeable = False
+    return ring
 
 
 def circle_points(center: np.ndarray, radius: float) -> np.ndarray:
