@@ -22,12 +22,14 @@ every frame is a live frame (:class:`viz.gl.live.LivePainter`).  Two ways:
     the mesh is simplified while the camera moves; ``--full-mesh`` draws
     every triangle); the frame interval, and the part of it spent drawing the
     canvas, timed on one frame in ``SAMPLE_EVERY`` with a ``glFinish`` after
-    it (which the viewer itself does not do).
+    it (which the viewer itself does not do).  A 2-core VM's runs vary by
+    +-15%: ``--runs N`` opens N fresh windows one after another (each in a
+    child process) and reports each run and their median.
 
 ::
 
     .venv/bin/python benchmarks/viewer_fps.py [--seconds 3] [--json]
-    xvfb-run -a -s "-screen 0 1920x1080x24" .venv/bin/python benchmarks/viewer_fps.py --window [--full-mesh]
+    xvfb-run -a -s "-screen 0 1920x1080x24" .venv/bin/python benchmarks/viewer_fps.py --window [--full-mesh] [--runs 5]
 
 Not a test: it measures and reports, it asserts nothing.
 """
@@ -37,6 +39,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import subprocess
 import sys
 import tempfile
 import time
@@ -221,6 +224,21 @@ def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, f
         "triangles drawn": seen.get("triangles drawn")}}
 
 
+def window_runs(argv: list[str], runs: int) -> dict[str, dict[str, Any]]:
+    """``--window`` ``runs`` times, each in a fresh process (and window): every run, and the median run."""
+    results: dict[str, dict[str, Any]] = {}
+    for k in range(runs):
+        child = subprocess.run([sys.executable, __file__, *argv, "--json"], capture_output=True, text=True)
+        if child.returncode != 0:
+            raise SystemExit(child.stderr.strip().splitlines()[-1] if child.stderr.strip() else
+                             f"viewer_fps: run {k + 1} failed")
+        (result,) = json.loads(child.stdout)["results"].values()
+        results[f"window 1280x800, run {k + 1} of {runs}"] = result
+    middle = sorted(results.values(), key=lambda r: r["fps"])[(runs - 1) // 2]
+    results["window 1280x800, the median run"] = dict(middle)
+    return results
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     where = parser.add_mutually_exclusive_group()
@@ -231,10 +249,23 @@ def main() -> None:
     parser.add_argument("--source", help="a 3D lesson or mesh file instead of the torus (as `rayviz show` opens it)")
     parser.add_argument("--full-mesh", action="store_true",
                         help="--window: every triangle while the camera moves, even on a software renderer")
+    parser.add_argument("--runs", type=int, default=1, help="--window: this many fresh windows, and their median")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
     if not args.seconds > 0:
         raise SystemExit(f"viewer_fps: --seconds must be positive, got {args.seconds}")
+    if args.runs < 1 or (args.runs > 1 and not args.window):
+        raise SystemExit(f"viewer_fps: --runs needs --window and at least 1, got {args.runs}")
+    if args.runs > 1:
+        argv = [a for a in sys.argv[1:] if a != "--json"]
+        at = argv.index("--runs") if "--runs" in argv else None
+        argv = argv[:at] + argv[at + 2:] if at is not None else [a for a in argv if not a.startswith("--runs=")]
+        results = window_runs(argv, args.runs)
+        if args.json:
+            print(json.dumps({"results": results}, indent=2))
+        else:
+            report(results)
+        return
     if args.source:
         from viz.sources import open_source
 
@@ -255,6 +286,11 @@ def main() -> None:
     if args.json:
         print(json.dumps({"triangles": len(state.scene), "results": results}, indent=2))
         return
+    report(results)
+
+
+def report(results: dict[str, dict[str, Any]]) -> None:
+    """One line per configuration: frames per second, ms per frame, and what else it measured."""
     for name, r in results.items():
         extra = "".join(f", {k} {v:.1f}" if isinstance(v, float) else f", {k}: {v}" for k, v in r.items()
                         if k not in ("frames", "fps", "ms_mean", "ms_median"))
