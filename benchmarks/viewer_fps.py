@@ -257,9 +257,8 @@ def main() -> None:
     if args.runs < 1 or (args.runs > 1 and not args.window):
         raise SystemExit(f"viewer_fps: --runs needs --window and at least 1, got {args.runs}")
     if args.runs > 1:
-        argv = [a for a in sys.argv[1:] if a != "--json"]
-        at = argv.index("--runs") if "--runs" in argv else None
-        argv = argv[:at] + argv[at + 2:] if at is not None else [a for a in argv if not a.startswith("--runs=")]
+        argv = ["--window", "--seconds", str(args.seconds)] + (["--full-mesh"] if args.full_mesh else []) + \
+            (["--source", args.source] if args.source else [])
         results = window_runs(argv, args.runs)
         if args.json:
             print(json.dumps({"results": results}, indent=2))

@@ -110,10 +110,10 @@ class FrameRenderer:
         if cached is not None and not self._own_ctx:
             cached[1].release()
         self._solid.forget()
-        if not self._own_ctx:
-            self._solid.scratch.release()
         if self._own_ctx:
             self.ctx.release()
+        else:
+            self._solid.scratch.release()
 
     def __enter__(self) -> "FrameRenderer":
         return self
@@ -171,14 +171,12 @@ class FrameRenderer:
         ctx.viewport = (0, 0, width, height)
         ctx.disable(gl.DEPTH_TEST)
         self._flat["u_size"].value = (float(width), float(height))
-        for part, scissor in ((scene, clip), (batch, None)):
+        for use, part, scissor in (("scene", scene, clip), ("legend", batch, None)):
             data = part.data()
             if len(data):
                 ctx.scissor = scissor
-                vbo = ctx.buffer(data.tobytes())
-                vao = ctx.vertex_array(self._flat, [(vbo, "2f 4f", "in_pos", "in_color")])
-                vao.render(gl.TRIANGLES)
-                released += [vao, vbo]
+                vao, rows = self._solid.scratch.vertex_array(use, self._flat, data, ("2f 4f", "in_pos", "in_color"))
+                vao.render(gl.TRIANGLES, vertices=rows)
         ctx.scissor = None
         ctx.copy_framebuffer(plain, msaa)
         pixels = np.frombuffer(plain.read(components=4, alignment=1), dtype=np.uint8)
