@@ -1,7 +1,8 @@
 """The edge cases of design.md, for every structure and every build variant.
 
-Each test compares the structure's answer with the naive loop's
-(:func:`strategies.assert_same_hit`) on a small hand-made scene and a fixed,
+Each test compares the structure's answer with an independent brute force
+written here from the primitives' own ``intersect`` (:func:`brute_force`,
+through :func:`strategies.assert_same_hit`) on a small hand-made scene and a fixed,
 deterministic set of rays aimed at the awkward places: exact zeros, flat boxes,
 box faces and corners, shared edges and vertices, split planes, cell
 boundaries, and the extremes of scale.  Nothing here may hang: every call
@@ -10,10 +11,12 @@ must return (pytest would time out otherwise); there are no timing asserts.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
 import math
 import warnings
 from functools import lru_cache
+from typing import Callable, NamedTuple
 
 import numpy as np
 import pytest
@@ -21,11 +24,10 @@ import pytest
 from raycaster import Circle, EventKind, Polygon, Ray, Scene, Segment, Sphere, Triangle, build
 from raycaster.structures import kinds, structure_class
 
-from strategies import assert_same_hit
+from strategies import assert_same_hit, scale_of
 
-CASES = [(k, p) for k in kinds() for p in structure_class(k).variants]
-IDS = [f"{k}-{'-'.join(f'{n}={v}' for n, v in p.items()) or 'default'}" for k, p in CASES]
-parametrize_structures = pytest.mark.parametrize("kind,params", CASES, ids=IDS)
+#: One test item per structure; each runs every build variant of it (``structure_class(kind).variants``).
+parametrize_structures = pytest.mark.parametrize("kind", kinds())
 
 RNG_SEED = 20240611
 
@@ -83,11 +85,35 @@ def face_centres(lo, hi) -> list[np.ndarray]:
     return out
 
 
+class Answer(NamedTuple):
+    """The oracle's answer to one ray: what :func:`strategies.assert_same_hit` reads of a hit."""
+
+    t: float
+    primitive: int
+    label: str | None
+
+
+def brute_force(scene: Scene, ray: Ray) -> Answer | None:
+    """The closest hit by the primitives' own tests, ties to the smaller index.
+
+    The oracle of every structure here, ``naive`` included: it asks each
+    primitive's ``intersect`` and keeps the smallest ``t``; a later primitive
+    at the same ``t`` does not replace an earlier one.  It shares no code with
+    the structures (no ``Structure``, no ``Hit``, no ``closer``).
+    """
+    best: Answer | None = None
+    for index, primitive in enumerate(scene.primitives):
+        found = primitive.intersect(ray)
+        if found is not None and (best is None or found.t < best.t):
+            best = Answer(float(found.t), index, primitive.label)
+    return best
+
+
 @lru_cache(maxsize=None)
-def naive_answers(scene_name: str) -> tuple[Scene, tuple[Ray, ...], tuple]:
+def oracle_answers(scene_name: str) -> tuple[Scene, tuple[Ray, ...], tuple[Answer | None, ...]]:
+    """The named case's scene, its rays and the brute force's answer to each."""
     scene, rays = SCENES[scene_name]()
-    naive = build("naive", scene)
-    return scene, tuple(rays), tuple(naive.intersect(r) for r in rays)
+    return scene, tuple(rays), tuple(brute_force(scene, r) for r in rays)
 
 
 _BUILT: dict[tuple[str, str, int], object] = {}
@@ -101,29 +127,72 @@ def built(kind: str, params: dict, scene: Scene):
     return _BUILT[key][0]
 
 
-def check(kind: str, params: dict, scene_name: str, *, strict: bool = False, exact_ties: bool = False,
+def variants(kind: str) -> tuple[dict, ...]:
+    """Every build variant of the structure ``kind`` (its default first)."""
+    return structure_class(kind).variants
+
+
+def for_every_variant(kind: str, test: Callable[[dict], None]) -> None:
+    """Run ``test(params)`` for every variant of ``kind`` and report every variant that fails.
+
+    An assertion failing in one variant does not hide the others: the test
+    fails once, listing each failing variant's first failure.  Any other
+    exception is raised at once, with a note naming the variant.
+    """
+    failures = []
+    for params in variants(kind):
+        try:
+            test(params)
+        except AssertionError as failure:
+            failures.append(f"{kind} {params}: {failure}")
+        except Exception as error:
+            error.add_note(f"in {kind} {params}")
+            raise
+    assert not failures, "\n".join(failures)
+
+
+def same_hit(scene: Scene, scale: float, ray: Ray, got, want: Answer | None, where: Callable[[], str]) -> None:
+    """:func:`strategies.assert_same_hit`, with a fast path for the usual case (a miss and a miss, or
+    the same primitive at a close ``t``); ``where`` is only made for a message."""
+    if want is None and got is None:
+        return
+    if want is not None and got is not None and got.primitive == want.primitive:
+        tol = 1e-9 * scale * max(1.0, float(np.max(np.abs(ray.direction))))
+        if math.isclose(got.t, want.t, rel_tol=1e-9, abs_tol=tol):
+            return
+    assert_same_hit(scene, ray, got, want, where())
+
+
+def check(kind: str, scene_name: str, *, strict: bool = False, exact_ties: bool = False,
           must_hit: bool = False) -> None:
-    """The structure answers every ray of the named case like naive does.
+    """Every variant of the structure answers every ray of the named case like the brute force does.
 
     ``strict``: no floating-point exception or warning may happen (``1/0``,
     ``0 * inf``).  ``exact_ties``: on exact ties the smaller primitive index
-    wins, as in naive.  ``must_hit``: every ray is known to hit something.
+    wins, as in the brute force.  ``must_hit``: every ray is known to hit something.
     """
-    scene, rays, expected = naive_answers(scene_name)
-    structure = built(kind, params, scene)
-    for ray, want in zip(rays, expected):
-        where = f"{kind} {params} on {scene_name}, ray {ray.to_dict()}"
-        if must_hit:
-            assert want is not None, f"naive has a gap: {where}"
-        if strict:
-            with np.errstate(all="raise"), warnings.catch_warnings():
+    scene, rays, expected = oracle_answers(scene_name)
+    if must_hit:
+        gaps = [ray.to_dict() for ray, want in zip(rays, expected) if want is None]
+        assert not gaps, f"the brute force has a gap on {scene_name}: {gaps[:3]}"
+    scale = scale_of(scene)
+
+    def one(params: dict) -> None:
+        structure = built(kind, params, scene)
+        with contextlib.ExitStack() as guard:
+            if strict:
+                guard.enter_context(np.errstate(all="raise"))
+                guard.enter_context(warnings.catch_warnings())
                 warnings.simplefilter("error")
-                got = structure.intersect(ray)
-        else:
-            got = structure.intersect(ray)
-        assert_same_hit(scene, ray, got, want, where)
-        if exact_ties and want is not None:
-            assert got.primitive == want.primitive, f"{where}: tie went to {got.label}, not {want.label}"
+            answers = [structure.intersect(ray) for ray in rays]
+        for ray, got, want in zip(rays, answers, expected):
+            def where() -> str:
+                return f"{kind} {params} on {scene_name}, ray {ray.to_dict()}"
+            same_hit(scene, scale, ray, got, want, where)
+            if exact_ties and want is not None:
+                assert got.primitive == want.primitive, f"{where()}: tie went to {got.label}, not {want.label}"
+
+    for_every_variant(kind, one)
 
 
 # Scenes ----------------------------------------------------------------------
@@ -414,10 +483,9 @@ def scaled(dim: int, factor: float):
 
 def t_intervals(dim: int):
     scene, rays = (flat_boxes_2d if dim == 2 else flat_boxes_3d)()
-    naive = built("naive", {}, scene)
     out = []
     for ray in rays[::2]:
-        hit = naive.intersect(ray)
+        hit = brute_force(scene, ray)
         if hit is None:
             out.append(make_ray(ray.origin, ray.direction, t_min=0.5, t_max=3.0))
             continue
@@ -450,151 +518,218 @@ SCENES = {
 # The edge cases ------------------------------------------------------------------
 
 @parametrize_structures
-def test_axis_parallel_rays_with_signed_zero_components(kind, params):
+def test_axis_parallel_rays_with_signed_zero_components(kind):
     # No 1/0, no 0 * inf = nan: any floating-point exception or warning fails.
-    check(kind, params, "axis-parallel-2d", strict=True)
-    check(kind, params, "axis-parallel-3d", strict=True)
+    check(kind, "axis-parallel-2d", strict=True)
+    check(kind, "axis-parallel-3d", strict=True)
 
 
 @parametrize_structures
-def test_flat_boxes(kind, params):
+def test_flat_boxes(kind):
     # Axis-aligned segments (2D) and triangles (3D) have singular boxes.
-    check(kind, params, "flat-boxes-2d")
-    check(kind, params, "flat-boxes-3d")
+    check(kind, "flat-boxes-2d")
+    check(kind, "flat-boxes-3d")
+
+
+#: Rays along the flat boxes of ``flat_scene_2d`` and what they hit, worked out by hand:
+#: ``(origin, direction, t, primitive)``.  A ray running along a segment hits it
+#: where it first touches it; at a shared end the smaller index wins.
+ALONG_2D = [
+    ((-2, -1), (1, 0), 1.0, 6),   # the end (-1, -1) of the diagonal segment, before segment 1's end
+    ((-2, 0), (1, 0), 2.0, 0),    # along segment 0, from (0, 0): segments 0 and 6 meet there
+    ((-2, 1), (1, 0), 1.5, 5),    # the circle's left side
+    ((-2, 2), (1, 0), 2.0, 3),    # along segment 3, from (0, 2)
+    ((0, -2), (0, 1), 2.0, 0),    # up through (0, 0): segments 0 and 6 again
+    ((1, -2), (0, 1), 1.0, 1),    # along segment 1, from (1, -1)
+    ((2, -2), (0, 1), 2.0, 0),    # the end (2, 0) of segment 0
+    ((3, -2), (0, 1), 2.0, 2),    # along segment 2, from (3, 0)
+]
 
 
 @parametrize_structures
-def test_origin_inside_a_box_or_cell(kind, params):
-    check(kind, params, "origin-inside-2d", strict=True)
-    check(kind, params, "origin-inside-3d", strict=True)
+def test_rays_along_segments_hit_where_they_first_touch(kind):
+    scene = flat_scene_2d()
+    rays = [Ray(o, d) for o, d, _, _ in ALONG_2D]
+    for ray, (_, _, t, primitive) in zip(rays, ALONG_2D):   # the oracle agrees with the hand-worked answer
+        want = brute_force(scene, ray)
+        assert want is not None and want.primitive == primitive and math.isclose(want.t, t), (ray, want)
+
+    def one(params: dict) -> None:
+        structure = built(kind, params, scene)
+        for ray, (_, _, t, primitive) in zip(rays, ALONG_2D):
+            hit = structure.intersect(ray)
+            assert hit is not None and hit.primitive == primitive and math.isclose(hit.t, t, rel_tol=1e-12), (
+                f"ray {ray.to_dict()}: {hit and (hit.label, hit.t)}, not {scene[primitive].label} at t = {t}")
+            assert np.allclose(hit.point, ray.at(t))
+
+    for_every_variant(kind, one)
 
 
 @parametrize_structures
-def test_origin_on_a_face(kind, params):
-    check(kind, params, "origin-face-2d", strict=True)
-    check(kind, params, "origin-face-3d", strict=True)
+def test_origin_inside_a_box_or_cell(kind):
+    check(kind, "origin-inside-2d", strict=True)
+    check(kind, "origin-inside-3d", strict=True)
 
 
 @parametrize_structures
-def test_origin_on_a_corner(kind, params):
-    check(kind, params, "origin-corner-2d", strict=True)
-    check(kind, params, "origin-corner-3d", strict=True)
+def test_origin_on_a_face(kind):
+    check(kind, "origin-face-2d", strict=True)
+    check(kind, "origin-face-3d", strict=True)
 
 
 @parametrize_structures
-def test_rays_through_shared_edges(kind, params):
-    # Never a gap: naive and the structure both find a hit on every ray.
-    check(kind, params, "shared-edges-2d", must_hit=True)
-    check(kind, params, "shared-edges-3d", must_hit=True)
+def test_origin_on_a_corner(kind):
+    check(kind, "origin-corner-2d", strict=True)
+    check(kind, "origin-corner-3d", strict=True)
+
+
+def assert_aimed_at_a_surface(scene_name: str, exactly: bool) -> None:
+    """Each ray of the case was aimed at a point on a primitive (``direction = target - origin``):
+    the oracle finds a hit at ``t <= 1``, and at ``t = 1``, the target, when ``exactly``."""
+    scene, rays, expected = oracle_answers(scene_name)
+    for ray, want in zip(rays, expected):
+        assert want is not None and want.t <= 1 + 1e-12, f"{scene_name}: ray {ray.to_dict()} found {want}"
+        if exactly:
+            assert math.isclose(want.t, 1.0, rel_tol=1e-12), f"{scene_name}: ray {ray.to_dict()} found {want}"
 
 
 @parametrize_structures
-def test_rays_through_a_shared_vertex(kind, params):
-    check(kind, params, "shared-vertices-2d", must_hit=True)
-    check(kind, params, "shared-vertices-3d", must_hit=True)
+def test_rays_through_shared_edges(kind):
+    # Never a gap: the brute force and the structure both find a hit on every ray.
+    check(kind, "shared-edges-2d", must_hit=True)
+    check(kind, "shared-edges-3d", must_hit=True)
+    assert_aimed_at_a_surface("shared-edges-2d", exactly=False)   # the polyline may come first
+    assert_aimed_at_a_surface("shared-edges-3d", exactly=True)    # one plane: the target itself
 
 
 @parametrize_structures
-def test_rays_inside_a_triangles_plane(kind, params):
-    check(kind, params, "in-plane")
-    scene, rays, _ = naive_answers("in-plane")
-    structure = build(kind, scene, **params)
-    for ray in rays:
-        hit = structure.intersect(ray)
-        assert hit is None or hit.primitive == 2, f"{kind} {params}: in-plane ray {ray.to_dict()} hit {hit.label}"
+def test_rays_through_a_shared_vertex(kind):
+    check(kind, "shared-vertices-2d", must_hit=True)
+    check(kind, "shared-vertices-3d", must_hit=True)
+    assert_aimed_at_a_surface("shared-vertices-2d", exactly=False)
+    assert_aimed_at_a_surface("shared-vertices-3d", exactly=True)
 
 
 @parametrize_structures
-def test_rays_parallel_to_a_triangles_plane(kind, params):
-    check(kind, params, "parallel-to-plane")
+def test_rays_inside_a_triangles_plane(kind):
+    check(kind, "in-plane")
+    scene, rays, _ = oracle_answers("in-plane")
+
+    def one(params: dict) -> None:
+        structure = built(kind, params, scene)
+        for ray in rays:
+            hit = structure.intersect(ray)
+            assert hit is None or hit.primitive == 2, f"in-plane ray {ray.to_dict()} hit {hit.label}"
+
+    for_every_variant(kind, one)
 
 
 @parametrize_structures
-def test_zero_area_and_needle_triangles(kind, params):
-    check(kind, params, "degenerate-triangles")
-    scene, rays, expected = naive_answers("degenerate-triangles")
+def test_rays_parallel_to_a_triangles_plane(kind):
+    check(kind, "parallel-to-plane")
+
+
+@parametrize_structures
+def test_zero_area_and_needle_triangles(kind):
+    check(kind, "degenerate-triangles")
+    scene, rays, expected = oracle_answers("degenerate-triangles")
     assert sum(h is not None for h in expected) > len(rays) // 2  # the needles are really hit
 
 
 @parametrize_structures
-def test_duplicate_and_coincident_primitives(kind, params):
-    # Exact duplicates tie exactly: the smaller index wins, as in naive.
-    check(kind, params, "duplicates-2d", exact_ties=True)
-    check(kind, params, "duplicates-3d", exact_ties=True)
+def test_duplicate_and_coincident_primitives(kind):
+    # Exact duplicates tie exactly: the smaller index wins, as in the brute force.
+    check(kind, "duplicates-2d", exact_ties=True)
+    check(kind, "duplicates-3d", exact_ties=True)
 
 
 @parametrize_structures
-def test_all_primitives_identical(kind, params):
-    check(kind, params, "identical-2d", exact_ties=True)
-    check(kind, params, "identical-3d", exact_ties=True)
-    scene, _, expected = naive_answers("identical-3d")
-    assert all(h is None or h.primitive == 0 for h in expected)
+def test_all_primitives_identical(kind):
+    check(kind, "identical-2d", exact_ties=True)
+    check(kind, "identical-3d", exact_ties=True)
+    for name in ("identical-2d", "identical-3d"):
+        scene, _, expected = oracle_answers(name)
+        assert all(h is None or h.primitive == 0 for h in expected)
+        assert any(h is not None for h in expected)
 
 
 @parametrize_structures
-def test_primitives_straddling_split_planes(kind, params):
-    check(kind, params, "straddling-2d")
-    check(kind, params, "straddling-3d")
+def test_primitives_straddling_split_planes(kind):
+    check(kind, "straddling-2d")
+    check(kind, "straddling-3d")
 
 
 @parametrize_structures
-def test_rays_starting_on_cell_boundaries_and_leaving_through_corners(kind, params):
-    check(kind, params, "cell-boundaries-2d")
-    check(kind, params, "cell-boundaries-3d")
+def test_rays_starting_on_cell_boundaries_and_leaving_through_corners(kind):
+    check(kind, "cell-boundaries-2d")
+    check(kind, "cell-boundaries-3d")
 
 
 @parametrize_structures
-@pytest.mark.parametrize("dim", [2, 3])
-def test_empty_scene(kind, params, dim):
+def test_empty_scene(kind):
     scene = Scene([])
-    structure = build(kind, scene, **params)
-    for ray in (Ray([0.0] * dim, [1.0] + [0.0] * (dim - 1)), Ray([1.0] * dim, [-1.0] * dim),
-                Ray([0.0] * dim, [-0.0] * (dim - 1) + [1.0])):
-        assert structure.intersect(ray) is None
-        trace = structure.trace(ray)
-        assert trace.hit is None
-        assert trace.events and trace.events[-1].kind is EventKind.DONE
-        assert trace.events[-1].data.get("hit") is None
+
+    def one(params: dict) -> None:
+        structure = build(kind, scene, **params)
+        for dim in (2, 3):
+            for ray in (Ray([0.0] * dim, [1.0] + [0.0] * (dim - 1)), Ray([1.0] * dim, [-1.0] * dim),
+                        Ray([0.0] * dim, [-0.0] * (dim - 1) + [1.0])):
+                assert structure.intersect(ray) is None
+                trace = structure.trace(ray)
+                assert trace.hit is None
+                assert trace.events and trace.events[-1].kind is EventKind.DONE
+                assert trace.events[-1].data.get("hit") is None
+
+    for_every_variant(kind, one)
 
 
 @parametrize_structures
-@pytest.mark.parametrize("dim", [2, 3])
-def test_one_primitive(kind, params, dim):
-    scenes, rays = single(dim)
-    for scene in scenes:
-        naive, structure = build("naive", scene), build(kind, scene, **params)
-        for ray in rays:
-            assert_same_hit(scene, ray, structure.intersect(ray), naive.intersect(ray),
-                            f"{kind} {params} on {scene.to_dict()}")
-        trace = structure.trace(rays[0])
-        assert trace.events[-1].kind is EventKind.DONE
+def test_one_primitive(kind):
+    cases = [(scene, rays, [brute_force(scene, r) for r in rays]) for scenes, rays in
+             (single(2), single(3)) for scene in scenes]
+    assert all(any(a is not None for a in answers) for _, _, answers in cases)   # each is hit by some ray
+
+    def one(params: dict) -> None:
+        for scene, rays, answers in cases:
+            structure = build(kind, scene, **params)
+            for ray, want in zip(rays, answers):
+                assert_same_hit(scene, ray, structure.intersect(ray), want, f"{kind} {params} on {scene.to_dict()}")
+            trace = structure.trace(rays[0])
+            assert trace.events[-1].kind is EventKind.DONE
+
+    for_every_variant(kind, one)
 
 
 @parametrize_structures
-def test_huge_coordinates(kind, params):
-    check(kind, params, "huge-2d")
-    check(kind, params, "huge-3d")
+def test_huge_coordinates(kind):
+    check(kind, "huge-2d")
+    check(kind, "huge-3d")
 
 
 @parametrize_structures
-def test_tiny_coordinates(kind, params):
-    check(kind, params, "tiny-2d")
-    check(kind, params, "tiny-3d")
+def test_tiny_coordinates(kind):
+    check(kind, "tiny-2d")
+    check(kind, "tiny-3d")
 
 
 @parametrize_structures
-def test_t_min_and_t_max_are_respected(kind, params):
-    check(kind, params, "t-interval-2d")
-    check(kind, params, "t-interval-3d")
-    scene, rays, expected = naive_answers("t-interval-3d")
-    for ray, hit in zip(rays, expected):
-        assert hit is None or ray.t_min <= hit.t <= ray.t_max
+def test_t_min_and_t_max_are_respected(kind):
+    check(kind, "t-interval-2d")
+    check(kind, "t-interval-3d")
+    for name in ("t-interval-2d", "t-interval-3d"):
+        scene, rays, expected = oracle_answers(name)
+        for ray, hit in zip(rays, expected):
+            assert hit is None or ray.t_min <= hit.t <= ray.t_max
+        assert any(hit is not None for hit in expected) and any(hit is None for hit in expected)
 
 
 @parametrize_structures
-def test_ray_of_the_wrong_dimension_raises(kind, params):
-    for scene, ray in ((flat_scene_3d(), Ray([0.0, 0.0], [1.0, 0.0])),
-                       (flat_scene_2d(), Ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]))):
-        structure = built(kind, params, scene)
-        with pytest.raises(ValueError, match="cannot be cast"):
-            structure.intersect(ray)
+def test_ray_of_the_wrong_dimension_raises(kind):
+    def one(params: dict) -> None:
+        for scene, ray in ((flat_scene_3d(), Ray([0.0, 0.0], [1.0, 0.0])),
+                           (flat_scene_2d(), Ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]))):
+            structure = built(kind, params, scene)
+            with pytest.raises(ValueError, match="cannot be cast"):
+                structure.intersect(ray)
+
+    for_every_variant(kind, one)
