@@ -187,7 +187,7 @@ def check(kind: str, scene_name: str, *, strict: bool = False, exact_ties: bool 
             answers = [structure.intersect(ray) for ray in rays]
         for ray, got, want in zip(rays, answers, expected):
             def where() -> str:
-                return f"{kind} {params} on {scene_name}, ray {ray.to_dict()}"
+                return f"on {scene_name}, ray {ray.to_dict()}"
             same_hit(scene, scale, ray, got, want, where)
             if exact_ties and want is not None:
                 assert got.primitive == want.primitive, f"{where()}: tie went to {got.label}, not {want.label}"
@@ -693,7 +693,7 @@ def test_one_primitive(kind):
         for scene, rays, answers in cases:
             structure = build(kind, scene, **params)
             for ray, want in zip(rays, answers):
-                assert_same_hit(scene, ray, structure.intersect(ray), want, f"{kind} {params} on {scene.to_dict()}")
+                assert_same_hit(scene, ray, structure.intersect(ray), want, f"on {scene.to_dict()}")
             trace = structure.trace(rays[0])
             assert trace.events[-1].kind is EventKind.DONE
 
