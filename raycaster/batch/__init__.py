@@ -1,8 +1,12 @@
 """Vectorised traversals for whole images: the same answers and counters as the
 reference ``intersect``, ray for ray, many rays a call.
 
->>> from raycaster.batch import intersect_many, BatchResult   # doctest: +SKIP
->>> result = bvh.intersect_many(origins, directions)           # doctest: +SKIP
+>>> import numpy as np
+>>> from raycaster import Scene, Segment, build
+>>> bvh = build("bvh", Scene([Segment((1, -1), (1, 1)), Segment((2, -1), (2, 1))]))
+>>> result = bvh.intersect_many(np.zeros((3, 2)), [(1, 0), (1, 0.5), (-1, 0)], method="reference")
+>>> result.t.tolist(), result.primitive.tolist()   # a miss is t = inf, primitive -1
+([1.0, 1.0, inf], [0, 0, -1])
 
 The k-d tree and the BSP tree have theirs too (``kdtree.intersect_many``,
 ``bsp.intersect_many``: :mod:`raycaster.batch.kdtree`, :mod:`raycaster.batch.bsp`),
