@@ -34,6 +34,18 @@ def _state(max_depth: int = 64):
     return state
 
 
+def ink(pixels: np.ndarray, rect: tuple[int, int, int, int] | None = None) -> float:
+    """The share of the pixels (within ``rect``: x0, y0, x1, y1) that are not the white background.
+
+    Two frames that are the same because both are blank prove nothing: a
+    frame of the lesson's mesh and boxes inks about 15% of its 3D rectangle.
+    """
+    if rect is not None:
+        x0, y0, x1, y1 = rect
+        pixels = pixels[y0:y1, x0:x1]
+    return float((np.asarray(pixels)[..., :3] < 250).any(axis=-1).mean())
+
+
 @pytest.mark.parametrize("depth", [0, 1, 2, 3, 64])
 def test_one_instance_per_box_shown_at_the_depth_filter(depth):
     from viz.gl.instanced import box_instances, shown_volumes
@@ -106,6 +118,7 @@ def test_live_frame_is_the_exported_frame_without_the_text(gl_context):
     _, cam = live.render(dl, (720, 480))
     frame = live.read().astype(int)
     x0, y0, x1, y1 = cam.rect
+    assert ink(frame, cam.rect) > 0.05 and ink(still, cam.rect) > 0.05   # the same, and not for being blank
     difference = np.abs(frame[y0:y1, x0:x1] - still[y0:y1, x0:x1])
     assert difference.mean() < 0.5 and (difference.max(axis=2) > 48).mean() < 0.001
     assert live.culled   # even without the sphere's back faces
@@ -149,7 +162,7 @@ def test_the_ray_and_markers_reuse_their_buffers_from_frame_to_frame(gl_context)
         dl.camera = orbit(dl.camera, 15.0, 0.0)
         live.render(dl, (320, 200))
         pixels = live.read()
-    assert live.solid.scratch.made == made
+    assert live.solid.scratch.made == made and ink(pixels) > 0.05
     fresh = LivePainter(gl_context)   # the same frame from new buffers: the same picture
     fresh.render(dl, (320, 200))
     assert np.array_equal(fresh.read(), pixels)
@@ -224,6 +237,7 @@ def test_a_frame_drawn_into_a_window_framebuffer_is_the_texture_frame_at_its_pla
     live = LivePainter(gl_context)
     _, cam = live.render(dl, (320, 200))
     alone = live.read().astype(int)
+    assert ink(alone, cam.rect) > 0.05
     window = gl_context.framebuffer([gl_context.texture((640, 400), 4)], gl_context.depth_renderbuffer((640, 400)))
     window.clear(0.2, 0.1, 0.3, 1.0)
     texture, placed = live.render(dl, (320, 200), into=(window, (100, 50)))
@@ -299,6 +313,7 @@ def test_culling_back_faces_changes_no_pixel_and_stops_inside(gl_context):
     culled.render(dl, (640, 400))
     both.render(dl, (640, 400))
     assert culled.culled and not both.culled
+    assert ink(culled.read()) > 0.05
     difference = np.abs(culled.read().astype(int) - both.read().astype(int))
     assert difference.mean() < 0.05 and (difference.max(axis=2) > 48).mean() < 0.0005
     dl.camera = dolly(dl.camera, 40.0)   # the eye inside the sphere: every face may show
