@@ -170,6 +170,7 @@ def test_transparent_frame_over_white_matches_the_opaque_frame(renderer):
     clear = renderer.render(dl, SIZE, transparent=True)
     over_white = Image.alpha_composite(Image.new("RGBA", SIZE, (255, 255, 255, 255)), clear)
     difference = np.abs(np.asarray(over_white).astype(int) - opaque)[..., :3]
+    assert (opaque[..., :3] < 250).any(axis=-1).mean() > 0.01   # not equal for being blank
     assert difference.mean() < 0.5
     assert (difference.max(axis=-1) > 8).mean() < 0.001
 

@@ -127,6 +127,7 @@ def test_the_live_painter_draws_a_big_mesh_simplified_and_the_tested_triangles_e
     exact = int(np.isin(dl.triangle_states, codes).sum())
     assert exact > 0 and simpler._mesh.exact == exact
     a, b = whole.read().astype(int), simpler.read().astype(int)
+    assert (a[..., :3] < 250).any(axis=2).mean() > 0.05   # the torus is there: not the same for being blank
     assert np.abs(a - b).mean() < 4.0   # the same picture, near enough while it moves
     assert ((a[..., :3] < 250).any(axis=2) != (b[..., :3] < 250).any(axis=2)).mean() < 0.01   # same outline
     simpler.budget = None   # switched off: the full mesh again, uploaded once more

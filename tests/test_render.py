@@ -66,6 +66,7 @@ def test_batch_render_equals_reference_loop(sphere: Scene, ordering: bool) -> No
     batch = render(bvh, camera, 16, 12, progress=False)
     loop = ray_cast(camera, bvh, 16, 12)
     assert np.array_equal(batch.primitive, loop.primitive)
+    assert (loop.primitive >= 0).any() and (loop.primitive < 0).any()   # not equal for being all misses
     assert np.allclose(batch.t[np.isfinite(batch.t)], loop.t[np.isfinite(loop.t)], rtol=1e-12)
     for name in ("node_visits", "box_tests", "primitive_tests", "early_exits"):
         assert np.array_equal(batch.counters[name], loop.counters[name]), name

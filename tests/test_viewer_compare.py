@@ -123,6 +123,7 @@ def test_each_pane_counts_as_its_own_trace(session):
 
 def test_end_back_and_home_keep_the_panes_aligned(session):
     end, back, home = session["end"], session["back"], session["home"]
+    assert [p["kind"] for p in end] == [p["kind"] for p in back] == [p["kind"] for p in home] == KINDS
     longest = max(p["position"][1] for p in end)
     assert all(p["position"][0] == p["position"][1] and p["done"] for p in end)
     assert all(p["position"][0] == min(longest - 1, p["position"][1]) for p in back)
