@@ -64,32 +64,32 @@ def test_one_instance_per_box_shown_at_the_depth_filter(depth):
         {tuple(np.round(np.float32(v.lo), 5)) for v in by_node.values()}
 
 
-@pytest.mark.parametrize("stop", [8, None])   # part way down the tree; the end (with prunes and misses)
-def test_a_big_tree_shows_only_the_boxes_the_ray_touched(gl_context, stop):
+def test_a_big_tree_shows_only_the_boxes_the_ray_touched(gl_context):
     from viz import style
     from viz.gl.instanced import box_instances, shown_volumes
     from viz.gl.live import LivePainter
 
     state = _state()
-    state.player.seek(stop or state.player.position[1])
-    dl = state.drawlist()
-    assert shown_volumes(dl) is dl.volumes   # a small tree: every box
-    # What the ray touched, from the trace itself: the root and every node its events name so far.
-    events = state.player.trace.events[: state.player.step + 1]
-    touched = {0} | {e.node for e in events if e.node is not None}
-    assert len(touched) > 3
-    by_node = {v.node: v for v in dl.volumes}
-    quiet = [v for v in dl.volumes if v.node not in touched]   # untested or skipped: never near the ray
-    assert quiet and touched <= set(by_node)
-    dl.volumes = dl.volumes + quiet * (style.MAX_3D_QUIET_BOXES // len(quiet) + 1)   # now a big tree
-    shown = shown_volumes(dl)
-    assert sorted(v.node for v in shown) == sorted(touched)   # each touched box once, and nothing else
-    instances, _ = box_instances(shown, 1.0)
-    assert {tuple(r[:3]) for r in instances} == {tuple(np.float32(by_node[n].lo)) for n in touched}
-    live = LivePainter(gl_context)   # and what the live view actually draws: those boxes, in one call
-    calls = live.solid.boxes.draw_calls
-    live.render(dl, (320, 200))
-    assert live._boxes[2].count == len(touched) and live.solid.boxes.draw_calls == calls + 1
+    live = LivePainter(gl_context)
+    for stop in (8, state.player.position[1]):   # part way down the tree; the end (with prunes and misses)
+        state.player.seek(stop)
+        dl = state.drawlist()
+        assert shown_volumes(dl) is dl.volumes   # a small tree: every box
+        # What the ray touched, from the trace itself: the root and every node its events name so far.
+        events = state.player.trace.events[: state.player.step + 1]
+        touched = {0} | {e.node for e in events if e.node is not None}
+        assert len(touched) > 3
+        by_node = {v.node: v for v in dl.volumes}
+        quiet = [v for v in dl.volumes if v.node not in touched]   # untested or skipped: never near the ray
+        assert quiet and touched <= set(by_node)
+        dl.volumes = dl.volumes + quiet * (style.MAX_3D_QUIET_BOXES // len(quiet) + 1)   # now a big tree
+        shown = shown_volumes(dl)
+        assert sorted(v.node for v in shown) == sorted(touched), stop   # each touched box once, nothing else
+        instances, _ = box_instances(shown, 1.0)
+        assert {tuple(r[:3]) for r in instances} == {tuple(np.float32(by_node[n].lo)) for n in touched}
+        calls = live.solid.boxes.draw_calls   # and what the live view draws: those boxes, in one call
+        live.render(dl, (320, 200))
+        assert live._boxes[2].count == len(touched) and live.solid.boxes.draw_calls == calls + 1
     live.close()
 
 
