@@ -179,3 +179,15 @@ class Triangle(Primitive):
 
     def to_dict(self) -> dict[str, Any]:
         return {"kind": self.kind, "label": self.label, "vertices": self.vertices.tolist()}
+
+    # What the batch path reads (raycaster.batch.packing) ---------------------
+
+    @property
+    def scaled_normal(self) -> Vector:
+        """``(v2 - v1) x (v3 - v1)``, unnormalised, as :meth:`intersect_area` uses it (a copy)."""
+        return self._scaled_normal.copy()
+
+    @property
+    def double_area(self) -> float:
+        """``|(v2 - v1) x (v3 - v1)|``: twice the area, the weights' denominator."""
+        return float(self._double_area)

@@ -304,3 +304,10 @@ class Octree(Structure):
                 break
             best = self._traverse(ray, child, child_span, best, rec, line=26)
         return best
+
+    # What the batch path reads (raycaster.batch.octree) --------------------
+
+    @property
+    def padded_boxes(self) -> tuple[AABB, ...]:
+        """Each node's padded box, by node id: what rays are tested against (``nodes()`` shows the exact cells)."""
+        return tuple(self._boxes)
