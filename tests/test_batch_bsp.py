@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from raycaster import CountingRecorder, Ray, Scene, Sphere, Triangle, build, meshes
 from raycaster.batch import HAVE_NUMBA
-from raycaster.batch.bsp import compiled_path
+from raycaster.batch import compiled_path
 from raycaster.camera import Camera, primary_rays
 from raycaster.structures import structure_class
 

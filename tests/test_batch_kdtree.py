@@ -23,7 +23,7 @@ from hypothesis import strategies as st
 
 from raycaster import CountingRecorder, Ray, Scene, Sphere, Triangle, build, meshes
 from raycaster.batch import HAVE_NUMBA, BatchResult, reference_many
-from raycaster.batch.kdtree import compiled_path
+from raycaster.batch import compiled_path
 from raycaster.batch.result import check_rays
 from raycaster.camera import Camera, primary_rays
 from raycaster.structures import structure_class

@@ -1,25 +1,25 @@
 """Vectorised traversals for whole images: the same answers and counters as the
 reference ``intersect``, ray for ray, many rays a call.
 
->>> from raycaster.batch import intersect_many, BatchResult   # doctest: +SKIP
->>> result = bvh.intersect_many(origins, directions)           # doctest: +SKIP
+>>> result = structure.intersect_many(origins, directions)    # doctest: +SKIP
 
-The k-d tree and the BSP tree have theirs too (``kdtree.intersect_many``,
-``bsp.intersect_many``: :mod:`raycaster.batch.kdtree`, :mod:`raycaster.batch.bsp`),
-and so have the uniform grid and the octree (``grid.intersect_many``,
-``octree.intersect_many``: :mod:`raycaster.batch.grid`, :mod:`raycaster.batch.octree`).
-
-numba (the optional extra ``fast``) compiles the BVH's traversal; without it
-the same results come from the reference, one ray at a time.
+:meth:`Structure.intersect_many <raycaster.structures.base.Structure.intersect_many>`
+(documented there) calls the one driver, :func:`raycaster.batch.driver.intersect_many`.
+Each structure's module here supplies only its packed form and its compiled
+kernel (the contract: :mod:`raycaster.batch.packing`): :mod:`~raycaster.batch.naive`,
+:mod:`~raycaster.batch.bvh`, :mod:`~raycaster.batch.grid`, :mod:`~raycaster.batch.octree`,
+:mod:`~raycaster.batch.kdtree` and :mod:`~raycaster.batch.bsp`; importing this
+package registers them.  numba (the optional extra ``fast``) compiles the
+kernels; without it the same results come from the reference, one ray at a time.
 """
 
-from raycaster.batch.bsp import intersect_many as bsp_intersect_many
-from raycaster.batch.bvh import compiled_path, intersect_many, reference_many
-from raycaster.batch.grid import intersect_many as grid_intersect_many
+from raycaster.batch import bsp, bvh, grid, kdtree, naive, octree  # noqa: F401  (each registers its packer)
+from raycaster.batch.driver import compiled_path, intersect_many, reference_many
 from raycaster.batch.jit import HAVE_NUMBA
-from raycaster.batch.kdtree import intersect_many as kdtree_intersect_many
-from raycaster.batch.octree import intersect_many as octree_intersect_many
+from raycaster.batch.kernels import compiled_closer
+from raycaster.batch.memory import packed_bytes
+from raycaster.batch.packing import Packed, pack
 from raycaster.batch.result import BatchResult, check_rays
 
-__all__ = ["BatchResult", "HAVE_NUMBA", "bsp_intersect_many", "check_rays", "compiled_path", "grid_intersect_many",
-           "intersect_many", "kdtree_intersect_many", "octree_intersect_many", "reference_many"]
+__all__ = ["BatchResult", "HAVE_NUMBA", "Packed", "check_rays", "compiled_closer", "compiled_path",
+           "intersect_many", "pack", "packed_bytes", "reference_many"]

@@ -1,5 +1,6 @@
-"""Compiled pieces of the batch traversal: the slab test and the two triangle
-tests, written operation for operation as the reference computes them.
+"""Compiled pieces every batch kernel shares: a ray as a tuple, the closer-hit
+rule, the slab test and the two triangle tests, written operation for
+operation as the reference computes them.
 
 Every expression below mirrors one in :mod:`raycaster.geometry` or
 :mod:`raycaster.primitives.shapes3d` (same operands, same order), and every dot
@@ -7,12 +8,16 @@ product is :func:`dot3`, which rounds like ``np.dot`` does on this machine
 (:func:`raycaster.batch.jit.dot_mode`).  That is what makes a kernel's
 ``t``, hits and counters equal to the reference's, not merely close.
 
-Triangle rows of the packed table (see :mod:`raycaster.batch.pack`)::
+Triangle rows of the packed table (see :func:`raycaster.batch.packing.pack_triangles`)::
 
     0:3 v1   3:6 v2   6:9 v3   9:12 (v2 - v1) x (v3 - v1)   12:15 unit normal
     15 |(v2 - v1) x (v3 - v1)|   16 method (AREA or MOLLER)
 
 Edges (``v3 - v2``...) are subtracted on the fly, as the reference does.
+
+A ray is the tuple ``(ox, oy, oz, dx, dy, dz, ix, iy, iz, t_min, t_max, pad)``
+(:func:`ray_of`): origin, direction, ``1 / direction``, interval, and the slab
+test's rounding bound ``2 gamma(3)``.
 """
 
 from __future__ import annotations
@@ -21,10 +26,41 @@ import math
 
 import numpy as np
 
-from raycaster.batch.jit import fma, njit
+from raycaster.batch.jit import dot_mode, fma, njit
+from raycaster.geometry import gamma
+from raycaster.primitives.base import INSIDE_TOLERANCE, PARALLEL_TOLERANCE
 
 #: Kernel codes of the primitive tests.
 AREA, MOLLER = 0, 1
+
+
+def triangle_constants() -> tuple[float, float, float, bool]:
+    """What the kernels' triangle and slab tests take from the reference, in the order every
+    ``trace_many`` takes them: the parallel tolerance, the slab's rounding bound ``2 gamma(3)``,
+    the inside tolerance, and whether dot products are fused (:func:`raycaster.batch.jit.dot_mode`)."""
+    return PARALLEL_TOLERANCE, 2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma"
+
+
+@njit(inline="always")
+def compiled_closer(t: float, p: int, best_t: float, best_p: int) -> bool:
+    """The kernels' :func:`raycaster.hit.closer`: is the hit ``(t, p)`` closer than
+    the best so far ``(best_t, best_p)`` (``best_p < 0``: none yet)?  Nearer, or
+    as near with a smaller primitive index."""
+    return best_p < 0 or t < best_t or (t == best_t and p < best_p)
+
+
+@njit(inline="always")
+def ray_of(r: int, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray, t_mins: np.ndarray,
+           t_maxs: np.ndarray, pad: float) -> tuple:
+    """Ray ``r`` of the batch as the tuple every kernel reads (see the module's docstring)."""
+    return (origins[r, 0], origins[r, 1], origins[r, 2], directions[r, 0], directions[r, 1], directions[r, 2],
+            inverses[r, 0], inverses[r, 1], inverses[r, 2], t_mins[r], t_maxs[r], pad)
+
+
+@njit(inline="always")
+def parallel_of(ray: tuple, tolerance: float, fused: bool) -> float:
+    """``PARALLEL_TOLERANCE * sqrt(<v, v>)`` of the ray, as :class:`~raycaster.primitives.Triangle` computes it."""
+    return tolerance * math.sqrt(dot3(ray[3], ray[4], ray[5], ray[3], ray[4], ray[5], fused))
 
 
 @njit(inline="always")

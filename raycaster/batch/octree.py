@@ -1,33 +1,47 @@
-"""``octree.intersect_many(origins, directions)``: the octree's traversal for whole images.
+"""The octree for whole images: its packed form and its FindIntersection and Traverse, compiled.
 
-One call traces many rays and returns, per ray, what the reference
-``octree.intersect(ray, CountingRecorder())`` returns and counts: the same hit
-and the same node visits, box tests, primitive tests and early exits, ray for ray.
+The reference (:meth:`raycaster.structures.octree.Octree.intersect`) recurses,
+sharing one ``min_t`` between all calls.  Here the pending calls are entries
+``(cell, cell_t)`` on an explicit stack: a node's hit children are sorted front
+to back by ``cell_t`` (ties: child order), exactly as the reference sorts
+them, and pushed far to near, so the nearest is popped, and its whole subtree
+traversed, before the next sibling: the reference's order of calls.
 
-Two paths give those answers, as for the BVH (:mod:`raycaster.batch.bvh`):
+The bail-out ``if( min_t < cell_t[child_cell] ) break`` is checked as each
+entry is popped.  That prunes what the reference prunes: once it holds for a
+child, it holds for every later sibling too (their ``cell_t`` is no smaller
+and nothing is traversed between them, so ``min_t`` does not change), and the
+reference counts one early exit for each of them, as this does.
 
-- compiled (numba, the optional extra ``fast``) for scenes of 3D triangles:
-  an explicit stack emulating the reference's recursion
-  (:mod:`raycaster.batch.octree_traverse`), each ray on its own, across all cores;
-- otherwise the reference itself, one ray at a time.
+The counters are the reference's:
+
+- ``node_visits``: calls of Traverse (entries popped and not pruned);
+- ``box_tests``: every slab test, the root's included;
+- ``primitive_tests``: every ``Intersect( ray , shape )`` (leaves have no mailbox);
+- ``early_exits``: children skipped by the bail-out.
 """
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
-from raycaster.batch.dispatch import run, triangle_constants
-from raycaster.batch.pack import pack_triangles
-from raycaster.batch.result import BatchResult
+from raycaster.batch.jit import njit, prange
+from raycaster.batch.kernels import compiled_closer, parallel_of, ray_of, slab3, test_triangle, triangle_constants
+from raycaster.batch.packing import Answers, Packed, Rays, offsets, packer, rows_of
+from raycaster.batch.result import BOX_TESTS, EARLY_EXITS, NODE_VISITS, PRIMITIVE_TESTS
+
+if TYPE_CHECKING:
+    from raycaster.structures.octree import Octree
+
+__all__ = ["PackedOctree", "pack", "trace_many"]
 
 
 @dataclass(frozen=True, eq=False)
-class PackedOctree:
+class PackedOctree(Packed):
     """The arrays the octree kernel reads, taken from the built tree as it stands
     (its padded boxes, children and leaves), nodes in the tree's own breadth-first order.
 
@@ -64,78 +78,105 @@ class PackedOctree:
         """The tuple the kernel takes: ``(info, lo, hi, children, triangles, shapes)``."""
         return (self.info, self.lo, self.hi, self.children, self.triangles, self.shapes)
 
+    def trace(self, rays: Rays, answers: Answers) -> None:
+        """:func:`trace_many` of the rays (an empty scene has no root: every ray misses, counting nothing)."""
+        if len(self.info):
+            trace_many(self.arrays(), *rays, *triangle_constants(), self.stack, self.max_children, *answers)
 
-_CACHE: "weakref.WeakKeyDictionary[Any, PackedOctree]" = weakref.WeakKeyDictionary()
 
-
-def pack_octree(tree: Any) -> PackedOctree:
-    """The arrays of a 3D octree ``tree`` (cached per structure: a tree does not change once built)."""
-    packed = _CACHE.get(tree)
-    if packed is not None:
-        return packed
-    kids, prims, boxes = tree._children, tree._prims, tree._boxes
-    child_counts = np.array([len(c) for c in kids], dtype=np.int64)
-    prim_counts = np.array([len(p) for p in prims], dtype=np.int64)
-    child_start = np.concatenate([[0], np.cumsum(child_counts)]).astype(np.int64)
-    prim_start = np.concatenate([[0], np.cumsum(prim_counts)]).astype(np.int64)
-    info = np.empty((len(kids), 5), dtype=np.int64)
+@packer("octree", "octree traversal")
+def pack(tree: Octree) -> PackedOctree:
+    """The arrays of a built 3D :class:`~raycaster.structures.octree.Octree`, from its ``nodes()``
+    and its :attr:`~raycaster.structures.octree.Octree.padded_boxes`."""
+    nodes, boxes = tree.nodes(), tree.padded_boxes
+    child_start = offsets([len(n.children) for n in nodes])
+    prim_start = offsets([len(n.primitives) for n in nodes])
+    info = np.empty((len(nodes), 5), dtype=np.int64)
     info[:, 0], info[:, 1] = child_start[:-1], child_start[1:]
     info[:, 2], info[:, 3] = prim_start[:-1], prim_start[1:]
     info[:, 4] = [box.is_empty for box in boxes]
-    children = np.fromiter((c for cs in kids for c in cs), dtype=np.int64, count=int(child_start[-1]))
-    shapes = np.fromiter((p for ps in prims for p in ps), dtype=np.int64, count=int(prim_start[-1]))
-    widest = max(int(child_counts.max(initial=0)), 1)
+    children = np.fromiter((c for n in nodes for c in n.children), dtype=np.int64, count=int(child_start[-1]))
+    shapes = np.fromiter((p for n in nodes for p in n.primitives), dtype=np.int64, count=int(prim_start[-1]))
+    widest = max(int(np.diff(child_start).max(initial=0)), 1)
     # Each interior node popped pushes at most `widest` entries, one level down.
-    depth = max(tree._depth, default=0)
-    packed = PackedOctree(info, np.array([box.lo for box in boxes], dtype=np.float64).reshape(len(kids), 3),
-                          np.array([box.hi for box in boxes], dtype=np.float64).reshape(len(kids), 3), children,
-                          np.ascontiguousarray(pack_triangles(tree.scene)[shapes]), shapes,
-                          stack=1 + depth * widest, max_children=widest)
-    _CACHE[tree] = packed
-    return packed
+    depth = max((n.depth for n in nodes), default=0)
+    return PackedOctree(info, np.array([box.lo for box in boxes], dtype=np.float64).reshape(len(nodes), 3),
+                        np.array([box.hi for box in boxes], dtype=np.float64).reshape(len(nodes), 3), children,
+                        rows_of(tree.scene, shapes), shapes, stack=1 + depth * widest, max_children=widest)
 
 
-def intersect_many(tree: Any, origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike = 0.0,
-                   t_max: ArrayLike = np.inf, method: str = "auto") -> BatchResult:
-    """Trace many rays through an octree.
+@njit
+def trace_octree(pk: tuple, ray: tuple, parallel: float, inside: float, fused: bool, s_node: np.ndarray,
+                 s_t: np.ndarray, c_node: np.ndarray, c_t: np.ndarray) -> tuple[float, int, int, int, int, int]:
+    """FindIntersection( ray , tree ) for one ray.
 
-    Parameters
-    ----------
-    tree : Octree
-        A built :class:`~raycaster.structures.octree.Octree`.
-    origins, directions : (n, dim) array_like
-        One ray a row; directions need not be unit length, and must not be zero.
-    t_min, t_max : float or (n,) array_like
-        Each ray's parameter interval (default ``[0, inf]``).
-    method : {"auto", "compiled", "reference"}
-        ``"auto"`` takes the compiled kernel where it applies
-        (:func:`~raycaster.batch.dispatch.compiled_path`); ``"reference"`` loops over the rays in Python.
+    ``pk`` is :meth:`PackedOctree.arrays`; ``ray`` is
+    ``(ox, oy, oz, dx, dy, dz, ix, iy, iz, t_min, t_max, pad)``; ``s_*`` the
+    stack (a cell and its ``cell_t``), ``c_*`` scratch for one node's sorted
+    children.  Returns ``(t, primitive, node_visits, box_tests,
+    primitive_tests, early_exits)``; ``(inf, -1, ...)`` on a miss."""
+    info, lo, hi, children, tris, shapes = pk[0], pk[1], pk[2], pk[3], pk[4], pk[5]
+    visits, box_tests, tests, exits = 0, 1, 0, 0
+    best_t, best_p = np.inf, -1                             # { min_t , first_shape } = { inf , NULL }
+    ok, t_root = slab3(lo, hi, info, 0, ray)                # if( intersect( ray , tree.root.box ) )
+    if not ok:
+        return np.inf, -1, visits, box_tests, tests, exits
+    s_node[0], s_t[0], top = 0, t_root, 1                   # Traverse( ray , tree.root , min_t , first_shape )
+    while top > 0:
+        top -= 1
+        node, cell_t = s_node[top], s_t[top]
+        if best_p >= 0 and best_t < cell_t:                 # if( min_t < cell_t[child_cell] ) break
+            exits += 1
+            continue
+        visits += 1
+        if info[node, 0] == info[node, 1]:                  # if( node is a leaf )
+            for k in range(info[node, 2], info[node, 3]):   # foreach shape in node
+                shape = shapes[k]
+                tests += 1
+                t = test_triangle(tris, k, ray, parallel, inside, fused)   # t = Intersect( ray , shape )
+                if t == t and compiled_closer(t, shape, best_t, best_p):          # if( t < min_t )
+                    best_t, best_p = t, shape
+            continue
+        n = 0
+        for k in range(info[node, 0], info[node, 1]):       # foreach child_cell of node
+            child = children[k]
+            box_tests += 1
+            ok, t_box = slab3(lo, hi, info, child, ray)     # cell_t[child_cell] = intersect( ray , child_cell.box )
+            if ok:                                          # insert, keeping cell_t sorted (ties: child order)
+                m = n
+                while m > 0 and c_t[m - 1] > t_box:
+                    c_t[m], c_node[m] = c_t[m - 1], c_node[m - 1]
+                    m -= 1
+                c_t[m], c_node[m] = t_box, child
+                n += 1
+        for m in range(n - 1, -1, -1):                      # for each intersected child_cell, near first
+            s_node[top], s_t[top] = c_node[m], c_t[m]
+            top += 1
+    return (best_t if best_p >= 0 else np.inf), best_p, visits, box_tests, tests, exits
 
-    Returns
-    -------
-    BatchResult
-        ``t`` (inf on a miss), ``primitive`` (-1 on a miss) and the counters
-        (``cell_visits`` is zero, as the reference's is).
 
-    Raises
-    ------
-    ValueError
-        On a malformed ray (naming the first bad row) or an unknown ``method``.
-    """
-    return run(tree, origins, directions, t_min, t_max, method, "octree traversal",
-               lambda o, d, inverses, lo, hi: _compiled_many(tree, o, d, inverses, lo, hi))
+@njit(parallel=True)
+def trace_many(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray,
+               t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
+               fused: bool, stack: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
+               counts: np.ndarray) -> None:
+    """Trace every ray (rows of ``origins``/``directions``), in chunks across threads.
 
-
-def _compiled_many(tree: Any, o: np.ndarray, d: np.ndarray, inverses: np.ndarray, t_min: np.ndarray,
-                   t_max: np.ndarray) -> BatchResult:
-    from raycaster.batch.octree_traverse import trace_many
-
-    count = len(o)
-    t_out = np.full(count, np.inf)
-    p_out = np.full(count, -1, dtype=np.int64)
-    counts = np.zeros((count, 4), dtype=np.int64)
-    if count and len(tree.scene):        # an empty scene has no root: every ray misses, counting nothing
-        packed = pack_octree(tree)
-        trace_many(packed.arrays(), o, d, inverses, t_min, t_max, *triangle_constants(),
-                   packed.stack, packed.max_children, t_out, p_out, counts)
-    return BatchResult.of_counts(t_out, p_out, counts)
+    ``tolerance``, ``pad``, ``inside`` and ``fused`` are :func:`~raycaster.batch.kernels.triangle_constants`,
+    ``stack`` the most entries the stack can hold.  Writes ``t_out`` (inf on a miss), ``p_out`` (-1 on a
+    miss) and ``counts`` (a row of counters a ray)."""
+    count = origins.shape[0]
+    chunk = 256
+    for c in prange((count + chunk - 1) // chunk):
+        s_node = np.empty(stack, dtype=np.int64)
+        s_t = np.empty(stack)
+        c_node = np.empty(max_children, dtype=np.int64)
+        c_t = np.empty(max_children)
+        for r in range(c * chunk, min(count, (c + 1) * chunk)):
+            ray = ray_of(r, origins, directions, inverses, t_mins, t_maxs, pad)
+            parallel = parallel_of(ray, tolerance, fused)
+            t, p, visits, box_tests, tests, exits = trace_octree(pk, ray, parallel, inside, fused, s_node, s_t,
+                                                                 c_node, c_t)
+            t_out[r], p_out[r] = t, p
+            counts[r, NODE_VISITS], counts[r, BOX_TESTS] = visits, box_tests
+            counts[r, PRIMITIVE_TESTS], counts[r, EARLY_EXITS] = tests, exits

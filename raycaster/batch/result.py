@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -10,6 +10,11 @@ from numpy.typing import ArrayLike, NDArray
 from raycaster.events import Counters
 
 IntArray = NDArray[np.int64]
+
+
+#: The counter columns every kernel writes, one row a ray: the fields of :class:`Counters`, in order.
+COUNTERS: tuple[str, ...] = tuple(Counters().to_dict())
+NODE_VISITS, BOX_TESTS, CELL_VISITS, PRIMITIVE_TESTS, EARLY_EXITS = range(len(COUNTERS))
 
 
 @dataclass
@@ -22,26 +27,21 @@ class BatchResult:
         The closest hit's ray parameter, ``inf`` on a miss.
     primitive : (n,) int ndarray
         The closest hit's primitive index, -1 on a miss.
-    node_visits, box_tests, primitive_tests, early_exits : (n,) int ndarray
-        What the reference's :class:`~raycaster.events.CountingRecorder` counts.
+    node_visits, box_tests, cell_visits, primitive_tests, early_exits : (n,) int ndarray
+        What the reference's :class:`~raycaster.events.CountingRecorder` counts
+        (zero where the structure has no such step: a BVH visits no cells).
     method : str
         Which path traced the rays: ``"compiled"`` or ``"reference"``.
-    cell_visits : (n,) int ndarray
-        Grid cells visited (zero for a BVH).
     """
 
     t: NDArray[np.float64]
     primitive: IntArray
     node_visits: IntArray
     box_tests: IntArray
+    cell_visits: IntArray
     primitive_tests: IntArray
     early_exits: IntArray
     method: str = "compiled"
-    cell_visits: IntArray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
-
-    def __post_init__(self) -> None:
-        if len(self.cell_visits) != len(self.t):
-            self.cell_visits = np.zeros(len(self.t), dtype=np.int64)
 
     def __len__(self) -> int:
         return len(self.t)
@@ -49,19 +49,16 @@ class BatchResult:
     @classmethod
     def of_counts(cls, t: NDArray[np.float64], primitive: IntArray, counts: IntArray,
                   method: str = "compiled") -> BatchResult:
-        """A result from a kernel's ``(n, 4)`` counts: node visits, box tests, primitive tests, early exits."""
-        return cls(t, primitive, *(counts[:, k].copy() for k in range(4)), method=method)
+        """A result from ``(n,)`` answers and ``(n, 5)`` counts, one column a counter of :data:`COUNTERS`."""
+        return cls(t, primitive, *(counts[:, k].copy() for k in range(len(COUNTERS))), method=method)
 
     def counters(self, index: int) -> Counters:
         """Ray ``index``'s counters, as the reference reports them."""
-        return Counters(node_visits=int(self.node_visits[index]), box_tests=int(self.box_tests[index]),
-                        cell_visits=int(self.cell_visits[index]),
-                        primitive_tests=int(self.primitive_tests[index]),
-                        early_exits=int(self.early_exits[index]))
+        return Counters(**{name: int(getattr(self, name)[index]) for name in COUNTERS})
 
     def counter_arrays(self) -> dict[str, IntArray]:
         """Every counter, by name (the names of :class:`~raycaster.events.Counters`)."""
-        return {name: getattr(self, name) for name in Counters().to_dict()}
+        return {name: getattr(self, name) for name in COUNTERS}
 
 
 def check_rays(origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike, t_max: ArrayLike,

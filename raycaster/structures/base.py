@@ -4,15 +4,21 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar, TypeVar
+from functools import cached_property
+from typing import TYPE_CHECKING, Any, Callable, ClassVar, TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from raycaster.events import EventKind, Recorder
 from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit
 from raycaster.scene import Scene
 from raycaster.trace import Trace
+
+if TYPE_CHECKING:
+    from raycaster.batch.packing import Packed
+    from raycaster.batch.result import BatchResult
 
 
 @dataclass(frozen=True)
@@ -163,6 +169,66 @@ class Structure(ABC):
             rec.emit(EventKind.DONE, narration, line=line, primitive=hit.primitive if hit else None,
                      hit=hit.to_dict() if hit else None)
         return hit
+
+    # The batch path (raycaster.batch) ------------------------------------
+
+    @cached_property
+    def packed(self) -> Packed:
+        """The flat arrays the compiled kernel reads, packed on first use by the packer
+        registered for ``kind`` (:mod:`raycaster.batch.packing`), then kept.
+
+        Keeping them is safe: a structure does not change once built (moving a
+        shape builds a new scene and a new structure, and so a new pack).
+
+        Raises
+        ------
+        KeyError
+            If ``kind`` has no packer.
+        """
+        from raycaster.batch.packing import pack
+
+        return pack(self)
+
+    def intersect_many(self, origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike = 0.0,
+                       t_max: ArrayLike = np.inf, method: str = "auto") -> BatchResult:
+        """Trace many rays at once: per ray, what ``intersect(ray, CountingRecorder())``
+        returns and counts, the same hit and the very same counters, ray for ray.
+
+        Two paths give those answers (:func:`raycaster.batch.driver.intersect_many`):
+
+        - compiled (numba, the optional extra ``fast``) for scenes of 3D
+          triangles: the structure's kernel (its module in :mod:`raycaster.batch`),
+          each ray on its own, across all cores;
+        - otherwise the reference itself, one ray at a time (no numba, 2D
+          scenes, other shapes, or a BLAS whose rounding the kernels do not reproduce).
+
+        Parameters
+        ----------
+        origins, directions : (n, dim) array_like
+            One ray a row; directions need not be unit length, and must not be zero.
+        t_min, t_max : float or (n,) array_like
+            Each ray's parameter interval (default ``[0, inf]``).
+        method : {"auto", "compiled", "reference"}
+            ``"auto"`` takes the compiled kernel where it applies
+            (:func:`raycaster.batch.compiled_path`); ``"reference"`` loops over the rays in Python.
+
+        Returns
+        -------
+        BatchResult
+            ``t`` (inf on a miss), ``primitive`` (-1 on a miss) and every counter
+            (zero where the structure has no such step: a BVH visits no cells, a BSP
+            tests no boxes).
+
+        Raises
+        ------
+        ValueError
+            On a malformed ray (NaN, infinite, zero direction, ``t_max <= t_min``,
+            wrong dimension), naming the first bad row; an unknown ``method``; or
+            ``"compiled"`` where the kernel does not apply.
+        """
+        from raycaster.batch.driver import intersect_many
+
+        return intersect_many(self, origins, directions, t_min, t_max, method)
 
 
 def fmt(x: float) -> str:

@@ -162,15 +162,6 @@ class BVH(Structure):
         total = sum(a * (len(n.primitives) if not n.children else 1) for a, n in zip(areas, self._nodes))
         return total / areas[0]
 
-    def intersect_many(self, origins: Any, directions: Any, t_min: Any = 0.0, t_max: Any = np.inf,
-                       method: str = "auto") -> Any:
-        """Trace many rays at once: ``(n, dim)`` arrays in, a
-        :class:`~raycaster.batch.BatchResult` out, equal ray for ray to
-        :meth:`intersect` with a ``CountingRecorder`` (see :mod:`raycaster.batch.bvh`)."""
-        from raycaster.batch.bvh import intersect_many
-
-        return intersect_many(self, origins, directions, t_min, t_max, method)
-
     # Traversal -------------------------------------------------------------
 
     def _shapes_below(self, node_id: int) -> str:

@@ -211,15 +211,6 @@ class Grid(Structure):
         """The coordinate of the ``k``-th grid plane along ``axis``."""
         return float(self.box.lo[axis] + k * self.cell_size[axis])
 
-    def intersect_many(self, origins: Any, directions: Any, t_min: Any = 0.0, t_max: Any = math.inf,
-                       method: str = "auto") -> Any:
-        """Trace many rays at once: ``(n, dim)`` arrays in, a
-        :class:`~raycaster.batch.BatchResult` out, equal ray for ray to
-        :meth:`intersect` with a ``CountingRecorder`` (see :mod:`raycaster.batch.grid`)."""
-        from raycaster.batch.grid import intersect_many
-
-        return intersect_many(self, origins, directions, t_min, t_max, method)
-
     # Traversal ----------------------------------------------------------
 
     def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:

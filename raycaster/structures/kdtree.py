@@ -286,14 +286,6 @@ class KdTree(Structure):
 
     # Traversal -----------------------------------------------------------
 
-    def intersect_many(self, origins: Any, directions: Any, t_min: Any = 0.0, t_max: Any = np.inf,
-                       method: str = "auto") -> Any:
-        """Trace many rays at once: ``(n, dim)`` arrays in, a :class:`~raycaster.batch.BatchResult`
-        out, equal ray for ray to :meth:`intersect` with a ``CountingRecorder`` (see :mod:`raycaster.batch.kdtree`)."""
-        from raycaster.batch.kdtree import intersect_many
-
-        return intersect_many(self, origins, directions, t_min, t_max, method)
-
     def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
         self.check_ray(ray)
         rec = recorder

@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-from typing import Any
-
-import numpy as np
-
 from raycaster.events import Recorder
 from raycaster.geometry import Ray
 from raycaster.hit import Hit, closer
@@ -46,13 +42,6 @@ class Naive(Structure):
     def __init__(self, scene, **params) -> None:  # type: ignore[no-untyped-def]
         super().__init__(scene, **params)
         check_choice("naive", "explain", self.params["explain"], (True, False))
-
-    def intersect_many(self, origins: Any, directions: Any, t_min: Any = 0.0, t_max: Any = np.inf,
-                       method: str = "auto") -> Any:
-        """Many rays at once, equal ray for ray to :meth:`intersect` (see :mod:`raycaster.batch.naive`)."""
-        from raycaster.batch.naive import intersect_many
-
-        return intersect_many(self, origins, directions, t_min, t_max, method)
 
     def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
         self.check_ray(ray)

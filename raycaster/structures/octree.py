@@ -228,15 +228,6 @@ class Octree(Structure):
         return [NodeView(i, str(i + 1), self._depth[i], self._cells[i], self._children[i],
                          self._prims[i], self._parent[i]) for i in range(len(self._cells))]
 
-    def intersect_many(self, origins: Any, directions: Any, t_min: Any = 0.0, t_max: Any = np.inf,
-                       method: str = "auto") -> Any:
-        """Trace many rays at once: ``(n, dim)`` arrays in, a
-        :class:`~raycaster.batch.BatchResult` out, equal ray for ray to
-        :meth:`intersect` with a ``CountingRecorder`` (see :mod:`raycaster.batch.octree`)."""
-        from raycaster.batch.octree import intersect_many
-
-        return intersect_many(self, origins, directions, t_min, t_max, method)
-
     # Traversal ---------------------------------------------------------------
 
     def _box_test(self, ray: Ray, node: int, rec: Recorder | None, line: int) -> tuple[float, float] | None:
