@@ -1,189 +1,262 @@
-"""The batch BVH traversal answers and counts exactly like the reference, ray for ray.
+"""Every batch traversal answers and counts exactly like the reference, ray for ray.
 
-Every BVH build option, 2D and 3D: the same ``t`` and primitive as
-``bvh.intersect(ray, CountingRecorder())`` and the very same counters (node
-visits, box tests, primitive tests, early exits).
+Over every structure and its build variants (:mod:`batch_cases` keeps each
+structure's own meshes and rays): meshes, triangle soups, flat scenes, rays
+along the axes, on split planes and cell boundaries, through vertices and
+edges, with finite ``t_max``; 2D scenes and spheres fall back to the
+reference; the very same ``t``, primitive and counters as
+``structure.intersect(ray, CountingRecorder())``; the same errors for bad rays.
 """
 
 from __future__ import annotations
 
-import math
-import os
-import subprocess
-import sys
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
-import trimesh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from raycaster import CountingRecorder, Ray, Scene, Sphere, Triangle, build, meshes
-from raycaster.batch import HAVE_NUMBA, BatchResult, compiled_path, intersect_many
+from raycaster import Scene, Segment, Sphere, Triangle, build, meshes
+from raycaster.batch import HAVE_NUMBA, intersect_many, packed_bytes
 from raycaster.batch.jit import _fused, _sequential, dot_mode
 from raycaster.camera import Camera, primary_rays
 from raycaster.structures import structure_class
 
-from strategies import floats, lattice, points, rays, scenes
+from batch_cases import (FIELDS, MESH_CASES, SOUP_CASES, as_rays, assert_equals_reference, corner_rays,
+                         fallback_arrays, ids, ray_batches, trace, triangle_soups)
+from strategies import floats, lattice, rays, scenes
 
-VARIANTS = structure_class("bvh").variants
-IDS = ["-".join(f"{k}={v}" for k, v in params.items()) for params in VARIANTS]
-COUNTERS = ("node_visits", "box_tests", "primitive_tests", "early_exits")
+KINDS = ("bvh", "grid", "octree", "kdtree", "bsp")
+TRAVERSAL = {"naive": "naive loop", "bvh": "BVH traversal", "grid": "grid traversal",
+             "octree": "octree traversal", "kdtree": "k-d tree traversal", "bsp": "BSP traversal"}
+#: Each structure's variants, and a few more its batch tests add.
+EXTRA = {"grid": ({"resolution": (16, 1, 7)}, {"resolution": (4, 3, 2)}), "octree": ({"max_depth": 0},)}
+VARIANTS = [(kind, params) for kind in KINDS for params in structure_class(kind).variants + EXTRA.get(kind, ())]
+VARIANT_IDS = [f"{kind}-{name}" for (kind, _), name in zip(VARIANTS, ids([p for _, p in VARIANTS]))]
+#: Structures whose batch tests on meshes ran only with numba (the reference alone is slow there).
+NEEDS_NUMBA = {"kdtree", "bsp"}
 needs_numba = pytest.mark.skipif(not HAVE_NUMBA, reason="numba (extra 'fast') is not installed")
+SLOW = dict(deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-def assert_matches_reference(bvh, origins: np.ndarray, directions: np.ndarray,  # type: ignore[no-untyped-def]
-                             result: BatchResult, t_min: np.ndarray | None = None) -> None:
-    for r in range(len(origins)):
-        ray = Ray(origins[r], directions[r], float(t_min[r]) if t_min is not None else 0.0)
-        recorder = CountingRecorder()
-        hit = bvh.intersect(ray, recorder)
-        where = f"ray {r} ({ray.origin.tolist()} -> {ray.direction.tolist()}), {bvh.params}"
-        if hit is None:
-            assert result.primitive[r] == -1 and math.isinf(result.t[r]), f"{where}: expected a miss"
-        else:
-            assert result.primitive[r] == hit.primitive, f"{where}: primitive {result.primitive[r]} != {hit.primitive}"
-            assert math.isclose(result.t[r], hit.t, rel_tol=1e-9, abs_tol=1e-300), f"{where}: t"
-        expected = recorder.counters
-        got = result.counters(r)
-        for name in COUNTERS:
-            assert getattr(got, name) == getattr(expected, name), (
-                f"{where}: {name} {getattr(got, name)} != {getattr(expected, name)}")
+def skip_without_numba(kind: str) -> None:
+    if kind in NEEDS_NUMBA and not HAVE_NUMBA:
+        pytest.skip("numba (extra 'fast') is not installed")
 
 
-def _mesh_rays(mesh: trimesh.Trimesh, count: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Rays from outside toward vertices (jittered), from the centre through
-    vertices exactly, and axis-parallel rays with exact zero components."""
-    rng = np.random.default_rng(seed)
-    center, radius = mesh.bounds.mean(axis=0), float(np.linalg.norm(mesh.extents))
-    origins = [center + radius * rng.normal(size=(count, 3))]
-    targets = mesh.vertices[rng.integers(0, len(mesh.vertices), count)] + 0.05 * rng.normal(size=(count, 3))
-    directions = [targets - origins[0]]
-    vertices = mesh.vertices[:: max(1, len(mesh.vertices) // 12)]
-    origins.append(np.repeat(center[None], len(vertices), axis=0))
-    directions.append(vertices - center)
-    axis_origins = center + 0.3 * rng.normal(size=(6, 3))
-    axis_directions = np.zeros((6, 3))
-    axis_directions[np.arange(6), np.arange(6) % 3] = [1, -1, 1, -1, 1, -1]
-    axis_origins[np.arange(6), np.arange(6) % 3] = center[np.arange(6) % 3] - 2 * radius * axis_directions[
-        np.arange(6), np.arange(6) % 3]
-    origins.append(axis_origins)
-    directions.append(axis_directions)
-    return np.concatenate(origins), np.concatenate(directions)
+MESH_PARAMS = [(kind, params, name) for kind, params in VARIANTS for name in sorted(MESH_CASES[kind][0])]
 
 
-MESHES = {
-    "icosphere": lambda: meshes.icosphere(2),
-    "torus": lambda: meshes.torus(1.0, 16),
-    "box": lambda: meshes.box(1.0),
-    "soup": lambda: meshes.soup(300, size=0.2, seed=3),
-}
+@pytest.fixture(scope="module")
+def mesh_cache() -> dict[tuple[str, str], Any]:
+    return {}
 
 
-@pytest.fixture(scope="module", params=sorted(MESHES))
-def mesh_scene(request: pytest.FixtureRequest) -> tuple[str, trimesh.Trimesh, Scene]:
-    mesh = MESHES[request.param]()
-    return request.param, mesh, Scene.from_trimesh(mesh)
+@pytest.mark.parametrize("kind,params,name", MESH_PARAMS,
+                         ids=[f"{i}-{name}" for (kind, params), i in zip(VARIANTS, VARIANT_IDS)
+                              for name in sorted(MESH_CASES[kind][0])])
+def test_meshes_match_reference(kind: str, params: dict, name: str, mesh_cache: dict) -> None:
+    skip_without_numba(kind)
+    table, make_rays = MESH_CASES[kind]
+    if (kind, name) not in mesh_cache:
+        mesh = table[name]()
+        mesh_cache[kind, name] = mesh, Scene.from_trimesh(mesh)
+    mesh, scene = mesh_cache[kind, name]
+    structure = build(kind, scene, **params)
+    result = trace(structure, make_rays(mesh, len(name), structure))
+    if kind != "bvh":
+        assert (result.primitive >= 0).any() and (result.primitive < 0).any()
+    if kind == "grid":
+        assert (result.cell_visits > 1).any() == (max(structure.resolution) > 1) and not result.node_visits.any()
+    if kind == "octree":
+        assert result.early_exits.any() == (structure.max_depth > 0) and not result.cell_visits.any()
 
 
-@pytest.mark.parametrize("params", VARIANTS, ids=IDS)
-def test_meshes_match_reference(params: dict, mesh_scene: tuple[str, trimesh.Trimesh, Scene]) -> None:
-    name, mesh, scene = mesh_scene
-    bvh = build("bvh", scene, **params)
-    origins, directions = _mesh_rays(mesh, 40, seed=len(name))
-    result = bvh.intersect_many(origins, directions)
-    assert result.method == ("compiled" if compiled_path(bvh) else "reference")
-    assert_matches_reference(bvh, origins, directions, result)
-
-
-@pytest.mark.parametrize("ordering", [True, False])
-def test_camera_rays_and_t_min(ordering: bool) -> None:
-    scene = Scene.from_trimesh(meshes.displaced_icosphere(2))
-    bvh = build("bvh", scene, ordering=ordering, leaf_size=2)
-    origins, directions = primary_rays(Camera.fit(scene.bounds), 12, 10)
-    t_min = np.where(np.arange(len(origins)) % 3 == 0, 2.5, 0.0)   # some rays start inside the sphere
-    result = intersect_many(bvh, origins, directions, t_min=t_min)
-    assert_matches_reference(bvh, origins, directions, result, t_min)
-    assert (result.primitive >= 0).any() and (result.primitive < 0).any()
-
-
-def _triangle_scene(draw: st.DrawFn, coord: st.SearchStrategy) -> Scene:
-    tri = st.builds(lambda a, b, c: Triangle(a, b, c), points(3, coord), points(3, coord), points(3, coord))
-    return Scene(draw(st.lists(tri, min_size=0, max_size=12)))
+@pytest.mark.parametrize("kind,params,mesh,size,check", [
+    ("bvh", {"ordering": True, "leaf_size": 2}, lambda: meshes.displaced_icosphere(2), (12, 10), "hits and misses"),
+    ("bvh", {"ordering": False, "leaf_size": 2}, lambda: meshes.displaced_icosphere(2), (12, 10), "hits and misses"),
+    ("kdtree", {"split": "sah"}, lambda: meshes.displaced_icosphere(3), (32, 24), "early exits"),
+    ("bsp", {}, lambda: meshes.icosphere(1), (24, 16), "no boxes"),
+], ids=["bvh-ordering", "bvh-rejection", "kdtree", "bsp"])
+def test_camera_rays_t_min_and_many_chunks(kind: str, params: dict, mesh: Any, size: tuple, check: str) -> None:
+    """A whole (small) image, more rays than one thread's chunk; some rays start inside the mesh."""
+    skip_without_numba(kind)
+    scene = Scene.from_trimesh(mesh())
+    structure = build(kind, scene, **params)
+    origins, directions = primary_rays(Camera.fit(scene.bounds), *size)
+    t_min = np.where(np.arange(len(origins)) % 3 == 0, 2.5, 0.0)
+    result = trace(structure, as_rays(origins, directions, t_min))
+    if check == "hits and misses":
+        assert (result.primitive >= 0).any() and (result.primitive < 0).any()
+    elif check == "early exits":
+        assert result.early_exits.sum() > 0 and result.primitive.max() >= 0
+    else:
+        assert result.primitive.max() >= 0 and (result.box_tests == 0).all() and (result.early_exits == 0).all()
 
 
 @pytest.mark.parametrize("coord", ["lattice", "floats"])
-@pytest.mark.parametrize("params", VARIANTS, ids=IDS)
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(data=st.data())
-def test_triangles_match_reference(params: dict, coord: str, data: st.DataObject) -> None:
-    """Dyadic coordinates (rays through edges, corners, flat boxes, exact ties), then random floats."""
+@pytest.mark.parametrize("kind,params", VARIANTS, ids=VARIANT_IDS)
+def test_triangle_soups_match_reference(kind: str, params: dict, coord: str) -> None:
+    """Dyadic coordinates (rays through edges and corners, on split planes, exact ties), then random floats."""
+    skip_without_numba(kind)
+    examples, methods, ray_strategy = SOUP_CASES[kind]
     values = lattice if coord == "lattice" else floats
-    scene = _triangle_scene(data.draw, values)
-    ray_list = data.draw(st.lists(rays(3, values), min_size=1, max_size=6))
-    bvh = build("bvh", scene, **params)
-    origins = np.array([r.origin for r in ray_list])
-    directions = np.array([r.direction for r in ray_list])
-    t_min = np.array([r.t_min for r in ray_list])
-    assert_matches_reference(bvh, origins, directions, intersect_many(bvh, origins, directions, t_min=t_min),
-                             t_min)
+
+    @settings(max_examples=examples, **SLOW)
+    @given(scene=triangle_soups(values, methods), rays_=ray_strategy(values))
+    def check(scene: Scene, rays_: tuple) -> None:
+        trace(build(kind, scene, **params), rays_)
+
+    check()
 
 
-@pytest.mark.parametrize("params", VARIANTS, ids=IDS)
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@pytest.mark.parametrize("kind,params", [v for v in VARIANTS if v[0] in ("grid", "octree")],
+                         ids=[i for v, i in zip(VARIANTS, VARIANT_IDS) if v[0] in ("grid", "octree")])
+@settings(max_examples=12, **SLOW)
 @given(data=st.data())
-def test_2d_scenes_match_reference(params: dict, data: st.DataObject) -> None:
-    scene = data.draw(scenes(2))
-    ray_list = data.draw(st.lists(rays(2), min_size=1, max_size=4))
-    bvh = build("bvh", scene, **params)
-    origins = np.array([r.origin for r in ray_list])
-    directions = np.array([r.direction for r in ray_list])
-    t_min = np.array([r.t_min for r in ray_list])
-    assert_matches_reference(bvh, origins, directions, intersect_many(bvh, origins, directions, t_min=t_min),
-                             t_min)
+def test_flat_scenes_match_reference(kind: str, params: dict, data: st.DataObject) -> None:
+    """Triangles all in z = 0 (a grid one cell thick, the root cube's midplane), rays in that plane and across it."""
+    structure = build(kind, data.draw(triangle_soups(lattice, flat=True)), **params)
+    trace(structure, data.draw(ray_batches(lattice, flat=True)))
 
 
-@pytest.mark.parametrize("ordering", [True, False])
-def test_hand_made_groups_and_moller(ordering: bool) -> None:
-    """A hierarchy given by hand: shapes in inner nodes, three children a node."""
-    rng = np.random.default_rng(5)
-    tris = [Triangle(*rng.uniform(-1, 1, (3, 3)), label=chr(65 + k), method="moller" if k % 2 else "area")
-            for k in range(9)]
-    scene = Scene(tris)
-    groups = ["A", ["B", "C"], [["D"], ["E", "F"], "G"], ["H", ["I"]]]
-    bvh = build("bvh", scene, groups=groups, ordering=ordering)
-    origins = rng.normal(size=(120, 3)) * 3
-    directions = rng.uniform(-1, 1, (120, 3)) - origins / 3
-    assert_matches_reference(bvh, origins, directions, bvh.intersect_many(origins, directions))
+@pytest.mark.parametrize("kind,params", [v for v in VARIANTS if v[0] in ("grid", "octree")],
+                         ids=[i for v, i in zip(VARIANTS, VARIANT_IDS) if v[0] in ("grid", "octree")])
+def test_rays_from_cell_corners_and_planes(kind: str, params: dict) -> None:
+    """Origins exactly on grid planes (as ``Grid._plane`` computes them) and the grid's box,
+    or on an octree cell's corners, face centres and centre (where its children meet),
+    heading along and across the planes: the boundary steps."""
+    structure = build(kind, Scene.from_trimesh(meshes.icosphere(1)), **params)
+    if kind == "grid":
+        rng = np.random.default_rng(7)
+        k = rng.integers(0, np.array(structure.resolution) + 1, (150, 3))
+        corners = structure.box.lo + k * structure.cell_size
+        inner = rng.random((150, 3)) < 0.3                       # some components anywhere in the box
+        corners[inner] = rng.uniform(structure.box.lo, structure.box.hi, (150, 3))[inner]
+    else:
+        rng = np.random.default_rng(11)
+        nodes = structure.nodes()
+        cells = [nodes[k].bounds for k in rng.integers(0, len(nodes), 150)]
+        pick = rng.integers(0, 3, (150, 3))                     # per axis: the cell's low side, middle or high side
+        corners = np.array([np.choose(p, [c.lo, (c.lo + c.hi) / 2, c.hi]) for p, c in zip(pick, cells)])
+    trace(structure, corner_rays(corners, rng))
 
 
-def test_spheres_and_empty_scene() -> None:
-    spheres = Scene([Sphere((0, 0, 0), 1.0), Triangle((2, 0, 0), (3, 0, 0), (2, 1, 0))])
-    bvh = build("bvh", spheres)
-    origins, directions = np.array([[0, 0, -5.0], [2.2, 0.2, -1]]), np.array([[0, 0, 1.0], [0, 0, 1.0]])
-    result = bvh.intersect_many(origins, directions)
-    assert result.method == "reference"
-    assert_matches_reference(bvh, origins, directions, result)
-    for ordering in (True, False):
-        empty = build("bvh", Scene([]), ordering=ordering)
-        result = empty.intersect_many(origins, directions)
-        assert_matches_reference(empty, origins, directions, result)
+#: Per structure, what its 2D tests built (and how many examples they drew).
+TWO_D = [("bvh", params, 10) for params in structure_class("bvh").variants] + [
+    ("kdtree", {}, 10), ("bsp", {}, 10), ("grid", {"resolution": 3}, 12), ("octree", {"max_depth": 3}, 12)]
+
+
+@pytest.mark.parametrize("kind,params,examples", TWO_D, ids=[f"{k}-{i}" for (k, _, _), i in
+                                                           zip(TWO_D, ids([p for _, p, _ in TWO_D]))])
+def test_2d_scenes_fall_back_and_equal_the_reference(kind: str, params: dict, examples: int) -> None:
+    @settings(max_examples=examples, **SLOW)
+    @given(scene=scenes(2), drawn=st.lists(rays(2), min_size=1, max_size=4))
+    def check(scene: Scene, drawn: list) -> None:
+        rays_ = as_rays(np.array([r.origin for r in drawn]), np.array([r.direction for r in drawn]),
+                        np.array([r.t_min for r in drawn]))
+        trace(build(kind, scene, **params), rays_, method="reference")
+
+    check()
+
+
+SPHERES = Scene([Sphere((0, 0, 0), 1.0), Triangle((2, 0, 0), (3, 0, 0), (2, 1, 0))])
+
+
+@pytest.mark.parametrize("kind", ("naive",) + KINDS)
+def test_spheres_fall_back_to_the_reference(kind: str) -> None:
+    """Spheres: the reference (and ``method="compiled"`` refuses); ``method="reference"`` on triangles."""
+    spheres = build(kind, SPHERES)
+    two = as_rays(np.array([[0, 0, -5.0], [2.2, 0.2, -1]]), np.array([[0, 0, 1.0], [0, 0, 1.0]]))
+    assert trace(spheres, two, method="reference").primitive.tolist() == [0, 1]
+    rng = np.random.default_rng(3)
+    origins, directions = rng.normal(size=(20, 3)) * 3, rng.normal(size=(20, 3))
+    rays_ = as_rays(origins, directions)
+    trace(spheres, rays_, method="reference")
+    cube = build(kind, Scene.from_trimesh(meshes.box(1.0)))
+    assert_equals_reference(cube, rays_, cube.intersect_many(*rays_, method="reference"), method="reference")
+    with pytest.raises(ValueError, match=f"the compiled {TRAVERSAL[kind]} needs numba and a scene of 3D triangles"):
+        spheres.intersect_many(origins, directions, method="compiled")
+
+
+#: What each structure counts for a ray into an empty scene.
+EMPTY_COUNTS = {"bvh": {}, "grid": {}, "octree": {"box_tests": 0}, "kdtree": {"node_visits": 0, "box_tests": 1},
+                "bsp": {"node_visits": 1}}
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_empty_scene_one_triangle_and_no_rays(kind: str) -> None:
+    rays_ = as_rays(np.array([[0, 0, -5.0], [0.2, 0.2, 1], [0.5, 0.5, -1.0]]),
+                    np.array([[0, 0, 1.0], [0, 0, -1.0], [0.0, 0.0, 1.0]]))
+    for params in ({"ordering": True}, {"ordering": False}) if kind == "bvh" else ({},):
+        empty = build(kind, Scene([]), **params)
+        result = trace(empty, rays_)
+        flat = empty.intersect_many(rays_[0][:, :2], rays_[1][:, :2] + 1.0)   # an empty scene takes 2D rays too
+        assert flat.method == "reference" and (flat.primitive == -1).all() and (result.primitive == -1).all()
+        for name, value in EMPTY_COUNTS[kind].items():
+            assert (getattr(result, name) == value).all() and (getattr(flat, name) == value).all(), name
+    one = build(kind, Scene([Triangle((0, 0, 0), (1, 0, 0), (0, 1, 0))]))
+    result = trace(one, tuple(a[:2] for a in rays_))
+    assert result.primitive.tolist() == [0, 0] and result.t.tolist() == [5.0, 1.0]
+    none = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
+    assert len(trace(build(kind, Scene.from_trimesh(meshes.box(1.0))), none)) == 0
+
+
+@needs_numba
+@pytest.mark.parametrize("kind,segments", [("kdtree", 12), ("bsp", 8)])
+def test_reference_method_gives_the_same_arrays(kind: str, segments: int) -> None:
+    scene = Scene.from_trimesh(meshes.torus(1.0, segments))
+    tree = build(kind, scene, max_prims=2)
+    origins, directions = primary_rays(Camera.fit(scene.bounds), 12, 9)
+    compiled = tree.intersect_many(origins, directions, method="compiled")
+    reference = tree.intersect_many(origins, directions, method="reference")
+    assert (compiled.method, reference.method) == ("compiled", "reference")
+    for name in FIELDS:
+        assert np.array_equal(getattr(compiled, name), getattr(reference, name)), name
+
+
+BAD_SCENES = {"bsp": lambda: meshes.box(1.0)}
 
 
 @pytest.mark.parametrize("origins,directions,message", [
     ([[0, 0, np.nan]], [[0, 0, 1]], "ray 0: origin"),
     ([[0, 0, 0], [0, 0, 0]], [[0, 0, 1], [0, 0, 0]], "ray 1: direction is the zero vector"),
     ([[0, 0, 0]], [[0, np.inf, 1]], "ray 0: direction"),
+    ([[0, 0, 0], [1, 1, 1]], [[0, 0, 1], [0, np.inf, 1]], "ray 1: direction"),
     ([[0, 0]], [[0, 1]], "2D rays"),
     ([[0, 0, 0]], [[0, 1]], "of one shape"),
 ])
-def test_bad_rays_are_one_clear_error(origins: list, directions: list, message: str) -> None:
-    bvh = build("bvh", Scene.from_trimesh(meshes.icosphere(1)))
+@pytest.mark.parametrize("kind", ("naive",) + KINDS)
+def test_bad_rays_are_one_clear_error(kind: str, origins: list, directions: list, message: str) -> None:
+    structure = build(kind, Scene.from_trimesh(BAD_SCENES.get(kind, lambda: meshes.icosphere(1))()))
     with pytest.raises(ValueError, match=message):
-        bvh.intersect_many(np.array(origins, dtype=float), np.array(directions, dtype=float))
-    with pytest.raises(ValueError, match="t_max must be greater"):
-        intersect_many(bvh, [[0, 0, 0]], [[0, 0, 1]], t_min=1.0, t_max=1.0)
+        structure.intersect_many(np.array(origins, dtype=float), np.array(directions, dtype=float))
+
+
+@pytest.mark.parametrize("kind", ("naive",) + KINDS)
+def test_bad_interval_and_method_are_one_clear_error(kind: str) -> None:
+    structure = build(kind, Scene.from_trimesh(BAD_SCENES.get(kind, lambda: meshes.icosphere(1))()))
+    with pytest.raises(ValueError, match="ray 0: t_max must be greater"):
+        structure.intersect_many([[0, 0, 0]], [[0, 0, 1]], t_min=1.0, t_max=1.0)
+    with pytest.raises(ValueError, match="ray 0: t_max must be greater"):
+        intersect_many(structure, [[0, 0, 0]], [[0, 0, 1]], t_min=1.0, t_max=1.0)
+    with pytest.raises(ValueError, match="ray 1: t_max must be greater"):
+        structure.intersect_many([[0, 0, 0]] * 2, [[0, 0, 1]] * 2, t_min=[0.0, 1.0], t_max=1.0)
+    with pytest.raises(ValueError, match="unknown method 'fast'"):
+        structure.intersect_many([[0, 0, 0]], [[0, 0, 1]], method="fast")
+
+
+@needs_numba
+@pytest.mark.parametrize("kind,params,segments", [("bvh", {}, 12), ("kdtree", {"split": "sah"}, 10),
+                                                  ("bsp", {"max_prims": 2}, 10)], ids=["bvh", "kdtree", "bsp"])
+def test_without_numba_the_same_answers(kind: str, params: dict, segments: int) -> None:
+    """RAYVIZ_NO_NUMBA=1: the per-ray fallback, and the very same arrays."""
+    scene = Scene.from_trimesh(meshes.torus(1.0, segments))
+    result = build(kind, scene, **params).intersect_many(*primary_rays(Camera.fit(scene.bounds), 8, 6))
+    assert result.method == "compiled"
+    compiled = np.column_stack([getattr(result, f) for f in FIELDS])
+    assert np.array_equal(compiled, fallback_arrays(kind, params, segments))
 
 
 def test_dot_mode_is_what_numpy_does() -> None:
@@ -193,31 +266,113 @@ def test_dot_mode_is_what_numpy_does() -> None:
     assert all(float(np.dot(x, y)) == rounding(x, y) for x, y in zip(a, b))
 
 
+def test_memory_of_every_structure() -> None:
+    """The packed arrays hold at least the triangles' rows, and trees hold more than the naive list."""
+    torus = Scene.from_trimesh(meshes.torus(1.0, 12))
+    naive = packed_bytes(build("naive", torus))
+    assert naive == len(torus) * 17 * 8
+    for kind in KINDS:
+        structure = build(kind, torus)
+        size = packed_bytes(structure)
+        assert size is not None and size > naive, kind
+        assert structure.packed is structure.packed            # packed once, then kept
+    assert packed_bytes(build("bvh", Scene([Segment((1, -1), (1, 1))]))) is None
+
+
+# What only one structure has ------------------------------------------------------
+
+@pytest.mark.parametrize("t_max", [np.inf, 2.5])
+def test_naive_equals_the_reference(t_max: float) -> None:
+    torus = Scene.from_trimesh(meshes.torus(1.0, 12))
+    o, d = primary_rays(Camera.fit(torus.bounds), 24, 18)
+    axis = np.array([[1.0, 0, 0], [0, 1.0, 0], [0, 0, -1.0]])   # and from the middle, along the axes
+    result = trace(build("naive", torus), as_rays(np.vstack([o, np.zeros((3, 3))]), np.vstack([d, axis]), 0.0, t_max))
+    assert result.method == ("compiled" if HAVE_NUMBA else "reference")
+    assert (result.primitive >= 0).any() and (result.primitive < 0).any()
+    assert (result.primitive_tests == len(torus)).all()
+
+
+def test_naive_2d_falls_back() -> None:
+    scene = Scene([Segment((1, -1), (1, 1)), Segment((2, -1), (2, 1))])
+    result = build("naive", scene).intersect_many([[0.0, 0.0], [0.0, 5.0]], [[1.0, 0.0], [1.0, 0.0]])
+    assert result.method == "reference"
+    assert result.primitive.tolist() == [0, -1] and result.t[0] == 1.0
+
+
+@pytest.mark.parametrize("ordering", [True, False])
+def test_bvh_hand_made_groups_and_moller(ordering: bool) -> None:
+    """A hierarchy given by hand: shapes in inner nodes, three children a node."""
+    rng = np.random.default_rng(5)
+    tris = [Triangle(*rng.uniform(-1, 1, (3, 3)), label=chr(65 + k), method="moller" if k % 2 else "area")
+            for k in range(9)]
+    groups = ["A", ["B", "C"], [["D"], ["E", "F"], "G"], ["H", ["I"]]]
+    bvh = build("bvh", Scene(tris), groups=groups, ordering=ordering)
+    origins = rng.normal(size=(120, 3)) * 3
+    trace(bvh, as_rays(origins, rng.uniform(-1, 1, (120, 3)) - origins / 3))
+
+
 @needs_numba
-def test_without_numba_the_same_answers() -> None:
-    """RAYVIZ_NO_NUMBA=1: the per-ray fallback, and the very same arrays."""
-    code = (
-        "import numpy as np, sys\n"
-        "from raycaster import Scene, build, meshes\n"
-        "from raycaster.batch import compiled_path\n"
-        "from raycaster.camera import Camera, primary_rays\n"
-        "scene = Scene.from_trimesh(meshes.torus(1.0, 12))\n"
-        "bvh = build('bvh', scene)\n"
-        "o, d = primary_rays(Camera.fit(scene.bounds), 8, 6)\n"
-        "r = bvh.intersect_many(o, d)\n"
-        "assert not compiled_path(bvh) and r.method == 'reference'\n"
-        "np.save(sys.argv[1], np.column_stack([r.t, r.primitive, r.node_visits, r.box_tests,"
-        " r.primitive_tests, r.early_exits]))\n"
-    )
-    out = Path(os.environ.get("TMPDIR", "/tmp")) / f"rayviz-no-numba-{os.getpid()}.npy"
-    env = {**os.environ, "RAYVIZ_NO_NUMBA": "1"}
-    subprocess.run([sys.executable, "-c", code, str(out)], check=True, env=env,
-                   cwd=Path(__file__).resolve().parent.parent)
-    fallback = np.load(out)
-    out.unlink()
-    scene = Scene.from_trimesh(meshes.torus(1.0, 12))
-    bvh = build("bvh", scene)
-    r = bvh.intersect_many(*primary_rays(Camera.fit(scene.bounds), 8, 6))
-    assert r.method == "compiled"
-    compiled = np.column_stack([r.t, r.primitive, r.node_visits, r.box_tests, r.primitive_tests, r.early_exits])
-    assert np.array_equal(compiled, fallback)
+@pytest.mark.parametrize("params", structure_class("kdtree").variants, ids=ids(structure_class("kdtree").variants))
+def test_kdtree_flat_and_axis_aligned_scenes(params: dict) -> None:
+    """All triangles in the plane z = 0 (a flat root region) or in axis-aligned planes,
+    with rays lying in that plane, crossing it, and running along the axes."""
+    flat = [Triangle((x, y, 0), (x + 1, y, 0), (x, y + 1, 0)) for x in range(-2, 2) for y in range(-2, 2)]
+    walls = [Triangle((k, -1, -1), (k, 1, -1), (k, -1, 1)) for k in (-1.5, -0.5, 0.5, 1.5)]
+    walls += [Triangle((-1, k, -1), (1, k, 1), (1, k, -1), method="moller") for k in (-1.0, 0.0, 1.0)]
+    grid = np.array([(x, y, z) for x in (-2.0, -0.5, 0.0, 0.5) for y in (-1.0, 0.0, 0.25) for z in (-0.5, 0.0)])
+    origins = np.repeat(grid, 6, axis=0)
+    directions = np.tile(np.concatenate([np.eye(3), -np.eye(3)]), (len(grid), 1))
+    diagonal = np.tile([[1.0, 1.0, 0.0], [1.0, -0.5, 0.0], [0.5, 0.25, -1.0]], (len(grid), 1))
+    origins, directions = np.concatenate([origins, np.repeat(grid, 3, axis=0)]), np.concatenate([directions, diagonal])
+    for shapes in (flat, walls, flat + walls):
+        trace(build("kdtree", Scene(shapes), **params), as_rays(origins, directions))
+
+
+GIVEN_PLANES = [
+    {"normal": [1.0, 0.0, 0.0], "d": 0.0},                                           # 1: x = 0
+    {"normal": [0.0, 1.0, 0.0], "d": 0.0, "parent": 1, "side": "left"},              # 2: y = 0
+    {"normal": [0.0, 1.0, 1.0], "d": 0.5, "parent": 1, "side": "right"},             # 3: slanted
+    {"normal": [0.0, 0.0, -1.0], "d": 0.25, "parent": 2, "side": "right"},           # 4: z = -0.25, arrow -z
+    {"normal": [1.0, -1.0, 0.5], "d": -0.75, "parent": 3, "side": "left"},           # 5: oblique
+]
+
+
+@needs_numba
+def test_bsp_given_planes_flat_and_axis_aligned_scenes() -> None:
+    """Planes given by hand, triangles lying in them (flat, axis-aligned), rays
+    along the axes, lying in the planes and through the planes' crossings."""
+    flat = [Triangle((x, y, 0), (x + 1, y, 0), (x, y + 1, 0)) for x in range(-2, 2) for y in range(-2, 2)]
+    walls = [Triangle((0, -1, -1), (0, 1, -1), (0, -1, 1)), Triangle((-1, 0, -1), (-0.5, 0, 1), (-1, 0, 1))]
+    walls += [Triangle((0.5, -1, 1.5), (1.5, 1, -0.5), (1.5, -1, -0.5), method="moller")]
+    grid = np.array([(x, y, z) for x in (-2.0, -0.5, 0.0, 0.5) for y in (-1.0, 0.0, 0.25) for z in (-0.25, 0.0, 0.5)])
+    origins = np.repeat(grid, 6, axis=0)
+    directions = np.tile(np.concatenate([np.eye(3), -np.eye(3)]), (len(grid), 1))
+    diagonal = np.tile([[1.0, 1.0, 0.0], [0.0, 1.0, -1.0], [0.5, 0.25, -1.0]], (len(grid), 1))
+    origins, directions = np.concatenate([origins, np.repeat(grid, 3, axis=0)]), np.concatenate([directions, diagonal])
+    rays_ = as_rays(origins, directions, 0.0, np.where(np.arange(len(origins)) % 5, np.inf, 1.5))
+    for shapes in (flat, walls, flat + walls):
+        for params in ({"planes": GIVEN_PLANES}, {"planes": GIVEN_PLANES[:1]}, {}):
+            trace(build("bsp", Scene(shapes), **params), rays_)
+
+
+def test_grid_hits_on_a_cell_boundary() -> None:
+    """Triangles in z = 0, the grid symmetric about it with a plane there: rays
+    from below hit at exactly the ``t_exit`` of their first cell (``min_t <= t_exit``)."""
+    tris = [Triangle((x, y, 0.0), (x + 1, y, 0.0), (x, y + 1, 0.0)) for x in range(-2, 2) for y in range(-2, 2)]
+    grid = build("grid", Scene(tris), resolution=(4, 3, 2))
+    assert grid._plane(2, 1) == 0.0
+    rng = np.random.default_rng(4)
+    origins = np.column_stack([rng.integers(-10, 10, (80, 2)) / 4, np.full(80, -1.0)])
+    directions = np.column_stack([rng.integers(-2, 3, (80, 2)) / 8, np.full(80, 1.0)])
+    result = trace(grid, as_rays(origins, directions))
+    assert (result.t[result.primitive >= 0] == 1.0).all() and (result.primitive >= 0).sum() > 20
+
+
+def test_octree_identical_triangles_and_empty_scene() -> None:
+    """Stacked copies of one triangle (refinement stops: a leaf of many), and no triangles at all."""
+    tri = ((0.0, 0.0, 0.0), (1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    tree = build("octree", Scene([Triangle(*tri) for _ in range(5)] + [Triangle((2, 2, 2), (3, 2, 2), (2, 3, 2))]))
+    rng = np.random.default_rng(2)
+    rays_ = as_rays(np.column_stack([rng.uniform(-0.5, 3, (40, 2)), np.full(40, -1.0)]), np.tile([0.0, 0.0, 1.0], (40, 1)))
+    assert set(trace(tree, rays_).primitive.tolist()) >= {0, -1}
+    assert trace(build("octree", Scene([])), rays_).box_tests.sum() == 0
