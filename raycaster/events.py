@@ -1,211 +1,107 @@
 """Traversal events: what a structure did, step by step, in the slides' words.
 
-A traversal takes an optional :class:`Recorder`.  With ``None`` it records
-nothing and costs nothing extra (every call site is guarded by ``if rec``).
-With a recorder, each step of the slide's pseudocode becomes an
-:class:`Event` that carries everything needed to draw that step without
-looking at its neighbours: the node or cell, the part of the ray under test,
-the best hit so far, and what has been visited, tested, rejected, pruned or
-is still pending.  That makes scrubbing backwards free and lets a trace file
-on disk replay identically anywhere.
+A traversal takes a recorder and calls one of its methods at each step of the
+slide's pseudocode, one method per kind of step (:meth:`NullRecorder.box_test`,
+:meth:`~NullRecorder.prim_test`...), naming the step's words and its
+pseudocode line by label and passing the values they need (see
+:mod:`raycaster.narration`).  Three recorders answer:
+
+- :class:`NullRecorder` (the default, :data:`NO_RECORDER`) does nothing: a
+  traversal without a recorder formats no narration and keeps no state.
+- :class:`Recorder` makes each step an :class:`Event` that carries everything
+  needed to draw that step without looking at its neighbours: the node or
+  cell, the part of the ray under test, the best hit so far, and what has been
+  visited, tested, rejected, pruned or is still pending.  That makes
+  scrubbing backwards free and lets a trace file on disk replay identically.
+- :class:`CountingRecorder` only counts (and keeps the best hit).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields
-from enum import Enum
-from typing import Any
+from typing import Any, Mapping
+
+from raycaster.event import COUNTED_KINDS, Counters, Event, EventKind
+from raycaster.narration import Script
+
+__all__ = ["COUNTED_KINDS", "NO_RECORDER", "Counters", "CountingRecorder", "Event", "EventKind",
+           "NullRecorder", "Recorder"]
+
+#: The values a step's words are formatted with.
+Say = Mapping[str, Any] | None
+Span = tuple[float, float] | None
 
 
-class EventKind(str, Enum):
-    """The kinds of traversal step."""
+class NullRecorder:
+    """The recorder interface, and the recorder that records nothing.
 
-    NODE_ENTER = "node_enter"   #: a tree node (or BSP region) is entered
-    BOX_TEST = "box_test"       #: a bounding box is tested against the ray
-    CELL_VISIT = "cell_visit"   #: a grid cell is visited
-    PRIM_TEST = "prim_test"     #: a primitive is tested against the ray
-    SPLIT = "split"             #: the ray is split into back and front parts
-    SIDE_TEST = "side_test"     #: a point query asks which side of a plane
-    PRUNE = "prune"             #: a child is skipped by early exit
-    HIT = "hit"                 #: a new closest hit is found
-    DONE = "done"               #: the query is finished
-
-
-#: Which counter each event kind increments.
-COUNTED_KINDS: dict[EventKind, str] = {
-    EventKind.NODE_ENTER: "node_visits",
-    EventKind.BOX_TEST: "box_tests",
-    EventKind.CELL_VISIT: "cell_visits",
-    EventKind.PRIM_TEST: "primitive_tests",
-    EventKind.PRUNE: "early_exits",
-}
-
-
-@dataclass
-class Counters:
-    """How much work one query did."""
-
-    node_visits: int = 0
-    box_tests: int = 0
-    cell_visits: int = 0
-    primitive_tests: int = 0
-    early_exits: int = 0
-
-    def to_dict(self) -> dict[str, int]:
-        """As a plain dict."""
-        return {f.name: getattr(self, f.name) for f in fields(self)}
-
-    @classmethod
-    def of_events(cls, events: list["Event"]) -> "Counters":
-        """Count ``events`` by kind."""
-        counters = cls()
-        for event in events:
-            name = COUNTED_KINDS.get(event.kind)
-            if name:
-                setattr(counters, name, getattr(counters, name) + 1)
-        return counters
-
-
-def _json_float(x: float | None) -> float | str | None:
-    if x is None:
-        return None
-    if math.isinf(x):
-        return "inf" if x > 0 else "-inf"
-    return float(x)
-
-
-def _from_json_float(x: Any) -> float | None:
-    if x is None:
-        return None
-    if x in ("inf", "-inf"):
-        return math.inf if x == "inf" else -math.inf
-    if isinstance(x, bool) or not isinstance(x, (int, float)):
-        raise ValueError(f"expected a number, got {x!r}")
-    return float(x)
-
-
-@dataclass(frozen=True)
-class Event:
-    """One step of a traversal, self-contained for drawing.
-
-    Attributes
-    ----------
-    kind : EventKind
-    step : int
-        Index of the event in its trace (0-based).
-    narration : str
-        The step in the slides' words ("Test back (left)").
-    line : int or None
-        1-based line of the structure's pseudocode this step stands on.
-    node, cell, primitive : int, tuple of int, int, or None
-        What the step is about.
-    t_range : (float, float) or None
-        The part of the ray under test.
-    best : (float, int) or None
-        The closest hit so far: ``(t, primitive index)``.
-    visited, tested, hit_primitives, rejected, box_hits, pruned, pending : tuple
-        Node ids entered, primitive ids tested, primitive ids that were hit,
-        node ids whose box missed, node ids whose box was hit, node ids pruned by early exit, node ids
-        still waiting, all as of this step.  ``cells`` lists the grid cells visited.
-    key : bool
-        True for a step of the slide's walkthrough ("Test back (left)"),
-        False for bookkeeping between two such steps (entering a node,
-        testing a shape whose verdict the next key step states).
-    data : dict
-        Kind-specific details (``hit``, ``t``, ``interval``, ``side``, ``reason``...).
+    Every method takes the name of the step's words (``words``, a key of the
+    structure's ``WORDS``), the values they need (``say``), and the label of
+    the pseudocode line the step stands on (``line``); a recording recorder
+    formats them, this one ignores them.
     """
 
-    kind: EventKind
-    step: int
-    narration: str
-    line: int | None = None
-    node: int | None = None
-    cell: tuple[int, ...] | None = None
-    primitive: int | None = None
-    t_range: tuple[float, float] | None = None
+    #: The closest hit known, ``(t, primitive)``; a null recorder knows none.
     best: tuple[float, int] | None = None
-    visited: tuple[int, ...] = ()
-    cells: tuple[tuple[int, ...], ...] = ()
-    tested: tuple[int, ...] = ()
-    hit_primitives: tuple[int, ...] = ()
-    rejected: tuple[int, ...] = ()
-    box_hits: tuple[int, ...] = ()
-    pruned: tuple[int, ...] = ()
-    pending: tuple[int, ...] = ()
-    key: bool = True
-    data: dict[str, Any] = field(default_factory=dict)
 
-    def to_dict(self) -> dict[str, Any]:
-        """JSON-ready form (infinities as ``"inf"``)."""
-        return {
-            "kind": self.kind.value, "step": self.step, "narration": self.narration,
-            "line": self.line, "node": self.node,
-            "cell": list(self.cell) if self.cell is not None else None,
-            "primitive": self.primitive,
-            "t_range": [_json_float(x) for x in self.t_range] if self.t_range else None,
-            "best": [_json_float(self.best[0]), self.best[1]] if self.best else None,
-            "visited": list(self.visited), "cells": [list(c) for c in self.cells],
-            "tested": list(self.tested), "hit_primitives": list(self.hit_primitives),
-            "rejected": list(self.rejected), "box_hits": list(self.box_hits), "pruned": list(self.pruned),
-            "pending": list(self.pending), "key": self.key, "data": _data_to_json(self.data),
-        }
+    def follow(self, script: Script) -> "NullRecorder":
+        """Narrate the coming steps with ``script``; returns the recorder."""
+        return self
 
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> "Event":
-        """Inverse of :meth:`to_dict`; raises ``ValueError`` naming a bad field."""
-        try:
-            kind = EventKind(d["kind"])
-        except (KeyError, ValueError):
-            raise ValueError(f"event.kind: unknown event kind {d.get('kind')!r}") from None
-        t_range = d.get("t_range")
-        best = d.get("best")
-        for name in ("line", "node", "primitive"):
-            value = d.get(name)
-            if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
-                raise ValueError(f"{name}: expected an integer, got {value!r}")
-        return cls(
-            kind=kind, step=int(d.get("step", 0)), narration=str(d.get("narration", "")),
-            line=d.get("line"), node=d.get("node"),
-            cell=tuple(d["cell"]) if d.get("cell") is not None else None,
-            primitive=d.get("primitive"),
-            t_range=(_from_json_float(t_range[0]), _from_json_float(t_range[1])) if t_range else None,
-            best=(_from_json_float(best[0]), int(best[1])) if best else None,
-            visited=tuple(d.get("visited", ())), cells=tuple(tuple(c) for c in d.get("cells", ())),
-            tested=tuple(d.get("tested", ())), hit_primitives=tuple(d.get("hit_primitives", ())),
-            rejected=tuple(d.get("rejected", ())), box_hits=tuple(d.get("box_hits", ())),
-            pruned=tuple(d.get("pruned", ())),
-            pending=tuple(d.get("pending", ())), key=bool(d.get("key", True)),
-            data=_data_from_json(d.get("data", {})),
-        )
+    def defer(self, *nodes: int) -> None:
+        """Mark ``nodes`` as pending (waiting to be visited)."""
+
+    def node_enter(self, words: str, say: Say = None, /, *, line: str | None = None,
+                   node: int | None = None, t_range: Span = None, key: bool = True,
+                   **data: Any) -> None:
+        """A tree node (or BSP region) is entered."""
+
+    def box_test(self, words: str, say: Say = None, /, *, line: str | None = None,
+                 node: int | None = None, span: Span = None) -> None:
+        """``node``'s box was tested: the ray is inside it for ``t`` in ``span`` (``None``: missed)."""
+
+    def cell_visit(self, words: str, say: Say = None, /, *, line: str | None = None,
+                   node: int | None = None, cell: tuple[int, ...] | None = None, t_range: Span = None,
+                   shapes: list[int] = (), tested: set[int] = frozenset(),  # type: ignore[assignment]
+                   t_max: list[float] = ()) -> None:  # type: ignore[assignment]
+        """A grid cell holding ``shapes`` is visited (``tested``: the mailbox, ``t_max``: the DDA's)."""
+
+    def prim_test(self, words: str, say: Say = None, /, *, line: str | None = None,
+                  node: int | None = None, cell: tuple[int, ...] | None = None,
+                  primitive: int | None = None, t_range: Span = None, key: bool = True,
+                  t: float | None = None, **data: Any) -> None:
+        """``primitive`` was tested: hit at ``t`` (``None``: missed)."""
+
+    def split(self, words: str, say: Say = None, /, *, line: str | None = None,
+              node: int | None = None, t_range: Span = None, **data: Any) -> None:
+        """The ray is split at ``node``'s plane (or a leaf says why it ends)."""
+
+    def side_test(self, words: str, say: Say = None, /, *, line: str | None = None,
+                  node: int | None = None, **data: Any) -> None:
+        """A point query asked which side of ``node``'s plane it is on."""
+
+    def prune(self, words: str, say: Say = None, /, *, line: str | None = None,
+              node: int | None = None, t_range: Span = None, reason: str = "",
+              **data: Any) -> None:
+        """``node`` is skipped by early exit; ``reason`` names the words of why."""
+
+    def hit(self, words: str, say: Say = None, /, *, line: str | None = None,
+            node: int | None = None, cell: tuple[int, ...] | None = None,
+            primitive: int = -1, key: bool = True, t: float = 0.0) -> None:
+        """``primitive``, hit at ``t``, is the closest so far (no news if a closer one is known)."""
+
+    def done(self, words: str, say: Say = None, /, *, line: str | None = None,
+             hit: Any = None) -> None:
+        """The query is finished with ``hit`` (a :class:`~raycaster.hit.Hit` or ``None``)."""
 
 
-def _data_to_json(value: Any) -> Any:
-    if isinstance(value, float):
-        return _json_float(value)
-    if isinstance(value, dict):
-        return {str(k): _data_to_json(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_data_to_json(v) for v in value]
-    if hasattr(value, "tolist"):
-        return _data_to_json(value.tolist())
-    return value
+#: The recorder a traversal uses when given none.
+NO_RECORDER = NullRecorder()
 
 
-def _data_from_json(value: Any) -> Any:
-    if value in ("inf", "-inf"):
-        return _from_json_float(value)
-    if isinstance(value, dict):
-        return {k: _data_from_json(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_data_from_json(v) for v in value]
-    return value
-
-
-class Recorder:
+class Recorder(NullRecorder):
     """Collects the events of one query and keeps the running state they snapshot.
 
-    Structures call :meth:`emit` at each step; the recorder itself tracks
+    Each step method becomes one :meth:`emit`; the recorder itself tracks
     what has been visited, tested, rejected, pruned and is pending, and the
     best hit (updated by ``HIT`` events), so each event is a full snapshot.
     """
@@ -213,6 +109,7 @@ class Recorder:
     def __init__(self) -> None:
         self.events: list[Event] = []
         self.counters = Counters()
+        self.script = Script()
         self._visited: list[int] = []
         self._cells: list[tuple[int, ...]] = []
         self._tested: list[int] = []
@@ -223,13 +120,16 @@ class Recorder:
         self._pending: list[int] = []
         self._best: tuple[float, int] | None = None
 
-    @property
+    @property  # type: ignore[override]
     def best(self) -> tuple[float, int] | None:
         """The closest hit recorded so far, ``(t, primitive)``."""
         return self._best
 
+    def follow(self, script: Script) -> "Recorder":
+        self.script = script
+        return self
+
     def defer(self, *nodes: int) -> None:
-        """Mark ``nodes`` as pending (waiting to be visited)."""
         for node in nodes:
             if node not in self._pending:
                 self._pending.append(node)
@@ -237,6 +137,65 @@ class Recorder:
     def _settle(self, node: int) -> None:
         if node in self._pending:
             self._pending.remove(node)
+
+    # One method per kind of step, each one event --------------------------
+
+    def _step(self, kind: EventKind, words: str, say: Say, line: str | None, **fields: Any) -> None:
+        """Emit one step, its words and line looked up in the script."""
+        self.emit(kind, self.script.say(words, say), line=self.script.line(line), **fields)
+
+    def node_enter(self, words: str, say: Say = None, /, *, line: str | None = None,
+                   node: int | None = None, t_range: Span = None, key: bool = True,
+                   **data: Any) -> None:
+        self._step(EventKind.NODE_ENTER, words, say, line, node=node, t_range=t_range, key=key, **data)
+
+    def box_test(self, words: str, say: Say = None, /, *, line: str | None = None,
+                 node: int | None = None, span: Span = None) -> None:
+        self._step(EventKind.BOX_TEST, words, say, line, node=node, t_range=span, hit=span is not None,
+                   interval=list(span) if span else None)
+
+    def cell_visit(self, words: str, say: Say = None, /, *, line: str | None = None,
+                   node: int | None = None, cell: tuple[int, ...] | None = None, t_range: Span = None,
+                   shapes: list[int] = (), tested: set[int] = frozenset(),  # type: ignore[assignment]
+                   t_max: list[float] = ()) -> None:  # type: ignore[assignment]
+        self._step(EventKind.CELL_VISIT, words, say, line, node=node, cell=cell, t_range=t_range,
+                   primitives=list(shapes), mailbox=[s for s in shapes if s in tested], t_max=list(t_max))
+
+    def prim_test(self, words: str, say: Say = None, /, *, line: str | None = None,
+                  node: int | None = None, cell: tuple[int, ...] | None = None,
+                  primitive: int | None = None, t_range: Span = None, key: bool = True,
+                  t: float | None = None, **data: Any) -> None:
+        self._step(EventKind.PRIM_TEST, words, say, line, node=node, cell=cell, primitive=primitive,
+                   t_range=t_range, key=key, hit=t is not None, t=t, **data)
+
+    def split(self, words: str, say: Say = None, /, *, line: str | None = None,
+              node: int | None = None, t_range: Span = None, **data: Any) -> None:
+        self._step(EventKind.SPLIT, words, say, line, node=node, t_range=t_range, **data)
+
+    def side_test(self, words: str, say: Say = None, /, *, line: str | None = None,
+                  node: int | None = None, **data: Any) -> None:
+        self._step(EventKind.SIDE_TEST, words, say, line, node=node, **data)
+
+    def prune(self, words: str, say: Say = None, /, *, line: str | None = None,
+              node: int | None = None, t_range: Span = None, reason: str = "",
+              **data: Any) -> None:
+        why = self.script.say(reason, say)
+        self._step(EventKind.PRUNE, words, {**(say or {}), "reason": why}, line, node=node,
+                   t_range=t_range, reason=why, **data)
+
+    def hit(self, words: str, say: Say = None, /, *, line: str | None = None,
+            node: int | None = None, cell: tuple[int, ...] | None = None,
+            primitive: int = -1, key: bool = True, t: float = 0.0) -> None:
+        if self._best is not None and (t, primitive) >= self._best:
+            return  # a local best of a sub-tree is no news
+        self._step(EventKind.HIT, words, say, line, node=node, cell=cell, primitive=primitive, key=key, t=t)
+
+    def done(self, words: str, say: Say = None, /, *, line: str | None = None,
+             hit: Any = None) -> None:
+        self._step(EventKind.DONE, words, say, line, primitive=hit.primitive if hit else None,
+                   hit=hit.to_dict() if hit else None)
+
+    # The one writer -----------------------------------------------------------
 
     def emit(self, kind: EventKind, narration: str, *, line: int | None = None,
              node: int | None = None, cell: tuple[int, ...] | None = None,
@@ -286,11 +245,25 @@ class Recorder:
 
 
 class CountingRecorder(Recorder):
-    """A recorder that only counts (and tracks the best hit): no events kept.
+    """A recorder that only counts (and tracks the best hit): no events kept, no words formatted.
 
     For measuring many rays (benchmarks, the acceleration tests) without the
     cost of a snapshot per step.
     """
+
+    def _step(self, kind: EventKind, words: str, say: Say, line: str | None, **fields: Any) -> None:
+        self.emit(kind, "", **fields)
+
+    def cell_visit(self, words: str, say: Say = None, /, *, line: str | None = None,
+                   node: int | None = None, cell: tuple[int, ...] | None = None, t_range: Span = None,
+                   shapes: list[int] = (), tested: set[int] = frozenset(),  # type: ignore[assignment]
+                   t_max: list[float] = ()) -> None:  # type: ignore[assignment]
+        self.counters.cell_visits += 1
+
+    def prune(self, words: str, say: Say = None, /, *, line: str | None = None,
+              node: int | None = None, t_range: Span = None, reason: str = "",
+              **data: Any) -> None:
+        self.counters.early_exits += 1
 
     def emit(self, kind: EventKind, narration: str, *, line: int | None = None,
              node: int | None = None, cell: tuple[int, ...] | None = None,

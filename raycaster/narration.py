@@ -1,0 +1,94 @@
+"""A traversal's script: its pseudocode lines by label, and its words by step.
+
+Each structure keeps the slide's pseudocode with a label on the lines its
+steps stand on, and one table of narration (``WORDS``) keyed by the name of
+a step.  A traversal says which step it is on and with what values
+(``rec.box_test("volume_hit", {...}, line="box_test", ...)``); only a
+recorder that records looks the words and the line up, so a traversal
+without one formats nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping, Sequence
+
+#: A line of labeled pseudocode: its text, or ``(label, text)``.
+Line = str | tuple[str, str]
+#: A step's words: a template (``str.format`` fields, floats shown by :func:`fmt`),
+#: or, for wording that depends on the values, a function of them (keyword arguments).
+Words = str | Callable[..., str]
+
+#: The coordinate axes by index, as narration names them.
+AXES = "xyz"
+
+
+def fmt(x: float) -> str:
+    """A number as narration shows it: short, exact for lattice values."""
+    if x == float("inf"):
+        return "∞"
+    return f"{x:.4g}"
+
+
+def names(scene: Any, indices: Sequence[int], empty: str = "") -> str:
+    """The names of the shapes ``indices`` of ``scene``, comma separated (``empty`` if none)."""
+    return ", ".join(scene[i].name() for i in indices) or empty
+
+
+def labeled(lines: Sequence[Line]) -> tuple[tuple[str, ...], dict[str, int]]:
+    """Split labeled pseudocode into the text shown and each label's 1-based line.
+
+    Raises
+    ------
+    ValueError
+        If a label is used on two lines.
+    """
+    text: list[str] = []
+    numbers: dict[str, int] = {}
+    for number, line in enumerate(lines, start=1):
+        if isinstance(line, tuple):
+            label, line = line
+            if label in numbers:
+                raise ValueError(f"pseudocode label {label!r} is on lines {numbers[label]} and {number}")
+            numbers[label] = number
+        text.append(line)
+    return tuple(text), numbers
+
+
+@dataclass(frozen=True)
+class Script:
+    """What a recorder needs to narrate one traversal.
+
+    Attributes
+    ----------
+    pseudocode : tuple of str
+        The pseudocode as shown, one string a line (labels stripped).
+    lines : dict of str to int
+        The pseudocode's labels and the 1-based line each stands on.
+    words : mapping of str to Words
+        The narration of each step, by the step's name.
+    """
+
+    pseudocode: tuple[str, ...] = ()
+    lines: Mapping[str, int] = field(default_factory=dict)
+    words: Mapping[str, Words] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, pseudocode: Sequence[Line], *words: Mapping[str, Words]) -> "Script":
+        """The script of labeled ``pseudocode`` with the ``words`` tables (later ones win)."""
+        merged: dict[str, Words] = {}
+        for table in words:
+            merged.update(table)
+        return cls(*labeled(pseudocode), merged)
+
+    def line(self, label: str | None) -> int | None:
+        """The line a label stands on (``None`` for no label)."""
+        return None if label is None else self.lines[label]
+
+    def say(self, step: str, values: Mapping[str, Any] | None) -> str:
+        """The narration of ``step`` with ``values``."""
+        words = self.words[step]
+        values = values or {}
+        if callable(words):
+            return words(**values)
+        return words.format(**{k: fmt(v) if isinstance(v, float) else v for k, v in values.items()})
