@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from raycaster.events import EventKind, Recorder
-from raycaster.structures.base import NodeView, Structure, fmt
+from raycaster.events import Recorder
+from raycaster.narration import AXES, Script, Words, fmt
+from raycaster.structures.base import NodeView, Structure
 from raycaster.trace import Trace
-
-AXES = "xyz"
 
 
 def _labels(structure: Structure, ids: tuple[int, ...]) -> str:
@@ -44,9 +43,27 @@ def _split_text(structure: Structure, nodes: list[NodeView], node: NodeView) -> 
     return f"Volume {node.name} bounds {inside}: children {children}"
 
 
+def _leaf_text(structure: Structure, node: NodeView, leaves_of: dict[int, list[str]]) -> str:
+    text = f"{'Cell' if structure.kind != 'bvh' else 'Leaf volume'} {node.name} stores " \
+           f"{_labels(structure, node.primitives)}"
+    shared = [f"{structure.scene[i].name()} is also in {', '.join(n for n in leaves_of[i] if n != node.name)}"
+              for i in node.primitives if len(leaves_of[i]) > 1]
+    return text + (f" ({'; '.join(shared)})" if shared else "")
+
+
+#: The words of a build's steps, by name.
+WORDS: dict[str, Words] = {
+    "split": _split_text,
+    "leaf": _leaf_text,
+    "built": "Built: {nodes} nodes, {leaves} leaves, depth {depth}",
+}
+
+SCRIPT = Script(words=WORDS)
+
+
 def build_trace(structure: Structure) -> Trace:
     """A trace with one event per node, parents before children."""
-    rec = Recorder()
+    rec = Recorder().follow(SCRIPT)
     nodes = structure.nodes()
     leaves_of: dict[int, list[str]] = {}
     for node in nodes:
@@ -55,17 +72,9 @@ def build_trace(structure: Structure) -> Trace:
                 leaves_of.setdefault(i, []).append(node.name)
     for node in sorted(nodes, key=lambda n: (n.depth, n.id)):
         if node.children:
-            rec.emit(EventKind.SPLIT, _split_text(structure, nodes, node), node=node.id,
-                     children=list(node.children))
+            rec.split("split", {"structure": structure, "nodes": nodes, "node": node}, node=node.id,
+                      children=list(node.children))
         else:
-            text = f"{'Cell' if structure.kind != 'bvh' else 'Leaf volume'} {node.name} stores " \
-                   f"{_labels(structure, node.primitives)}"
-            shared = [f"{structure.scene[i].name()} is also in {', '.join(n for n in leaves_of[i] if n != node.name)}"
-                      for i in node.primitives if len(leaves_of[i]) > 1]
-            if shared:
-                text += f" ({'; '.join(shared)})"
-            rec.emit(EventKind.NODE_ENTER, text, node=node.id)
-    stats = structure.stats()
-    rec.emit(EventKind.DONE, f"Built: {stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}",
-             hit=None)
+            rec.node_enter("leaf", {"structure": structure, "node": node, "leaves_of": leaves_of}, node=node.id)
+    rec.done("built", structure.stats(), hit=None)
     return Trace(structure.kind, dict(structure.params), rec.events, None, rec.counters)

@@ -8,9 +8,10 @@ from typing import Any, Callable, ClassVar, TypeVar
 
 import numpy as np
 
-from raycaster.events import EventKind, Recorder
+from raycaster.events import NO_RECORDER, NullRecorder, Recorder
 from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit
+from raycaster.narration import Words, fmt  # noqa: F401  (fmt: for the structures' words)
 from raycaster.scene import Scene
 from raycaster.trace import Trace
 
@@ -52,6 +53,16 @@ class NodeView:
         return not self.children
 
 
+#: The words of the steps every traversal shares (a structure's ``WORDS`` may add more).
+SHARED_WORDS: dict[str, Words] = {
+    "shape_hit": lambda shape, t, **_: f"Test shape {shape.name()}: hit at t = {fmt(t)}",
+    "shape_missed": lambda shape, **_: f"Test shape {shape.name()}: missed",
+    "closest": "{label} is the closest so far (t = {t})",
+    "done_hit": "Intersection with {label}. Done!",
+    "done_missed": "No intersection!",
+}
+
+
 def tree_sah_cost(nodes: list[NodeView]) -> float | None:
     """:meth:`Structure.sah_cost` of ``nodes``; ``None`` unless they form one tree of boxes."""
     roots = [n for n in nodes if n.parent is None]
@@ -88,8 +99,9 @@ class Structure(ABC):
         self.params: dict[str, Any] = {**self.defaults, **params}
 
     @abstractmethod
-    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
-        """The closest hit of ``ray`` (ties to the smaller primitive index), or ``None``."""
+    def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
+        """The closest hit of ``ray`` (ties to the smaller primitive index), or ``None``;
+        each step told to ``recorder`` (a :class:`~raycaster.events.Recorder` to keep them)."""
 
     def nodes(self) -> list[NodeView]:
         """The nodes or cells, for drawing; ``[]`` for structures without any."""
@@ -128,48 +140,33 @@ class Structure(ABC):
 
     # Helpers the traversals share --------------------------------------
 
-    def test_primitive(self, ray: Ray, index: int, rec: Recorder | None, line: int | None,
+    def test_primitive(self, ray: Ray, index: int, rec: NullRecorder, line: str,
                        node: int | None = None, t_range: tuple[float, float] | None = None,
                        cell: tuple[int, ...] | None = None, key: bool = True,
-                       narration: str | None = None) -> Hit | None:
-        """``t = Intersect( ray , shape )``, recorded as a primitive test."""
+                       words: str | None = None) -> Hit | None:
+        """``t = Intersect( ray , shape )``, recorded as a primitive test (``words``:
+        the step's words, if not the usual "Test shape A: hit at t = 1")."""
         primitive = self.scene[index]
         found = primitive.intersect(ray)
         hit = Hit.of(found, index, primitive.label) if found is not None else None
-        if rec:
-            name = primitive.name()
-            text = narration or (f"Test shape {name}: hit at t = {fmt(hit.t)}" if hit
-                                 else f"Test shape {name}: missed")
-            rec.emit(EventKind.PRIM_TEST, text, line=line, node=node, cell=cell, primitive=index,
-                     t_range=t_range, key=key, hit=hit is not None, t=hit.t if hit else None)
+        t = hit.t if hit is not None else None
+        rec.prim_test(words or ("shape_hit" if hit else "shape_missed"), {"shape": primitive, "t": t, "ray": ray},
+                      line=line, node=node, cell=cell, primitive=index, t_range=t_range, key=key, t=t)
         return hit
 
-    def record_best(self, hit: Hit, rec: Recorder | None, line: int | None,
-                    node: int | None = None, cell: tuple[int, ...] | None = None,
-                    key: bool = True, narration: str | None = None) -> None:
-        """Record that ``hit`` is the closest so far (nothing if the recorder
+    def record_best(self, hit: Hit, rec: NullRecorder, line: str, node: int | None = None,
+                    cell: tuple[int, ...] | None = None, key: bool = True, words: str = "closest") -> None:
+        """Record that ``hit`` is the closest so far (the recorder ignores it if it
         already knows a closer one: a local best of a sub-tree is no news)."""
-        if rec and (rec.best is None or (hit.t, hit.primitive) < rec.best):
-            text = narration or f"{hit.label} is the closest so far (t = {fmt(hit.t)})"
-            rec.emit(EventKind.HIT, text, line=line, node=node, cell=cell, primitive=hit.primitive,
-                     key=key, t=hit.t)
+        rec.hit(words, {"label": hit.label, "t": hit.t}, line=line, node=node, cell=cell,
+                primitive=hit.primitive, key=key, t=hit.t)
 
-    def finish(self, hit: Hit | None, rec: Recorder | None, line: int | None,
-               narration: str | None = None) -> Hit | None:
-        """Record the ``done`` event and return ``hit``."""
-        if rec:
-            if narration is None:
-                narration = f"Intersection with {hit.label}. Done!" if hit else "No intersection!"
-            rec.emit(EventKind.DONE, narration, line=line, primitive=hit.primitive if hit else None,
-                     hit=hit.to_dict() if hit else None)
+    def finish(self, hit: Hit | None, rec: NullRecorder, line: str, words: str | None = None,
+               **values: Any) -> Hit | None:
+        """Record the ``done`` event and return ``hit`` (``values``: more for the words)."""
+        rec.done(words or ("done_hit" if hit else "done_missed"), {"label": hit.label if hit else None, **values},
+                 line=line, hit=hit)
         return hit
-
-
-def fmt(x: float) -> str:
-    """A number as narration shows it: short, exact for lattice values."""
-    if x == float("inf"):
-        return "∞"
-    return f"{x:.4g}"
 
 
 S = TypeVar("S", bound=type[Structure])

@@ -21,18 +21,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from raycaster.events import EventKind, Recorder
+from raycaster.events import NO_RECORDER, NullRecorder, Recorder
 from raycaster.geometry import Plane, Ray, as_point
 from raycaster.hit import Hit, closer
-from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+from raycaster.narration import Script, Words, fmt
+from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, check_int, register, thickness
 from raycaster.structures.bsp_build import (BSPNode, axis_plane, candidate_planes, parse_planes,
                                             point_side, region_polygon, shape_points, split_shape)
 from raycaster.trace import Trace
 
-RAY_PSEUDOCODE = (
-    "Intersection RayTreeIntersect( Ray ray< 3 > , Node node )",
+LABELED_RAY_PSEUDOCODE = (
+    ("enter", "Intersection RayTreeIntersect( Ray ray< 3 > , Node node )"),
     "{",
-    "    if ( Node is a leaf ) return intersection of closest primitive in cell, or NULL if none",
+    ("leaf", "    if ( Node is a leaf ) return intersection of closest primitive in cell, or NULL if none"),
     "    else",
     "    {",
     "        // Find splitting plane and near and far children",
@@ -40,26 +41,69 @@ RAY_PSEUDOCODE = (
     "        far_child = other child of node",
     "",
     "        // Recurse down near child first",
-    "        isect = RayTreeIntersect( ray , near_child )",
-    "        if( isect ) return isect    // If there's a hit, we are done",
+    ("near", "        isect = RayTreeIntersect( ray , near_child )"),
+    ("found", "        if( isect ) return isect    // If there's a hit, we are done"),
     "",
     "        // If there is no hit, test the far child",
-    "        return RayTreeIntersect( ray , far_child )",
+    ("far", "        return RayTreeIntersect( ray , far_child )"),
     "    }",
     "}",
 )
 
-POINT_PSEUDOCODE = (
-    "Shape PointTreeIntersect( Point p , Node node )",
+LABELED_POINT_PSEUDOCODE = (
+    ("enter", "Shape PointTreeIntersect( Point p , Node node )"),
     "{",
-    "    if( node is a leaf ) return the shape in the cell that contains p, or NULL if none",
+    ("leaf", "    if( node is a leaf ) return the shape in the cell that contains p, or NULL if none"),
     "    // Recursively test what side we are on",
-    "    if( Φ_node( p ) > 0 ) return PointTreeIntersect( p , node.right )",
-    "    else                 return PointTreeIntersect( p , node.left )",
+    ("right", "    if( Φ_node( p ) > 0 ) return PointTreeIntersect( p , node.right )"),
+    ("left", "    else                 return PointTreeIntersect( p , node.left )"),
     "}",
 )
 
 OTHER = {"left": "right", "right": "left"}
+
+
+def _missed_words(bsp: "BSP", node: int, outside: list[tuple[str, float]], **_: object) -> str:
+    """``"Missed A and B. Recurse!"``, saying which hits lay outside the cell."""
+    if not outside:
+        return f"Missed {bsp._labels(node)}. Recurse!"
+    if len(bsp._nodes[node].primitives) == 1:
+        why = [f"its hit at t = {fmt(t)} is outside this cell" for _, t in outside]
+    else:
+        why = [f"{name}'s hit at t = {fmt(t)} is outside this cell" for name, t in outside]
+    return f"Missed {bsp._labels(node)} in this cell ({'; '.join(why)}). Recurse!"
+
+
+def _side_words(bsp: "BSP", node: int, side: str, child: int, **_: object) -> str:
+    """``"Left of 1 (root) → 2"``: the side the point is on, and where that leads."""
+    target = bsp._nodes[child]
+    goal = (str(target.number) if target.plane is not None
+            else f"Test {bsp._labels(child)}" if target.primitives else "empty cell")
+    return f"{side.capitalize()} of {bsp._nodes[node].number}{' (root)' if node == 0 else ''} → {goal}"
+
+
+#: The words of the BSP tree's steps (ray and point queries), by name.
+WORDS: dict[str, Words] = {
+    "enter": lambda bsp, node: (f"Enter node {bsp._nodes[node].number}" if bsp._nodes[node].plane is not None
+                                else f"Enter the cell {bsp.node_name(node)}"),
+    "back": "Test back ({side})",
+    "no_back": "No back ({side}). Recurse!",
+    "front": "Test front ({side})",
+    "no_front": "No front ({side}).",
+    "empty": "Empty cell. Recurse!",
+    "shape_outside": lambda shape, t, **_: f"Test shape {shape.name()}: hit at t = {fmt(t)}, outside this cell",
+    "missed_all": _missed_words,
+    "inside_cell": "{label} is hit at t = {t}, inside this cell",
+    "side": _side_words,
+    "point_on": lambda shape, **_: f"Test shape {shape.name()}: the point is on it",
+    "point_missed_all": lambda bsp, node, **_: f"Missed {bsp._labels(node)}. No intersection!",
+    "empty_cell": "Empty cell. No intersection!",
+}
+
+RAY_SCRIPT = Script.of(LABELED_RAY_PSEUDOCODE, SHARED_WORDS, WORDS)
+POINT_SCRIPT = Script.of(LABELED_POINT_PSEUDOCODE, SHARED_WORDS, WORDS)
+RAY_PSEUDOCODE = RAY_SCRIPT.pseudocode
+POINT_PSEUDOCODE = POINT_SCRIPT.pseudocode
 
 
 @register
@@ -224,16 +268,16 @@ class BSP(Structure):
 
         return intersect_many(self, origins, directions, t_min, t_max, method)
 
-    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+    def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        hit = self._ray_tree(ray, 0, ray.t_min, ray.t_max, recorder)
-        return self.finish(hit, recorder, line=12 if hit else 15)
+        rec = recorder.follow(RAY_SCRIPT)
+        hit = self._ray_tree(ray, 0, ray.t_min, ray.t_max, rec)
+        return self.finish(hit, rec, line="found" if hit else "far")
 
-    def _ray_tree(self, ray: Ray, node_id: int, t0: float, t1: float, rec: Recorder | None) -> Hit | None:
+    def _ray_tree(self, ray: Ray, node_id: int, t0: float, t1: float, rec: NullRecorder) -> Hit | None:
         node = self._nodes[node_id]
-        if rec:
-            what = f"node {node.number}" if node.plane is not None else f"the cell {self.node_name(node_id)}"
-            rec.emit(EventKind.NODE_ENTER, f"Enter {what}", line=1, node=node_id, t_range=(t0, t1), key=False)
+        rec.node_enter("enter", {"bsp": self, "node": node_id}, line="enter", node=node_id, t_range=(t0, t1),
+                       key=False)
         if node.plane is None:                                   # if ( Node is a leaf )
             return self._leaf(ray, node_id, t0, t1, rec)
         # near_child = child of node that contains the start r(-inf)
@@ -243,112 +287,85 @@ class BSP(Structure):
             near_side, t_star = point_side(node.plane, ray.origin), math.inf
         else:
             near_side = "left" if denominator > 0 else "right"
-        far_side = OTHER[near_side]
+        far_side = OTHER[near_side]                              # far_child = other child of node
         near, far = getattr(node, near_side), getattr(node, far_side)
         back = (t0, min(t1, t_star)) if t_star > t0 else None    # r(t), t in (-inf, t*)
         front = (max(t0, t_star), t1) if t_star < t1 else None   # r(t), t in (t*, inf)
+        if back is not None and front is not None:
+            rec.defer(far)
+        rec.split("back" if back else "no_back", {"side": near_side}, line="near", node=node_id,
+                  t_range=back or (t0, t1), part="back", side=near_side, t_split=t_star,
+                  child=near if back else None)
         if back is not None:
-            if rec:
-                if front is not None:
-                    rec.defer(far)
-                rec.emit(EventKind.SPLIT, f"Test back ({near_side})", line=11, node=node_id,
-                         t_range=back, part="back", side=near_side, t_split=t_star, child=near)
             isect = self._ray_tree(ray, near, back[0], back[1], rec)   # isect = RayTreeIntersect( ray , near_child )
             if isect is not None:                                       # if( isect ) return isect
                 return isect
-        elif rec:
-            rec.emit(EventKind.SPLIT, f"No back ({near_side}). Recurse!", line=11, node=node_id,
-                     t_range=(t0, t1), part="back", side=near_side, t_split=t_star, child=None)
+        rec.split("front" if front else "no_front", {"side": far_side}, line="far", node=node_id,
+                  t_range=front or (t0, t1), part="front", side=far_side, t_split=t_star,
+                  child=far if front else None)
         if front is None:
-            if rec:
-                rec.emit(EventKind.SPLIT, f"No front ({far_side}).", line=15, node=node_id,
-                         t_range=(t0, t1), part="front", side=far_side, t_split=t_star, child=None)
             return None
-        if rec:
-            rec.emit(EventKind.SPLIT, f"Test front ({far_side})", line=15, node=node_id,
-                     t_range=front, part="front", side=far_side, t_split=t_star, child=far)
         return self._ray_tree(ray, far, front[0], front[1], rec)       # return RayTreeIntersect( ray , far_child )
 
-    def _leaf(self, ray: Ray, node_id: int, t0: float, t1: float, rec: Recorder | None) -> Hit | None:
+    def _leaf(self, ray: Ray, node_id: int, t0: float, t1: float, rec: NullRecorder) -> Hit | None:
         """Intersection of the closest primitive in the cell, or ``None`` if none."""
         shapes = self._nodes[node_id].primitives
         if not shapes:
-            if rec:
-                rec.emit(EventKind.SPLIT, "Empty cell. Recurse!", line=3, node=node_id, t_range=(t0, t1),
-                         part="leaf", side=None, t_split=None, child=None)
+            rec.split("empty", None, line="leaf", node=node_id, t_range=(t0, t1), part="leaf", side=None,
+                      t_split=None, child=None)
             return None
         best: Hit | None = None
-        outside: list[str] = []
+        outside: list[tuple[str, float]] = []                   # (shape, t) of the hits beyond the cell
         for k, index in enumerate(shapes):
             primitive = self.scene[index]
             found = primitive.intersect(ray)
             hit = Hit.of(found, index, primitive.label) if found is not None else None
-            inside = hit is not None and t0 <= hit.t <= t1
-            if hit is not None and not inside:
-                outside.append(f"its hit at t = {fmt(hit.t)} is outside this cell" if len(shapes) == 1
-                               else f"{primitive.name()}'s hit at t = {fmt(hit.t)} is outside this cell")
-            if inside and closer(hit.t, index, best):  # type: ignore[union-attr]
+            t = hit.t if hit is not None else None
+            inside = t is not None and t0 <= t <= t1
+            if t is not None and not inside:
+                outside.append((primitive.name(), t))
+            if inside and closer(t, index, best):  # type: ignore[arg-type]
                 best = hit
-            if rec:
-                last_miss = k == len(shapes) - 1 and best is None
-                if last_miss:
-                    text = f"Missed {self._labels(node_id)}. Recurse!"
-                    if outside:
-                        text = f"Missed {self._labels(node_id)} in this cell ({'; '.join(outside)}). Recurse!"
-                else:
-                    text = (f"Test shape {primitive.name()}: " +
-                            (f"hit at t = {fmt(hit.t)}" if inside else "missed" if hit is None  # type: ignore[union-attr]
-                             else f"hit at t = {fmt(hit.t)}, outside this cell"))  # type: ignore[union-attr]
-                rec.emit(EventKind.PRIM_TEST, text, line=3, node=node_id, primitive=index, t_range=(t0, t1),
-                         key=last_miss, hit=hit is not None, t=hit.t if hit else None, inside=inside)
+            last_miss = k == len(shapes) - 1 and best is None
+            words = ("missed_all" if last_miss else "shape_hit" if inside
+                     else "shape_missed" if t is None else "shape_outside")
+            rec.prim_test(words, {"bsp": self, "node": node_id, "shape": primitive, "t": t, "outside": outside},
+                          line="leaf", node=node_id, primitive=index, t_range=(t0, t1), key=last_miss, t=t,
+                          inside=inside)
         if best is not None:
-            self.record_best(best, rec, line=3, node=node_id, key=False,
-                             narration=f"{best.label} is hit at t = {fmt(best.t)}, inside this cell")
+            self.record_best(best, rec, line="leaf", node=node_id, key=False, words="inside_cell")
         return best
 
     # Point query (Example 1) -----------------------------------------------
 
-    def locate(self, point: ArrayLike, recorder: Recorder | None = None) -> Hit | None:
+    def locate(self, point: ArrayLike, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         """Example 1: the shape containing ``point``, found by recursively
         testing which side of each plane the point is on."""
         p = as_point(point, "query point")
         if len(self.scene) and p.shape[0] != self.scene.dim:
             raise ValueError(f"a {p.shape[0]}D point cannot be located in a {self.scene.dim}D scene")
-        rec = recorder
+        rec = recorder.follow(POINT_SCRIPT)
         node_id = 0
         while self._nodes[node_id].plane is not None:
             node = self._nodes[node_id]
-            if rec:
-                rec.emit(EventKind.NODE_ENTER, f"Enter node {node.number}", line=1, node=node_id, key=False)
+            rec.node_enter("enter", {"bsp": self, "node": node_id}, line="enter", node=node_id, key=False)
             side = point_side(node.plane, p)  # type: ignore[arg-type]
-            child = getattr(node, side)
-            target = self._nodes[child]
-            goal = (str(target.number) if target.plane is not None
-                    else f"Test {self._labels(child)}" if target.primitives else "empty cell")
-            if rec:
-                root = " (root)" if node_id == 0 else ""
-                rec.emit(EventKind.SIDE_TEST, f"{side.capitalize()} of {node.number}{root} → {goal}",
-                         line=5 if side == "right" else 6, node=node_id, side=side,
-                         phi=node.plane.phi(p), child=child)  # type: ignore[union-attr]
+            child = getattr(node, side)                          # if( Φ_node( p ) > 0 ) ... else ...
+            rec.side_test("side", {"bsp": self, "node": node_id, "side": side, "child": child}, line=side,
+                          node=node_id, side=side, phi=node.plane.phi(p), child=child)  # type: ignore[union-attr]
             node_id = child
-        if rec:
-            rec.emit(EventKind.NODE_ENTER, f"Enter the cell {self.node_name(node_id)}", line=3,
-                     node=node_id, key=False)
+        rec.node_enter("enter", {"bsp": self, "node": node_id}, line="leaf", node=node_id, key=False)
         found: Hit | None = None
-        for index in self._nodes[node_id].primitives:
+        shapes = self._nodes[node_id].primitives
+        for index in shapes:                                     # the shape in the cell that contains p
             inside = self.scene[index].contains_point(p, tolerance=self._pad)
-            if rec:
-                rec.emit(EventKind.PRIM_TEST, f"Test shape {self.scene[index].name()}: "
-                         f"{'the point is on it' if inside else 'missed'}", line=3, node=node_id,
-                         primitive=index, key=False, hit=inside, t=0.0 if inside else None)
+            rec.prim_test("point_on" if inside else "shape_missed", {"shape": self.scene[index]}, line="leaf",
+                          node=node_id, primitive=index, key=False, t=0.0 if inside else None)
             if inside and found is None:
                 found = Hit(0.0, index, p, np.zeros_like(p), None, self.scene[index].label)
-                self.record_best(found, rec, line=3, node=node_id, key=False)
-        if found is None and self._nodes[node_id].primitives:
-            text = f"Missed {self._labels(node_id)}. No intersection!"
-        else:
-            text = f"Intersection with {found.label}. Done!" if found else "Empty cell. No intersection!"
-        return self.finish(found, rec, line=3, narration=text)
+                self.record_best(found, rec, line="leaf", node=node_id, key=False)
+        words = None if found else "point_missed_all" if shapes else "empty_cell"
+        return self.finish(found, rec, line="leaf", words=words, bsp=self, node=node_id)
 
     def trace_point(self, point: ArrayLike) -> Trace:
         """Run :meth:`locate` with a recorder and return the whole trace."""

@@ -18,43 +18,44 @@ from typing import Any
 
 import numpy as np
 
-from raycaster.events import EventKind, Recorder
+from raycaster.events import NO_RECORDER, NullRecorder
 from raycaster.geometry import AABB, Ray
 from raycaster.hit import Hit, closer
-from raycaster.structures.base import (NodeView, Structure, check_choice, check_int, fmt, register,
-                                       thickness)
+from raycaster.narration import AXES, Script, Words, fmt
+from raycaster.structures.base import (SHARED_WORDS, NodeView, Structure, check_choice, check_int,
+                                       register, thickness)
 from raycaster.structures.bvh_build import BuildNode, build_groups, build_tree
 
-REJECTION_PSEUDOCODE = (
-    "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )",
+LABELED_REJECTION = (
+    ("enter", "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )"),
     "{",
     "    { min_t , first_shape } = { ∞ , NULL }",
     "",
-    "    if( !intersect( ray , node.bBox ) )                // Test Bounding box",
+    ("box_test", "    if( !intersect( ray , node.bBox ) )                // Test Bounding box"),
     "        return { ∞ , NULL }",
     "",
     "    foreach shape in node                             // Test node's shape",
     "    {",
-    "        t = Intersect( ray , shape )",
-    "        if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    ("shape_test", "        t = Intersect( ray , shape )"),
+    ("shape_closer", "        if( t < min_t ) { min_t , first_shape } = { t , shape }"),
     "    }",
     "",
     "    for each child_node of node                        // Test node's children",
     "    {",
     "        { t , shape } = FindIntersection( ray , child_node )",
-    "        if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    ("child_closer", "        if( t < min_t ) { min_t , first_shape } = { t , shape }"),
     "    }",
-    "    return { min_t , first_shape }",
+    ("return", "    return { min_t , first_shape }"),
     "}",
 )
 
-ORDERING_PSEUDOCODE = (
-    "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )",
+LABELED_ORDERING = (
+    ("enter", "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )"),
     "{",
     "    // Find intersections with the nearest shape stored in node",
-    "    foreach shape in node: { min_t , min_shape } = nearest Intersect( ray , shape )",
+    ("shapes", "    foreach shape in node: { min_t , min_shape } = nearest Intersect( ray , shape )"),
     "    // Find intersections with all child bounding volumes",
-    "    foreach child_node of node: bv_t[child_node] = intersect( ray , child_node.bBox )",
+    ("box_test", "    foreach child_node of node: bv_t[child_node] = intersect( ray , child_node.bBox )"),
     "    // Sort child BVH node intersections front to back",
     "    // and store distances to child bounding boxes in bv_t[]",
     "    sort intersected children by bv_t",
@@ -62,13 +63,37 @@ ORDERING_PSEUDOCODE = (
     "    // Process intersections",
     "    for each intersected child bounding volume",
     "    {",
-    "        if( min_t < bv_t[child_bVolume] ) break",
+    ("break", "        if( min_t < bv_t[child_bVolume] ) break"),
     "        { t , shape } = FindIntersection( ray , child_bBox )",
-    "        if( t < min_t ) { min_t , min_shape } = { t , shape }",
+    ("child_closer", "        if( t < min_t ) { min_t , min_shape } = { t , shape }"),
     "    }",
-    "    return { min_t , min_shape }",
+    ("return", "    return { min_t , min_shape }"),
     "}",
 )
+
+
+def _flat(bvh: "BVH", node: int) -> str:
+    """" (a flat box in x: thickened)" if ``node``'s box was thickened, else ""."""
+    box = bvh.tight_boxes[node]
+    flat = [] if box.is_empty else [axis for axis in range(box.dim) if box.extent[axis] == 0]
+    return f" (a flat box in {', '.join(AXES[a] for a in flat)}: thickened)" if flat else ""
+
+
+#: The words of the BVH's steps, by name.
+WORDS: dict[str, Words] = {
+    "enter": "Enter volume {volume}",
+    "volume_hit": lambda bvh, node, span: f"Test volume {node + 1}: hit, t from {fmt(span[0])} to "
+                                          f"{fmt(span[1])}{_flat(bvh, node)}",
+    "volume_missed": lambda bvh, node, span: f"Missed volume {node + 1}: don't need to test "
+                                             f"{bvh._shapes_below(node)}{_flat(bvh, node)}",
+    "prune": lambda bvh, node, reason, **_: f"{reason}: skip volume {node + 1} ({bvh._shapes_below(node)})",
+    "prune_reason": "min_t = {min_t} < bv_t = {bv_t}",
+}
+
+REJECTION_SCRIPT = Script.of(LABELED_REJECTION, SHARED_WORDS, WORDS)
+ORDERING_SCRIPT = Script.of(LABELED_ORDERING, SHARED_WORDS, WORDS)
+REJECTION_PSEUDOCODE = REJECTION_SCRIPT.pseudocode
+ORDERING_PSEUDOCODE = ORDERING_SCRIPT.pseudocode
 
 
 @register
@@ -186,81 +211,67 @@ class BVH(Structure):
             return "no shapes"
         return "shape" + ("s " if len(found) > 1 else " ") + ", ".join(self.scene[i].name() for i in sorted(found))
 
-    def _box_test(self, ray: Ray, node_id: int, rec: Recorder | None, line: int) -> tuple[float, float] | None:
+    def _box_test(self, ray: Ray, node_id: int, rec: NullRecorder, line: str) -> tuple[float, float] | None:
+        """``intersect( ray , node.bBox )``: the t-interval the ray spends in the box, or ``None``."""
         span = self.boxes[node_id].intersect(ray)
-        if rec:
-            name = str(node_id + 1)
-            if span is None:
-                text = f"Missed volume {name}: don't need to test {self._shapes_below(node_id)}"
-            else:
-                text = f"Test volume {name}: hit, t from {fmt(span[0])} to {fmt(span[1])}"
-            flat = [axis for axis in range(ray.dim) if self.tight_boxes[node_id].extent[axis] == 0]
-            if flat and not self.tight_boxes[node_id].is_empty:
-                text += f" (a flat box in {', '.join('xyz'[a] for a in flat)}: thickened)"
-            rec.emit(EventKind.BOX_TEST, text, line=line, node=node_id, t_range=span,
-                     hit=span is not None, interval=list(span) if span else None)
+        rec.box_test("volume_hit" if span else "volume_missed", {"bvh": self, "node": node_id, "span": span},
+                     line=line, node=node_id, span=span)
         return span
 
-    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+    def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
         if not self.params["ordering"]:
-            best = self._find_rejection(ray, 0, recorder)
-            return self.finish(best, recorder, line=19)
-        if self._box_test(ray, 0, recorder, line=6) is None:
-            return self.finish(None, recorder, line=18)
-        best = self._find_ordered(ray, 0, recorder)
-        return self.finish(best, recorder, line=18)
+            rec = recorder.follow(REJECTION_SCRIPT)
+            return self.finish(self._find_rejection(ray, 0, rec), rec, line="return")
+        rec = recorder.follow(ORDERING_SCRIPT)
+        if self._box_test(ray, 0, rec, line="box_test") is None:
+            return self.finish(None, rec, line="return")
+        return self.finish(self._find_ordered(ray, 0, rec), rec, line="return")
 
-    def _find_rejection(self, ray: Ray, node_id: int, rec: Recorder | None) -> Hit | None:
+    def _find_rejection(self, ray: Ray, node_id: int, rec: NullRecorder) -> Hit | None:
         """Trivial rejection: the slide's first FindIntersection."""
         node = self._nodes[node_id]
-        if rec:
-            rec.emit(EventKind.NODE_ENTER, f"Enter volume {node_id + 1}", line=1, node=node_id)
+        rec.node_enter("enter", {"volume": node_id + 1}, line="enter", node=node_id)
         min_hit: Hit | None = None                                      # { min_t , first_shape } = { inf , NULL }
-        if self._box_test(ray, node_id, rec, line=5) is None:           # if( !intersect( ray , node.bBox ) )
+        if self._box_test(ray, node_id, rec, line="box_test") is None:  # if( !intersect( ray , node.bBox ) )
             return None                                                 #     return { inf , NULL }
         for shape in node.primitives:                                   # foreach shape in node
-            hit = self.test_primitive(ray, shape, rec, line=10, node=node_id)
+            hit = self.test_primitive(ray, shape, rec, line="shape_test", node=node_id)
             if hit is not None and closer(hit.t, hit.primitive, min_hit):
                 min_hit = hit
-                self.record_best(hit, rec, line=11, node=node_id)
+                self.record_best(hit, rec, line="shape_closer", node=node_id)
         for child in node.children:                                     # for each child_node of node
             hit = self._find_rejection(ray, child, rec)
             if hit is not None and closer(hit.t, hit.primitive, min_hit):
                 min_hit = hit
-                self.record_best(hit, rec, line=17, node=node_id)
+                self.record_best(hit, rec, line="child_closer", node=node_id)
         return min_hit                                                  # return { min_t , first_shape }
 
-    def _find_ordered(self, ray: Ray, node_id: int, rec: Recorder | None) -> Hit | None:
+    def _find_ordered(self, ray: Ray, node_id: int, rec: NullRecorder) -> Hit | None:
         """Ordering: the slide's second FindIntersection (the node's box was hit)."""
         node = self._nodes[node_id]
-        if rec:
-            rec.emit(EventKind.NODE_ENTER, f"Enter volume {node_id + 1}", line=1, node=node_id)
+        rec.node_enter("enter", {"volume": node_id + 1}, line="enter", node=node_id)
         min_hit: Hit | None = None
         for shape in node.primitives:                  # the nearest shape stored in node
-            hit = self.test_primitive(ray, shape, rec, line=4, node=node_id)
+            hit = self.test_primitive(ray, shape, rec, line="shapes", node=node_id)
             if hit is not None and closer(hit.t, hit.primitive, min_hit):
                 min_hit = hit
-                self.record_best(hit, rec, line=4, node=node_id)
+                self.record_best(hit, rec, line="shapes", node=node_id)
         bv_t: list[tuple[float, int]] = []             # intersections with all child bounding volumes
         for child in node.children:
-            span = self._box_test(ray, child, rec, line=6)
+            span = self._box_test(ray, child, rec, line="box_test")
             if span is not None:
                 bv_t.append((span[0], child))
         bv_t.sort()                                    # sort front to back
-        if rec and bv_t:
-            rec.defer(*[child for _, child in bv_t])
+        rec.defer(*[child for _, child in bv_t])
         for k, (t_box, child) in enumerate(bv_t):      # for each intersected child bounding volume
             if min_hit is not None and min_hit.t < t_box:   # if( min_t < bv_t[child] ) break
-                if rec:
-                    for t_skip, skipped in bv_t[k:]:
-                        labels = self._shapes_below(skipped)
-                        reason = f"min_t = {fmt(min_hit.t)} < bv_t = {fmt(t_skip)}"
-                        rec.emit(EventKind.PRUNE, f"{reason}: skip volume {skipped + 1} ({labels})",
-                                 line=14, node=skipped, reason=reason)
+                for t_skip, skipped in bv_t[k:]:
+                    rec.prune("prune", {"bvh": self, "node": skipped, "min_t": min_hit.t, "bv_t": t_skip},
+                              line="break", node=skipped, reason="prune_reason")
                 break
             hit = self._find_ordered(ray, child, rec)  # FindIntersection( ray , child_bBox )
             if hit is not None and closer(hit.t, hit.primitive, min_hit):
                 min_hit = hit
-                self.record_best(hit, rec, line=16, node=node_id)
+                self.record_best(hit, rec, line="child_closer", node=node_id)
         return min_hit

@@ -15,11 +15,12 @@ from typing import Any, Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
-from raycaster.events import EventKind, Recorder
+from raycaster.events import NO_RECORDER, NullRecorder
 from raycaster.geometry import AABB, Ray
 from raycaster.hit import Hit, closer
+from raycaster.narration import Script, Words
 from raycaster.scene import Scene
-from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, check_int, register, thickness
 
 Index = tuple[int, ...]
 
@@ -27,12 +28,12 @@ Index = tuple[int, ...]
 MAX_PER_AXIS = 256
 MAX_CELLS = 1 << 21
 
-PSEUDOCODE = (
+LABELED_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , Grid grid )",
     "{",
     "    { min_t , first_shape } = { ∞ , NULL }",
     "    { t_in , t_out } = intersect( ray , grid.bBox )        // Clip the ray to the grid",
-    "    if( no intersection ) return { ∞ , NULL }",
+    ("missed", "    if( no intersection ) return { ∞ , NULL }"),
     "    cell = grid.cellOf( ray( t_in ) )",
     "    for each axis a                                        // Amanatides & Woo",
     "    {",
@@ -40,20 +41,20 @@ PSEUDOCODE = (
     "        tDelta[a] = grid.cellSize[a] / |ray.v[a]|          // ∞ if ray.v[a] = 0",
     "        tMax[a] = t where the ray leaves cell along axis a  // ∞ if ray.v[a] = 0",
     "    }",
-    "    while( cell is inside the grid )                       // Closest to furthest",
+    ("while", "    while( cell is inside the grid )                       // Closest to furthest"),
     "    {",
     "        t_exit = min( tMax[0] , ... , tMax[d-1] , t_out )  // The ray leaves cell at t_exit",
     "        foreach shape in cell not tested yet               // Mailbox",
     "        {",
-    "            t = Intersect( ray , shape )",
-    "            if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    ("intersect", "            t = Intersect( ray , shape )"),
+    ("closer", "            if( t < min_t ) { min_t , first_shape } = { t , shape }"),
     "        }",
-    "        if( min_t <= t_exit ) break                        // The hit lies inside this cell",
+    ("break", "        if( min_t <= t_exit ) break                        // The hit lies inside this cell"),
     "        a = axis with the smallest tMax[a]                 // Step to the next cell",
     "        cell[a] += step[a]",
     "        tMax[a] += tDelta[a]",
     "    }",
-    "    return { min_t , first_shape }",
+    ("return", "    return { min_t , first_shape }"),
     "}",
 )
 
@@ -61,6 +62,32 @@ PSEUDOCODE = (
 def cell_name(index: Sequence[int]) -> str:
     """A cell as the slides print it: ``"(2, 1)"``."""
     return "(" + ", ".join(str(i) for i in index) + ")"
+
+
+def visit_words(grid: "Grid", index: Index, shapes: list[int], tested: set[int]) -> str:
+    """``"Visit cell (2, 1): shapes C, D"``, noting shapes the mailbox skips."""
+    if not shapes:
+        return f"Visit cell {cell_name(index)}: empty"
+    labels = [grid.scene[s].name() for s in shapes]
+    text = f"Visit cell {cell_name(index)}: shape{'s' if len(shapes) > 1 else ''} {', '.join(labels)}"
+    done = [grid.scene[s].name() for s in shapes if s in tested]
+    if done:
+        text += f" ({', '.join(done)} already tested)"
+    return text
+
+
+#: The words of the grid's steps, by name.
+WORDS: dict[str, Words] = {
+    "empty_scene": "The scene is empty. No intersection!",
+    "missed_grid": "The ray misses the grid. No intersection!",
+    "visit": visit_words,
+    "beyond": "{label} hit at t = {t}, beyond this cell: keep walking",
+    "inside_cell": lambda label, index: f"Hit {label} lies inside cell {cell_name(index)}. Done!",
+    "left_grid": "The ray leaves the grid. No intersection!",
+}
+
+SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS)
+PSEUDOCODE = SCRIPT.pseudocode
 
 
 @register
@@ -222,15 +249,15 @@ class Grid(Structure):
 
     # Traversal ----------------------------------------------------------
 
-    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+    def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder
+        rec = recorder.follow(SCRIPT)
         best: Hit | None = None                                   # { min_t , first_shape } = { ∞ , NULL }
         if len(self.scene) == 0:
-            return self.finish(None, rec, line=5, narration="The scene is empty. No intersection!")
+            return self.finish(None, rec, line="missed", words="empty_scene")
         clipped = self.box.intersect(ray)                         # { t_in , t_out } = intersect( ray , grid.bBox )
-        if clipped is None:
-            return self.finish(None, rec, line=5, narration="The ray misses the grid. No intersection!")
+        if clipped is None:                                       # if( no intersection ) return { ∞ , NULL }
+            return self.finish(None, rec, line="missed", words="missed_grid")
         t_in, t_out = clipped
         o, v = ray.origin.tolist(), ray.direction.tolist()
         cell = list(self.cell_of(ray.at(t_in)))                   # cell = grid.cellOf( ray( t_in ) )
@@ -252,23 +279,21 @@ class Grid(Structure):
             node = self.node_id(index)
             t_exit = max(t_enter, min(min(t_max), t_out))
             shapes = self.cells[index]
-            if rec:
-                rec.emit(EventKind.CELL_VISIT, self._visit_narration(index, shapes, tested), line=13,
-                         node=node, cell=index, t_range=(t_enter, t_exit), primitives=list(shapes),
-                         mailbox=[s for s in shapes if s in tested], t_max=list(t_max))
+            rec.cell_visit("visit", {"grid": self, "index": index, "shapes": shapes, "tested": tested},
+                           line="while", node=node, cell=index, t_range=(t_enter, t_exit), shapes=shapes,
+                           tested=tested, t_max=t_max)
             for shape in shapes:                                  # foreach shape in cell not tested yet
                 if shape in tested:
                     continue
                 tested.add(shape)
-                hit = self.test_primitive(ray, shape, rec, line=18, node=node, cell=index,
+                hit = self.test_primitive(ray, shape, rec, line="intersect", node=node, cell=index,
                                           t_range=(t_enter, t_exit))
                 if hit is not None and closer(hit.t, shape, best):  # if( t < min_t )
                     best = hit
-                    if rec:
-                        self._record(best, t_exit, rec, node, index)
+                    self.record_best(best, rec, line="closer", node=node, cell=index,
+                                     words="beyond" if hit.t > t_exit else "closest")
             if best is not None and best.t <= t_exit:             # if( min_t <= t_exit ) break
-                return self.finish(best, rec, line=21,
-                                   narration=f"Hit {best.label} lies inside cell {cell_name(index)}. Done!")
+                return self.finish(best, rec, line="break", words="inside_cell", index=index)
             a = t_max.index(min(t_max))                           # a = axis with the smallest tMax[a]
             if t_max[a] >= t_out:
                 break  # The ray leaves the grid (or ends) in this cell.
@@ -277,22 +302,4 @@ class Grid(Structure):
                 break
             t_max[a] += t_delta[a]                                # tMax[a] += tDelta[a]
             t_enter = t_exit
-        narration = None if best else "The ray leaves the grid. No intersection!"
-        return self.finish(best, rec, line=26, narration=narration)
-
-    def _visit_narration(self, index: Index, shapes: list[int], tested: set[int]) -> str:
-        """``"Visit cell (2, 1): shapes C, D"``, noting shapes the mailbox skips."""
-        if not shapes:
-            return f"Visit cell {cell_name(index)}: empty"
-        labels = [self.scene[s].name() for s in shapes]
-        text = f"Visit cell {cell_name(index)}: shape{'s' if len(shapes) > 1 else ''} {', '.join(labels)}"
-        done = [self.scene[s].name() for s in shapes if s in tested]
-        if done:
-            text += f" ({', '.join(done)} already tested)"
-        return text
-
-    def _record(self, hit: Hit, t_exit: float, rec: Recorder, node: int, index: Index) -> None:
-        """Record a new closest hit, saying so when it lies beyond the current cell."""
-        beyond = f"{hit.label} hit at t = {fmt(hit.t)}, beyond this cell: keep walking"
-        self.record_best(hit, rec, line=19, node=node, cell=index,
-                         narration=beyond if hit.t > t_exit else None)
+        return self.finish(best, rec, line="return", words=None if best else "left_grid")

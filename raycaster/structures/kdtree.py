@@ -18,14 +18,14 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from raycaster.events import EventKind, Recorder
+from raycaster.events import NO_RECORDER, NullRecorder
 from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit, closer
+from raycaster.narration import AXES, Script, Words, fmt, names
 from raycaster.scene import Scene
-from raycaster.structures.base import (NodeView, Structure, check_choice, check_int, fmt,
+from raycaster.structures.base import (SHARED_WORDS, NodeView, Structure, check_choice, check_int,
                                        register, thickness)
 
-AXES = "xyz"
 #: The largest ``max_depth`` accepted (a tree has at most ``2 ** (max_depth + 1)`` nodes).
 MAX_DEPTH_LIMIT = 32
 #: How many candidate planes the SAH build prices per axis.
@@ -34,39 +34,67 @@ SAH_BINS = 32
 #: A split: axis, position, and the shapes of the left and right sides.
 Split = tuple[int, float, tuple[int, ...], tuple[int, ...]]
 
-PSEUDOCODE = (
+LABELED_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , KdTree tree )",
     "{",
     "    { min_t , first_shape } = { ∞ , NULL }",
-    "    { t0 , t1 } = intersect( ray , tree.root.region )     // Test the root region",
-    "    if( no intersection ) return { ∞ , NULL }",
+    ("root_test", "    { t0 , t1 } = intersect( ray , tree.root.region )     // Test the root region"),
+    ("missed", "    if( no intersection ) return { ∞ , NULL }"),
     "    RayTreeIntersect( ray , tree.root , t0 , t1 )",
-    "    return { min_t , first_shape }",
+    ("return", "    return { min_t , first_shape }"),
     "}",
     "",
-    "void RayTreeIntersect( Ray< 3 > ray , KdNode node , float t0 , float t1 )",
+    ("enter", "void RayTreeIntersect( Ray< 3 > ray , KdNode node , float t0 , float t1 )"),
     "{",
     "    if( node is a leaf )",
     "    {",
     "        foreach shape in node                              // Test the leaf's shapes",
     "        {",
-    "            t = Intersect( ray , shape )",
-    "            if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    ("intersect", "            t = Intersect( ray , shape )"),
+    ("closer", "            if( t < min_t ) { min_t , first_shape } = { t , shape }"),
     "        }",
     "        return",
     "    }",
     "    if( ray.v[ node.axis ] == 0 )                           // Parallel: never crosses",
-    "        return RayTreeIntersect( ray , child containing ray.p0 , t0 , t1 )",
+    ("parallel", "        return RayTreeIntersect( ray , child containing ray.p0 , t0 , t1 )"),
     "    t_split = ( node.position - ray.p0[ node.axis ] ) / ray.v[ node.axis ]",
     "    near_child = child of node that contains the start ( r(-∞) )",
     "    far_child = other child of node",
-    "    if( t_split >= t1 ) return RayTreeIntersect( ray , near_child , t0 , t1 )",
-    "    if( t_split <= t0 ) return RayTreeIntersect( ray , far_child , t0 , t1 )",
-    "    RayTreeIntersect( ray , near_child , t0 , t_split )     // Recurse down near child first",
-    "    if( min_t <= t_split ) return                          // A hit before the plane: done",
+    ("near_only", "    if( t_split >= t1 ) return RayTreeIntersect( ray , near_child , t0 , t1 )"),
+    ("far_only", "    if( t_split <= t0 ) return RayTreeIntersect( ray , far_child , t0 , t1 )"),
+    ("near_first", "    RayTreeIntersect( ray , near_child , t0 , t_split )     // Recurse down near child first"),
+    ("before_plane", "    if( min_t <= t_split ) return                          // A hit before the plane: done"),
     "    RayTreeIntersect( ray , far_child , t_split , t1 )      // Otherwise test the far child",
     "}",
 )
+
+
+def enter_words(kdtree: "KdTree", node: int, t0: float, t1: float) -> str:
+    """``"Enter leaf 4 (B, C), t from 1 to 2"``."""
+    shapes = kdtree._nodes[node].primitives
+    what = (f"leaf {node + 1} ({names(kdtree.scene, shapes, 'no shapes')})" if kdtree._nodes[node].is_leaf
+            else f"node {node + 1}")
+    return f"Enter {what}, t from {fmt(t0)} to {fmt(t1)}"
+
+
+#: The words of the k-d tree's steps, by name.
+WORDS: dict[str, Words] = {
+    "root_hit": lambda span: f"Test the root region: t from {fmt(span[0])} to {fmt(span[1])}",
+    "root_missed": lambda span: "Test the root region: missed",
+    "missed_root": "Missed the root region. No intersection!",
+    "enter": enter_words,
+    "parallel": "Split at {axis} = {position}: the ray is parallel to it, test only the {side}",
+    "near_only": "Split at {axis} = {position}: the ray crosses it at t = {t_split}, after t1 = {t1}: "
+                 "test only near ({near})",
+    "far_only": "Split at {axis} = {position}: the ray crosses it at t = {t_split}, before t0 = {t0}: "
+                "test only far ({far})",
+    "near_first": "Split at {axis} = {position}: test near ({near}) first, then far ({far})",
+    "before_plane": "Intersection with {label} at t = {t} is before the plane: skip far ({far})",
+    "before_plane_reason": "min_t = {t} <= t_split = {t_split}",
+}
+
+SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS)
+PSEUDOCODE = SCRIPT.pseudocode
 
 
 class BuildStep(NamedTuple):
@@ -294,74 +322,57 @@ class KdTree(Structure):
 
         return intersect_many(self, origins, directions, t_min, t_max, method)
 
-    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+    def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder
+        rec = recorder.follow(SCRIPT)
         root = self._nodes[0]
-        interval = None if root.region.is_empty else root.region.intersect(ray)
-        if rec:
-            text = (f"Test the root region: t from {fmt(interval[0])} to {fmt(interval[1])}"
-                    if interval else "Test the root region: missed")
-            rec.emit(EventKind.BOX_TEST, text, line=4, node=0, t_range=interval,
-                     hit=interval is not None, interval=list(interval) if interval else None)
+        interval = None if root.region.is_empty else root.region.intersect(ray)  # { t0 , t1 } = intersect(...)
+        rec.box_test("root_hit" if interval else "root_missed", {"span": interval}, line="root_test", node=0,
+                     span=interval)
         if interval is None:                                     # if( no intersection )
-            return self.finish(None, rec, line=5, narration="Missed the root region. No intersection!")
+            return self.finish(None, rec, line="missed", words="missed_root")
         best = self._visit(ray, 0, interval[0], interval[1], None, rec)  # min_t = inf at first
-        return self.finish(best, rec, line=7)                    # return { min_t , first_shape }
+        return self.finish(best, rec, line="return")             # return { min_t , first_shape }
 
     def _visit(self, ray: Ray, node_id: int, t0: float, t1: float, best: Hit | None,
-               rec: Recorder | None) -> Hit | None:
+               rec: NullRecorder) -> Hit | None:
         """``RayTreeIntersect( ray , node , t0 , t1 )``: returns the new best hit."""
         node = self._nodes[node_id]
-        if rec:
-            shapes = ", ".join(self.scene[i].name() for i in node.primitives) or "no shapes"
-            what = f"leaf {node_id + 1} ({shapes})" if node.is_leaf else f"node {node_id + 1}"
-            rec.emit(EventKind.NODE_ENTER, f"Enter {what}, t from {fmt(t0)} to {fmt(t1)}",
-                     line=10, node=node_id, t_range=(t0, t1))
+        rec.node_enter("enter", {"kdtree": self, "node": node_id, "t0": t0, "t1": t1}, line="enter",
+                       node=node_id, t_range=(t0, t1))
         if node.is_leaf:                                         # if( node is a leaf )
             for index in node.primitives:                        # foreach shape in node
-                hit = self.test_primitive(ray, index, rec, line=16, node=node_id, t_range=(t0, t1))
+                hit = self.test_primitive(ray, index, rec, line="intersect", node=node_id, t_range=(t0, t1))
                 if hit is not None and closer(hit.t, index, best):
                     best = hit
-                    self.record_best(best, rec, line=17, node=node_id)
+                    self.record_best(best, rec, line="closer", node=node_id)
             return best
         axis, position = node.axis, node.position
         o, v = float(ray.origin[axis]), float(ray.direction[axis])
-        plane = f"Split at {AXES[axis]} = {fmt(position)}"
+        say = {"axis": AXES[axis], "position": position, "t0": t0, "t1": t1}
         if v == 0.0:                                             # parallel: never crosses
             side = "right" if o >= position else "left"
-            if rec:
-                rec.emit(EventKind.SPLIT, f"{plane}: the ray is parallel to it, test only the {side}",
-                         line=22, node=node_id, t_range=(t0, t1), side=side, t_split=None,
-                         visit=[side])
-            child = node.right if side == "right" else node.left
-            return self._visit(ray, child, t0, t1, best, rec)
+            rec.split("parallel", {**say, "side": side}, line="parallel", node=node_id, t_range=(t0, t1),
+                      side=side, t_split=None, visit=[side])
+            return self._visit(ray, node.right if side == "right" else node.left, t0, t1, best, rec)
         t_split = (position - o) / v
         near, far = (node.left, node.right) if v > 0 else (node.right, node.left)
         near_side, far_side = ("left", "right") if v > 0 else ("right", "left")
+        say.update(t_split=t_split, near=near_side, far=far_side)
         if t_split >= t1:                                        # crosses after t1: near only
-            if rec:
-                rec.emit(EventKind.SPLIT, f"{plane}: the ray crosses it at t = {fmt(t_split)}, after "
-                         f"t1 = {fmt(t1)}: test only near ({near_side})", line=26, node=node_id,
-                         t_range=(t0, t1), side=near_side, t_split=t_split, visit=[near_side])
+            rec.split("near_only", say, line="near_only", node=node_id, t_range=(t0, t1), side=near_side,
+                      t_split=t_split, visit=[near_side])
             return self._visit(ray, near, t0, t1, best, rec)
         if t_split <= t0:                                        # crossed before t0: far only
-            if rec:
-                rec.emit(EventKind.SPLIT, f"{plane}: the ray crosses it at t = {fmt(t_split)}, before "
-                         f"t0 = {fmt(t0)}: test only far ({far_side})", line=27, node=node_id,
-                         t_range=(t0, t1), side=near_side, t_split=t_split, visit=[far_side])
+            rec.split("far_only", say, line="far_only", node=node_id, t_range=(t0, t1), side=near_side,
+                      t_split=t_split, visit=[far_side])
             return self._visit(ray, far, t0, t1, best, rec)
-        if rec:
-            rec.emit(EventKind.SPLIT, f"{plane}: test near ({near_side}) first, then far ({far_side})",
-                     line=28, node=node_id, t_range=(t0, t1), side=near_side, t_split=t_split,
-                     visit=[near_side, far_side])
-            rec.defer(far)
+        rec.split("near_first", say, line="near_first", node=node_id, t_range=(t0, t1), side=near_side,
+                  t_split=t_split, visit=[near_side, far_side])
+        rec.defer(far)
         best = self._visit(ray, near, t0, t_split, best, rec)   # recurse down near child first
         if best is not None and best.t <= t_split:               # a hit before the plane: done
-            if rec:
-                rec.emit(EventKind.PRUNE, f"Intersection with {best.label} at t = {fmt(best.t)} is "
-                         f"before the plane: skip far ({far_side})", line=29, node=far,
-                         t_range=(t_split, t1),
-                         reason=f"min_t = {fmt(best.t)} <= t_split = {fmt(t_split)}")
+            rec.prune("before_plane", {**say, "label": best.label, "t": best.t}, line="before_plane",
+                      node=far, t_range=(t_split, t1), reason="before_plane_reason")
             return best
         return self._visit(ray, far, t_split, t1, best, rec)    # otherwise test the far child

@@ -6,28 +6,44 @@ from typing import Any
 
 import numpy as np
 
-from raycaster.events import Recorder
+from raycaster.events import NO_RECORDER, NullRecorder
 from raycaster.geometry import Ray
 from raycaster.hit import Hit, closer
+from raycaster.narration import Script, Words
+from raycaster.primitives import Primitive
 from raycaster.primitives.explain import explain
-from raycaster.structures.base import Structure, check_choice, register
+from raycaster.structures.base import SHARED_WORDS, Structure, check_choice, register
 
-PSEUDOCODE = (
+LABELED_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray, Scene scene )",
     "{",
     "    { min_t , first_shape } = { ∞ , NULL }",
     "    for each primitive in scene",
     "    {",
-    "        t = Intersect( ray , primitive )",
+    ("intersect", "        t = Intersect( ray , primitive )"),
     "        if( t < min_t )",
     "        {",
-    "            first_shape = primitive",
+    ("closer", "            first_shape = primitive"),
     "            min_t = t",
     "        }",
     "    }",
-    "    return { min_t , first_shape }",
+    ("return", "    return { min_t , first_shape }"),
     "}",
 )
+
+def _explained(shape: Primitive, ray: Ray, t: float | None, **_: Any) -> str:
+    """The arithmetic of a primitive test, or the usual words where it has none to show."""
+    usual = SHARED_WORDS["shape_hit" if t is not None else "shape_missed"]
+    return explain(shape, ray) or usual(shape=shape, t=t)  # type: ignore[operator]
+
+
+#: The words of the naive loop's own step: a primitive test explained.
+WORDS: dict[str, Words] = {
+    "explain": _explained,
+}
+
+SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS)
+PSEUDOCODE = SCRIPT.pseudocode
 
 
 @register
@@ -54,14 +70,14 @@ class Naive(Structure):
 
         return intersect_many(self, origins, directions, t_min, t_max, method)
 
-    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+    def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder
+        rec = recorder.follow(SCRIPT)
+        words = "explain" if self.params["explain"] else None   # the arithmetic, in the lessons on it
         best: Hit | None = None                                  # { min_t , first_shape } = { inf , NULL }
         for index in range(len(self.scene)):                     # for each primitive in scene
-            words = explain(self.scene[index], ray) if rec and self.params["explain"] else None
-            hit = self.test_primitive(ray, index, rec, line=6, narration=words)  # t = Intersect( ray , primitive )
+            hit = self.test_primitive(ray, index, rec, line="intersect", words=words)  # t = Intersect( ray , primitive )
             if hit is not None and closer(hit.t, index, best):   # if( t < min_t )
                 best = hit
-                self.record_best(best, rec, line=9)
-        return self.finish(best, rec, line=13)                   # return { min_t , first_shape }
+                self.record_best(best, rec, line="closer")
+        return self.finish(best, rec, line="return")             # return { min_t , first_shape }

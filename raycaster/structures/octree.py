@@ -25,19 +25,20 @@ from typing import Any
 
 import numpy as np
 
-from raycaster.events import EventKind, Recorder
+from raycaster.events import NO_RECORDER, NullRecorder
 from raycaster.geometry import AABB, Ray
 from raycaster.hit import Hit, closer
+from raycaster.narration import Script, Words, fmt, names
 from raycaster.scene import Scene
-from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, check_int, register, thickness
 
-PSEUDOCODE = (
+LABELED_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , Octree< 3 > tree )",
     "{",
     "    { min_t , first_shape } = { ∞ , NULL }",
-    "    if( intersect( ray , tree.root.box ) )                 // Test the root's box",
-    "        Traverse( ray , tree.root , min_t , first_shape )",
-    "    return { min_t , first_shape }",
+    ("root_test", "    if( intersect( ray , tree.root.box ) )                 // Test the root's box"),
+    ("traverse_root", "        Traverse( ray , tree.root , min_t , first_shape )"),
+    ("return", "    return { min_t , first_shape }"),
     "}",
     "",
     "void Traverse( Ray< 3 > ray , OctreeNode< 3 > node , float& min_t , Shape& first_shape )",
@@ -46,21 +47,46 @@ PSEUDOCODE = (
     "    {",
     "        foreach shape in node",
     "        {",
-    "            t = Intersect( ray , shape )",
-    "            if( t < min_t ) { min_t , first_shape } = { t , shape }",
+    ("intersect", "            t = Intersect( ray , shape )"),
+    ("closer", "            if( t < min_t ) { min_t , first_shape } = { t , shape }"),
     "        }",
     "        return",
     "    }",
     "    foreach child_cell of node                              // Find intersections with all child cells",
-    "        cell_t[child_cell] = intersect( ray , child_cell.box )",
+    ("child_test", "        cell_t[child_cell] = intersect( ray , child_cell.box )"),
     "    // Sort intersected child cells front to back by cell_t[]",
     "    for each intersected child_cell",
     "    {",
-    "        if( min_t < cell_t[child_cell] ) break             // Bail out: the hit is nearer than the cell",
-    "        Traverse( ray , child_cell , min_t , first_shape )",
+    ("break", "        if( min_t < cell_t[child_cell] ) break             // Bail out: the hit is nearer than the cell"),
+    ("traverse_child", "        Traverse( ray , child_cell , min_t , first_shape )"),
     "    }",
     "}",
 )
+
+
+def enter_words(octree: "Octree", node: int) -> str:
+    """``"Enter leaf 5: test shapes A, B"``: what entering ``node`` leads to."""
+    children, prims = octree._children[node], octree._prims[node]
+    if children:
+        return f"Enter cell {node + 1}: test its {len(children)} children's boxes"
+    if not prims:
+        return f"Enter leaf {node + 1}: it is empty"
+    if len(prims) > 4:
+        return f"Enter leaf {node + 1}: test its {len(prims)} shapes"
+    return f"Enter leaf {node + 1}: test shape{'s' if len(prims) > 1 else ''} {names(octree.scene, prims)}"
+
+
+#: The words of the octree's steps, by name.
+WORDS: dict[str, Words] = {
+    "box_hit": lambda node, span: f"Test the box of cell {node + 1}: hit for t in [{fmt(span[0])}, {fmt(span[1])}]",
+    "box_missed": lambda node, span: f"Test the box of cell {node + 1}: missed",
+    "enter": enter_words,
+    "prune": "Bail out: {reason}, skip cell {cell}",
+    "prune_reason": "min_t = {min_t} < t_enter = {t_enter}",
+}
+
+SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS)
+PSEUDOCODE = SCRIPT.pseudocode
 
 #: The default ``max_depth`` by dimension: a 256 x 256 quadtree, a 32^3 octree
 #: (each level of an octree multiplies the cells along a surface by four).
@@ -239,68 +265,49 @@ class Octree(Structure):
 
     # Traversal ---------------------------------------------------------------
 
-    def _box_test(self, ray: Ray, node: int, rec: Recorder | None, line: int) -> tuple[float, float] | None:
+    def _box_test(self, ray: Ray, node: int, rec: NullRecorder, line: str) -> tuple[float, float] | None:
         """``intersect( ray , cell.box )``: the t-interval the ray spends in the cell."""
         span = self._boxes[node].intersect(ray)
-        if rec:
-            text = (f"Test the box of cell {node + 1}: hit for t in [{fmt(span[0])}, {fmt(span[1])}]"
-                    if span else f"Test the box of cell {node + 1}: missed")
-            rec.emit(EventKind.BOX_TEST, text, line=line, node=node, t_range=span,
-                     hit=span is not None, interval=list(span) if span else None)
+        rec.box_test("box_hit" if span else "box_missed", {"node": node, "span": span}, line=line, node=node,
+                     span=span)
         return span
 
-    def _enter_narration(self, node: int) -> str:
-        children, prims = self._children[node], self._prims[node]
-        if children:
-            return f"Enter cell {node + 1}: test its {len(children)} children's boxes"
-        if not prims:
-            return f"Enter leaf {node + 1}: it is empty"
-        if len(prims) > 4:
-            return f"Enter leaf {node + 1}: test its {len(prims)} shapes"
-        names = ", ".join(self.scene[i].name() for i in prims)
-        return f"Enter leaf {node + 1}: test shape{'s' if len(prims) > 1 else ''} {names}"
-
-    def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
+    def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder
+        rec = recorder.follow(SCRIPT)
         best: Hit | None = None                                     # { min_t , first_shape } = { inf , NULL }
         if self._cells:
-            span = self._box_test(ray, 0, rec, line=4)              # if( intersect( ray , tree.root.box ) )
+            span = self._box_test(ray, 0, rec, line="root_test")    # if( intersect( ray , tree.root.box ) )
             if span is not None:
-                best = self._traverse(ray, 0, span, best, rec, line=5)
-        return self.finish(best, rec, line=6)                       # return { min_t , first_shape }
+                best = self._traverse(ray, 0, span, best, rec, line="traverse_root")
+        return self.finish(best, rec, line="return")                # return { min_t , first_shape }
 
     def _traverse(self, ray: Ray, node: int, span: tuple[float, float], best: Hit | None,
-                  rec: Recorder | None, line: int) -> Hit | None:
+                  rec: NullRecorder, line: str) -> Hit | None:
         """``Traverse( ray , node , min_t , first_shape )``: the node's box was
         hit for ``t`` in ``span``; returns the closest hit so far."""
         children, prims = self._children[node], self._prims[node]
-        if rec:
-            rec.emit(EventKind.NODE_ENTER, self._enter_narration(node), line=line, node=node,
-                     t_range=span, depth=self._depth[node], leaf=not children)
+        rec.node_enter("enter", {"octree": self, "node": node}, line=line, node=node, t_range=span,
+                       depth=self._depth[node], leaf=not children)
         if not children:                                            # if( node is a leaf )
             for index in prims:                                     # foreach shape in node
-                hit = self.test_primitive(ray, index, rec, line=15, node=node, t_range=span)
+                hit = self.test_primitive(ray, index, rec, line="intersect", node=node, t_range=span)
                 if hit is not None and closer(hit.t, index, best):  # if( t < min_t )
                     best = hit
-                    self.record_best(best, rec, line=16, node=node)
+                    self.record_best(best, rec, line="closer", node=node)
             return best
         cell_t: list[tuple[float, int, int, tuple[float, float]]] = []
         for order, child in enumerate(children):                    # foreach child_cell of node
-            child_span = self._box_test(ray, child, rec, line=21)   # cell_t[child_cell] = intersect(...)
+            child_span = self._box_test(ray, child, rec, line="child_test")  # cell_t[child_cell] = intersect(...)
             if child_span is not None:
                 cell_t.append((child_span[0], order, child, child_span))
         cell_t.sort()                                               # sort front to back (ties: child order)
-        if rec and cell_t:
-            rec.defer(*[child for _, _, child, _ in cell_t])
+        rec.defer(*[child for _, _, child, _ in cell_t])
         for k, (t_enter, _, child, child_span) in enumerate(cell_t):  # for each intersected child_cell
             if best is not None and best.t < t_enter:              # if( min_t < cell_t[child_cell] ) break
-                if rec:
-                    for t_skip, _, skipped, skipped_span in cell_t[k:]:
-                        reason = f"min_t = {fmt(best.t)} < t_enter = {fmt(t_skip)}"
-                        rec.emit(EventKind.PRUNE, f"Bail out: {reason}, skip cell {skipped + 1}",
-                                 line=25, node=skipped, t_range=skipped_span, reason=reason,
-                                 t_enter=t_skip)
+                for t_skip, _, skipped, skipped_span in cell_t[k:]:
+                    rec.prune("prune", {"cell": skipped + 1, "min_t": best.t, "t_enter": t_skip}, line="break",
+                              node=skipped, t_range=skipped_span, reason="prune_reason", t_enter=t_skip)
                 break
-            best = self._traverse(ray, child, child_span, best, rec, line=26)
+            best = self._traverse(ray, child, child_span, best, rec, line="traverse_child")
         return best
