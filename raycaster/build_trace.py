@@ -3,6 +3,8 @@ so a lesson can show "the adaptive build, cell by cell"."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from raycaster.events import Recorder
@@ -25,7 +27,7 @@ def _below(nodes: list[NodeView], node: NodeView) -> set[int]:
     return found
 
 
-def _split_text(structure: Structure, nodes: list[NodeView], node: NodeView) -> str:
+def _split_text(structure: Structure, nodes: list[NodeView], node: NodeView, **_: Any) -> str:
     children = ", ".join(nodes[c].name for c in node.children)
     inside = _labels(structure, tuple(sorted(_below(nodes, node))))
     if structure.kind == "bsp":
@@ -43,7 +45,7 @@ def _split_text(structure: Structure, nodes: list[NodeView], node: NodeView) -> 
     return f"Volume {node.name} bounds {inside}: children {children}"
 
 
-def _leaf_text(structure: Structure, node: NodeView, leaves_of: dict[int, list[str]]) -> str:
+def _leaf_text(structure: Structure, node: NodeView, leaves_of: dict[int, list[str]], **_: Any) -> str:
     text = f"{'Cell' if structure.kind != 'bvh' else 'Leaf volume'} {node.name} stores " \
            f"{_labels(structure, node.primitives)}"
     shared = [f"{structure.scene[i].name()} is also in {', '.join(n for n in leaves_of[i] if n != node.name)}"

@@ -35,16 +35,19 @@ class NullRecorder:
     """The recorder interface, and the recorder that records nothing.
 
     Every method takes the name of the step's words (``words``, a key of the
-    structure's ``WORDS``), the values they need (``say``), and the label of
-    the pseudocode line the step stands on (``line``); a recording recorder
-    formats them, this one ignores them.
+    structure's ``WORDS``) and the label of the pseudocode line the step
+    stands on (``line``); a recording recorder formats the words with the
+    step's own fields (``node``, ``t_range``, ``t``, its data...), the shape it
+    is about (``shape``, ``name``, ``label``), the structure (``of``) and any
+    further values given as ``say``.  This one ignores them all, and since a
+    traversal passes values it has at hand, nothing is computed for it.
     """
 
     #: The closest hit known, ``(t, primitive)``; a null recorder knows none.
     best: tuple[float, int] | None = None
 
-    def follow(self, script: Script) -> "NullRecorder":
-        """Narrate the coming steps with ``script``; returns the recorder."""
+    def follow(self, script: Script, of: Any = None) -> "NullRecorder":
+        """Narrate the coming steps of structure ``of`` with ``script``; returns the recorder."""
         return self
 
     def defer(self, *nodes: int) -> None:
@@ -110,6 +113,7 @@ class Recorder(NullRecorder):
         self.events: list[Event] = []
         self.counters = Counters()
         self.script = Script()
+        self._of: Any = None
         self._visited: list[int] = []
         self._cells: list[tuple[int, ...]] = []
         self._tested: list[int] = []
@@ -125,8 +129,8 @@ class Recorder(NullRecorder):
         """The closest hit recorded so far, ``(t, primitive)``."""
         return self._best
 
-    def follow(self, script: Script) -> "Recorder":
-        self.script = script
+    def follow(self, script: Script, of: Any = None) -> "Recorder":
+        self.script, self._of = script, of
         return self
 
     def defer(self, *nodes: int) -> None:
@@ -142,7 +146,12 @@ class Recorder(NullRecorder):
 
     def _step(self, kind: EventKind, words: str, say: Say, line: str | None, **fields: Any) -> None:
         """Emit one step, its words and line looked up in the script."""
-        self.emit(kind, self.script.say(words, say), line=self.script.line(line), **fields)
+        values = {**fields, "of": self._of}
+        if fields.get("primitive") is not None and self._of is not None:
+            shape = self._of.scene[fields["primitive"]]
+            values.update(shape=shape, name=shape.name(), label=shape.label)
+        values.update(say or {})
+        self.emit(kind, self.script.say(words, values), line=self.script.line(line), **fields)
 
     def node_enter(self, words: str, say: Say = None, /, *, line: str | None = None,
                    node: int | None = None, t_range: Span = None, key: bool = True,
@@ -158,8 +167,9 @@ class Recorder(NullRecorder):
                    node: int | None = None, cell: tuple[int, ...] | None = None, t_range: Span = None,
                    shapes: list[int] = (), tested: set[int] = frozenset(),  # type: ignore[assignment]
                    t_max: list[float] = ()) -> None:  # type: ignore[assignment]
-        self._step(EventKind.CELL_VISIT, words, say, line, node=node, cell=cell, t_range=t_range,
-                   primitives=list(shapes), mailbox=[s for s in shapes if s in tested], t_max=list(t_max))
+        self._step(EventKind.CELL_VISIT, words, {"shapes": shapes, "tested": tested, **(say or {})}, line,
+                   node=node, cell=cell, t_range=t_range, primitives=list(shapes),
+                   mailbox=[s for s in shapes if s in tested], t_max=list(t_max))
 
     def prim_test(self, words: str, say: Say = None, /, *, line: str | None = None,
                   node: int | None = None, cell: tuple[int, ...] | None = None,
@@ -179,7 +189,7 @@ class Recorder(NullRecorder):
     def prune(self, words: str, say: Say = None, /, *, line: str | None = None,
               node: int | None = None, t_range: Span = None, reason: str = "",
               **data: Any) -> None:
-        why = self.script.say(reason, say)
+        why = self.script.say(reason, {"node": node, "t_range": t_range, "of": self._of, **(say or {})})
         self._step(EventKind.PRUNE, words, {**(say or {}), "reason": why}, line, node=node,
                    t_range=t_range, reason=why, **data)
 

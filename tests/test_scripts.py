@@ -85,7 +85,8 @@ def test_no_line_numbers_or_guards_in_the_traversals() -> None:
             if isinstance(call, ast.Call):
                 for keyword in call.keywords:
                     assert not (keyword.arg == "line" and isinstance(keyword.value, ast.Constant)
-                                and isinstance(keyword.value.value, int)), f"{module.__name__}: line={keyword.value.value}"
+                                and isinstance(keyword.value.value, int)), \
+                        f"{module.__name__}: line={keyword.value.value}"
         assert "if rec" not in source and "rec and" not in source, module.__name__
 
 
@@ -114,7 +115,8 @@ def test_structures_show_the_labeled_pseudocode() -> None:
     assert naive.PSEUDOCODE[naive.SCRIPT.lines["intersect"] - 1] == "        t = Intersect( ray , primitive )"
     assert structure_class("kdtree").pseudocode == kdtree.SCRIPT.pseudocode
     assert build("bvh", SCENE, ordering=False).pseudocode == bvh.REJECTION_SCRIPT.pseudocode
-    assert build("bsp", SCENE).trace_point((1.5, 0.0)).pseudocode == bsp.POINT_SCRIPT.pseudocode  # type: ignore[attr-defined]
+    point_trace = build("bsp", SCENE).trace_point((1.5, 0.0))  # type: ignore[attr-defined]
+    assert point_trace.pseudocode == bsp.POINT_SCRIPT.pseudocode
 
 
 def test_script_formats_floats_as_narration_does() -> None:

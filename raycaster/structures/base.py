@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, Callable, ClassVar, TypeVar
+from typing import Any, Callable, ClassVar, Mapping, TypeVar
 
 import numpy as np
 
@@ -55,8 +55,8 @@ class NodeView:
 
 #: The words of the steps every traversal shares (a structure's ``WORDS`` may add more).
 SHARED_WORDS: dict[str, Words] = {
-    "shape_hit": lambda shape, t, **_: f"Test shape {shape.name()}: hit at t = {fmt(t)}",
-    "shape_missed": lambda shape, **_: f"Test shape {shape.name()}: missed",
+    "shape_hit": "Test shape {name}: hit at t = {t}",
+    "shape_missed": "Test shape {name}: missed",
     "closest": "{label} is the closest so far (t = {t})",
     "done_hit": "Intersection with {label}. Done!",
     "done_missed": "No intersection!",
@@ -142,30 +142,29 @@ class Structure(ABC):
 
     def test_primitive(self, ray: Ray, index: int, rec: NullRecorder, line: str,
                        node: int | None = None, t_range: tuple[float, float] | None = None,
-                       cell: tuple[int, ...] | None = None, key: bool = True,
-                       words: str | None = None) -> Hit | None:
-        """``t = Intersect( ray , shape )``, recorded as a primitive test (``words``:
-        the step's words, if not the usual "Test shape A: hit at t = 1")."""
+                       cell: tuple[int, ...] | None = None, words: str | None = None,
+                       say: Mapping[str, Any] | None = None) -> Hit | None:
+        """``t = Intersect( ray , shape )``, recorded as a primitive test (``words``
+        and ``say``: the step's words and their values, if not the usual
+        "Test shape A: hit at t = 1")."""
         primitive = self.scene[index]
         found = primitive.intersect(ray)
         hit = Hit.of(found, index, primitive.label) if found is not None else None
         t = hit.t if hit is not None else None
-        rec.prim_test(words or ("shape_hit" if hit else "shape_missed"), {"shape": primitive, "t": t, "ray": ray},
-                      line=line, node=node, cell=cell, primitive=index, t_range=t_range, key=key, t=t)
+        rec.prim_test(words or ("shape_hit" if hit else "shape_missed"), say, line=line, node=node, cell=cell,
+                      primitive=index, t_range=t_range, t=t)
         return hit
 
     def record_best(self, hit: Hit, rec: NullRecorder, line: str, node: int | None = None,
                     cell: tuple[int, ...] | None = None, key: bool = True, words: str = "closest") -> None:
         """Record that ``hit`` is the closest so far (the recorder ignores it if it
         already knows a closer one: a local best of a sub-tree is no news)."""
-        rec.hit(words, {"label": hit.label, "t": hit.t}, line=line, node=node, cell=cell,
-                primitive=hit.primitive, key=key, t=hit.t)
+        rec.hit(words, line=line, node=node, cell=cell, primitive=hit.primitive, key=key, t=hit.t)
 
     def finish(self, hit: Hit | None, rec: NullRecorder, line: str, words: str | None = None,
-               **values: Any) -> Hit | None:
-        """Record the ``done`` event and return ``hit`` (``values``: more for the words)."""
-        rec.done(words or ("done_hit" if hit else "done_missed"), {"label": hit.label if hit else None, **values},
-                 line=line, hit=hit)
+               say: Mapping[str, Any] | None = None) -> Hit | None:
+        """Record the ``done`` event and return ``hit`` (``say``: more values for the words)."""
+        rec.done(words or ("done_hit" if hit else "done_missed"), say, line=line, hit=hit)
         return hit
 
 

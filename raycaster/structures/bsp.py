@@ -63,8 +63,9 @@ LABELED_POINT_PSEUDOCODE = (
 OTHER = {"left": "right", "right": "left"}
 
 
-def _missed_words(bsp: "BSP", node: int, outside: list[tuple[str, float]], **_: object) -> str:
+def _missed_words(of: "BSP", node: int, outside: list[tuple[str, float]], **_: object) -> str:
     """``"Missed A and B. Recurse!"``, saying which hits lay outside the cell."""
+    bsp = of
     if not outside:
         return f"Missed {bsp._labels(node)}. Recurse!"
     if len(bsp._nodes[node].primitives) == 1:
@@ -74,8 +75,9 @@ def _missed_words(bsp: "BSP", node: int, outside: list[tuple[str, float]], **_: 
     return f"Missed {bsp._labels(node)} in this cell ({'; '.join(why)}). Recurse!"
 
 
-def _side_words(bsp: "BSP", node: int, side: str, child: int, **_: object) -> str:
+def _side_words(of: "BSP", node: int, side: str, child: int, **_: object) -> str:
     """``"Left of 1 (root) → 2"``: the side the point is on, and where that leads."""
+    bsp = of
     target = bsp._nodes[child]
     goal = (str(target.number) if target.plane is not None
             else f"Test {bsp._labels(child)}" if target.primitives else "empty cell")
@@ -84,19 +86,19 @@ def _side_words(bsp: "BSP", node: int, side: str, child: int, **_: object) -> st
 
 #: The words of the BSP tree's steps (ray and point queries), by name.
 WORDS: dict[str, Words] = {
-    "enter": lambda bsp, node: (f"Enter node {bsp._nodes[node].number}" if bsp._nodes[node].plane is not None
-                                else f"Enter the cell {bsp.node_name(node)}"),
+    "enter": lambda of, node, **_: (f"Enter node {of._nodes[node].number}" if of._nodes[node].plane is not None
+                                    else f"Enter the cell {of.node_name(node)}"),
     "back": "Test back ({side})",
     "no_back": "No back ({side}). Recurse!",
     "front": "Test front ({side})",
     "no_front": "No front ({side}).",
     "empty": "Empty cell. Recurse!",
-    "shape_outside": lambda shape, t, **_: f"Test shape {shape.name()}: hit at t = {fmt(t)}, outside this cell",
+    "shape_outside": "Test shape {name}: hit at t = {t}, outside this cell",
     "missed_all": _missed_words,
     "inside_cell": "{label} is hit at t = {t}, inside this cell",
     "side": _side_words,
-    "point_on": lambda shape, **_: f"Test shape {shape.name()}: the point is on it",
-    "point_missed_all": lambda bsp, node, **_: f"Missed {bsp._labels(node)}. No intersection!",
+    "point_on": "Test shape {name}: the point is on it",
+    "point_missed_all": lambda of, node, **_: f"Missed {of._labels(node)}. No intersection!",
     "empty_cell": "Empty cell. No intersection!",
 }
 
@@ -270,14 +272,13 @@ class BSP(Structure):
 
     def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder.follow(RAY_SCRIPT)
+        rec = recorder.follow(RAY_SCRIPT, self)
         hit = self._ray_tree(ray, 0, ray.t_min, ray.t_max, rec)
         return self.finish(hit, rec, line="found" if hit else "far")
 
     def _ray_tree(self, ray: Ray, node_id: int, t0: float, t1: float, rec: NullRecorder) -> Hit | None:
         node = self._nodes[node_id]
-        rec.node_enter("enter", {"bsp": self, "node": node_id}, line="enter", node=node_id, t_range=(t0, t1),
-                       key=False)
+        rec.node_enter("enter", line="enter", node=node_id, t_range=(t0, t1), key=False)
         if node.plane is None:                                   # if ( Node is a leaf )
             return self._leaf(ray, node_id, t0, t1, rec)
         # near_child = child of node that contains the start r(-inf)
@@ -293,14 +294,14 @@ class BSP(Structure):
         front = (max(t0, t_star), t1) if t_star < t1 else None   # r(t), t in (t*, inf)
         if back is not None and front is not None:
             rec.defer(far)
-        rec.split("back" if back else "no_back", {"side": near_side}, line="near", node=node_id,
+        rec.split("back" if back else "no_back", line="near", node=node_id,
                   t_range=back or (t0, t1), part="back", side=near_side, t_split=t_star,
                   child=near if back else None)
         if back is not None:
             isect = self._ray_tree(ray, near, back[0], back[1], rec)   # isect = RayTreeIntersect( ray , near_child )
             if isect is not None:                                       # if( isect ) return isect
                 return isect
-        rec.split("front" if front else "no_front", {"side": far_side}, line="far", node=node_id,
+        rec.split("front" if front else "no_front", line="far", node=node_id,
                   t_range=front or (t0, t1), part="front", side=far_side, t_split=t_star,
                   child=far if front else None)
         if front is None:
@@ -329,9 +330,8 @@ class BSP(Structure):
             last_miss = k == len(shapes) - 1 and best is None
             words = ("missed_all" if last_miss else "shape_hit" if inside
                      else "shape_missed" if t is None else "shape_outside")
-            rec.prim_test(words, {"bsp": self, "node": node_id, "shape": primitive, "t": t, "outside": outside},
-                          line="leaf", node=node_id, primitive=index, t_range=(t0, t1), key=last_miss, t=t,
-                          inside=inside)
+            rec.prim_test(words, {"outside": outside} if last_miss else None, line="leaf", node=node_id,
+                          primitive=index, t_range=(t0, t1), key=last_miss, t=t, inside=inside)
         if best is not None:
             self.record_best(best, rec, line="leaf", node=node_id, key=False, words="inside_cell")
         return best
@@ -344,28 +344,28 @@ class BSP(Structure):
         p = as_point(point, "query point")
         if len(self.scene) and p.shape[0] != self.scene.dim:
             raise ValueError(f"a {p.shape[0]}D point cannot be located in a {self.scene.dim}D scene")
-        rec = recorder.follow(POINT_SCRIPT)
+        rec = recorder.follow(POINT_SCRIPT, self)
         node_id = 0
         while self._nodes[node_id].plane is not None:
             node = self._nodes[node_id]
-            rec.node_enter("enter", {"bsp": self, "node": node_id}, line="enter", node=node_id, key=False)
+            rec.node_enter("enter", line="enter", node=node_id, key=False)
             side = point_side(node.plane, p)  # type: ignore[arg-type]
             child = getattr(node, side)                          # if( Φ_node( p ) > 0 ) ... else ...
-            rec.side_test("side", {"bsp": self, "node": node_id, "side": side, "child": child}, line=side,
-                          node=node_id, side=side, phi=node.plane.phi(p), child=child)  # type: ignore[union-attr]
+            rec.side_test("side", line=side, node=node_id, side=side, phi=node.plane.phi(p),  # type: ignore[union-attr]
+                          child=child)
             node_id = child
-        rec.node_enter("enter", {"bsp": self, "node": node_id}, line="leaf", node=node_id, key=False)
+        rec.node_enter("enter", line="leaf", node=node_id, key=False)
         found: Hit | None = None
         shapes = self._nodes[node_id].primitives
         for index in shapes:                                     # the shape in the cell that contains p
             inside = self.scene[index].contains_point(p, tolerance=self._pad)
-            rec.prim_test("point_on" if inside else "shape_missed", {"shape": self.scene[index]}, line="leaf",
-                          node=node_id, primitive=index, key=False, t=0.0 if inside else None)
+            rec.prim_test("point_on" if inside else "shape_missed", line="leaf", node=node_id, primitive=index,
+                          key=False, t=0.0 if inside else None)
             if inside and found is None:
                 found = Hit(0.0, index, p, np.zeros_like(p), None, self.scene[index].label)
                 self.record_best(found, rec, line="leaf", node=node_id, key=False)
         words = None if found else "point_missed_all" if shapes else "empty_cell"
-        return self.finish(found, rec, line="leaf", words=words, bsp=self, node=node_id)
+        return self.finish(found, rec, line="leaf", words=words, say={"node": node_id})
 
     def trace_point(self, point: ArrayLike) -> Trace:
         """Run :meth:`locate` with a recorder and return the whole trace."""

@@ -81,12 +81,12 @@ def _flat(bvh: "BVH", node: int) -> str:
 
 #: The words of the BVH's steps, by name.
 WORDS: dict[str, Words] = {
-    "enter": "Enter volume {volume}",
-    "volume_hit": lambda bvh, node, span: f"Test volume {node + 1}: hit, t from {fmt(span[0])} to "
-                                          f"{fmt(span[1])}{_flat(bvh, node)}",
-    "volume_missed": lambda bvh, node, span: f"Missed volume {node + 1}: don't need to test "
-                                             f"{bvh._shapes_below(node)}{_flat(bvh, node)}",
-    "prune": lambda bvh, node, reason, **_: f"{reason}: skip volume {node + 1} ({bvh._shapes_below(node)})",
+    "enter": lambda node, **_: f"Enter volume {node + 1}",
+    "volume_hit": lambda of, node, t_range, **_: f"Test volume {node + 1}: hit, t from {fmt(t_range[0])} to "
+                                                 f"{fmt(t_range[1])}{_flat(of, node)}",
+    "volume_missed": lambda of, node, **_: f"Missed volume {node + 1}: don't need to test "
+                                           f"{of._shapes_below(node)}{_flat(of, node)}",
+    "prune": lambda of, node, reason, **_: f"{reason}: skip volume {node + 1} ({of._shapes_below(node)})",
     "prune_reason": "min_t = {min_t} < bv_t = {bv_t}",
 }
 
@@ -214,16 +214,15 @@ class BVH(Structure):
     def _box_test(self, ray: Ray, node_id: int, rec: NullRecorder, line: str) -> tuple[float, float] | None:
         """``intersect( ray , node.bBox )``: the t-interval the ray spends in the box, or ``None``."""
         span = self.boxes[node_id].intersect(ray)
-        rec.box_test("volume_hit" if span else "volume_missed", {"bvh": self, "node": node_id, "span": span},
-                     line=line, node=node_id, span=span)
+        rec.box_test("volume_hit" if span else "volume_missed", line=line, node=node_id, span=span)
         return span
 
     def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
         if not self.params["ordering"]:
-            rec = recorder.follow(REJECTION_SCRIPT)
+            rec = recorder.follow(REJECTION_SCRIPT, self)
             return self.finish(self._find_rejection(ray, 0, rec), rec, line="return")
-        rec = recorder.follow(ORDERING_SCRIPT)
+        rec = recorder.follow(ORDERING_SCRIPT, self)
         if self._box_test(ray, 0, rec, line="box_test") is None:
             return self.finish(None, rec, line="return")
         return self.finish(self._find_ordered(ray, 0, rec), rec, line="return")
@@ -231,7 +230,7 @@ class BVH(Structure):
     def _find_rejection(self, ray: Ray, node_id: int, rec: NullRecorder) -> Hit | None:
         """Trivial rejection: the slide's first FindIntersection."""
         node = self._nodes[node_id]
-        rec.node_enter("enter", {"volume": node_id + 1}, line="enter", node=node_id)
+        rec.node_enter("enter", line="enter", node=node_id)
         min_hit: Hit | None = None                                      # { min_t , first_shape } = { inf , NULL }
         if self._box_test(ray, node_id, rec, line="box_test") is None:  # if( !intersect( ray , node.bBox ) )
             return None                                                 #     return { inf , NULL }
@@ -250,7 +249,7 @@ class BVH(Structure):
     def _find_ordered(self, ray: Ray, node_id: int, rec: NullRecorder) -> Hit | None:
         """Ordering: the slide's second FindIntersection (the node's box was hit)."""
         node = self._nodes[node_id]
-        rec.node_enter("enter", {"volume": node_id + 1}, line="enter", node=node_id)
+        rec.node_enter("enter", line="enter", node=node_id)
         min_hit: Hit | None = None
         for shape in node.primitives:                  # the nearest shape stored in node
             hit = self.test_primitive(ray, shape, rec, line="shapes", node=node_id)
@@ -267,8 +266,8 @@ class BVH(Structure):
         for k, (t_box, child) in enumerate(bv_t):      # for each intersected child bounding volume
             if min_hit is not None and min_hit.t < t_box:   # if( min_t < bv_t[child] ) break
                 for t_skip, skipped in bv_t[k:]:
-                    rec.prune("prune", {"bvh": self, "node": skipped, "min_t": min_hit.t, "bv_t": t_skip},
-                              line="break", node=skipped, reason="prune_reason")
+                    rec.prune("prune", {"min_t": min_hit.t, "bv_t": t_skip}, line="break", node=skipped,
+                              reason="prune_reason")
                 break
             hit = self._find_ordered(ray, child, rec)  # FindIntersection( ray , child_bBox )
             if hit is not None and closer(hit.t, hit.primitive, min_hit):

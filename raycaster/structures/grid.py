@@ -64,8 +64,9 @@ def cell_name(index: Sequence[int]) -> str:
     return "(" + ", ".join(str(i) for i in index) + ")"
 
 
-def visit_words(grid: "Grid", index: Index, shapes: list[int], tested: set[int]) -> str:
+def visit_words(of: "Grid", cell: Index, shapes: list[int], tested: set[int], **_: Any) -> str:
     """``"Visit cell (2, 1): shapes C, D"``, noting shapes the mailbox skips."""
+    grid, index = of, cell
     if not shapes:
         return f"Visit cell {cell_name(index)}: empty"
     labels = [grid.scene[s].name() for s in shapes]
@@ -82,7 +83,7 @@ WORDS: dict[str, Words] = {
     "missed_grid": "The ray misses the grid. No intersection!",
     "visit": visit_words,
     "beyond": "{label} hit at t = {t}, beyond this cell: keep walking",
-    "inside_cell": lambda label, index: f"Hit {label} lies inside cell {cell_name(index)}. Done!",
+    "inside_cell": lambda label, cell, **_: f"Hit {label} lies inside cell {cell_name(cell)}. Done!",
     "left_grid": "The ray leaves the grid. No intersection!",
 }
 
@@ -251,7 +252,7 @@ class Grid(Structure):
 
     def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder.follow(SCRIPT)
+        rec = recorder.follow(SCRIPT, self)
         best: Hit | None = None                                   # { min_t , first_shape } = { ∞ , NULL }
         if len(self.scene) == 0:
             return self.finish(None, rec, line="missed", words="empty_scene")
@@ -279,8 +280,7 @@ class Grid(Structure):
             node = self.node_id(index)
             t_exit = max(t_enter, min(min(t_max), t_out))
             shapes = self.cells[index]
-            rec.cell_visit("visit", {"grid": self, "index": index, "shapes": shapes, "tested": tested},
-                           line="while", node=node, cell=index, t_range=(t_enter, t_exit), shapes=shapes,
+            rec.cell_visit("visit", line="while", node=node, cell=index, t_range=(t_enter, t_exit), shapes=shapes,
                            tested=tested, t_max=t_max)
             for shape in shapes:                                  # foreach shape in cell not tested yet
                 if shape in tested:
@@ -293,7 +293,7 @@ class Grid(Structure):
                     self.record_best(best, rec, line="closer", node=node, cell=index,
                                      words="beyond" if hit.t > t_exit else "closest")
             if best is not None and best.t <= t_exit:             # if( min_t <= t_exit ) break
-                return self.finish(best, rec, line="break", words="inside_cell", index=index)
+                return self.finish(best, rec, line="break", words="inside_cell", say={"cell": index})
             a = t_max.index(min(t_max))                           # a = axis with the smallest tMax[a]
             if t_max[a] >= t_out:
                 break  # The ray leaves the grid (or ends) in this cell.

@@ -14,7 +14,7 @@ child first, and test the far child only if no hit lies before the plane.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, NamedTuple
+from typing import Any, Callable, NamedTuple
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from raycaster.scene import Scene
 from raycaster.structures.base import (SHARED_WORDS, NodeView, Structure, check_choice, check_int,
                                        register, thickness)
 
+OTHER = {"left": "right", "right": "left"}
 #: The largest ``max_depth`` accepted (a tree has at most ``2 ** (max_depth + 1)`` nodes).
 MAX_DEPTH_LIMIT = 32
 #: How many candidate planes the SAH build prices per axis.
@@ -69,26 +70,38 @@ LABELED_PSEUDOCODE = (
 )
 
 
-def enter_words(kdtree: "KdTree", node: int, t0: float, t1: float) -> str:
+def enter_words(of: "KdTree", node: int, t_range: tuple[float, float], **_: Any) -> str:
     """``"Enter leaf 4 (B, C), t from 1 to 2"``."""
-    shapes = kdtree._nodes[node].primitives
-    what = (f"leaf {node + 1} ({names(kdtree.scene, shapes, 'no shapes')})" if kdtree._nodes[node].is_leaf
+    kd_node = of._nodes[node]
+    what = (f"leaf {node + 1} ({names(of.scene, kd_node.primitives, 'no shapes')})" if kd_node.is_leaf
             else f"node {node + 1}")
-    return f"Enter {what}, t from {fmt(t0)} to {fmt(t1)}"
+    return f"Enter {what}, t from {fmt(t_range[0])} to {fmt(t_range[1])}"
+
+
+def split_words(how: str) -> Callable[..., str]:
+    """The words of a split step: ``"Split at x = 2: "`` and ``how``, formatted with the
+    split's values (``t_split``, ``t0``, ``t1``, the ``near`` and ``far`` sides)."""
+    def words(of: "KdTree", node: int, t_range: tuple[float, float], t_split: float | None, side: str,
+              **_: Any) -> str:
+        kd_node = of._nodes[node]
+        near = side if t_split is not None else None
+        values = {"t_split": t_split, "t0": t_range[0], "t1": t_range[1], "side": side, "near": near,
+                  "far": None if near is None else OTHER[near]}
+        text = how.format(**{k: fmt(v) if isinstance(v, float) else v for k, v in values.items()})
+        return f"Split at {AXES[kd_node.axis]} = {fmt(kd_node.position)}: {text}"
+    return words
 
 
 #: The words of the k-d tree's steps, by name.
 WORDS: dict[str, Words] = {
-    "root_hit": lambda span: f"Test the root region: t from {fmt(span[0])} to {fmt(span[1])}",
-    "root_missed": lambda span: "Test the root region: missed",
+    "root_hit": lambda t_range, **_: f"Test the root region: t from {fmt(t_range[0])} to {fmt(t_range[1])}",
+    "root_missed": "Test the root region: missed",
     "missed_root": "Missed the root region. No intersection!",
     "enter": enter_words,
-    "parallel": "Split at {axis} = {position}: the ray is parallel to it, test only the {side}",
-    "near_only": "Split at {axis} = {position}: the ray crosses it at t = {t_split}, after t1 = {t1}: "
-                 "test only near ({near})",
-    "far_only": "Split at {axis} = {position}: the ray crosses it at t = {t_split}, before t0 = {t0}: "
-                "test only far ({far})",
-    "near_first": "Split at {axis} = {position}: test near ({near}) first, then far ({far})",
+    "parallel": split_words("the ray is parallel to it, test only the {side}"),
+    "near_only": split_words("the ray crosses it at t = {t_split}, after t1 = {t1}: test only near ({near})"),
+    "far_only": split_words("the ray crosses it at t = {t_split}, before t0 = {t0}: test only far ({far})"),
+    "near_first": split_words("test near ({near}) first, then far ({far})"),
     "before_plane": "Intersection with {label} at t = {t} is before the plane: skip far ({far})",
     "before_plane_reason": "min_t = {t} <= t_split = {t_split}",
 }
@@ -324,11 +337,10 @@ class KdTree(Structure):
 
     def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder.follow(SCRIPT)
+        rec = recorder.follow(SCRIPT, self)
         root = self._nodes[0]
         interval = None if root.region.is_empty else root.region.intersect(ray)  # { t0 , t1 } = intersect(...)
-        rec.box_test("root_hit" if interval else "root_missed", {"span": interval}, line="root_test", node=0,
-                     span=interval)
+        rec.box_test("root_hit" if interval else "root_missed", line="root_test", node=0, span=interval)
         if interval is None:                                     # if( no intersection )
             return self.finish(None, rec, line="missed", words="missed_root")
         best = self._visit(ray, 0, interval[0], interval[1], None, rec)  # min_t = inf at first
@@ -338,8 +350,7 @@ class KdTree(Structure):
                rec: NullRecorder) -> Hit | None:
         """``RayTreeIntersect( ray , node , t0 , t1 )``: returns the new best hit."""
         node = self._nodes[node_id]
-        rec.node_enter("enter", {"kdtree": self, "node": node_id, "t0": t0, "t1": t1}, line="enter",
-                       node=node_id, t_range=(t0, t1))
+        rec.node_enter("enter", line="enter", node=node_id, t_range=(t0, t1))
         if node.is_leaf:                                         # if( node is a leaf )
             for index in node.primitives:                        # foreach shape in node
                 hit = self.test_primitive(ray, index, rec, line="intersect", node=node_id, t_range=(t0, t1))
@@ -349,30 +360,28 @@ class KdTree(Structure):
             return best
         axis, position = node.axis, node.position
         o, v = float(ray.origin[axis]), float(ray.direction[axis])
-        say = {"axis": AXES[axis], "position": position, "t0": t0, "t1": t1}
         if v == 0.0:                                             # parallel: never crosses
             side = "right" if o >= position else "left"
-            rec.split("parallel", {**say, "side": side}, line="parallel", node=node_id, t_range=(t0, t1),
-                      side=side, t_split=None, visit=[side])
+            rec.split("parallel", line="parallel", node=node_id, t_range=(t0, t1), side=side, t_split=None,
+                      visit=[side])
             return self._visit(ray, node.right if side == "right" else node.left, t0, t1, best, rec)
         t_split = (position - o) / v
         near, far = (node.left, node.right) if v > 0 else (node.right, node.left)
         near_side, far_side = ("left", "right") if v > 0 else ("right", "left")
-        say.update(t_split=t_split, near=near_side, far=far_side)
         if t_split >= t1:                                        # crosses after t1: near only
-            rec.split("near_only", say, line="near_only", node=node_id, t_range=(t0, t1), side=near_side,
+            rec.split("near_only", line="near_only", node=node_id, t_range=(t0, t1), side=near_side,
                       t_split=t_split, visit=[near_side])
             return self._visit(ray, near, t0, t1, best, rec)
         if t_split <= t0:                                        # crossed before t0: far only
-            rec.split("far_only", say, line="far_only", node=node_id, t_range=(t0, t1), side=near_side,
+            rec.split("far_only", line="far_only", node=node_id, t_range=(t0, t1), side=near_side,
                       t_split=t_split, visit=[far_side])
             return self._visit(ray, far, t0, t1, best, rec)
-        rec.split("near_first", say, line="near_first", node=node_id, t_range=(t0, t1), side=near_side,
+        rec.split("near_first", line="near_first", node=node_id, t_range=(t0, t1), side=near_side,
                   t_split=t_split, visit=[near_side, far_side])
         rec.defer(far)
         best = self._visit(ray, near, t0, t_split, best, rec)   # recurse down near child first
         if best is not None and best.t <= t_split:               # a hit before the plane: done
-            rec.prune("before_plane", {**say, "label": best.label, "t": best.t}, line="before_plane",
-                      node=far, t_range=(t_split, t1), reason="before_plane_reason")
+            rec.prune("before_plane", {"label": best.label, "t": best.t, "t_split": t_split, "far": far_side},
+                      line="before_plane", node=far, t_range=(t_split, t1), reason="before_plane_reason")
             return best
         return self._visit(ray, far, t_split, t1, best, rec)    # otherwise test the far child

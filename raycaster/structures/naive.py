@@ -9,7 +9,7 @@ import numpy as np
 from raycaster.events import NO_RECORDER, NullRecorder
 from raycaster.geometry import Ray
 from raycaster.hit import Hit, closer
-from raycaster.narration import Script, Words
+from raycaster.narration import Script, Words, fmt
 from raycaster.primitives import Primitive
 from raycaster.primitives.explain import explain
 from raycaster.structures.base import SHARED_WORDS, Structure, check_choice, register
@@ -33,8 +33,8 @@ LABELED_PSEUDOCODE = (
 
 def _explained(shape: Primitive, ray: Ray, t: float | None, **_: Any) -> str:
     """The arithmetic of a primitive test, or the usual words where it has none to show."""
-    usual = SHARED_WORDS["shape_hit" if t is not None else "shape_missed"]
-    return explain(shape, ray) or usual(shape=shape, t=t)  # type: ignore[operator]
+    usual: str = SHARED_WORDS["shape_hit" if t is not None else "shape_missed"]  # type: ignore[assignment]
+    return explain(shape, ray) or usual.format(name=shape.name(), t=fmt(t) if t is not None else None)
 
 
 #: The words of the naive loop's own step: a primitive test explained.
@@ -72,11 +72,11 @@ class Naive(Structure):
 
     def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder.follow(SCRIPT)
-        words = "explain" if self.params["explain"] else None   # the arithmetic, in the lessons on it
+        rec = recorder.follow(SCRIPT, self)
+        words, say = ("explain", {"ray": ray}) if self.params["explain"] else (None, None)  # the arithmetic
         best: Hit | None = None                                  # { min_t , first_shape } = { inf , NULL }
         for index in range(len(self.scene)):                     # for each primitive in scene
-            hit = self.test_primitive(ray, index, rec, line="intersect", words=words)  # t = Intersect( ray , primitive )
+            hit = self.test_primitive(ray, index, rec, line="intersect", words=words, say=say)  # t = Intersect(...)
             if hit is not None and closer(hit.t, index, best):   # if( t < min_t )
                 best = hit
                 self.record_best(best, rec, line="closer")

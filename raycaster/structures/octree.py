@@ -64,8 +64,9 @@ LABELED_PSEUDOCODE = (
 )
 
 
-def enter_words(octree: "Octree", node: int) -> str:
+def enter_words(of: "Octree", node: int, **_: Any) -> str:
     """``"Enter leaf 5: test shapes A, B"``: what entering ``node`` leads to."""
+    octree = of
     children, prims = octree._children[node], octree._prims[node]
     if children:
         return f"Enter cell {node + 1}: test its {len(children)} children's boxes"
@@ -78,10 +79,11 @@ def enter_words(octree: "Octree", node: int) -> str:
 
 #: The words of the octree's steps, by name.
 WORDS: dict[str, Words] = {
-    "box_hit": lambda node, span: f"Test the box of cell {node + 1}: hit for t in [{fmt(span[0])}, {fmt(span[1])}]",
-    "box_missed": lambda node, span: f"Test the box of cell {node + 1}: missed",
+    "box_hit": lambda node, t_range, **_: f"Test the box of cell {node + 1}: hit for t in "
+                                          f"[{fmt(t_range[0])}, {fmt(t_range[1])}]",
+    "box_missed": lambda node, **_: f"Test the box of cell {node + 1}: missed",
     "enter": enter_words,
-    "prune": "Bail out: {reason}, skip cell {cell}",
+    "prune": lambda node, reason, **_: f"Bail out: {reason}, skip cell {node + 1}",
     "prune_reason": "min_t = {min_t} < t_enter = {t_enter}",
 }
 
@@ -268,13 +270,12 @@ class Octree(Structure):
     def _box_test(self, ray: Ray, node: int, rec: NullRecorder, line: str) -> tuple[float, float] | None:
         """``intersect( ray , cell.box )``: the t-interval the ray spends in the cell."""
         span = self._boxes[node].intersect(ray)
-        rec.box_test("box_hit" if span else "box_missed", {"node": node, "span": span}, line=line, node=node,
-                     span=span)
+        rec.box_test("box_hit" if span else "box_missed", line=line, node=node, span=span)
         return span
 
     def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
-        rec = recorder.follow(SCRIPT)
+        rec = recorder.follow(SCRIPT, self)
         best: Hit | None = None                                     # { min_t , first_shape } = { inf , NULL }
         if self._cells:
             span = self._box_test(ray, 0, rec, line="root_test")    # if( intersect( ray , tree.root.box ) )
@@ -287,8 +288,7 @@ class Octree(Structure):
         """``Traverse( ray , node , min_t , first_shape )``: the node's box was
         hit for ``t`` in ``span``; returns the closest hit so far."""
         children, prims = self._children[node], self._prims[node]
-        rec.node_enter("enter", {"octree": self, "node": node}, line=line, node=node, t_range=span,
-                       depth=self._depth[node], leaf=not children)
+        rec.node_enter("enter", line=line, node=node, t_range=span, depth=self._depth[node], leaf=not children)
         if not children:                                            # if( node is a leaf )
             for index in prims:                                     # foreach shape in node
                 hit = self.test_primitive(ray, index, rec, line="intersect", node=node, t_range=span)
@@ -306,8 +306,8 @@ class Octree(Structure):
         for k, (t_enter, _, child, child_span) in enumerate(cell_t):  # for each intersected child_cell
             if best is not None and best.t < t_enter:              # if( min_t < cell_t[child_cell] ) break
                 for t_skip, _, skipped, skipped_span in cell_t[k:]:
-                    rec.prune("prune", {"cell": skipped + 1, "min_t": best.t, "t_enter": t_skip}, line="break",
-                              node=skipped, t_range=skipped_span, reason="prune_reason", t_enter=t_skip)
+                    rec.prune("prune", {"min_t": best.t, "t_enter": t_skip}, line="break", node=skipped,
+                              t_range=skipped_span, reason="prune_reason", t_enter=t_skip)
                 break
             best = self._traverse(ray, child, child_span, best, rec, line="traverse_child")
         return best
