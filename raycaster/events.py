@@ -71,8 +71,8 @@ class NullRecorder:
     def prim_test(self, words: str, say: Say = None, /, *, line: str | None = None,
                   node: int | None = None, cell: tuple[int, ...] | None = None,
                   primitive: int | None = None, t_range: Span = None, key: bool = True,
-                  t: float | None = None, **data: Any) -> None:
-        """``primitive`` was tested: hit at ``t`` (``None``: missed)."""
+                  t: float | None = None, inside: bool | None = None) -> None:
+        """``primitive`` was tested: hit at ``t`` (``None``: missed); ``inside``: the hit lies in the cell."""
 
     def split(self, words: str, say: Say = None, /, *, line: str | None = None,
               node: int | None = None, t_range: Span = None, **data: Any) -> None:
@@ -174,7 +174,8 @@ class Recorder(NullRecorder):
     def prim_test(self, words: str, say: Say = None, /, *, line: str | None = None,
                   node: int | None = None, cell: tuple[int, ...] | None = None,
                   primitive: int | None = None, t_range: Span = None, key: bool = True,
-                  t: float | None = None, **data: Any) -> None:
+                  t: float | None = None, inside: bool | None = None) -> None:
+        data = {} if inside is None else {"inside": inside}
         self._step(EventKind.PRIM_TEST, words, say, line, node=node, cell=cell, primitive=primitive,
                    t_range=t_range, key=key, hit=t is not None, t=t, **data)
 
