@@ -2,10 +2,10 @@
 
 Each structure keeps the slide's pseudocode with a label on the lines its
 steps stand on, and one table of narration (``WORDS``) keyed by the name of
-a step.  A traversal says which step it is on and with what values
-(``rec.box_test("volume_hit", {...}, line="box_test", ...)``); only a
-recorder that records looks the words and the line up, so a traversal
-without one formats nothing.
+a step.  A traversal names the step's words and line and passes the step's
+fields (``rec.box_test("volume_hit", line="box_test", node=node, span=span)``);
+only a recorder that records looks the words and the line up and formats the
+words with those fields, so a traversal without one formats nothing.
 """
 
 from __future__ import annotations
@@ -16,7 +16,8 @@ from typing import Any, Callable, Mapping, Sequence
 #: A line of labeled pseudocode: its text, or ``(label, text)``.
 Line = str | tuple[str, str]
 #: A step's words: a template (``str.format`` fields, floats shown by :func:`fmt`),
-#: or, for wording that depends on the values, a function of them (keyword arguments).
+#: or, for wording that depends on the values, a function of them (keyword
+#: arguments; take ``**_`` for the values a function does not need).
 Words = str | Callable[..., str]
 
 #: The coordinate axes by index, as narration names them.
