@@ -6,12 +6,11 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, Callable, ClassVar, TypeVar
 
-import numpy as np
-
 from raycaster.events import EventKind, Recorder
 from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit
 from raycaster.scene import Scene
+from raycaster.structures.params import Param, validate
 from raycaster.trace import Trace
 
 
@@ -71,11 +70,14 @@ class Structure(ABC):
     """An acceleration structure over a :class:`Scene`.
 
     Subclasses set ``kind``, ``pseudocode`` (the slide's, one string a line)
-    and ``defaults`` (every build parameter and its default value).
+    and ``parameters`` (every build parameter, declared once: see
+    :mod:`raycaster.structures.params`); ``defaults`` (each parameter's
+    default value) is derived from ``parameters``.
     """
 
     kind: ClassVar[str]
     pseudocode: ClassVar[tuple[str, ...]] = ()
+    parameters: ClassVar[tuple[Param, ...]] = ()
     defaults: ClassVar[dict[str, Any]] = {}
     #: True if the traversal tests primitives stored in interior nodes too (a
     #: BVH given by hand); otherwise an interior node's list is only its build's.
@@ -83,9 +85,21 @@ class Structure(ABC):
     #: Build options worth exercising (tests run every structure with each).
     variants: ClassVar[tuple[dict[str, Any], ...]] = ({},)
 
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls.defaults = {p.name: p.default for p in cls.parameters}
+
     def __init__(self, scene: Scene, **params: Any) -> None:
         self.scene = scene
-        self.params: dict[str, Any] = {**self.defaults, **params}
+        self.params: dict[str, Any] = validate(self.kind, params, self.parameters)
+
+    @classmethod
+    def parameter(cls, name: str) -> Param:
+        """The declaration of the build parameter ``name`` (``KeyError`` if there is none)."""
+        for param in cls.parameters:
+            if param.name == name:
+                return param
+        raise KeyError(name)
 
     @abstractmethod
     def intersect(self, ray: Ray, recorder: Recorder | None = None) -> Hit | None:
@@ -203,32 +217,17 @@ def build(kind: str, scene: Scene, **params: Any) -> Structure:
     kind : {"naive", "bvh", "grid", "octree", "kdtree", "bsp"}
     scene : Scene
     **params
-        Build parameters of that structure (see its ``defaults``).
+        Build parameters of that structure (see its ``parameters``).
 
     Raises
     ------
     ValueError
-        On an unknown kind or parameter, or an invalid parameter value.
+        On an unknown kind; a :class:`~raycaster.structures.params.ParamError`
+        (a ``ValueError``) on an unknown parameter or a value its declaration
+        refuses, naming the field, before any work starts.
     """
     cls = structure_class(kind)
-    unknown = sorted(set(params) - set(cls.defaults))
-    if unknown:
-        expected = ", ".join(cls.defaults) or "none"
-        raise ValueError(f"{kind}: unknown parameter {unknown[0]!r} (expected: {expected})")
-    return cls(scene, **params)
-
-
-def check_choice(kind: str, name: str, value: Any, choices: tuple[Any, ...]) -> None:
-    """Raise ``ValueError`` unless ``value`` is one of ``choices``."""
-    if value not in choices:
-        raise ValueError(f"{kind}: {name} must be one of {', '.join(map(str, choices))}, got {value!r}")
-
-
-def check_int(kind: str, name: str, value: Any, minimum: int) -> int:
-    """Raise ``ValueError`` unless ``value`` is an int >= ``minimum``."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise ValueError(f"{kind}: {name} must be an integer >= {minimum}, got {value!r}")
-    return int(value)
+    return cls(scene, **validate(kind, params, cls.parameters))
 
 
 def thickness(scene: Scene) -> float:

@@ -24,9 +24,10 @@ from numpy.typing import ArrayLike
 from raycaster.events import EventKind, Recorder
 from raycaster.geometry import Plane, Ray, as_point
 from raycaster.hit import Hit, closer
-from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+from raycaster.structures.base import NodeView, Structure, fmt, register, thickness
 from raycaster.structures.bsp_build import (BSPNode, axis_plane, candidate_planes, parse_planes,
                                             point_side, region_polygon, shape_points, split_shape)
+from raycaster.structures.params import Param
 from raycaster.trace import Trace
 
 RAY_PSEUDOCODE = (
@@ -61,6 +62,11 @@ POINT_PSEUDOCODE = (
 
 OTHER = {"left": "right", "right": "left"}
 
+#: The deepest automatic build (each level may cut shapes in two), and the most
+#: shapes a leaf may hold.
+MAX_DEPTH = 32
+MAX_PRIMS = 1_000_000
+
 
 @register
 class BSP(Structure):
@@ -80,13 +86,17 @@ class BSP(Structure):
 
     kind = "bsp"
     pseudocode = RAY_PSEUDOCODE
-    defaults = {"planes": None, "max_prims": 1, "max_depth": 12}
+    parameters = (
+        Param("planes", "planes", None, "The numbered planes given by hand; None: chosen from the shapes."),
+        Param("max_prims", "int", 1, "A region with more shapes is split further (automatic build only).",
+              minimum=1, maximum=MAX_PRIMS),
+        Param("max_depth", "int", 12, "Deepest split (automatic build only).", minimum=0, maximum=MAX_DEPTH),
+    )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2})
 
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
-        self.max_prims = check_int("bsp", "max_prims", self.params["max_prims"], 1)
-        self.max_depth = check_int("bsp", "max_depth", self.params["max_depth"], 0)
+        self.max_prims, self.max_depth = int(self.params["max_prims"]), int(self.params["max_depth"])
         self._pad = thickness(scene)
         items = [(i, shape_points(scene[i])) for i in range(len(scene))]
         self._nodes: list[BSPNode] = [BSPNode(depth=0)]

@@ -21,9 +21,14 @@ import numpy as np
 from raycaster.events import EventKind, Recorder
 from raycaster.geometry import AABB, Ray
 from raycaster.hit import Hit, closer
-from raycaster.structures.base import (NodeView, Structure, check_choice, check_int, fmt, register,
-                                       thickness)
+from raycaster.structures.base import NodeView, Structure, fmt, register, thickness
+from raycaster.structures.params import Param
 from raycaster.structures.bvh_build import BuildNode, build_groups, build_tree
+
+#: The most primitives a leaf may hold, and the most SAH bins: far above what
+#: a lesson or the benchmark uses (a leaf of 8, 16 bins).
+MAX_LEAF_SIZE = 1_000_000
+MAX_BINS = 256
 
 REJECTION_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )",
@@ -96,19 +101,22 @@ class BVH(Structure):
 
     kind = "bvh"
     interior_primitives = True
-    defaults = {"split": "sah", "leaf_size": 1, "ordering": True, "bins": 16, "groups": None,
-                "stop": "size"}
+    parameters = (
+        Param("split", "choice", "sah", "How the builder splits a group.", choices=("sah", "median", "midpoint")),
+        Param("leaf_size", "int", 1, "Most primitives in a leaf.", minimum=1, maximum=MAX_LEAF_SIZE),
+        Param("ordering", "bool", True, "Front-to-back ordering with early exit (the slide's second version)."),
+        Param("bins", "int", 16, "Candidate planes per axis for the binned SAH.", minimum=2, maximum=MAX_BINS),
+        Param("groups", "groups", None, "The hierarchy given by hand: nested lists of shape labels."),
+        Param("stop", "choice", "size", "Leaf by size alone, or where the SAH says a leaf is cheaper.",
+              choices=("size", "sah")),
+    )
     variants = tuple({"split": s, "ordering": o, "leaf_size": n}
                      for s in ("sah", "median", "midpoint") for o in (True, False) for n in (1, 3)) + tuple(
                      {"split": "sah", "ordering": o, "leaf_size": 4, "stop": "sah"} for o in (True, False))
 
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
-        check_choice("bvh", "split", self.params["split"], ("sah", "median", "midpoint"))
-        check_choice("bvh", "ordering", self.params["ordering"], (True, False))
-        check_choice("bvh", "stop", self.params["stop"], ("size", "sah"))
-        leaf_size = check_int("bvh", "leaf_size", self.params["leaf_size"], 1)
-        bins = check_int("bvh", "bins", self.params["bins"], 2)
+        leaf_size, bins = int(self.params["leaf_size"]), int(self.params["bins"])
         n = len(scene)
         if self.params["groups"] is not None:
             self._nodes = build_groups(self.params["groups"], scene.labels)

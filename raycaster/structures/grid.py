@@ -19,13 +19,16 @@ from raycaster.events import EventKind, Recorder
 from raycaster.geometry import AABB, Ray
 from raycaster.hit import Hit, closer
 from raycaster.scene import Scene
-from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+from raycaster.structures.base import NodeView, Structure, fmt, register, thickness
+from raycaster.structures.params import Param, ParamError
 
 Index = tuple[int, ...]
 
 #: Most cells per axis, and most cells in all, of a grid.
 MAX_PER_AXIS = 256
 MAX_CELLS = 1 << 21
+#: The largest ``density`` (cells per primitive); the heuristic caps the cells anyway.
+MAX_DENSITY = 1e6
 
 PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , Grid grid )",
@@ -92,7 +95,12 @@ class Grid(Structure):
 
     kind = "grid"
     pseudocode = PSEUDOCODE
-    defaults = {"resolution": None, "density": 2.0}
+    parameters = (
+        Param("resolution", "resolution", None, "Cells per axis: one int, or one per axis; None: from density.",
+              minimum=1, maximum=MAX_PER_AXIS, auto=True),
+        Param("density", "number", 2.0, "With resolution None: about density x N cells for N primitives.",
+              above=0.0, maximum=MAX_DENSITY),
+    )
     variants = ({}, {"resolution": 1}, {"resolution": 3}, {"resolution": (5, 2, 3)},
                 {"density": 0.5})
 
@@ -100,9 +108,6 @@ class Grid(Structure):
         super().__init__(scene, **params)
         self.dim = scene.dim
         density = self.params["density"]
-        if (isinstance(density, bool) or not isinstance(density, (int, float, np.number))
-                or not math.isfinite(density) or density <= 0):
-            raise ValueError(f"grid: density must be a positive number, got {density!r}")
         # Pad by the slide's thickness, and by a few ulps of the coordinates far from 0.
         magnitude = float(np.max(np.abs([scene.bounds.lo, scene.bounds.hi]))) if len(scene) else 1.0
         self.pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
@@ -126,13 +131,12 @@ class Grid(Structure):
             return self._heuristic_resolution(density)
         if isinstance(given, (tuple, list)):
             if len(given) not in (self.dim, 3):
-                raise ValueError(f"grid: resolution needs one value per axis ({self.dim}), got {given!r}")
-            values = [check_int("grid", "resolution", v, 1) for v in given[:self.dim]]
+                raise ParamError("grid", "resolution", f"needs one value per axis ({self.dim}), got {given!r}")
+            values = [int(v) for v in given[:self.dim]]
         else:
-            values = [check_int("grid", "resolution", given, 1)] * self.dim
-        if max(values) > MAX_PER_AXIS or math.prod(values) > MAX_CELLS:
-            raise ValueError(f"grid: resolution must be at most {MAX_PER_AXIS} per axis and "
-                             f"{MAX_CELLS} cells in all, got {given!r}")
+            values = [int(given)] * self.dim
+        if math.prod(values) > MAX_CELLS:
+            raise ParamError("grid", "resolution", f"must make at most {MAX_CELLS} cells in all, got {given!r}")
         return tuple(values)
 
     def _heuristic_resolution(self, density: float) -> Index:

@@ -22,12 +22,14 @@ from raycaster.events import EventKind, Recorder
 from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit, closer
 from raycaster.scene import Scene
-from raycaster.structures.base import (NodeView, Structure, check_choice, check_int, fmt,
-                                       register, thickness)
+from raycaster.structures.base import NodeView, Structure, fmt, register, thickness
+from raycaster.structures.params import Param
 
 AXES = "xyz"
 #: The largest ``max_depth`` accepted (a tree has at most ``2 ** (max_depth + 1)`` nodes).
 MAX_DEPTH_LIMIT = 32
+#: The most shapes a leaf may hold (more than any lesson's scene).
+MAX_PRIMS = 1_000_000
 #: How many candidate planes the SAH build prices per axis.
 SAH_BINS = 32
 
@@ -138,18 +140,19 @@ class KdTree(Structure):
 
     kind = "kdtree"
     pseudocode = PSEUDOCODE
-    defaults = {"max_prims": 1, "max_depth": 16, "split": "median"}
+    parameters = (
+        Param("max_prims", "int", 1, "A region with at most this many shapes is a leaf.",
+              minimum=1, maximum=MAX_PRIMS),
+        Param("max_depth", "int", 16, "No split below this depth.", minimum=0, maximum=MAX_DEPTH_LIMIT),
+        Param("split", "choice", "median", "Median of the centroids on alternating axes, or the SAH.",
+              choices=("median", "sah")),
+    )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2}, {"split": "sah"},
                 {"split": "sah", "max_prims": 2})
 
     def __init__(self, scene: Scene, **params: Any) -> None:
         super().__init__(scene, **params)
-        self.max_prims = check_int(self.kind, "max_prims", self.params["max_prims"], 1)
-        self.max_depth = check_int(self.kind, "max_depth", self.params["max_depth"], 0)
-        if self.max_depth > MAX_DEPTH_LIMIT:
-            raise ValueError(f"{self.kind}: max_depth must be an integer <= {MAX_DEPTH_LIMIT}, "
-                             f"got {self.max_depth}")
-        check_choice(self.kind, "split", self.params["split"], ("median", "sah"))
+        self.max_prims, self.max_depth = int(self.params["max_prims"]), int(self.params["max_depth"])
         self.split: str = self.params["split"]
         self.pad = thickness(scene)
         count, dim = len(scene), scene.dim

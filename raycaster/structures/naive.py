@@ -10,7 +10,8 @@ from raycaster.events import Recorder
 from raycaster.geometry import Ray
 from raycaster.hit import Hit, closer
 from raycaster.primitives.explain import explain
-from raycaster.structures.base import Structure, check_choice, register
+from raycaster.structures.base import Structure, register
+from raycaster.structures.params import Param
 
 PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray, Scene scene )",
@@ -34,18 +35,20 @@ PSEUDOCODE = (
 class Naive(Structure):
     """The slide's loop over every primitive in the scene.
 
-    With ``explain=True`` each primitive test narrates its arithmetic (the
-    lessons on ray-plane and ray-triangle intersection).
+    Parameters
+    ----------
+    scene : Scene
+    explain : bool
+        Each primitive test narrates its arithmetic (the lessons on ray-plane
+        and ray-triangle intersection).
     """
 
     kind = "naive"
     pseudocode = PSEUDOCODE
-    defaults = {"explain": False}
+    parameters = (
+        Param("explain", "bool", False, "Each primitive test narrates its arithmetic."),
+    )
     variants = ({}, {"explain": True})
-
-    def __init__(self, scene, **params) -> None:  # type: ignore[no-untyped-def]
-        super().__init__(scene, **params)
-        check_choice("naive", "explain", self.params["explain"], (True, False))
 
     def intersect_many(self, origins: Any, directions: Any, t_min: Any = 0.0, t_max: Any = np.inf,
                        method: str = "auto") -> Any:

@@ -29,7 +29,8 @@ from raycaster.events import EventKind, Recorder
 from raycaster.geometry import AABB, Ray
 from raycaster.hit import Hit, closer
 from raycaster.scene import Scene
-from raycaster.structures.base import NodeView, Structure, check_int, fmt, register, thickness
+from raycaster.structures.base import NodeView, Structure, fmt, register, thickness
+from raycaster.structures.params import Param, ParamError
 
 PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , Octree< 3 > tree )",
@@ -69,6 +70,15 @@ DEFAULT_DEPTH = {2: 8, 3: 5}
 #: The deepest tree allowed: ``2**dim`` children a level grows fast, and deeper
 #: cells than this are far below any feature a lesson can show.
 MAX_DEPTH_LIMIT = 16
+
+#: The most nodes a build may make: a lesson shows far fewer, and a 3D tree of
+#: the default depth 5 stays below it on any scene (a full one has 37,449).
+#: ``max_depth`` alone cannot bound the work (80 triangles at depth 10 make
+#: about a million nodes), so the build checks this before each level.
+MAX_NODES = 50_000
+
+#: The most shapes a leaf may hold (more than any lesson's scene).
+MAX_PRIMS = 1_000_000
 
 
 def subdivide(box: AABB) -> list[AABB]:
@@ -127,18 +137,19 @@ class Octree(Structure):
 
     kind = "octree"
     pseudocode = PSEUDOCODE
-    defaults = {"max_prims": 1, "max_depth": None}
+    parameters = (
+        Param("max_prims", "int", 1, "Refine a cell only if it holds more than max_prims shapes.",
+              minimum=1, maximum=MAX_PRIMS),
+        Param("max_depth", "int", None, "Never refine a cell at this depth; None: 8 in 2D, 5 in 3D.",
+              minimum=0, maximum=MAX_DEPTH_LIMIT, auto=True),
+    )
     variants = ({}, {"max_prims": 2}, {"max_prims": 4, "max_depth": 3}, {"max_depth": 1})
 
     def __init__(self, scene: Scene, **params: Any) -> None:
         super().__init__(scene, **params)
-        self.max_prims = check_int("octree", "max_prims", self.params["max_prims"], 1)
+        self.max_prims = int(self.params["max_prims"])
         depth = self.params["max_depth"]
-        self.max_depth = check_int("octree", "max_depth", DEFAULT_DEPTH[scene.dim] if depth is None
-                                   else depth, 0)
-        if self.max_depth > MAX_DEPTH_LIMIT:
-            raise ValueError(f"octree: max_depth must be an integer <= {MAX_DEPTH_LIMIT}, "
-                             f"got {self.max_depth}")
+        self.max_depth = DEFAULT_DEPTH[scene.dim] if depth is None else int(depth)
         self.params["max_depth"] = self.max_depth     # the depth actually used
         # The slide's thickness, and a few ulps of the coordinates far from 0.
         magnitude = float(np.max(np.abs([scene.bounds.lo, scene.bounds.hi]))) if len(scene) else 1.0
@@ -194,6 +205,8 @@ class Octree(Structure):
         self._add(root_cell(self.scene, self.pad), tuple(range(n)), None, 0)
         node = 0
         while node < len(self._cells):            # each node is looked at once: bounded
+            if node == 0 or self._depth[node] != self._depth[node - 1]:
+                self._check_next_level(node)
             prims = self._prims[node]
             if len(prims) > self.max_prims and self._depth[node] < self.max_depth:
                 cells = subdivide(self._cells[node])
@@ -204,6 +217,16 @@ class Octree(Structure):
                     self._prims[node] = ()        # leaves only hold primitives
                     self._steps.append(node)
             node += 1
+
+    def _check_next_level(self, first: int) -> None:
+        """Before refining the level that starts at node ``first`` (breadth first:
+        the whole level exists by then), refuse a build whose next level could
+        pass :data:`MAX_NODES`."""
+        refine = sum(1 for i in range(first, len(self._cells))
+                     if len(self._prims[i]) > self.max_prims and self._depth[i] < self.max_depth)
+        if len(self._cells) + 2 ** self.scene.dim * refine > MAX_NODES:
+            raise ParamError("octree", "max_depth", f"must keep the tree within {MAX_NODES} nodes: "
+                             f"{self.max_depth} (with max_prims = {self.max_prims}) makes more on this scene")
 
     def refinement_is_useless(self, prims: tuple[int, ...], lists: list[tuple[int, ...]]) -> bool:
         """True if subdividing the cell holding ``prims`` into cells holding
