@@ -16,6 +16,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from lessons.schema import SHAPES_2D, SHAPES_3D, LessonSpec
+from raycaster.structures.params import ParamError
 
 
 class LessonError(ValueError):
@@ -105,6 +106,8 @@ def _describe(path: Path, text: str, data: Any, error: ValidationError) -> str:
         message = "missing"
     elif kind == "finite_number":
         message = "must be a finite number (not NaN or inf)"
+    elif kind.startswith("value_error") and isinstance(ctx.get("error"), ParamError):
+        loc, message = loc + ("params",) + _parse_path(ctx["error"].field), ctx["error"].rule
     elif kind.startswith("value_error"):
         message = message.removeprefix("Value error, ")
     elif "input" in first and kind not in ("too_short", "too_long"):

@@ -13,6 +13,7 @@ from lessons.schema import QuerySpec
 from raycaster import Circle, Polygon, Ray, Scene, Segment, Sphere, Triangle, build, meshes
 from raycaster.build_trace import build_trace
 from raycaster.structures import Structure, kinds
+from raycaster.structures.params import ParamError
 from raycaster.trace import Trace
 
 
@@ -110,6 +111,9 @@ def make_structure(lesson: Lesson, scene: Scene, kind: str | None = None) -> Str
             return build(kind, scene)
         return build(spec.kind, scene, **spec.params)
     except (ValueError, TypeError, KeyError) as error:
+        if isinstance(error, ParamError) and error.kind == spec.kind:
+            where = f"structure.params.{error.field}" if error.field else "structure.params"
+            raise lesson.error(where, error.rule) from None
         message = str(error).removeprefix(f"{spec.kind}: ")
         field_name = "structure.params"
         head = message.split(":", 1)[0]

@@ -11,6 +11,9 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
+from raycaster.structures import kinds, structure_class
+from raycaster.structures.params import validate
+
 FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
 Vector = Annotated[list[FiniteFloat], Field(min_length=2, max_length=3)]
 Point2 = Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]
@@ -98,8 +101,18 @@ class SceneSpec(Strict):
 
 
 class StructureSpec(Strict):
+    """The structure and its build parameters, checked against the structure's
+    declarations (:mod:`raycaster.structures.params`); an unknown kind is
+    reported when the lesson runs, with the kinds there are."""
+
     kind: str
     params: dict[str, Any] = Field(default_factory=dict)
+
+    @model_validator(mode="after")
+    def _declared_params(self) -> "StructureSpec":
+        if self.kind in kinds():
+            validate(self.kind, self.params, structure_class(self.kind).parameters)
+        return self
 
 
 class RaySpec(Strict):

@@ -17,17 +17,6 @@ from viz.app_state import AppState, from_lesson, rebuild, ray_angle, replace_wit
     structure_stats
 from viz.mesh_dialog import gui_open_mesh
 
-#: Parameters whose ``None`` default means "chosen by the build" (shown as 0 = auto).
-AUTO_INTS = ("resolution", "max_depth")
-
-
-def param_choices(kind: str, name: str) -> list[Any]:
-    """The values of a string parameter the structure's ``variants`` and ``defaults`` name."""
-    cls = structure_class(kind)
-    values = [cls.defaults.get(name)] + [v.get(name) for v in cls.variants if name in v]
-    return list(dict.fromkeys(v for v in values if isinstance(v, str)))
-
-
 def gui_build(state: AppState) -> None:
     """The lesson, the structure kind and its parameters; any change rebuilds live."""
     current = state.lesson.id if state.lesson is not None else state.title
@@ -70,30 +59,33 @@ _UNCHANGED = object()
 
 
 def _param_widget(kind: str, name: str, value: Any, default: Any) -> Any:
-    """One parameter's widget; the new value, or ``_UNCHANGED``."""
+    """One parameter's widget, as its declaration says (:meth:`Structure.parameter`); the new value, or ``_UNCHANGED``."""
+    param = structure_class(kind).parameter(name)
+    low = param.minimum if param.minimum is not None else (param.above or 0.0) + 0.01
+    high = param.maximum if param.maximum is not None else float("inf")
     imgui.set_next_item_width(-90)
-    if isinstance(default, bool) or isinstance(value, bool):
+    if param.type == "bool":
         changed, new = imgui.checkbox(name, bool(value))
         return new if changed else _UNCHANGED
-    if isinstance(value, str):
-        choices = param_choices(kind, name) or [value]
+    if param.type == "choice":
         chosen: Any = _UNCHANGED
-        if imgui.begin_combo(name, value):
-            for choice in choices:
+        if imgui.begin_combo(name, str(value)):
+            for choice in param.choices:
                 if imgui.selectable(choice, choice == value)[0]:
                     chosen = choice
             imgui.end_combo()
         return chosen
-    if isinstance(value, float) and not isinstance(default, int):
-        changed, new = imgui.input_float(name, value, 0.25, 1.0, "%.2f")
-        return max(new, 0.01) if changed else _UNCHANGED
-    if isinstance(value, int) or (value is None and name in AUTO_INTS):
-        changed, new = imgui.input_int(name, 0 if value is None else value)
-        if name in AUTO_INTS:
-            imgui.set_item_tooltip("0 = chosen by the build")
+    if param.type == "number" and value is not None:
+        changed, new = imgui.input_float(name, float(value), 0.25, 1.0, "%.2f")
+        return min(max(new, low), high) if changed else _UNCHANGED
+    if param.type == "int" or (param.type == "resolution" and not isinstance(value, (list, tuple))):
+        changed, new = imgui.input_int(name, 0 if value is None else int(value))
+        imgui.set_item_tooltip(param.doc + (" 0 = chosen by the build." if param.auto else ""))
         if not changed:
             return _UNCHANGED
-        return None if (new <= 0 and name in AUTO_INTS) else max(new, 1)
+        if param.auto and new <= 0:
+            return None
+        return int(min(max(new, max(low, 1) if param.auto else low), high))
     if value is not None:   # BSP planes, BVH groups, a grid's (nx, ny, nz): shown, not edited
         text = f"{len(value)} given" if isinstance(value, (list, tuple)) and name in ("planes", "groups") else value
         imgui.text(f"{name}: {text}")

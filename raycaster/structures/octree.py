@@ -131,7 +131,8 @@ class Octree(Structure):
     -----
     A cell is also left unrefined when refining it is useless (see
     :meth:`refinement_is_useless`), so identical primitives are not refined
-    forever.
+    forever.  A build whose next level could pass :data:`MAX_NODES` nodes is
+    refused before that level is made (a ``ParamError`` naming ``max_depth``).
     Nodes are numbered breadth first; the root is node 0, named "1".
     """
 
