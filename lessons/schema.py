@@ -9,12 +9,27 @@ from __future__ import annotations
 import math
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
 from raycaster.structures import kinds, structure_class
 from raycaster.structures.params import validate
 
-FiniteFloat = Annotated[float, Field(allow_inf_nan=False)]
+#: The largest coordinate or size a lesson may give: its scenes are a few units
+#: across, and beyond this, squares and products of coordinates lose all precision
+#: (a radius of 1e308 narrated "hit at t = inf").
+MAX_COORDINATE = 1e9
+
+
+def _not_a_bool(value: Any) -> Any:
+    """TOML's ``true`` is not the number 1."""
+    if isinstance(value, bool):
+        raise ValueError(f"must be a number, got {str(value).lower()}")
+    return value
+
+
+FiniteFloat = Annotated[float, BeforeValidator(_not_a_bool),
+                        Field(allow_inf_nan=False, ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Size = Annotated[float, BeforeValidator(_not_a_bool), Field(gt=0, le=MAX_COORDINATE, allow_inf_nan=False)]
 Vector = Annotated[list[FiniteFloat], Field(min_length=2, max_length=3)]
 Point2 = Annotated[list[FiniteFloat], Field(min_length=2, max_length=2)]
 Point3 = Annotated[list[FiniteFloat], Field(min_length=3, max_length=3)]
@@ -37,7 +52,7 @@ class CircleSpec(Strict):
     kind: Literal["circle"]
     label: str | None = None
     center: Point2
-    radius: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    radius: Size
 
 
 class PolygonSpec(Strict):
@@ -58,7 +73,7 @@ class SphereSpec(Strict):
     kind: Literal["sphere"]
     label: str | None = None
     center: Point3
-    radius: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+    radius: Size
 
 
 ShapeSpec = Annotated[Union[SegmentSpec, CircleSpec, PolygonSpec, TriangleSpec, SphereSpec],
@@ -72,10 +87,10 @@ class GeneratorSpec(Strict):
 
     kind: Literal["icosphere", "displaced-icosphere", "torus", "box", "soup"]
     subdivisions: Annotated[int, Field(ge=0, le=7)] = 2
-    radius: Annotated[float, Field(gt=0)] = 1.0
+    radius: Size = 1.0
     count: Annotated[int, Field(ge=1, le=400_000)] = 1000
-    size: Annotated[float, Field(gt=0)] = 0.02
-    noise: Annotated[float, Field(ge=0)] = 0.03
+    size: Size = 0.02
+    noise: Annotated[FiniteFloat, Field(ge=0)] = 0.03
     seed: int = 0
     sections: Annotated[int, Field(ge=3, le=1024)] = 24   # torus: segments around the ring
 

@@ -331,3 +331,34 @@ def test_bad_parameter_in_a_lesson_is_one_line_and_exit_1(kind: str, params: str
     lines = err.strip().splitlines()
     assert out == "" and len(lines) == 1 and "Traceback" not in err, err
     assert str(path) in lines[0] and expected in lines[0], lines[0]
+
+
+LESSON_CIRCLE = """\
+id = "bad"
+title = "A bad radius"
+slides = ["x"]
+
+[[scene.shapes]]
+kind = "circle"
+center = [0.0, {y}]
+radius = {radius}
+
+[structure]
+kind = "naive"
+"""
+
+
+@pytest.mark.parametrize("y,radius,expected", [
+    ("0.0", "true", ":8: scene.shapes[0].radius: must be a number, got true"),        # issue 15
+    ("0.0", "1e308", ":8: scene.shapes[0].radius: input should be less than or equal to"),  # issue 15
+    ("1e300", "1.0", ":7: scene.shapes[0].center[1]: input should be less than or equal to"),
+    ("false", "1.0", ":7: scene.shapes[0].center[1]: must be a number, got false"),
+])
+def test_a_bad_number_in_a_scene_is_one_line_too(y: str, radius: str, expected: str, tmp_path: Path,
+                                                 capsys: pytest.CaptureFixture) -> None:
+    """Not a build parameter, but issue 15's other numbers: bools and huge sizes are refused."""
+    path = tmp_path / "bad.toml"
+    path.write_text(LESSON_CIRCLE.format(y=y, radius=radius), encoding="utf-8")
+    assert main(["trace", str(path)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(path) in err and expected in err, err
