@@ -10,7 +10,8 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words, fmt
 from raycaster.primitives import Primitive
 from raycaster.primitives.explain import explain
-from raycaster.structures.base import SHARED_WORDS, Structure, check_choice, register
+from raycaster.structures.base import SHARED_WORDS, Structure, register
+from raycaster.structures.params import Param
 
 LABELED_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray, Scene scene )",
@@ -48,18 +49,20 @@ PSEUDOCODE = SCRIPT.pseudocode
 class Naive(Structure):
     """The slide's loop over every primitive in the scene.
 
-    With ``explain=True`` each primitive test narrates its arithmetic (the
-    lessons on ray-plane and ray-triangle intersection).
+    Parameters
+    ----------
+    scene : Scene
+    explain : bool
+        Each primitive test narrates its arithmetic (the lessons on ray-plane
+        and ray-triangle intersection).
     """
 
     kind = "naive"
     pseudocode = PSEUDOCODE
-    defaults = {"explain": False}
+    parameters = (
+        Param("explain", "bool", False, "Each primitive test narrates its arithmetic."),
+    )
     variants = ({}, {"explain": True})
-
-    def __init__(self, scene, **params) -> None:  # type: ignore[no-untyped-def]
-        super().__init__(scene, **params)
-        check_choice("naive", "explain", self.params["explain"], (True, False))
 
     def intersect(self, ray: Ray, recorder: NullRecorder = NO_RECORDER) -> Hit | None:
         self.check_ray(ray)
