@@ -10,6 +10,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("meshes", nargs="*", metavar="MESH", help="mesh files to add to the procedural ones")
     parser.add_argument("--json", action="store_true", help="print every figure as JSON instead of the tables")
     parser.add_argument("--plot", default="out/bench/cost_vs_n.png", help="where to write the log-log plot")
+    parser.add_argument("--force", action="store_true", help="overwrite the plot if it exists")
     parser.add_argument("--size", type=int, default=256, help="image side in pixels (default 256: 65,536 rays)")
     parser.add_argument("--max-triangles", type=int, default=400_000,
                         help="largest procedural mesh (0: none, only the given meshes)")

@@ -159,7 +159,24 @@ def plot(result: dict[str, Any], path: Path) -> None:
     axes.grid(True, which="both", alpha=0.3)
     axes.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path)
+    part = path.with_name(f".{path.name}.part")  # complete, then moved into place
+    try:
+        figure.savefig(part, format=path.suffix.lstrip(".").lower() or "png")
+        part.replace(path)
+    finally:
+        part.unlink(missing_ok=True)
+
+
+def check_plot(path: Path, force: bool) -> None:
+    """Before any work: ``--plot`` is a new file (or ``--force``) in a format matplotlib writes."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    if path.is_symlink() or (path.exists() and not path.is_file()):
+        raise ValueError(f"--plot: {path} exists and is not a regular file")
+    if path.exists() and not force:
+        raise ValueError(f"--plot: {path} exists (use --force to overwrite it)")
+    if path.suffix.lower().lstrip(".") not in FigureCanvasBase.get_supported_filetypes():
+        raise ValueError(f"--plot: cannot write a plot named {path.name!r} (use .png, .pdf or .svg)")
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -170,6 +187,8 @@ def make_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print the tables (or JSON); the plot goes to ``args.plot``."""
+    if args.plot:
+        check_plot(Path(args.plot), getattr(args, "force", False))
     cases = [(c, False) for c in procedural_meshes(args.max_triangles)] + [(file_mesh(m), True) for m in args.meshes]
     if not cases:
         raise ValueError("nothing to benchmark: give a mesh, or raise --max-triangles")

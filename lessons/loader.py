@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import re
 import tomllib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -16,6 +16,12 @@ from typing import Any
 from pydantic import ValidationError
 
 from lessons.schema import SHAPES_2D, SHAPES_3D, LessonSpec
+from raycaster.files import read_bytes
+
+#: The largest lesson file read (the built-in ones are under 3 KB).
+MAX_LESSON_BYTES = 1024 * 1024
+#: The deepest nesting of tables and arrays in a lesson (the built-in ones use 4).
+MAX_LESSON_DEPTH = 32
 
 
 class LessonError(ValueError):
@@ -29,6 +35,8 @@ class Lesson:
     spec: LessonSpec
     path: Path
     text: str
+    #: Folders besides the lesson's own that its mesh files may be in (``--mesh-dir``).
+    mesh_dirs: tuple[Path, ...] = field(default=())
 
     @property
     def id(self) -> str:
@@ -50,26 +58,34 @@ def builtin_lessons() -> list[Lesson]:
     return sorted(found, key=lambda lesson: (lesson.spec.order, lesson.id))
 
 
-def find_lesson(name: str) -> Lesson:
-    """A lesson by id (built-in) or by path to a ``.toml`` file."""
+def find_lesson(name: str, mesh_dirs: tuple[Path, ...] = ()) -> Lesson:
+    """A lesson by id (built-in) or by path to a ``.toml`` file; its mesh files
+    may also be in ``mesh_dirs``."""
     path = Path(name)
     if path.suffix == ".toml" or path.exists() or "/" in name:
-        return load_lesson(path)
+        return load_lesson(path, mesh_dirs)
     candidate = lesson_dir() / f"{name}.toml"
     if candidate.exists():
-        return load_lesson(candidate)
+        return load_lesson(candidate, mesh_dirs)
     ids = ", ".join(lesson.id for lesson in builtin_lessons())
     raise LessonError(f"{name}: no such lesson (built-in lessons: {ids})")
 
 
-def load_lesson(path: Path) -> Lesson:
-    """Read and validate one lesson file."""
+def load_lesson(path: Path, mesh_dirs: tuple[Path, ...] = ()) -> Lesson:
+    """Read and validate one lesson file (a regular file of at most
+    :data:`MAX_LESSON_BYTES` bytes of UTF-8, a byte-order mark allowed)."""
     try:
-        text = path.read_text(encoding="utf-8")
+        raw = read_bytes(path, MAX_LESSON_BYTES, "lesson file", decompress=False)
     except FileNotFoundError:
         raise LessonError(f"{path}: no such lesson file") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise LessonError(f"{path}: cannot read: {error}") from None
+    except ValueError as error:
+        raise LessonError(str(error)) from None
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        line = raw[:error.start].count(b"\n") + 1
+        raise LessonError(f"{path}:{line}: not UTF-8 text (byte {raw[error.start]:#04x}); "
+                          "save the lesson as UTF-8") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
@@ -77,11 +93,44 @@ def load_lesson(path: Path) -> Lesson:
         message = re.sub(r"\s*\(at line \d+, column \d+\)", "", str(error))
         where = f"{path}:{match.group(1)}" if match else str(path)
         raise LessonError(f"{where}: invalid TOML: {message}") from None
+    except RecursionError:
+        raise LessonError(f"{path}: nested deeper than the limit of {MAX_LESSON_DEPTH} levels") from None
+    deepest = _depth(data)
+    if deepest > MAX_LESSON_DEPTH:
+        raise LessonError(f"{path}: nested {deepest} levels deep, over the limit of {MAX_LESSON_DEPTH}")
     try:
         spec = LessonSpec.model_validate(data)
     except ValidationError as error:
         raise LessonError(_describe(path, text, data, error)) from None
-    return Lesson(spec, path, text)
+    lesson = Lesson(spec, path, text, tuple(mesh_dirs))
+    _check_camera(lesson)
+    return lesson
+
+
+def _depth(data: Any) -> int:
+    """How deep tables and arrays nest in ``data`` (iteratively: no recursion to overflow)."""
+    deepest, stack = 0, [(data, 1)]
+    while stack:
+        value, level = stack.pop()
+        if isinstance(value, (dict, list)):
+            deepest = max(deepest, level)
+            if level <= MAX_LESSON_DEPTH:
+                stack.extend((item, level + 1) for item in (value.values() if isinstance(value, dict) else value))
+    return deepest
+
+
+def _check_camera(lesson: Lesson) -> None:
+    """A camera that looks somewhere: eye and target apart, up not along the view."""
+    camera = lesson.spec.camera
+    if camera is None:
+        return
+    from raycaster.camera import Camera
+
+    try:
+        Camera(camera.eye, camera.target, camera.up, camera.fov)
+    except ValueError as error:
+        field_name = "camera.target" if "coincide" in str(error) else "camera"
+        raise lesson.error(field_name, str(error)) from None
 
 
 # Error messages ---------------------------------------------------------------

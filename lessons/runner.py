@@ -92,10 +92,19 @@ def make_scene(lesson: Lesson) -> Scene:
 
 
 def load_mesh(lesson: Lesson, name: str) -> Scene:
-    """A mesh file, resolved relative to the lesson file, as a scene."""
-    path = (lesson.path.parent / name) if not Path(name).is_absolute() else Path(name)
+    """A mesh file, resolved relative to the lesson file, as a scene.
+
+    The file must lie inside the lesson's folder or one of ``lesson.mesh_dirs``
+    (after following ``..`` and symbolic links); any other path is refused with
+    the same words whether or not it exists."""
+    folders = [lesson.path.parent, *lesson.mesh_dirs]
+    path = (lesson.path.parent / name).resolve()
+    if not any(path.is_relative_to(folder.resolve()) for folder in folders):
+        allowed = "the lesson's folder" + (" or --mesh-dir" if lesson.mesh_dirs else "")
+        raise lesson.error("scene.mesh", f"{name!r} is outside {allowed} (mesh paths are relative to the "
+                                         "lesson; use --mesh-dir to allow another folder)")
     try:
-        return meshes.load_scene(path)
+        return meshes.load_scene(lesson.path.parent / name)
     except ValueError as error:
         raise lesson.error("scene.mesh", str(error)) from None
 

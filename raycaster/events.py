@@ -17,6 +17,8 @@ from dataclasses import dataclass, field, fields
 from enum import Enum
 from typing import Any
 
+from raycaster import trace_fields as F
+
 
 class EventKind(str, Enum):
     """The kinds of traversal step."""
@@ -153,30 +155,40 @@ class Event:
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> "Event":
-        """Inverse of :meth:`to_dict`; raises ``ValueError`` naming a bad field."""
+        """Inverse of :meth:`to_dict`; raises one ``ValueError`` naming a bad field
+        (every field is checked against its type in :mod:`raycaster.trace_fields`)."""
+        d = F.table(d, "event")
         try:
             kind = EventKind(d["kind"])
-        except (KeyError, ValueError):
-            raise ValueError(f"event.kind: unknown event kind {d.get('kind')!r}") from None
+        except (KeyError, ValueError, TypeError):
+            raise ValueError(f"event.kind: unknown event kind {F._shown(d.get('kind'))}") from None
         t_range = d.get("t_range")
         best = d.get("best")
-        for name in ("line", "node", "primitive"):
-            value = d.get(name)
-            if value is not None and (isinstance(value, bool) or not isinstance(value, int)):
-                raise ValueError(f"{name}: expected an integer, got {value!r}")
+        if t_range is not None:
+            t_range = F.array(t_range, "t_range", 2)
+            t_range = (F.number(t_range[0], "t_range[0]", infinite=True),
+                       F.number(t_range[1], "t_range[1]", infinite=True))
+        if best is not None:
+            best = F.array(best, "best", 2)
+            best = (F.number(best[0], "best[0]", infinite=True), F.integer(best[1], "best[1]"))
+        cell = d.get("cell")
         return cls(
-            kind=kind, step=int(d.get("step", 0)), narration=str(d.get("narration", "")),
-            line=d.get("line"), node=d.get("node"),
-            cell=tuple(d["cell"]) if d.get("cell") is not None else None,
-            primitive=d.get("primitive"),
-            t_range=(_from_json_float(t_range[0]), _from_json_float(t_range[1])) if t_range else None,
-            best=(_from_json_float(best[0]), int(best[1])) if best else None,
-            visited=tuple(d.get("visited", ())), cells=tuple(tuple(c) for c in d.get("cells", ())),
-            tested=tuple(d.get("tested", ())), hit_primitives=tuple(d.get("hit_primitives", ())),
-            rejected=tuple(d.get("rejected", ())), box_hits=tuple(d.get("box_hits", ())),
-            pruned=tuple(d.get("pruned", ())),
-            pending=tuple(d.get("pending", ())), key=bool(d.get("key", True)),
-            data=_data_from_json(d.get("data", {})),
+            kind=kind, step=F.integer(d.get("step", 0), "step", low=0),
+            narration=F.text(d.get("narration", ""), "narration"),
+            line=F.integer(d.get("line"), "line", optional=True),
+            node=F.integer(d.get("node"), "node", optional=True),
+            cell=F.integers(cell, "cell") if cell is not None else None,
+            primitive=F.integer(d.get("primitive"), "primitive", optional=True),
+            t_range=t_range or None, best=best or None,
+            visited=F.integers(d.get("visited", ()), "visited"),
+            cells=tuple(F.integers(c, f"cells[{k}]") for k, c in enumerate(F.array(d.get("cells", ()), "cells"))),
+            tested=F.integers(d.get("tested", ()), "tested"),
+            hit_primitives=F.integers(d.get("hit_primitives", ()), "hit_primitives"),
+            rejected=F.integers(d.get("rejected", ()), "rejected"),
+            box_hits=F.integers(d.get("box_hits", ()), "box_hits"),
+            pruned=F.integers(d.get("pruned", ()), "pruned"),
+            pending=F.integers(d.get("pending", ()), "pending"), key=F.flag(d.get("key", True), "key"),
+            data=_data_from_json(F.table(F.plain(d.get("data", {}), "data"), "data")),
         )
 
 

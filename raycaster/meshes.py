@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import io
+import re
+import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 import trimesh
+
+from raycaster.files import COMPRESSED, inner_suffix, read_bytes
 
 if TYPE_CHECKING:
     from raycaster.scene import Scene
@@ -46,25 +51,58 @@ def soup(count: int = 1000, size: float = 0.01, seed: int = 0) -> trimesh.Trimes
     return trimesh.Trimesh(corners.reshape(-1, 3), np.arange(3 * count).reshape(-1, 3), process=False)
 
 
+#: File endings read as meshes (through trimesh), each optionally compressed (see :data:`MESH_COMPRESSED`).
+MESH_SUFFIXES = (".obj", ".ply", ".stl", ".glb", ".gltf", ".off")
+#: The compressed endings a mesh file may also have (``cube.obj.bz2``).
+MESH_COMPRESSED = COMPRESSED
+#: The most bytes of mesh data read (after decompression): a 2-million-triangle binary STL is 100 MB.
+MAX_MESH_BYTES = 128 * 1024 * 1024
+#: The most triangles a mesh file may hold (a lesson's mesh is for looking at, not for stress tests).
+MAX_MESH_TRIANGLES = 2_000_000
+
+
+def is_mesh_file(name: str | Path) -> bool:
+    """Does ``name`` end like a mesh file (``.obj``, ``.stl.gz`` ...)?"""
+    return inner_suffix(Path(name)) in MESH_SUFFIXES
+
+
 def load_scene(path: str | Path) -> Scene:
-    """A mesh file (OBJ, PLY, STL, GLB, OFF ... anything trimesh reads) as a scene of triangles.
+    """A mesh file (OBJ, PLY, STL, GLB, OFF ... anything trimesh reads, optionally
+    ``.gz``/``.bz2``/``.xz``-compressed) as a scene of triangles.
+
+    The file is read with limits checked before the mesh is parsed: at most
+    :data:`MAX_MESH_BYTES` bytes after decompression and
+    :data:`MAX_MESH_TRIANGLES` triangles.  Only the file itself is read
+    (no material or texture files beside it).
 
     Raises
     ------
     ValueError
-        One line naming the file: missing, unreadable, or without usable triangles.
+        One line naming the file: missing, unreadable, over a limit, or without usable triangles.
     """
     from raycaster.scene import Scene  # (scene imports nothing from here; kept local for clarity)
 
     path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"no such mesh file {str(path)!r}")
     try:
-        mesh = trimesh.load(path, force="mesh")
+        data = read_bytes(path, MAX_MESH_BYTES, "mesh")
+    except FileNotFoundError:
+        raise ValueError(f"no such mesh file {str(path)!r}") from None
+    suffix = inner_suffix(path)
+    data = data.removeprefix(b"\xef\xbb\xbf")  # a UTF-8 byte-order mark before a text format
+    counted = count_triangles(data, suffix)
+    if counted is not None and counted > MAX_MESH_TRIANGLES:
+        raise ValueError(f"mesh {str(path)!r}: {counted:,} triangles is over the limit of {MAX_MESH_TRIANGLES:,}")
+    try:
+        with warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore")
+            mesh = trimesh.load(io.BytesIO(data), file_type=suffix.lstrip("."), force="mesh")
     except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
-        raise ValueError(f"cannot read mesh {str(path)!r}: {error}") from None
+        raise ValueError(f"cannot read mesh {str(path)!r}: {_one_line(error)}") from None
     if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
         raise ValueError(f"mesh {str(path)!r} has no triangles")
+    if len(mesh.faces) > MAX_MESH_TRIANGLES:
+        raise ValueError(f"mesh {str(path)!r}: {len(mesh.faces):,} triangles is over the limit of "
+                         f"{MAX_MESH_TRIANGLES:,}")
     try:
         scene = Scene.from_trimesh(mesh)
     except ValueError as error:
@@ -72,3 +110,29 @@ def load_scene(path: str | Path) -> Scene:
     if not len(scene):
         raise ValueError(f"mesh {str(path)!r} has no usable triangles")
     return scene
+
+
+def count_triangles(data: bytes, suffix: str) -> int | None:
+    """A lower bound on the triangles in mesh file ``data``, read without parsing
+    the mesh (``None`` where the format gives no cheap count)."""
+    if suffix == ".obj":
+        return data.count(b"\nf ") + int(data.startswith(b"f "))
+    if suffix == ".stl":
+        if len(data) >= 84 and not data[:5].lower() == b"solid":
+            return int.from_bytes(data[80:84], "little")
+        return data.count(b"facet normal")
+    if suffix == ".ply":
+        header = data[:4096].split(b"end_header", 1)[0]
+        match = re.search(rb"element\s+face\s+(\d+)", header)
+        return int(match.group(1)) if match else None
+    if suffix == ".off":
+        lines = [ln for ln in data[:4096].splitlines() if ln.strip() and not ln.lstrip().startswith(b"#")]
+        head = lines[1].split() if len(lines) > 1 and lines[0].strip().upper() == b"OFF" else []
+        return int(head[1]) if len(head) >= 2 and head[1].isdigit() else None
+    return None
+
+
+def _one_line(error: Exception) -> str:
+    """An exception's message on one line, at most 200 characters."""
+    text = " ".join(str(error).split()) or type(error).__name__
+    return text if len(text) <= 200 else text[:197] + "..."

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from raycaster import trace_fields as F
 from raycaster.events import Counters, Event
 from raycaster.geometry import Ray
 from raycaster.hit import Hit
@@ -80,52 +81,93 @@ class Trace:
 
     @classmethod
     def from_dict(cls, data: Any) -> "Trace":
-        """Rebuild a trace; raises ``ValueError`` naming the bad field."""
+        """Rebuild a trace; raises one ``ValueError`` naming the bad field.
+
+        Every field is checked against its declared type (:mod:`raycaster.trace_fields`):
+        a malformed trace never reaches a ``TypeError`` or ``IndexError``, and
+        NaN is refused wherever a number is expected."""
         if not isinstance(data, dict):
             raise ValueError("trace: expected a JSON object")
         if data.get("format") != TRACE_FORMAT:
-            raise ValueError(f"format: expected {TRACE_FORMAT!r}, got {data.get('format')!r}")
-        if data.get("version") != TRACE_VERSION:
-            raise ValueError(f"version: unsupported trace version {data.get('version')!r} "
+            raise ValueError(f"format: expected {TRACE_FORMAT!r}, got {F._shown(data.get('format'))}")
+        if data.get("version") != TRACE_VERSION or isinstance(data.get("version"), bool):
+            raise ValueError(f"version: unsupported trace version {F._shown(data.get('version'))} "
                              f"(this rayviz reads version {TRACE_VERSION})")
         for name in ("structure", "events", "counters"):
             if name not in data:
                 raise ValueError(f"{name}: missing")
-        try:
-            ray = Ray.from_dict(data["ray"]) if data.get("ray") else None
-        except (KeyError, TypeError, ValueError) as error:
-            raise ValueError(f"ray: {error}") from None
+        ray = _ray(data["ray"]) if data.get("ray") else None
         events = []
-        for index, item in enumerate(data["events"]):
+        for index, item in enumerate(F.array(data["events"], "events")):
             try:
                 events.append(Event.from_dict(item))
-            except (KeyError, TypeError, ValueError, AttributeError) as error:
-                raise ValueError(f"events[{index}]: {error}") from None
-        if not isinstance(data["counters"], dict):
-            raise ValueError("counters: expected a table of counts")
-        for name, value in data["counters"].items():
+            except ValueError as error:
+                raise ValueError(f"events[{index}].{error}" if isinstance(error, F.FieldError) and error.field
+                                 else f"events[{index}]: {error}") from None
+        counts = F.table(data["counters"], "counters")
+        known = {name for name in Counters().to_dict()}
+        for name, value in counts.items():
+            if name not in known:
+                raise ValueError(f"counters.{name}: unknown counter (expected: {', '.join(sorted(known))})")
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"counters.{name}: expected a count, got {value!r}")
-        try:
-            counters = Counters(**data["counters"])
-        except TypeError as error:
-            raise ValueError(f"counters: {error}") from None
-        try:
-            hit = Hit.from_dict(data["hit"]) if data.get("hit") else None
-        except (KeyError, TypeError, ValueError) as error:
-            raise ValueError(f"hit: {error}") from None
-        return cls(structure=str(data["structure"]), params=dict(data.get("params") or {}),
-                   events=events, hit=hit, counters=counters, ray=ray, point=data.get("point"),
-                   pseudocode=tuple(data.get("pseudocode") or ()))
+                raise ValueError(f"counters.{name}: expected a count, got {F._shown(value)}")
+        point = data.get("point")
+        return cls(structure=F.text(data["structure"], "structure"),  # type: ignore[arg-type]
+                   params=dict(F.table(F.plain(data.get("params") or {}, "params"), "params")),
+                   events=events, hit=_hit(data["hit"]) if data.get("hit") else None,
+                   counters=Counters(**counts), ray=ray,
+                   point=F.vector(point, "point") if point is not None else None,
+                   pseudocode=tuple(F.text(line, f"pseudocode[{k}]")  # type: ignore[misc]
+                                    for k, line in enumerate(F.array(data.get("pseudocode") or [], "pseudocode"))))
 
     @classmethod
     def from_json(cls, text: str) -> "Trace":
-        """Parse JSON text made by :meth:`to_json`."""
+        """Parse JSON text made by :meth:`to_json` (strict JSON: no NaN or Infinity)."""
         try:
-            data = json.loads(text)
+            data = json.loads(text, parse_constant=_no_constant)
         except json.JSONDecodeError as error:
             raise ValueError(f"line {error.lineno}: invalid JSON: {error.msg}") from None
+        except RecursionError:
+            raise ValueError(f"invalid JSON: nested deeper than Python can read "
+                             f"(a trace nests at most {F.MAX_DEPTH} levels)") from None
         return cls.from_dict(data)
+
+
+def _no_constant(name: str) -> None:
+    raise ValueError(f"invalid JSON: {name} is not allowed (a trace writes infinity as \"inf\")")
+
+
+def _ray(data: Any) -> Ray:
+    """The query ray, every field checked; ``ValueError`` naming ``ray.<field>``."""
+    data = F.table(data, "ray")
+    for name in ("origin", "direction"):
+        if name not in data:
+            raise ValueError(f"ray.{name}: missing")
+    try:
+        return Ray(F.vector(data["origin"], "ray.origin"), F.vector(data["direction"], "ray.direction"),
+                   F.number(data.get("t_min", 0.0), "ray.t_min"),  # type: ignore[arg-type]
+                   F.number(data.get("t_max", "inf"), "ray.t_max", infinite=True))  # type: ignore[arg-type]
+    except F.FieldError:
+        raise
+    except ValueError as error:
+        raise ValueError(f"ray: {error}") from None
+
+
+def _hit(data: Any) -> Hit:
+    """The answer, every field checked: ``t`` a finite number >= 0 (never NaN)."""
+    data = F.table(data, "hit")
+    for name in ("t", "primitive", "point", "normal"):
+        if name not in data:
+            raise ValueError(f"hit.{name}: missing")
+    t = F.number(data["t"], "hit.t")
+    if t < 0:  # type: ignore[operator]
+        raise ValueError(f"hit.t: expected a number >= 0, got {t}")
+    bary = data.get("barycentric")
+    if bary is not None:
+        bary = tuple(F.number(b, f"hit.barycentric[{k}]") for k, b in enumerate(F.array(bary, "hit.barycentric", 3)))
+    return Hit(t, F.integer(data["primitive"], "hit.primitive", low=0),  # type: ignore[arg-type]
+               np.asarray(F.vector(data["point"], "hit.point")), np.asarray(F.vector(data["normal"], "hit.normal")),
+               bary or None, F.text(data.get("label"), "hit.label", optional=True))
 
 
 def _plain(value: Any) -> Any:

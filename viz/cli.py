@@ -8,8 +8,37 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import sys
-from typing import Sequence
+import warnings
+from pathlib import Path
+from typing import NoReturn, Sequence
+
+#: Control characters (C0, DEL, C1) that a terminal would act on rather than show.
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+
+
+def printable(text: object) -> str:
+    """``text`` safe to print on a terminal: control characters (ESC...) shown as ``\\x1b``."""
+    return _CONTROL.sub(lambda m: repr(m.group())[1:-1], str(text))
+
+
+def mesh_dirs(args: argparse.Namespace) -> tuple[Path, ...]:
+    """The folders named with ``--mesh-dir`` (each must exist)."""
+    folders = tuple(Path(d) for d in getattr(args, "mesh_dir", None) or ())
+    for folder in folders:
+        if not folder.is_dir():
+            raise ValueError(f"--mesh-dir: no such folder {str(folder)!r}")
+    return folders
+
+
+def _positive(option: str, value: int | None, low: int = 1, high: int | None = None) -> None:
+    """One line naming ``option`` when ``value`` is outside ``low .. high``."""
+    if value is None:
+        return
+    if value < low or (high is not None and value > high):
+        bound = f"between {low:,} and {high:,}" if high is not None else f"at least {low:,}"
+        raise ValueError(f"{option}: must be {bound}, got {value}")
 
 
 def cmd_lessons(args: argparse.Namespace) -> int:
@@ -19,7 +48,7 @@ def cmd_lessons(args: argparse.Namespace) -> int:
     found = builtin_lessons()
     width = max((len(lesson.id) for lesson in found), default=0)
     for lesson in found:
-        print(f"{lesson.id:<{width}}  {lesson.spec.title}")
+        print(f"{lesson.id:<{width}}  {printable(lesson.spec.title)}")
     return 0
 
 
@@ -28,7 +57,7 @@ def cmd_trace(args: argparse.Namespace) -> int:
     from lessons.loader import find_lesson
     from lessons.runner import run_lesson
 
-    run = run_lesson(find_lesson(args.lesson))
+    run = run_lesson(find_lesson(args.lesson, mesh_dirs(args)))
     queries = run.queries
     if args.query is not None:
         if not 1 <= args.query <= len(queries):
@@ -40,12 +69,12 @@ def cmd_trace(args: argparse.Namespace) -> int:
                 print(json.dumps({"query": query.number, **event.to_dict()}, allow_nan=False))
             continue
         if len(run.queries) > 1 or args.query is not None:
-            print(f"# {run.lesson.spec.title} — query {query.number}: {query.title}")
+            print(printable(f"# {run.lesson.spec.title} — query {query.number}: {query.title}"))
         shown = [e for e in query.trace.events if e.key or args.all]
         width = len(str(len(shown)))
         for number, event in enumerate(shown, start=1):
             marker = "" if event.key else "  · "
-            print(f"{number:>{width}}. {marker}{event.narration}")
+            print(f"{number:>{width}}. {marker}{printable(event.narration)}")
         counters = query.trace.counters
         print(f"   ({counters.node_visits} node visits, {counters.box_tests} box tests, "
               f"{counters.cell_visits} cell visits, {counters.primitive_tests} primitive tests, "
@@ -53,7 +82,7 @@ def cmd_trace(args: argparse.Namespace) -> int:
     if run.comparisons and not args.jsonl:
         _print_comparison(run, "Side by side")
         if run.after_moves is not None:
-            moves = "; ".join(f"{m.shape} moves by {m.by}" for m in run.lesson.spec.moves)
+            moves = printable("; ".join(f"{m.shape} moves by {m.by}" for m in run.lesson.spec.moves))
             _print_comparison(run.after_moves, f"After the geometry changes ({moves}), every structure rebuilt")
     return 0
 
@@ -67,7 +96,7 @@ def _print_comparison(run: object, heading: str) -> None:
     for kind, traces in rows.items():
         for trace in traces:
             c = trace.counters
-            label = trace.hit.label if trace.hit is not None else "-"
+            label = printable(trace.hit.label) if trace.hit is not None else "-"
             print(f"   {kind:<10}{label:<6}{c.node_visits:>6}{c.box_tests:>7}{c.cell_visits:>7}"
                   f"{c.primitive_tests:>8}{c.early_exits:>13}")
 
@@ -79,7 +108,9 @@ def cmd_export(args: argparse.Namespace) -> int:
     from lessons.loader import find_lesson
     from viz.export import export_lesson, parse_size
 
-    written = export_lesson(find_lesson(args.lesson), Path(args.out), fmt=args.format,
+    _positive("--frame-ms", args.frame_ms, 10, 60_000)
+    _positive("--dpi", args.dpi, 1, 10_000)
+    written = export_lesson(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out), fmt=args.format,
                             size=parse_size(args.size), transparent=args.transparent, steps=args.steps,
                             force=args.force, frame_ms=args.frame_ms, all_steps=args.all, dpi=args.dpi,
                             query=args.query)
@@ -127,7 +158,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     from viz.render import run_render
 
     print(run_render(args.scene, args.structure, args.size, args.out, heatmap=args.heatmap, metric=args.metric,
-                     shading=args.shading, force=args.force))
+                     shading=args.shading, force=args.force, mesh_dirs=mesh_dirs(args)))
     return 0
 
 
@@ -143,13 +174,23 @@ def add_render_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]"
                         help="the heatmap's counter: primitive_tests (default), box_tests, node_visits, ...")
     render.add_argument("--shading", default="normals", choices=("normals", "depth"), help="how pixels are coloured")
     render.add_argument("--force", action="store_true", help="overwrite existing files")
+    _add_mesh_dir(render)
     render.set_defaults(func=cmd_render)
+
+
+def _add_mesh_dir(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--mesh-dir", action="append", metavar="DIR",
+                        help="a folder besides the lesson's own that its mesh file may be in (repeatable)")
 
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Benchmark the structures against each other and against real ray engines."""
     from benchmarks.report import run
 
+    _positive("--repeats", args.repeats, 1, 1000)
+    _positive("--size", args.size, 1, 4096)
+    for option in ("max_triangles", "others_max", "bsp_max", "trimesh_rays", "brute_rays"):
+        _positive("--" + option.replace("_", "-"), getattr(args, option), 0)
     return run(args)
 
 
@@ -162,8 +203,16 @@ def add_bench_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]")
     bench.set_defaults(func=cmd_bench)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, with a usage error as one line and exit status 1 (like every other user error)."""
+
+    def error(self, message: str) -> NoReturn:
+        print(printable(f"{self.prog}: {message} (see {self.prog} --help)"), file=sys.stderr)
+        sys.exit(1)
+
+
 def make_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="rayviz", description="Step through accelerated ray casting.")
+    parser = _Parser(prog="rayviz", description="Step through accelerated ray casting.")
     sub = parser.add_subparsers(dest="command", required=True)
     sub.add_parser("lessons", help="list the lessons").set_defaults(func=cmd_lessons)
     trace = sub.add_parser("trace", help="print the narration of a lesson's traversal")
@@ -172,6 +221,7 @@ def make_parser() -> argparse.ArgumentParser:
     trace.add_argument("--query", type=int, help="only this query (1-based)")
     trace.add_argument("--all", action="store_true",
                        help="also print the bookkeeping steps between the slide's steps")
+    _add_mesh_dir(trace)
     trace.set_defaults(func=cmd_trace)
     export = sub.add_parser("export", help="write slide-ready frames of a lesson")
     export.add_argument("lesson", help="a lesson id or a path to a .toml file")
@@ -185,6 +235,7 @@ def make_parser() -> argparse.ArgumentParser:
     export.add_argument("--frame-ms", type=int, default=1200, help="time per frame of a gif/mp4, in ms")
     export.add_argument("--all", action="store_true", help="also the bookkeeping steps between the slide's steps")
     export.add_argument("--dpi", type=int, default=144, help="DPI written into PNG files")
+    _add_mesh_dir(export)
     export.set_defaults(func=cmd_export)
     show = sub.add_parser("show", help="open the interactive viewer on a lesson or a mesh")
     show.add_argument("source", nargs="?", default=None,
@@ -200,19 +251,33 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``rayviz`` console script."""
+    from viz.atomic import Stopped, stop_like_ctrl_c
+
     args = make_parser().parse_args(argv)
+    stop_like_ctrl_c()
     try:
-        return int(args.func(args))
+        with warnings.catch_warnings():
+            if not sys.warnoptions:  # (python -W ... still shows them, for debugging)
+                warnings.simplefilter("ignore")
+            return int(args.func(args))
     except BrokenPipeError:  # e.g. `rayviz trace x | head`
         import os
 
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
     except (ValueError, OSError) as error:  # LessonError is a ValueError
-        print(f"rayviz: {error}", file=sys.stderr)
+        print(printable(f"rayviz: {one_line(error)}"), file=sys.stderr)
         return 1
+    except Stopped as stop:
+        return 128 + stop.signum
     except KeyboardInterrupt:
         return 130
+
+
+def one_line(error: BaseException) -> str:
+    """An error's message on one line, at most 500 characters."""
+    text = " ".join(str(error).split())
+    return text if len(text) <= 500 else text[:497] + "..."
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -18,6 +18,7 @@ from typing import Callable, Iterable
 
 from lessons.loader import Lesson
 from lessons.runner import LessonRun, run_lesson
+from viz.atomic import commit
 from viz.drawlist import DrawList, draw_list
 
 FORMATS = ("png", "svg", "pdf", "gif", "mp4")
@@ -142,6 +143,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)})")
     if fmt in ("svg", "pdf") and run.scene.dim == 3:
         raise ExportError(f"--format: {fmt} is for 2D lessons; {run.lesson.id} is 3D (use png, gif or mp4)")
+    check_dpi(dpi)
     if not 10 <= frame_ms <= 60_000:
         raise ExportError(f"--frame-ms: must be between 10 and 60000, got {frame_ms}")
     if transparent and fmt in ("mp4", "pdf"):
@@ -152,23 +154,43 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
     if not frames:
         raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
     files = targets(frames, fmt)
+    for name in files:
+        if (out / name).is_symlink() or ((out / name).exists() and not (out / name).is_file()):
+            raise ExportError(f"--out: {out / name} exists and is not a regular file")
     existing = [name for name in files if (out / name).exists()]
     if existing and not force:
         raise ExportError(f"--out: {out / existing[0]} already exists (use --force to overwrite)")
+    made = [folder for folder in (out, *out.parents) if not folder.exists()]
     _check_out(out)
     staging = Path(tempfile.mkdtemp(prefix=".rayviz-export-", dir=out))
+    committed = False
     try:
         writer = _writer(fmt, size, transparent, frame_ms, dpi, renderer)
         with _progress(len(frames), progress and len(frames) > 3) as tick:
             for name, group in files.items():
                 writer(staging / name, [f.drawlist for f in group], tick)
-        written = []
-        for name in files:
-            (staging / name).replace(out / name)
-            written.append(out / name)
-        return written
+        commit([(staging / name, out / name) for name in files])
+        committed = True
+        return [out / name for name in files]
     finally:
         shutil.rmtree(staging, ignore_errors=True)
+        if not committed:
+            _remove_empty(made)
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """Remove the folders an export made (innermost first), as long as they are empty."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
+
+
+def check_dpi(dpi: int) -> None:
+    """``--dpi``: a resolution a PNG can carry, 1 .. 10000."""
+    if isinstance(dpi, bool) or not isinstance(dpi, int) or not 1 <= dpi <= 10_000:
+        raise ExportError(f"--dpi: must be a whole number between 1 and 10000, got {dpi!r}")
 
 
 Writer = Callable[[Path, list[DrawList], Callable[[], None]], None]

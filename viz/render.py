@@ -23,6 +23,7 @@ from raycaster import meshes
 from raycaster.scene import Scene
 from raycaster.shading import hit_normals, shade
 from raycaster.structures import Structure, build, structure_class
+from viz.atomic import commit, staged_name
 
 #: File endings read as meshes (through trimesh).
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".glb", ".gltf", ".off")
@@ -58,15 +59,16 @@ def parse_size(text: str) -> tuple[int, int]:
     return width, height
 
 
-def load_source(name: str) -> Source:
-    """A mesh file, or a lesson (id or ``.toml`` path) with its scene, structure and camera."""
+def load_source(name: str, mesh_dirs: tuple[Path, ...] = ()) -> Source:
+    """A mesh file, or a lesson (id or ``.toml`` path) with its scene, structure and camera
+    (its mesh file, if any, inside the lesson's folder or ``mesh_dirs``)."""
     path = Path(name)
-    if path.suffix.lower() in MESH_SUFFIXES:
+    if meshes.is_mesh_file(path):
         return Source(_load_mesh(path), path.name)
     from lessons.loader import find_lesson
     from lessons.runner import make_scene
 
-    lesson = find_lesson(name)
+    lesson = find_lesson(name, mesh_dirs)
     scene = make_scene(lesson)
     spec = lesson.spec
     camera = None
@@ -151,14 +153,16 @@ class _bar:
             self.bar.close()
 
 
-def write_image(path: Path, image: np.ndarray) -> None:
-    """The shaded image as PNG (or any format Pillow knows by the file's ending)."""
+def write_image(path: Path, image: np.ndarray, suffix: str | None = None) -> None:
+    """The shaded image as PNG (or any format Pillow knows by ``suffix``, by default the file's ending)."""
     from PIL import Image
 
-    Image.fromarray(image).save(path)
+    fmt = Image.registered_extensions().get((suffix or path.suffix).lower())
+    Image.fromarray(image).save(path, format=fmt)
 
 
-def write_heatmap(path: Path, values: np.ndarray, metric: str, title: str, dpi: int = 100) -> None:
+def write_heatmap(path: Path, values: np.ndarray, metric: str, title: str, dpi: int = 100,
+                  suffix: str | None = None) -> None:
     """``values`` (one count per pixel) in a perceptual colour map, with a colour bar and its scale.
 
     Drawn with matplotlib's object API (no pyplot, no global state)."""
@@ -178,27 +182,42 @@ def write_heatmap(path: Path, values: np.ndarray, metric: str, title: str, dpi: 
                    fontsize=9)
     bar = figure.colorbar(shown, ax=axes, fraction=0.08, pad=0.02)
     bar.set_label(f"{metric.replace('_', ' ')} per pixel (linear, 0 .. {top})")
-    figure.savefig(path, dpi=dpi)
+    figure.savefig(path, dpi=dpi, format=(suffix or path.suffix).lstrip(".").lower() or None)
 
 
 def check_out(path: Path, force: bool, option: str) -> None:
-    """Refuse to overwrite ``path`` without ``force``; the folder must exist."""
+    """Refuse to overwrite ``path`` without ``force``; the folder must exist, and the
+    file's ending must name a format that can be written (an image; for
+    ``--heatmap`` also PDF, SVG...)."""
+    if path.is_symlink() or (path.exists() and not path.is_file()):
+        raise RenderError(f"{option}: {path} exists and is not a regular file")
     if path.exists() and not force:
         raise RenderError(f"{option}: {path} exists (use --force to overwrite it)")
-    if path.exists() and path.is_dir():
-        raise RenderError(f"{option}: {path} is a folder")
     if not path.parent.is_dir():
         raise RenderError(f"{option}: no such folder {str(path.parent)!r}")
+    suffix = path.suffix.lower()
+    if option == "--heatmap":
+        from matplotlib.backend_bases import FigureCanvasBase
+
+        known = FigureCanvasBase.get_supported_filetypes()
+        if suffix.lstrip(".") not in known:
+            raise RenderError(f"--heatmap: cannot write a {suffix or 'file without an ending'!s} "
+                              f"(use one of: {', '.join('.' + k for k in sorted(known))})")
+        return
     from PIL import Image
 
-    if path.suffix.lower() not in Image.registered_extensions():
-        raise RenderError(f"{option}: cannot tell an image format from {path.name!r} (use .png)")
+    Image.init()
+    if Image.registered_extensions().get(suffix) not in Image.SAVE:
+        writable = sorted(ext for ext, fmt in Image.registered_extensions().items() if fmt in Image.SAVE)
+        shown = ", ".join(e for e in (".png", ".jpg", ".bmp", ".tif", ".webp") if e in writable)
+        raise RenderError(f"{option}: cannot write an image named {path.name!r} (use {shown or '.png'})")
 
 
 def run_render(source: str, kind: str, size: str, out: str, heatmap: str | None = None,
                metric: str = "primitive_tests", shading: str = "normals", force: bool = False,
-               progress: bool = True) -> str:
-    """The whole command: check everything, render, write; returns the summary line."""
+               progress: bool = True, mesh_dirs: tuple[Path, ...] = ()) -> str:
+    """The whole command: check everything, render, write both files or neither;
+    returns the summary line."""
     width, height = parse_size(size)
     if metric not in COUNTER_NAMES:
         raise RenderError(f"--metric: unknown counter {metric!r} (expected: {', '.join(COUNTER_NAMES)})")
@@ -211,13 +230,22 @@ def run_render(source: str, kind: str, size: str, out: str, heatmap: str | None 
         structure_class(kind)
     except ValueError as error:
         raise RenderError(f"--structure: {error}") from None
-    loaded = load_source(source)
+    loaded = load_source(source, mesh_dirs)
     structure = make_structure(loaded, kind)
     camera = loaded.camera or Camera.fit(loaded.scene.bounds)
     start = time.perf_counter()
     result = render(structure, camera, width, height, shading, progress)
     seconds = time.perf_counter() - start
-    write_image(Path(out), result.image)
+    staged = [(staged_name(path), path) for path, _ in targets]
+    try:
+        write_image(staged[0][0], result.image, Path(out).suffix)
+        if heatmap:
+            write_heatmap(staged[1][0], result.counters[metric], metric,
+                          f"{loaded.name}: {kind}, {width}x{height}", suffix=Path(heatmap).suffix)
+        commit(staged)
+    finally:
+        for part, _ in staged:
+            part.unlink(missing_ok=True)
     path_name = "batch" if hasattr(structure, "intersect_many") else "reference loop"
     summary = (f"{out}: {width}x{height}, {kind} over {len(loaded.scene)} primitives ({loaded.name}), "
                f"{path_name} in {seconds:.2f} s; per pixel: "
@@ -225,7 +253,5 @@ def run_render(source: str, kind: str, size: str, out: str, heatmap: str | None 
                            for m in ("node_visits", "box_tests", "cell_visits", "primitive_tests")
                            if result.counters[m].any() or m == "primitive_tests"))
     if heatmap:
-        write_heatmap(Path(heatmap), result.counters[metric], metric,
-                      f"{loaded.name}: {kind}, {width}x{height}")
         summary += f"; heatmap of {metric.replace('_', ' ')} in {heatmap}"
     return summary

@@ -47,7 +47,7 @@ def open_source(source: str | None) -> AppState:
     A mesh that fails to load opens the first lesson instead, with the error
     in the status line; a lesson that fails raises its one-line ``ValueError``.
     """
-    if source is not None and source.lower().endswith(MESH_SUFFIXES):
+    if source is not None and meshes.is_mesh_file(source):
         try:
             return from_mesh(source)
         except ValueError as error:

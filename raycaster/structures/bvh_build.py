@@ -265,5 +265,6 @@ def build_groups(groups: Sequence[Any], labels: list[str]) -> list[BuildNode]:
                 queue.append((len(nodes) - 1, entry, f"{where}[{k}]"))
     missing = [label for label in labels if label not in seen]
     if missing:
-        raise ValueError(f"bvh: groups leave out shape(s) {', '.join(missing)}")
+        shown = ", ".join(missing[:10]) + (f" ... and {len(missing) - 10} more" if len(missing) > 10 else "")
+        raise ValueError(f"bvh: groups leave out shape(s) {shown}")
     return nodes
