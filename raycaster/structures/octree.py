@@ -153,6 +153,7 @@ class Octree(Structure):
         self._lo = np.zeros((0, scene.dim))     # (n, dim) bounding boxes of the primitives
         self._hi = np.zeros((0, scene.dim))
         self._centroids = np.zeros((0, scene.dim))
+        self._slack = np.zeros((0, scene.dim))
         if len(scene):
             self._build()
 
@@ -175,7 +176,11 @@ class Octree(Structure):
         lies in the box is in.
         """
         ids = np.asarray(candidates, dtype=np.intp)
-        lo, hi, centers = self._lo[ids][None], self._hi[ids][None], self._centroids[ids][None]
+        # A bounding box computed in floating point (a circle's centre +- radius)
+        # can end an ulp short of what the exact test finds; so "surely out" is
+        # only said a few ulps (relative to the coordinates) beyond the box.
+        slack = self._slack[ids][None]
+        lo, hi, centers = (self._lo[ids] - slack)[None], (self._hi[ids] + slack)[None], self._centroids[ids][None]
         box_lo = np.array([box.lo for box in boxes])[:, None]       # (boxes, 1, dim)
         box_hi = np.array([box.hi for box in boxes])[:, None]
         near = np.all((lo <= box_hi) & (hi >= box_lo), axis=2)       # (boxes, candidates)
@@ -191,6 +196,7 @@ class Octree(Structure):
         self._lo = np.array([self.scene.primitive_bounds(i).lo for i in range(n)])
         self._hi = np.array([self.scene.primitive_bounds(i).hi for i in range(n)])
         self._centroids = np.array([self.scene[i].centroid() for i in range(n)])
+        self._slack = 4 * np.spacing(np.maximum(np.abs(self._lo), np.abs(self._hi)))
         self._add(root_cell(self.scene, self.pad), tuple(range(n)), None, 0)
         node = 0
         while node < len(self._cells):            # each node is looked at once: bounded
