@@ -352,7 +352,7 @@ def scaled(scene: Scene, factor: float) -> Scene:
 
 
 @pytest.mark.parametrize("factor", [1e30, 1e-8])
-@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(data=st.data())
 def test_huge_and_tiny_scenes(factor: float, data: st.DataObject) -> None:
     dim = data.draw(st.sampled_from([2, 3]))
@@ -360,3 +360,22 @@ def test_huge_and_tiny_scenes(factor: float, data: st.DataObject) -> None:
     ray_list = [Ray(r.origin * factor, r.direction, t_min=r.t_min * factor)
                 for r in data.draw(st.lists(rays(dim), min_size=1, max_size=4))]
     check_scene(scene, ray_list, data.draw(st.sampled_from(VARIANTS)))
+
+
+#: Issue 15: `make test` failed once on a 2D scene of two circles and a segment
+#: scaled by 1e30 -- a leaf listed {1} where the shapes overlapping it were {1, 2}.
+#: The cause: a circle's bounding box (centre +- radius, rounded) ended an ulp
+#: short of a padded cell that the exact overlap test says the circle touches,
+#: and the build's "surely out" shortcut trusted the box.  The same kind of scene:
+BOUNDARY_CIRCLE = Scene([Segment((-1e30, -1e30), (1e30, 1e30)), Circle((-0.5e30, 0.5e30), 0.25e30),
+                         Circle((-1.0000000200000001e+29, -0.5e30), 1.0000000000000001e+29)])
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(scene=scenes(2), ray_list=st.lists(rays(2), min_size=1, max_size=4), params=st.sampled_from(VARIANTS),
+       factor=st.sampled_from([1e30, 1e-8, 1e15, 1e-15]))
+@example(scene=BOUNDARY_CIRCLE, ray_list=[Ray((-3e30, -0.5e30), (1, 0))], params={}, factor=1.0)
+def test_huge_and_tiny_2d_scenes_list_exactly_the_overlapping_shapes(scene: Scene, ray_list: list[Ray],
+                                                                     params: dict, factor: float) -> None:
+    scene = scaled(scene, factor)
+    check_scene(scene, [Ray(r.origin * factor, r.direction, t_min=r.t_min * factor) for r in ray_list], params)

@@ -179,7 +179,7 @@ class Octree(Structure):
         # A bounding box computed in floating point (a circle's centre +- radius)
         # can end an ulp short of what the exact test finds; so "surely out" is
         # only said a few ulps (relative to the coordinates) beyond the box.
-        slack = self._slack[ids][None]
+        slack = self._slack[ids]
         lo, hi, centers = (self._lo[ids] - slack)[None], (self._hi[ids] + slack)[None], self._centroids[ids][None]
         box_lo = np.array([box.lo for box in boxes])[:, None]       # (boxes, 1, dim)
         box_hi = np.array([box.hi for box in boxes])[:, None]
