@@ -16,7 +16,7 @@ from pathlib import Path
 
 from lessons.loader import find_lesson, load_lesson
 from lessons.runner import run_lesson
-from viz.export import export, lesson_frames
+from viz.export.frames import export, lesson_frames
 
 TORUS_LESSON = """
 id = "torus-50k"

@@ -9,7 +9,7 @@ every frame is a live frame (:class:`viz.gl.live.LivePainter`).  Two ways:
     1280x800, ``ctx.finish()`` after each frame: the mesh and the boxes the
     viewer shows (half way through the trace), with and without back-face
     culling, with every triangle and simplified to the viewer's budget on a
-    software renderer (``viz.canvas.LIVE_BUDGET``); the mesh alone; the mesh
+    software renderer (``viz.viewer.canvas.LIVE_BUDGET``); the mesh alone; the mesh
     with every box of the tree down to ``--depth`` (one instanced draw call);
     the boxes alone; each without and with 4x MSAA; the exporter's frame,
     which the canvas drew for every camera before; and what a step (Next)
@@ -58,7 +58,7 @@ SAMPLE_EVERY = 8   # --window: the canvas is timed (with a glFinish) on one fram
 def open_torus() -> tuple[Any, float]:
     """The viewer's state on the torus (as ``rayviz show torus.ply``), and the seconds it took."""
     from raycaster import meshes
-    from viz.sources import from_mesh
+    from viz.viewer.sources import from_mesh
 
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,10 +85,10 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
     """The live painter alone, headless, in each configuration, without and with 4x MSAA."""
     import moderngl
 
-    from viz.canvas import LIVE_BUDGET
-    from viz.drawlist import State
+    from viz.viewer.canvas import LIVE_BUDGET
+    from viz.drawlist.items import State
     from viz.gl.live import LivePainter
-    from viz.orbit import orbit
+    from viz.viewer.orbit import orbit
 
     ctx = moderngl.create_standalone_context(backend="egl", require=330)
     shown = state.drawlist()
@@ -129,7 +129,7 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
 def exporter(ctx: Any, dl: Any, seconds: float) -> dict[str, float]:
     """The still frame of every camera: FrameRenderer (4x MSAA, readback, Pillow text), as the canvas had it."""
     from viz.gl import FrameRenderer
-    from viz.orbit import orbit
+    from viz.viewer.orbit import orbit
 
     renderer = FrameRenderer(ctx=ctx)
     camera = dict(dl.camera)
@@ -146,7 +146,7 @@ def exporter(ctx: Any, dl: Any, seconds: float) -> dict[str, float]:
 
 def stepping(ctx: Any, state: Any) -> dict[str, float]:
     """What Next costs on the canvas: the step's draw list and its still frame, at the canvas's size."""
-    from viz.canvas import Canvas
+    from viz.viewer.canvas import Canvas
 
     canvas = Canvas(ctx)
     state.canvas, first = canvas, state.player.step
@@ -173,9 +173,9 @@ def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, f
     """The whole viewer in a window, the camera turned every frame; frame intervals and canvas time."""
     from imgui_bundle import hello_imgui, immapp
 
-    from viz.app import runner_params
-    from viz.display import NO_DISPLAY, has_display, window_error
-    from viz.orbit import orbit
+    from viz.viewer.app import runner_params
+    from viz.viewer.display import NO_DISPLAY, has_display, window_error
+    from viz.viewer.orbit import orbit
 
     if not has_display() or window_error() is not None:
         raise SystemExit(window_error() or NO_DISPLAY)
@@ -266,7 +266,7 @@ def main() -> None:
             report(results)
         return
     if args.source:
-        from viz.sources import open_source
+        from viz.viewer.sources import open_source
 
         start = time.perf_counter()
         try:

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks.engines import have_embreex
-from benchmarks.report import growth
+from viz.bench.engines import have_embreex
+from viz.bench.report import growth
 from raycaster import meshes
 from viz.cli import main
 

@@ -1,4 +1,4 @@
-"""Compare mode's logic without a window (:mod:`viz.compare`): which step each pane shows."""
+"""Compare mode's logic without a window (:mod:`viz.viewer.compare`): which step each pane shows."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import pytest
 from lessons.loader import find_lesson
 from raycaster.geometry import Ray
 from raycaster.structures import build, structure_class
-from viz import compare as cmp
-from viz.app_state import AppState, from_lesson, rebuild, replace_with, select_query, set_ray
+from viz.viewer import compare as cmp
+from viz.viewer.state import AppState, from_lesson, rebuild, replace_with, select_query, set_ray
 
 KINDS = ["bvh", "grid", "kdtree"]
 

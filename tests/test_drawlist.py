@@ -6,7 +6,7 @@ import pytest
 
 from lessons.loader import find_lesson
 from lessons.runner import run_lesson
-from viz.drawlist import State, draw_list
+from viz.drawlist.items import State, draw_list
 
 
 def _states(run, step):  # type: ignore[no-untyped-def]

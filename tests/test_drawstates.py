@@ -1,6 +1,6 @@
-"""The node and shape states of every step (viz.drawstates) against a walk of the tree.
+"""The node and shape states of every step (viz.drawlist.states) against a walk of the tree.
 
-``viz.drawstates`` computes them with numpy over a preorder numbering of the
+``viz.drawlist.states`` computes them with numpy over a preorder numbering of the
 tree.  The oracle below is the direct reading of the rules, one node at a
 time (it was the draw list's own code before): the inside of a missed or
 pruned box is skipped, then the boxes entered are hit, the missed ones
@@ -25,8 +25,8 @@ from raycaster import Ray, build, meshes
 from raycaster.build_trace import build_trace
 from raycaster.events import EventKind
 from raycaster.scene import Scene
-from viz.drawlist import draw_list
-from viz.drawstates import STATE_CODES, State, node_views, shape_codes, tree_order, volume_codes
+from viz.drawlist.items import draw_list
+from viz.drawlist.states import STATE_CODES, State, node_views, shape_codes, tree_order, volume_codes
 
 
 def _below(nodes: list, node_id: int) -> set[int]:

@@ -14,7 +14,7 @@ from PIL import Image
 from lessons.loader import builtin_lessons, find_lesson
 from lessons.runner import run_lesson
 from viz.cli import main
-from viz.export import export, lesson_frames
+from viz.export.frames import export, lesson_frames
 
 SMALL = (320, 180)
 LESSONS = [lesson.id for lesson in builtin_lessons()]

@@ -20,8 +20,8 @@ from lessons.loader import find_lesson
 from lessons.runner import run_lesson
 from raycaster import meshes
 from raycaster.geometry import AABB
-from viz import style
-from viz.drawlist import STATE_CODES, DrawList, RayItem, ShapeItem, State, VolumeItem, draw_list
+from viz.drawlist import style
+from viz.drawlist.items import STATE_CODES, DrawList, RayItem, ShapeItem, State, VolumeItem, draw_list
 
 GOLDEN = Path(__file__).parent / "golden"
 UPDATE = os.environ.get("RAYVIZ_UPDATE_GOLDEN") == "1"
@@ -66,7 +66,7 @@ def near(pixels: np.ndarray, color: tuple[float, float, float], tolerance: int =
 
 def draw_box(image: Image.Image, dl: DrawList) -> np.ndarray:
     """The pixels of the drawing area (where the scene is, without legend and text)."""
-    from viz.layout import layout
+    from viz.drawlist.layout import layout
 
     x0, y0, x1, y1 = (round(v) for v in layout(dl, *image.size).draw)
     return np.asarray(image)[y0:y1, x0:x1]
@@ -185,7 +185,7 @@ def test_hit_shape_and_best_hit_have_their_colours(renderer):
 
 
 def test_every_state_colour_shows_in_the_legend(renderer):
-    from viz.layout import layout
+    from viz.drawlist.layout import layout
 
     dl = lesson_frame("bsp-example-3", 5)
     image = np.asarray(renderer.render(dl, SIZE))
@@ -294,7 +294,7 @@ def test_a_compact_frame_is_the_drawing_alone(renderer):
     """Compare panes: no title, legend or narration; the drawing fills the frame, labels twice as large."""
     import dataclasses
 
-    from viz.layout import COMPACT_ZOOM, layout
+    from viz.drawlist.layout import COMPACT_ZOOM, layout
 
     dl = lesson_frame("bsp-example-3", 5)
     compact = dataclasses.replace(dl, compact=True)

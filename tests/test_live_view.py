@@ -27,7 +27,7 @@ def gl_context():
 
 def _state(max_depth: int = 64):
     from lessons.loader import find_lesson
-    from viz.app_state import from_lesson
+    from viz.viewer.state import from_lesson
 
     state = from_lesson(find_lesson(LESSON))
     state.max_depth = max_depth
@@ -53,8 +53,8 @@ def test_one_instance_per_box_shown_at_the_depth_filter(depth):
 
 
 def test_a_big_tree_shows_only_the_boxes_the_ray_touched():
-    from viz import style
-    from viz.drawlist import State
+    from viz.drawlist import style
+    from viz.drawlist.items import State
     from viz.gl.instanced import shown_volumes
 
     state = _state()
@@ -99,7 +99,7 @@ def test_live_frame_is_the_exported_frame_without_the_text(gl_context):
 
 def test_live_painter_uploads_the_mesh_once_and_colours_per_step(gl_context):
     from viz.gl.live import LivePainter
-    from viz.orbit import orbit
+    from viz.viewer.orbit import orbit
 
     state = _state()
     live = LivePainter(gl_context)
@@ -120,7 +120,7 @@ def test_live_painter_uploads_the_mesh_once_and_colours_per_step(gl_context):
 
 def test_the_ray_and_markers_reuse_their_buffers_from_frame_to_frame(gl_context):
     from viz.gl.live import LivePainter
-    from viz.orbit import orbit
+    from viz.viewer.orbit import orbit
 
     state = _state()
     state.player.seek(state.player.position[1])   # the end: a hit, its marker and the ray
@@ -170,13 +170,13 @@ def test_scratch_buffers_are_written_over_and_grow_when_outgrown(gl_context):
 
 
 def test_canvas_goes_live_while_the_camera_moves_and_still_once_it_rests(gl_context, monkeypatch):
-    from viz.canvas import GL_UV, IMAGE_UV, Canvas
-    from viz.view3d import orbit_view
+    from viz.viewer.canvas import GL_UV, IMAGE_UV, Canvas
+    from viz.viewer.view3d import orbit_view
 
     state = _state()
     canvas = Canvas(gl_context)
     state.canvas = canvas
-    monkeypatch.setattr("viz.canvas.SETTLE_S", 3600.0)   # the camera never rests...
+    monkeypatch.setattr("viz.viewer.canvas.SETTLE_S", 3600.0)   # the camera never rests...
     canvas.update(state, (480, 320))
     assert canvas.mode == "still" and canvas.uv == IMAGE_UV and canvas.renders == 1
     orbit_view(state, 30.0, 0.0)
@@ -188,7 +188,7 @@ def test_canvas_goes_live_while_the_camera_moves_and_still_once_it_rests(gl_cont
     state.player.seek(3)                # a step while it moves: a live frame of that step
     canvas.update(state, (480, 320))
     assert canvas.live_frames == 2 and canvas.live.uploads["colors"] == 2
-    monkeypatch.setattr("viz.canvas.SETTLE_S", 0.0)      # ...until it has
+    monkeypatch.setattr("viz.viewer.canvas.SETTLE_S", 0.0)      # ...until it has
     canvas.update(state, (480, 320))
     assert canvas.mode == "still" and canvas.renders == 2
     assert canvas.camera3d.rect == canvas.live.render(canvas.drawlist(state), (480, 320))[1].rect
@@ -224,8 +224,8 @@ def test_a_frame_drawn_into_a_window_framebuffer_is_the_texture_frame_at_its_pla
 
 
 def test_the_canvas_leaves_a_live_frame_for_the_window_and_draws_it_where_placed(gl_context, monkeypatch):
-    from viz.canvas import Canvas
-    from viz.view3d import orbit_view
+    from viz.viewer.canvas import Canvas
+    from viz.viewer.view3d import orbit_view
 
     state = _state()
     window = gl_context.framebuffer([gl_context.texture((640, 480), 4)], gl_context.depth_renderbuffer((640, 480)))
@@ -234,7 +234,7 @@ def test_the_canvas_leaves_a_live_frame_for_the_window_and_draws_it_where_placed
     monkeypatch.setattr(type(gl_context), "screen", property(lambda ctx: window))   # as the window's would be
     canvas = Canvas(gl_context, direct=True)
     state.canvas = canvas
-    monkeypatch.setattr("viz.canvas.SETTLE_S", 3600.0)
+    monkeypatch.setattr("viz.viewer.canvas.SETTLE_S", 3600.0)
     assert canvas.update(state, (320, 240), into_window=True) is not None   # a still frame: a texture
     orbit_view(state, 30.0, 0.0)
     assert canvas.update(state, (320, 240), into_window=True) is None
@@ -274,7 +274,7 @@ def test_winding_tells_closed_meshes_from_open_and_inconsistent_ones():
 
 def test_culling_back_faces_changes_no_pixel_and_stops_inside(gl_context):
     from viz.gl.live import LivePainter
-    from viz.orbit import dolly
+    from viz.viewer.orbit import dolly
 
     state = _state()
     state.player.seek(12)

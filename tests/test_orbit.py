@@ -1,4 +1,4 @@
-"""The 3D view's camera math (viz.orbit) and the state operations on it (viz.view3d): no window, no GL."""
+"""The 3D view's camera math (viz.viewer.orbit) and the state operations on it (viz.viewer.view3d): no window, no GL."""
 
 from __future__ import annotations
 
@@ -9,11 +9,11 @@ import pytest
 
 from lessons.loader import find_lesson
 from raycaster.camera import Camera, construct_ray_through_pixel
-from viz import orbit
-from viz.app_state import from_lesson
+from viz.viewer import orbit
+from viz.viewer.state import from_lesson
 from viz.gl.camera import camera_3d
-from viz.layout import layout
-from viz.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, view_camera, zoom_view
+from viz.drawlist.layout import layout
+from viz.viewer.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, view_camera, zoom_view
 
 CAMERA = {"eye": (3.3, 2.2, 4.3), "target": (0.5, -0.2, 0.1), "up": (0.0, 1.0, 0.0), "fov": 40.0}
 

@@ -99,8 +99,8 @@ def test_software_renderers_are_told_from_gpus(gl_context):
 def torus_state(tmp_path_factory):
     """``rayviz show torus.ply`` on a 6,400-triangle torus, at a step where triangles were tested."""
     from raycaster.events import EventKind
-    from viz.app_state import set_ray
-    from viz.sources import from_mesh
+    from viz.viewer.state import set_ray
+    from viz.viewer.sources import from_mesh
 
     path = tmp_path_factory.mktemp("proxy") / "torus.ply"
     meshes.torus(RADIUS, 80).export(path)
@@ -114,7 +114,7 @@ def torus_state(tmp_path_factory):
 
 
 def test_the_live_painter_draws_a_big_mesh_simplified_and_the_tested_triangles_exactly(gl_context, torus_state):
-    from viz.drawlist import STATE_CODES
+    from viz.drawlist.items import STATE_CODES
     from viz.gl.live import LivePainter
     from viz.gl.live_mesh import EXACT_STATES
 
@@ -156,7 +156,7 @@ def test_the_simplified_mesh_is_recoloured_by_the_states_of_the_triangles_it_sta
 
 
 def test_the_canvas_simplifies_only_on_a_software_renderer_unless_told(gl_context):
-    from viz.canvas import LIVE_BUDGET, Canvas
+    from viz.viewer.canvas import LIVE_BUDGET, Canvas
     from viz.gl.proxy import software_renderer
 
     canvases = [Canvas(gl_context), Canvas(gl_context, live_budget=None), Canvas(gl_context, live_budget=500)]

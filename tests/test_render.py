@@ -12,7 +12,7 @@ from PIL import Image
 from raycaster import CountingRecorder, Scene, Segment, build, meshes
 from raycaster.camera import Camera, construct_ray_through_pixel, primary_rays, ray_cast
 from viz.cli import main
-from viz.render import render
+from viz.export.render import render
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@
 from lessons.loader import find_lesson
 from lessons.runner import run_lesson
 from raycaster.events import EventKind
-from viz.timeline import Player
+from viz.viewer.timeline import Player
 
 
 def _player(key_only: bool = True) -> Player:

@@ -13,8 +13,9 @@ from matplotlib.figure import Figure
 
 from lessons.loader import find_lesson
 from lessons.runner import run_lesson
-from viz import style, vector
-from viz.drawlist import DrawList, State, draw_list
+from viz import vector
+from viz.drawlist import style
+from viz.drawlist.items import DrawList, State, draw_list
 
 SVG = "{http://www.w3.org/2000/svg}"
 

@@ -181,7 +181,7 @@ def test_show_without_display_prints_one_line():
 
 
 def test_a_mesh_that_fails_to_load_is_reported(tmp_path):
-    from viz.sources import open_source
+    from viz.viewer.sources import open_source
 
     bad = tmp_path / "broken.obj"
     bad.write_text("this is not a mesh\n")
@@ -192,7 +192,7 @@ def test_a_mesh_that_fails_to_load_is_reported(tmp_path):
 def test_a_mesh_loads_into_a_bvh_with_a_camera_ray(tmp_path):
     import trimesh
 
-    from viz.sources import open_source
+    from viz.viewer.sources import open_source
 
     path = tmp_path / "ball.ply"
     trimesh.creation.icosphere(subdivisions=1).export(path)
@@ -208,8 +208,8 @@ def drive(out: Path) -> None:
     from imgui_bundle import imgui
     from imgui_bundle.immapp import testing
 
-    from viz.app import runner_params
-    from viz.sources import open_source
+    from viz.viewer.app import runner_params
+    from viz.viewer.sources import open_source
 
     state = open_source(LESSON)
     results: dict = {}

@@ -133,10 +133,10 @@ def drive(out: Path) -> None:
     from imgui_bundle import imgui
     from imgui_bundle.immapp import testing
 
-    from viz.app import runner_params
+    from viz.viewer.app import runner_params
     from viz.gl.camera import camera_3d
-    from viz.layout import layout
-    from viz.sources import open_source
+    from viz.drawlist.layout import layout
+    from viz.viewer.sources import open_source
 
     state = open_source(LESSON)
     results: dict = {}

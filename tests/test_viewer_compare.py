@@ -169,7 +169,7 @@ def test_a_file_that_fails_is_one_status_line_and_the_scene_stays(session, case,
 
 
 def test_a_big_mesh_is_simplified_while_moving_until_switched_off(session):
-    from viz.canvas import LIVE_BUDGET
+    from viz.viewer.canvas import LIVE_BUDGET
 
     big = session["big"]
     assert big["load"]["loaded"] and big["load"]["size"] == BIG_TRIANGLES > LIVE_BUDGET
@@ -216,8 +216,8 @@ def test_clicking_a_pixel_casts_its_ray(session, picture):
 
 def test_load_mesh_into_reports_in_one_line_and_keeps_the_scene(tmp_path):
     from lessons.loader import find_lesson
-    from viz.app_state import from_lesson
-    from viz.mesh_dialog import load_mesh_into
+    from viz.viewer.state import from_lesson
+    from viz.viewer.mesh_dialog import load_mesh_into
 
     state = from_lesson(find_lesson(LESSON))
     scene = state.scene
@@ -233,8 +233,8 @@ def test_load_mesh_into_reports_in_one_line_and_keeps_the_scene(tmp_path):
 def test_a_pixel_ray_replaces_a_build_query():
     from lessons.loader import find_lesson
     from raycaster.structures import build
-    from viz import heatmap_view as hv
-    from viz.app_state import from_lesson, select_query
+    from viz.viewer import heatmap_view as hv
+    from viz.viewer.state import from_lesson, select_query
 
     state = from_lesson(find_lesson("bvh-3d"))
     view = state.image
@@ -253,15 +253,15 @@ def test_a_pixel_ray_replaces_a_build_query():
 
 def test_the_image_needs_a_3d_scene():
     from lessons.loader import find_lesson
-    from viz import heatmap_view as hv
-    from viz.app_state import from_lesson
+    from viz.viewer import heatmap_view as hv
+    from viz.viewer.state import from_lesson
 
     state = from_lesson(find_lesson(LESSON))
     assert not hv.start_render(state) and "3D" in state.status and state.image.job is None
 
 
 def test_heat_colours_run_from_dark_to_bright():
-    from viz.heatmap_view import heat_colours
+    from viz.viewer.heatmap_view import heat_colours
 
     colours = heat_colours(np.array([[0, 5, 10]]))
     assert colours.shape == (1, 3, 3) and colours.dtype == np.uint8
@@ -278,10 +278,10 @@ def drive(out: Path) -> None:
     from imgui_bundle.immapp import testing
 
     from raycaster.camera import construct_ray_through_pixel
-    from viz.app import runner_params
+    from viz.viewer.app import runner_params
     from viz.gl.proxy import software_renderer
-    from viz.mesh_dialog import dialog_available
-    from viz.sources import open_source
+    from viz.viewer.mesh_dialog import dialog_available
+    from viz.viewer.sources import open_source
 
     state = open_source(LESSON)
     results: dict = {}

@@ -77,7 +77,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from lessons.loader import find_lesson
-    from viz.export import export_lesson, parse_size
+    from viz.export.frames import export_lesson, parse_size
 
     written = export_lesson(find_lesson(args.lesson), Path(args.out), fmt=args.format,
                             size=parse_size(args.size), transparent=args.transparent, steps=args.steps,
@@ -92,19 +92,19 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def cmd_show(args: argparse.Namespace) -> int:
     """Open the viewer window on a lesson or a mesh file (one line and status 1 without a display)."""
-    from viz.display import NO_DISPLAY, has_display
+    from viz.viewer.display import NO_DISPLAY, has_display
 
     if not has_display():
         print(NO_DISPLAY, file=sys.stderr)
         return 1
-    from viz.app import show
+    from viz.viewer.app import show
 
     return show(args.source)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """The viewer on the first lesson; without a display, its PNG frames in ``out/demo``."""
-    from viz.display import has_display
+    from viz.viewer.display import has_display
 
     if has_display():
         return cmd_show(argparse.Namespace(source=None))
@@ -112,7 +112,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     from lessons.loader import builtin_lessons
     from lessons.runner import run_lesson
-    from viz.export import export
+    from viz.export.frames import export
 
     lesson = builtin_lessons()[0]
     out = Path("out") / "demo"
@@ -124,7 +124,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_render(args: argparse.Namespace) -> int:
     """Ray-cast a whole image of a mesh or a lesson, and optionally its cost heatmap."""
-    from viz.render import run_render
+    from viz.export.render import run_render
 
     print(run_render(args.scene, args.structure, args.size, args.out, heatmap=args.heatmap, metric=args.metric,
                      shading=args.shading, force=args.force))
@@ -148,14 +148,14 @@ def add_render_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]"
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Benchmark the structures against each other and against real ray engines."""
-    from benchmarks.report import run
+    from viz.bench.report import run
 
     return run(args)
 
 
 def add_bench_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    """The ``bench`` subcommand (its options live with the benchmark, in benchmarks/report.py)."""
-    from benchmarks.options import add_arguments
+    """The ``bench`` subcommand (its options live with the benchmark, in viz/bench/options.py)."""
+    from viz.bench.options import add_arguments
 
     bench = sub.add_parser("bench", help="benchmark the structures, and the batch BVH against embreex and trimesh")
     add_arguments(bench)

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from raycaster.primitives.base import cross3
-from viz.drawlist import DrawList
-from viz.layout import Layout
+from viz.drawlist.items import DrawList
+from viz.drawlist.layout import Layout
 
 
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray) -> np.ndarray:

@@ -3,18 +3,18 @@
 :func:`paint_scene` fills a :class:`~viz.gl.tessellate.Batch` in painter's
 order (fills, outlines and names, split lines, shapes, the ray) and collects
 the labels as :class:`~viz.gl.text.Text` items, in the pixel space of the
-frame's :class:`~viz.layout.Layout`.
+frame's :class:`~viz.drawlist.layout.Layout`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from viz import style
-from viz.drawlist import DrawList, PlaneItem, ShapeItem, State
+from viz.drawlist import style
+from viz.drawlist.items import DrawList, PlaneItem, ShapeItem, State
 from viz.gl.tessellate import Batch, arrow, circle_points, discs, fill_triangles, marker, rgba, stroke
 from viz.gl.text import Text, free_spot, text_box, text_width
-from viz.layout import Layout
+from viz.drawlist.layout import Layout
 
 
 def volume_tiles(dl: DrawList) -> bool:

@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from viz import style
-from viz.drawlist import DrawList, State, VolumeItem
+from viz.drawlist import style
+from viz.drawlist.items import DrawList, State, VolumeItem
 from viz.gl.shaders import DASH_CODES, FRAGMENT_LINE, GEOMETRY_LINE, VERTEX_BOX
 from viz.gl.tessellate import rgba
 

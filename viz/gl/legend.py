@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from viz import style
-from viz.drawlist import DrawList, State
+from viz.drawlist import style
+from viz.drawlist.items import DrawList, State
 from viz.gl.tessellate import Batch, arrow, fill_triangles, marker, rgba, stroke
 from viz.gl.text import Text, text_width, wrap
-from viz.layout import Layout, legend_rows
+from viz.drawlist.layout import Layout, legend_rows
 
 
 def paint_legend(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> None:

@@ -14,13 +14,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from raycaster.primitives.base import cross3
-from viz import style
-from viz.drawlist import DrawList
+from viz.drawlist import style
+from viz.drawlist.items import DrawList
 from viz.gl.camera import Camera3D
 from viz.gl.instanced import box_instances, row_bias, shown_volumes
 from viz.gl.tessellate import RGBA, rgba
 from viz.gl.text import Text
-from viz.layout import Layout
+from viz.drawlist.layout import Layout
 
 MAX_EDGE_TRIANGLES = 200   # meshes up to this size get their edges drawn
 MAX_BOX_NAMES = 32         # frames with at most this many boxes name them

@@ -24,8 +24,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from viz import style
-from viz.drawlist import DrawList
+from viz.drawlist import style
+from viz.drawlist.items import DrawList
 from viz.gl.camera import Camera3D, camera_3d
 from viz.gl.closed import outside
 from viz.gl.instanced import BoxBatch, box_instances, shown_volumes
@@ -34,7 +34,7 @@ from viz.gl.live_mesh import LiveMesh
 from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
 from viz.gl.solid import SolidPainter, overlay
 from viz.gl.tessellate import Batch, rgba
-from viz.layout import layout
+from viz.drawlist.layout import layout
 
 if TYPE_CHECKING:
     import moderngl

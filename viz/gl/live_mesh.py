@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from viz.drawlist import STATE_CODES, DrawList, State
+from viz.drawlist.items import STATE_CODES, DrawList, State
 from viz.gl.closed import winding
 from viz.gl.proxy import Proxy, simplify
 from viz.gl.solid import SolidPainter, mesh_data, triangle_colors

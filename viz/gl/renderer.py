@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from viz import style
-from viz.drawlist import DrawList
+from viz.drawlist import style
+from viz.drawlist.items import DrawList
 from viz.gl.camera import camera_3d
 from viz.gl.flat import paint_scene
 from viz.gl.legend import paint_captions, paint_legend
@@ -24,7 +24,7 @@ from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
 from viz.gl.solid import SolidPainter, overlay
 from viz.gl.tessellate import Batch, rgba
 from viz.gl.text import Text, draw_texts, pending_boxes
-from viz.layout import layout
+from viz.drawlist.layout import layout
 
 MIN_SIZE = (16, 16)
 MAX_SIZE = (3840, 2160)

@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from viz import style
-from viz.drawlist import STATE_CODES, DrawList
+from viz.drawlist import style
+from viz.drawlist.items import STATE_CODES, DrawList
 from viz.gl.camera import Camera3D
 from viz.gl.instanced import BoxBatch, BoxPainter
 from viz.gl.lines3d import box_names, lines
@@ -28,7 +28,7 @@ from viz.gl.scratch import Scratch
 from viz.gl.shaders import FRAGMENT_LINE, FRAGMENT_MESH, GEOMETRY_LINE, VERTEX_LINE, VERTEX_MESH
 from viz.gl.tessellate import Batch, discs, marker, rgba
 from viz.gl.text import Text
-from viz.layout import Layout
+from viz.drawlist.layout import Layout
 
 if TYPE_CHECKING:
     import moderngl

@@ -13,7 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from viz import style
+from viz.drawlist import style
 
 RGBA = tuple[float, float, float, float]
 

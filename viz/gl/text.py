@@ -15,8 +15,8 @@ from pathlib import Path
 
 from PIL import Image, ImageDraw, ImageFont
 
-from viz import style
-from viz.layout import wrap_words
+from viz.drawlist import style
+from viz.drawlist.layout import wrap_words
 from viz.gl.tessellate import Batch, rgba, rounded_rect, stroke
 
 
@@ -92,7 +92,7 @@ def free_spot(placed: list[tuple[float, float, float, float]], x: float, y: floa
 def pending_boxes(batch: Batch, texts: list[Text], unit: float) -> None:
     """A dashed box round every pending name in ``texts``: this node is on the stack, to visit later.
 
-    ``unit`` is pixels per style pixel; the look is :mod:`viz.style`'s ``PENDING_*``.
+    ``unit`` is pixels per style pixel; the look is :mod:`viz.drawlist.style`'s ``PENDING_*``.
     """
     for t in texts:
         if t.pending and t.text:

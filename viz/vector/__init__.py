@@ -3,12 +3,12 @@
 ``figure_for(drawlist, size)`` paints one 2D draw list into a matplotlib
 :class:`~matplotlib.figure.Figure` (object API only, no pyplot state) whose
 single full-frame axes has pixel coordinates with y down, so the rectangles of
-:mod:`viz.layout` are used as they are.  ``render_svg`` writes one frame with
+:mod:`viz.drawlist.layout` are used as they are.  ``render_svg`` writes one frame with
 ``svg.fonttype = "none"`` (every label is a ``<text>`` element, every element a
 named ``<g id=...>`` group); ``render_pdf`` writes a handout, one page per draw
 list, with ``pdf.fonttype = 42`` (embedded TrueType, selectable text).
 
-Sizes in :mod:`viz.style` are pixels at a 1080-pixel-high frame: they are
+Sizes in :mod:`viz.drawlist.style` are pixels at a 1080-pixel-high frame: they are
 scaled by ``layout.unit`` and turned into points at 100 dpi (``* 72 / 100``).
 
 Modules: :mod:`~viz.vector.canvas` (the axes and its drawing primitives),
@@ -27,9 +27,9 @@ from matplotlib import rc_context
 from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
-from viz import style
-from viz.drawlist import DrawList
-from viz.layout import layout
+from viz.drawlist import style
+from viz.drawlist.items import DrawList
+from viz.drawlist.layout import layout
 from viz.vector.canvas import Canvas
 from viz.vector.legend import paint_legend, paint_words
 from viz.vector.painter import paint_scene

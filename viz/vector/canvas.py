@@ -13,9 +13,9 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon, Rectangle
 from matplotlib.text import Text
 
-from viz import style
-from viz.drawlist import DrawList
-from viz.layout import Layout
+from viz.drawlist import style
+from viz.drawlist.items import DrawList
+from viz.drawlist.layout import Layout
 from viz.vector.text import DPI, FONT, text_width
 
 Point = Sequence[float]            # a pixel position, (x, y)

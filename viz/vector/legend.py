@@ -5,9 +5,9 @@ from __future__ import annotations
 
 from matplotlib.patches import Rectangle
 
-from viz import style
-from viz.drawlist import State
-from viz.layout import legend_rows
+from viz.drawlist import style
+from viz.drawlist.items import State
+from viz.drawlist.layout import legend_rows
 from viz.vector.canvas import DASHES, Canvas, gid
 from viz.vector.text import cut, text_width, wrap
 

@@ -1,7 +1,7 @@
 """The drawing area of an SVG/PDF frame: volumes, split lines, shapes and the ray.
 
 Painted element by element as :mod:`viz.gl.flat` paints them, with the sizes
-and colours of :mod:`viz.style`, so a vector frame matches the PNG frame.
+and colours of :mod:`viz.drawlist.style`, so a vector frame matches the PNG frame.
 """
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.patches import Circle, Polygon, Rectangle
 
-from viz import style
-from viz.drawlist import DrawList, ShapeItem, State
+from viz.drawlist import style
+from viz.drawlist.items import DrawList, ShapeItem, State
 from viz.vector.canvas import DASHES, Canvas, gid
 
 FLAT_BOX = 8.0   # the least width of a drawn box, pixels at 1080p (a flat box is drawn thickened)

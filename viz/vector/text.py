@@ -5,14 +5,14 @@ from __future__ import annotations
 from functools import lru_cache
 from typing import TYPE_CHECKING
 
-from viz import style
-from viz.layout import wrap_words
+from viz.drawlist import style
+from viz.drawlist.layout import wrap_words
 
 if TYPE_CHECKING:
     from matplotlib.ft2font import FT2Font
 
 DPI = 100                 # style pixels are turned into points at this resolution (``* 72 / DPI``)
-FONT = "DejaVu Sans"      # the face of every output (viz.style.font_path)
+FONT = "DejaVu Sans"      # the face of every output (viz.drawlist.style.font_path)
 
 
 @lru_cache(maxsize=2)

@@ -18,7 +18,7 @@ from typing import Callable, Iterable
 
 from lessons.loader import Lesson
 from lessons.runner import LessonRun, run_lesson
-from viz.drawlist import DrawList, draw_list
+from viz.drawlist.items import DrawList, draw_list
 
 FORMATS = ("png", "svg", "pdf", "gif", "mp4")
 MAX_SIZE = (3840, 2160)

@@ -6,7 +6,7 @@ import argparse
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    """The bench options (shared by ``rayviz bench`` and ``python -m benchmarks.report``)."""
+    """The bench options (shared by ``rayviz bench`` and ``python -m viz.bench.report``)."""
     parser.add_argument("meshes", nargs="*", metavar="MESH", help="mesh files to add to the procedural ones")
     parser.add_argument("--json", action="store_true", help="print every figure as JSON instead of the tables")
     parser.add_argument("--plot", default="out/bench/cost_vs_n.png", help="where to write the log-log plot")

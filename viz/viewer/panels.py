@@ -1,10 +1,10 @@
 """The viewer's windows, one ``gui_*`` function each (imgui-bundle).
 
-Each function draws one window's contents from :class:`~viz.app_state.AppState`
-and changes it only through the functions of :mod:`viz.app_state` (or the
-timeline's :class:`~viz.timeline.Player`).  What a panel shows is also written
+Each function draws one window's contents from :class:`~viz.viewer.state.AppState`
+and changes it only through the functions of :mod:`viz.viewer.state` (or the
+timeline's :class:`~viz.viewer.timeline.Player`).  What a panel shows is also written
 to ``state.shown`` so a test can read what the user read.  The editing panels
-(build, ray) are in :mod:`viz.panels_edit`.
+(build, ray) are in :mod:`viz.viewer.panels_edit`.
 """
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from raycaster.events import Counters
-from viz.app_state import JUMP_KINDS, AppState, node_at, select_query, set_ray, structure_stats
-from viz.drawlist import node_views
+from viz.viewer.state import JUMP_KINDS, AppState, node_at, select_query, set_ray, structure_stats
+from viz.drawlist.items import node_views
 
 #: Colour of the current pseudocode line and of the selected node's text.
 CURRENT = imgui.ImVec4(1.0, 0.78, 0.2, 1.0)
@@ -29,7 +29,7 @@ def gui_canvas(state: AppState) -> None:
     Left-drag from the ray's origin moves it; right-drag (or shift+left-drag)
     aims the ray at the mouse; a left click elsewhere selects the node under it.
     In 3D: drag orbits, right-drag pans, the wheel zooms, a click casts the
-    camera ray through that pixel (:mod:`viz.panels_view`).
+    camera ray through that pixel (:mod:`viz.viewer.panels_view`).
     """
     canvas = state.canvas
     if canvas is None:
@@ -54,7 +54,7 @@ def gui_canvas(state: AppState) -> None:
     if state.scene.dim == 2:
         _canvas_mouse(state, top_left)
     else:   # orbit, pan, zoom; a click casts the ray through the pixel
-        from viz.panels_view import canvas_mouse_3d
+        from viz.viewer.panels_view import canvas_mouse_3d
 
         canvas_mouse_3d(state, top_left, (width, height))
 
@@ -321,7 +321,7 @@ def gui_blank(state: AppState) -> None:
 
 def gui_status(state: AppState) -> None:
     """The status line: errors, what was loaded or rebuilt; and the export buttons."""
-    from viz.app_export import export_frame, export_lesson
+    from viz.viewer.app_export import export_frame, export_lesson
 
     if imgui.small_button("Export frame"):
         try:

@@ -3,7 +3,7 @@ and click-to-cast: a click on a pixel of either picture makes that pixel's ray t
 
 The pictures are textures of the window's GL context, uploaded once per
 render (nearest-neighbour, so pixels stay square) and scaled to the window's
-width.  The model is :mod:`viz.heatmap_view`.
+width.  The model is :mod:`viz.viewer.heatmap_view`.
 """
 
 from __future__ import annotations
@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 from imgui_bundle import imgui
 
-from viz import heatmap_view as hv
-from viz.app_state import AppState
+from viz.viewer import heatmap_view as hv
+from viz.viewer.state import AppState
 
 #: Where the window opens the first time (right of the canvas) and its size.
 FIRST_POS, FIRST_SIZE = (860.0, 60.0), (400.0, 700.0)

@@ -9,7 +9,7 @@
 
 An invisible button over the canvas image takes the mouse, so a drag never
 moves or undocks the window.  What a gesture does to the camera is in
-:mod:`viz.view3d` (and its math in :mod:`viz.orbit`).
+:mod:`viz.viewer.view3d` (and its math in :mod:`viz.viewer.orbit`).
 """
 
 from __future__ import annotations
@@ -17,9 +17,9 @@ from __future__ import annotations
 import numpy as np
 from imgui_bundle import imgui
 
-from viz import style
-from viz.app_state import AppState
-from viz.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, zoom_view
+from viz.drawlist import style
+from viz.viewer.state import AppState
+from viz.viewer.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, zoom_view
 
 _BUTTONS = imgui.ButtonFlags_.mouse_button_left | imgui.ButtonFlags_.mouse_button_right | \
     imgui.ButtonFlags_.mouse_button_middle
@@ -94,7 +94,7 @@ def gui_view_buttons(state: AppState) -> None:
 
 def gui_simpler_while_moving(state: AppState) -> None:
     """The "simpler mesh while moving" switch of the live view (:mod:`viz.gl.live_mesh`), for a big mesh."""
-    from viz.canvas import LIVE_BUDGET
+    from viz.viewer.canvas import LIVE_BUDGET
 
     canvas = state.canvas
     count = len(state.scene)

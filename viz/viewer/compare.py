@@ -1,6 +1,6 @@
 """Compare mode: two to four structures on the same scene and query, stepping in lockstep.
 
-No imgui and no GL here (the window is :mod:`viz.panels_compare`).
+No imgui and no GL here (the window is :mod:`viz.viewer.panels_compare`).
 
 How the panes keep in step
 --------------------------
@@ -32,10 +32,10 @@ from raycaster.events import Counters
 from raycaster.geometry import Ray
 from raycaster.structures import Structure, build, kinds, structure_class
 from raycaster.trace import Trace
-from viz.timeline import Player
+from viz.viewer.timeline import Player
 
 if TYPE_CHECKING:
-    from viz.app_state import AppState
+    from viz.viewer.state import AppState
 
 #: How many structures compare mode shows at least and at most.
 MIN_PANES, MAX_PANES = 2, 4
@@ -89,7 +89,7 @@ class Compare:
         The shared step number ``k`` (1-based): every pane shows its own step ``min(k, length)``.
     playing : bool
     views : dict
-        What the window keeps between frames (GL textures, a renderer); owned by :mod:`viz.panels_compare`.
+        What the window keeps between frames (GL textures, a renderer); owned by :mod:`viz.viewer.panels_compare`.
     """
 
     on: bool = False
@@ -235,7 +235,7 @@ def _apply(state: AppState) -> None:
 
 
 class Lockstep:
-    """The timeline controls of compare mode: the :class:`~viz.timeline.Player` methods the keys use,
+    """The timeline controls of compare mode: the :class:`~viz.viewer.timeline.Player` methods the keys use,
     moving every pane by the shared step number (see the module's notes)."""
 
     def __init__(self, state: AppState) -> None:

@@ -11,8 +11,8 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from benchmarks.options import add_arguments
-from benchmarks.raybench import TARGET, bench_mesh, cpu_info, file_mesh, procedural_meshes
+from viz.bench.options import add_arguments
+from viz.bench.raybench import TARGET, bench_mesh, cpu_info, file_mesh, procedural_meshes
 
 #: The issue's reference figures, measured on the target mesh with a well-known C++ library.
 REFERENCE_SAH = 77.5
@@ -206,7 +206,7 @@ def _json_default(x: Any) -> Any:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m benchmarks.report``: the same as ``rayviz bench``."""
+    """``python -m viz.bench.report``: the same as ``rayviz bench``."""
     return run(make_parser().parse_args(argv))
 
 

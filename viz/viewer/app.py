@@ -3,8 +3,8 @@
 The window is a dock space: the canvas in the middle, the build, ray and
 counters on the left, the narration and the structure tree on the right, the
 timeline under the canvas.  Each window is one ``gui_*`` function of
-:mod:`viz.panels` / :mod:`viz.panels_edit`; all of them read and change one
-:class:`~viz.app_state.AppState`.  Presenter keys (a clicker sends
+:mod:`viz.viewer.panels` / :mod:`viz.viewer.panels_edit`; all of them read and change one
+:class:`~viz.viewer.state.AppState`.  Presenter keys (a clicker sends
 PageDown/PageUp/B) are handled here, once a frame, before the windows.
 
 :func:`runner_params` sets the app up without running it, so a test can run
@@ -17,16 +17,16 @@ from typing import Callable
 
 from imgui_bundle import hello_imgui, imgui, immapp
 
-from viz import compare
-from viz.app_state import AppState
-from viz.display import NO_DISPLAY, has_display, window_error
-from viz.mesh_dialog import poll_dialog
-from viz.panels import gui_blank, gui_canvas, gui_counters, gui_help, gui_narration, gui_status, gui_structure, \
+from viz.viewer import compare
+from viz.viewer.state import AppState
+from viz.viewer.display import NO_DISPLAY, has_display, window_error
+from viz.viewer.mesh_dialog import poll_dialog
+from viz.viewer.panels import gui_blank, gui_canvas, gui_counters, gui_help, gui_narration, gui_status, gui_structure, \
     gui_timeline
-from viz.panels_compare import close_compare_views, gui_compare
-from viz.panels_edit import gui_build, gui_ray
-from viz.panels_image import close_image_views, gui_image
-from viz.sources import open_source
+from viz.viewer.panels_compare import close_compare_views, gui_compare
+from viz.viewer.panels_edit import gui_build, gui_ray
+from viz.viewer.panels_image import close_image_views, gui_image
+from viz.viewer.sources import open_source
 
 __all__ = ["AppState", "has_display", "runner_params", "handle_keys", "toggle_fullscreen", "show", "NO_DISPLAY"]
 
@@ -39,7 +39,7 @@ PRESENTER_FONT_SCALE = 1.6
 def handle_keys(state: AppState) -> None:
     """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
     B blank, F fullscreen, H help, C compare mode, Esc closes help and blank.  Ignored while a text
-    field has focus.  In compare mode the timeline keys step every pane (:mod:`viz.compare`)."""
+    field has focus.  In compare mode the timeline keys step every pane (:mod:`viz.viewer.compare`)."""
     io = imgui.get_io()
     if io.want_text_input:
         return
@@ -194,7 +194,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     def post_init() -> None:
         import moderngl
 
-        from viz.canvas import Canvas, window_has_depth
+        from viz.viewer.canvas import Canvas, window_has_depth
 
         io = imgui.get_io()   # arrows and Space are the presenter's keys, not widget navigation
         io.config_flags &= ~imgui.ConfigFlags_.nav_enable_keyboard

@@ -1,6 +1,6 @@
 """Whether a window can be opened here, and the one line to print when it cannot.
 
-Kept apart from :mod:`viz.app` so that asking does not import imgui-bundle.
+Kept apart from :mod:`viz.viewer.app` so that asking does not import imgui-bundle.
 """
 
 from __future__ import annotations

@@ -25,9 +25,9 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageDraw
 
-from viz.app_state import AppState
-from viz.drawlist import DrawList, node_views
-from viz.layout import Layout, layout
+from viz.viewer.state import AppState
+from viz.drawlist.items import DrawList, node_views
+from viz.drawlist.layout import Layout, layout
 
 #: Outline colour of the node picked in the tree or on the canvas.
 HIGHLIGHT = (255, 0, 200, 255)
@@ -124,7 +124,7 @@ class Canvas:
         self._scene_seen: tuple | None = None
         self._moved_at = -math.inf
         self._drag_moved = False
-        self.cast: tuple | None = None   # (trace, hit point) of the ray a click cast: ringed by viz.panels_view
+        self.cast: tuple | None = None   # (trace, hit point) of the ray a click cast: ringed by viz.viewer.panels_view
         self.pending: tuple | None = None
         self.direct = direct
 

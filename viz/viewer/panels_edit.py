@@ -1,7 +1,7 @@
 """The viewer's editing windows: the build (structure kind and parameters) and the ray.
 
-Every change rebuilds or re-traces at once (:func:`~viz.app_state.rebuild`,
-:func:`~viz.app_state.set_ray`) and the timeline restarts at step 1.
+Every change rebuilds or re-traces at once (:func:`~viz.viewer.state.rebuild`,
+:func:`~viz.viewer.state.set_ray`) and the timeline restarts at step 1.
 """
 
 from __future__ import annotations
@@ -12,10 +12,10 @@ from imgui_bundle import imgui
 
 from raycaster.structures import kinds, structure_class
 from lessons.loader import builtin_lessons
-from viz import compare
-from viz.app_state import AppState, from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle, \
+from viz.viewer import compare
+from viz.viewer.state import AppState, from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle, \
     structure_stats
-from viz.mesh_dialog import gui_open_mesh
+from viz.viewer.mesh_dialog import gui_open_mesh
 
 #: Parameters whose ``None`` default means "chosen by the build" (shown as 0 = auto).
 AUTO_INTS = ("resolution", "max_depth")
@@ -106,7 +106,7 @@ def gui_ray(state: AppState) -> None:
     In 3D, also "Reset view": the camera as the lesson had it.
     """
     if state.scene.dim == 3:
-        from viz.panels_view import gui_view_buttons
+        from viz.viewer.panels_view import gui_view_buttons
 
         gui_view_buttons(state)
     if state.ray is None:
@@ -133,6 +133,6 @@ def gui_ray(state: AppState) -> None:
         if changed_o or changed_d:
             set_ray(state, new_origin, new_direction)
     if state.lesson is not None and imgui.button("Reset to the lesson's ray"):
-        from viz.app_state import select_query
+        from viz.viewer.state import select_query
 
         select_query(state, state.query)

@@ -1,7 +1,7 @@
 """The viewer's state: one dataclass, and the few operations that change it.
 
-No imgui and no GL here: the panels (:mod:`viz.panels`) and the key handler
-(:mod:`viz.app`) call these functions, and so can a test.  Every operation
+No imgui and no GL here: the panels (:mod:`viz.viewer.panels`) and the key handler
+(:mod:`viz.viewer.app`) call these functions, and so can a test.  Every operation
 that changes the model re-traces the query and puts the timeline back on its
 first step; a user error (a zero direction, a bad parameter, a mesh that does
 not load) becomes the status line and leaves the rest as it was.
@@ -22,12 +22,12 @@ from raycaster.geometry import Ray
 from raycaster.scene import Scene
 from raycaster.structures import Structure, build, structure_class
 from raycaster.trace import Trace
-from viz.compare import Compare, query_trace
-from viz.drawlist import node_views, DrawList, default_camera, draw_list
-from viz.export import caption_for
-from viz.heatmap_view import ImageView
-from viz.mesh_dialog import MeshDialog
-from viz.timeline import Player
+from viz.viewer.compare import Compare, query_trace
+from viz.drawlist.items import node_views, DrawList, default_camera, draw_list
+from viz.export.frames import caption_for
+from viz.viewer.heatmap_view import ImageView
+from viz.viewer.mesh_dialog import MeshDialog
+from viz.viewer.timeline import Player
 
 #: Event kinds the timeline can jump to, with their button labels.
 JUMP_KINDS = ((EventKind.BOX_TEST, "box test"), (EventKind.CELL_VISIT, "cell visit"),
@@ -84,11 +84,11 @@ class AppState:
     reveal : bool
         Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
     compare : Compare
-        Compare mode: two to four structures on the same query, stepping in lockstep (:mod:`viz.compare`).
+        Compare mode: two to four structures on the same query, stepping in lockstep (:mod:`viz.viewer.compare`).
     image : ImageView
-        The Image window: a whole image of the structure, its cost heatmap, click-to-cast (:mod:`viz.heatmap_view`).
+        The Image window: a whole image of the structure, its cost heatmap, click-to-cast (:mod:`viz.viewer.heatmap_view`).
     mesh_dialog : MeshDialog
-        The open-mesh dialog and path field (:mod:`viz.mesh_dialog`).
+        The open-mesh dialog and path field (:mod:`viz.viewer.mesh_dialog`).
     """
 
     scene: Scene

@@ -2,7 +2,7 @@
 
 The dialog is non-blocking: :func:`open_dialog` starts it and :func:`poll_dialog`
 (called once a frame) takes the chosen file when it is ready.  The file loads
-into a BVH as ``rayviz show MESH`` does (:func:`viz.sources.from_mesh`); a file
+into a BVH as ``rayviz show MESH`` does (:func:`viz.viewer.sources.from_mesh`); a file
 that fails to load is one status line naming it, and the previous scene stays.
 On Linux the dialog needs zenity, matedialog, qarma or kdialog; without one
 the status line says so, and the path field of the Build window does the same.
@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from viz.app_state import AppState
+    from viz.viewer.state import AppState
 
 #: The dialog's filter: a label, then its patterns (as portable-file-dialogs wants them).
 FILTERS = ["Meshes (.obj .ply .stl .glb .gltf .off)", "*.obj *.ply *.stl *.glb *.gltf *.off", "All files", "*"]
@@ -52,8 +52,8 @@ def load_mesh_into(state: AppState, path: str | Path) -> bool:
     A missing, unreadable or empty file (or one that is no mesh) leaves the scene
     as it was and says why on the status line, in one line naming the file.
     """
-    from viz.app_state import replace_with  # (app_state holds a MeshDialog: imported here)
-    from viz.sources import from_mesh
+    from viz.viewer.state import replace_with  # (app_state holds a MeshDialog: imported here)
+    from viz.viewer.sources import from_mesh
 
     text = str(path).strip()
     if not text:

@@ -10,7 +10,7 @@ array; a step costs a few numpy operations, not a walk of the tree, and a
 100k-triangle BVH (200k nodes) steps in milliseconds.
 
 :func:`volume_items` then turns the node states into the draw list's
-:class:`~viz.drawlist.VolumeItem` rows, reusing the same (frozen) item for a
+:class:`~viz.drawlist.items.VolumeItem` rows, reusing the same (frozen) item for a
 node in the same state from one step to the next.
 """
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from viz.app_state import AppState
+from viz.viewer.state import AppState
 
 #: Where the viewer writes, relative to the working folder.
 EXPORT_ROOT = Path("out")
@@ -38,7 +38,7 @@ def export_frame(state: AppState, root: Path = EXPORT_ROOT, size: tuple[int, int
 def export_lesson(state: AppState, root: Path = EXPORT_ROOT, fmt: str = "png") -> list[Path]:
     """Every step of the lesson shown (as ``rayviz export LESSON --out root/<id>``, with ``--force``)."""
     from lessons.runner import run_lesson
-    from viz.export import export
+    from viz.export.frames import export
 
     if state.lesson is None:
         raise ValueError("only a lesson can be exported as a whole; export the current frame instead")

@@ -24,7 +24,7 @@ from typing import Any, Callable
 import numpy as np
 import trimesh
 
-from benchmarks.engines import EngineRun, agreement, have_embreex, run_brute_force, run_embreex, run_trimesh
+from viz.bench.engines import EngineRun, agreement, have_embreex, run_brute_force, run_embreex, run_trimesh
 from raycaster import CountingRecorder, Ray, Scene, build, meshes
 from raycaster.batch import compiled_path
 from raycaster.batch.memory import packed_bytes
@@ -55,7 +55,7 @@ def procedural_meshes(max_triangles: int) -> list[MeshCase]:
 
 def file_mesh(path: str) -> MeshCase:
     """A mesh file as a benchmark case (``ValueError`` if unreadable)."""
-    from viz.render import _load_mesh
+    from viz.export.render import _load_mesh
     from pathlib import Path
 
     scene = _load_mesh(Path(path))  # validates; the mesh itself is read again below

@@ -1,7 +1,7 @@
 """The viewer's 3D view: the operations that move its camera or cast a ray from it.
 
 No imgui and no GL here: the canvas's mouse handling
-(:mod:`viz.panels_view`) calls these, and so can a test.  The camera lives in
+(:mod:`viz.viewer.panels_view`) calls these, and so can a test.  The camera lives in
 ``state.camera`` (the dict the draw list, the exporter and every other window
 read), so whatever moves it moves every view of it.  Before the first move,
 the camera the scene opened with is kept in ``state.home_camera``:
@@ -10,8 +10,8 @@ the camera the scene opened with is kept in ``state.home_camera``:
 
 from __future__ import annotations
 
-from viz import orbit
-from viz.app_state import AppState, set_ray
+from viz.viewer import orbit
+from viz.viewer.state import AppState, set_ray
 
 
 def view_camera(state: AppState) -> dict:
@@ -28,7 +28,7 @@ def _move(state: AppState, camera: dict) -> None:
 
 
 def orbit_view(state: AppState, dx: float, dy: float) -> None:
-    """Turn the view around its target for a drag of ``(dx, dy)`` pixels (see :func:`viz.orbit.orbit_pixels`)."""
+    """Turn the view around its target for a drag of ``(dx, dy)`` pixels (see :func:`viz.viewer.orbit.orbit_pixels`)."""
     _move(state, orbit.orbit_pixels(view_camera(state), dx, dy))
 
 
@@ -54,7 +54,7 @@ def cast_through_pixel(state: AppState, pixel: tuple[float, float], rect: tuple[
     """Cast the camera ray through ``pixel`` of the view drawn into ``rect`` as the query's ray.
 
     The query is traced again and the timeline restarts at its first step
-    (:func:`viz.app_state.set_ray`).  Returns False, with the status line
+    (:func:`viz.viewer.state.set_ray`).  Returns False, with the status line
     saying why, when the pixel is outside the view or the query has no ray.
     """
     try:

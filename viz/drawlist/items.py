@@ -19,7 +19,7 @@ from raycaster.geometry import AABB
 from raycaster.scene import Scene
 from raycaster.structures import Structure
 from raycaster.trace import Trace
-from viz.drawstates import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
+from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
     volume_items
 
 __all__ = ["State", "STATE_CODES", "LEGEND", "ShapeItem", "VolumeItem", "PlaneItem", "RayItem", "DrawList",
@@ -47,7 +47,7 @@ class VolumeItem:
     """A box (BVH, octree, k-d region), a grid cell, or a BSP region.
 
     Frozen: a node's item in one state is made once and shared by every step
-    that shows it so (:func:`viz.drawstates.volume_items`); make a changed
+    that shows it so (:func:`viz.drawlist.states.volume_items`); make a changed
     copy with ``dataclasses.replace``.
     """
 

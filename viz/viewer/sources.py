@@ -14,9 +14,9 @@ import numpy as np
 from lessons.loader import builtin_lessons, find_lesson
 from raycaster import meshes
 from raycaster.structures import build
-from viz.app_state import AppState, fallback_ray, from_lesson, naive_counters
-from viz.drawlist import default_camera
-from viz.timeline import Player
+from viz.viewer.state import AppState, fallback_ray, from_lesson, naive_counters
+from viz.drawlist.items import default_camera
+from viz.viewer.timeline import Player
 
 #: File endings ``rayviz show`` reads as meshes (through trimesh).
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".glb", ".gltf", ".off")

@@ -1,8 +1,8 @@
 """The Image window's model: a whole image of the current structure from the current camera,
 what each pixel cost, and the ray of a clicked pixel.  No imgui and no GL here
-(the window is :mod:`viz.panels_image`).
+(the window is :mod:`viz.viewer.panels_image`).
 
-The image is :func:`viz.render.render` (the batch traversal where the
+The image is :func:`viz.export.render.render` (the batch traversal where the
 structure has one, else the slide's reference loop), run on a worker thread
 when the Render button is pressed, so the window keeps drawing ("rendering…")
 meanwhile; nothing is rendered per frame.  A click on pixel ``(i, j)`` casts
@@ -24,10 +24,10 @@ from numpy.typing import NDArray
 from raycaster.camera import Camera, RenderResult, construct_ray_through_pixel
 from raycaster.geometry import Ray
 from raycaster.structures import Structure
-from viz.drawlist import default_camera
+from viz.drawlist.items import default_camera
 
 if TYPE_CHECKING:
-    from viz.app_state import AppState
+    from viz.viewer.state import AppState
 
 #: Image sizes offered (small: the reference loop is pure Python).
 SIZES: tuple[tuple[int, int], ...] = ((80, 60), (160, 120), (320, 240))
@@ -51,7 +51,7 @@ class RenderJob:
         self._thread.start()
 
     def _run(self) -> None:
-        from viz.render import render
+        from viz.export.render import render
 
         try:
             self.result = render(self.structure, self.camera, self.size[0], self.size[1], progress=False)
@@ -91,7 +91,7 @@ class ImageView:
     job : RenderJob or None
         The render in progress.
     textures : dict
-        The window's GL textures and what they show (owned by :mod:`viz.panels_image`).
+        The window's GL textures and what they show (owned by :mod:`viz.viewer.panels_image`).
     version : int
         Incremented on each new result (the textures are uploaded again).
     """
@@ -192,7 +192,7 @@ def pixel_ray(view: ImageView, i: int, j: int) -> Ray:
 
 def cast_pixel(state: AppState, i: int, j: int) -> bool:
     """Make pixel ``(i, j)``'s ray the current ray (re-traced, timeline at step 1); False with a status line."""
-    from viz.app_state import retrace, set_ray  # (app_state holds an ImageView: imported here)
+    from viz.viewer.state import retrace, set_ray  # (app_state holds an ImageView: imported here)
 
     view = state.image
     if view.result is None or view.camera is None:

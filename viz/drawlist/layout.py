@@ -7,8 +7,8 @@ from typing import Callable
 
 import numpy as np
 
-from viz import style
-from viz.drawlist import DrawList
+from viz.drawlist import style
+from viz.drawlist.items import DrawList
 
 
 @dataclass(frozen=True)

@@ -6,7 +6,7 @@ the pane's size (re-rendered only when its step, size or view changes), with
 the structure's name, its step and its counters under it.  In 2D the ray can
 be dragged in any pane as on the canvas (drag the origin; right-drag to aim):
 every pane re-traces.  The logic (which step each pane shows) is
-:mod:`viz.compare`.
+:mod:`viz.viewer.compare`.
 """
 
 from __future__ import annotations
@@ -19,12 +19,12 @@ import numpy as np
 from imgui_bundle import imgui
 
 from raycaster.structures import kinds
-from viz import compare as cmp
-from viz.app_state import AppState, set_ray
-from viz.canvas import upload
-from viz.drawlist import draw_list
-from viz.layout import Layout, layout
-from viz.panels import COUNTER_NAMES, CURRENT, GRAB_RADIUS
+from viz.viewer import compare as cmp
+from viz.viewer.state import AppState, set_ray
+from viz.viewer.canvas import upload
+from viz.drawlist.items import draw_list
+from viz.drawlist.layout import Layout, layout
+from viz.viewer.panels import COUNTER_NAMES, CURRENT, GRAB_RADIUS
 
 #: Colour of a pane's "done" mark.
 DONE = imgui.ImVec4(0.35, 0.85, 0.45, 1.0)

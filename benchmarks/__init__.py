@@ -1,1 +1,0 @@
-"""Benchmarks of rayviz: export frame rates, ray casting against real engines."""
