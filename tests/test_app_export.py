@@ -7,7 +7,7 @@ from PIL import Image
 
 from lessons.loader import find_lesson
 from viz.viewer.app_export import export_frame, export_lesson
-from viz.viewer.state import from_lesson
+from viz.viewer.actions.query import from_lesson
 
 
 def test_export_current_frame_and_never_overwrite(tmp_path: Path) -> None:

@@ -7,8 +7,9 @@ import pytest
 from lessons.loader import find_lesson
 from raycaster.geometry import Ray
 from raycaster.structures import build, structure_class
-from viz.viewer import compare as cmp
-from viz.viewer.state import AppState, from_lesson, rebuild, replace_with, select_query, set_ray
+from viz.viewer.actions import compare as cmp
+from viz.viewer.state import AppState
+from viz.viewer.actions.query import from_lesson, rebuild, replace_with, select_query, set_ray
 
 KINDS = ["bvh", "grid", "kdtree"]
 

@@ -27,7 +27,7 @@ def gl_context():
 
 def _state(max_depth: int = 64):
     from lessons.loader import find_lesson
-    from viz.viewer.state import from_lesson
+    from viz.viewer.actions.query import from_lesson
 
     state = from_lesson(find_lesson(LESSON))
     state.max_depth = max_depth

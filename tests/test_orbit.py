@@ -10,7 +10,7 @@ import pytest
 from lessons.loader import find_lesson
 from raycaster.camera import Camera, construct_ray_through_pixel
 from viz.viewer import orbit
-from viz.viewer.state import from_lesson
+from viz.viewer.actions.query import from_lesson
 from viz.gl.camera import camera_3d
 from viz.drawlist.layout import layout
 from viz.viewer.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, view_camera, zoom_view

@@ -99,7 +99,7 @@ def test_software_renderers_are_told_from_gpus(gl_context):
 def torus_state(tmp_path_factory):
     """``rayviz show torus.ply`` on a 6,400-triangle torus, at a step where triangles were tested."""
     from raycaster.events import EventKind
-    from viz.viewer.state import set_ray
+    from viz.viewer.actions.query import set_ray
     from viz.viewer.sources import from_mesh
 
     path = tmp_path_factory.mktemp("proxy") / "torus.ply"

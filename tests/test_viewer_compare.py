@@ -216,8 +216,8 @@ def test_clicking_a_pixel_casts_its_ray(session, picture):
 
 def test_load_mesh_into_reports_in_one_line_and_keeps_the_scene(tmp_path):
     from lessons.loader import find_lesson
-    from viz.viewer.state import from_lesson
-    from viz.viewer.mesh_dialog import load_mesh_into
+    from viz.viewer.actions.query import from_lesson
+    from viz.viewer.actions.mesh import load_mesh_into
 
     state = from_lesson(find_lesson(LESSON))
     scene = state.scene
@@ -234,30 +234,31 @@ def test_a_pixel_ray_replaces_a_build_query():
     from lessons.loader import find_lesson
     from raycaster.structures import build
     from viz.viewer import heatmap_view as hv
-    from viz.viewer.state import from_lesson, select_query
+    from viz.viewer.actions import image as image_actions
+    from viz.viewer.actions.query import from_lesson, select_query
 
     state = from_lesson(find_lesson("bvh-3d"))
     view = state.image
-    assert hv.start_render(state) and view.job.wait(120) and hv.poll(state)
-    assert view.result.image.shape == (120, 160, 3) and not hv.out_of_date(state)
+    assert image_actions.start_render(state) and view.job.wait(120) and image_actions.poll(state)
+    assert view.result.image.shape == (120, 160, 3) and not image_actions.out_of_date(state)
     state.build_query, state.ray = True, None       # as if the build were shown
     j, i = np.argwhere(view.result.primitive >= 0)[0]
-    assert hv.cast_pixel(state, int(i), int(j))
+    assert image_actions.cast_pixel(state, int(i), int(j))
     assert not state.build_query and state.trace.hit.primitive == view.result.primitive[j, i]
     naive = build("naive", state.scene).intersect(hv.pixel_ray(view, int(i), int(j)))
     assert naive.primitive == view.result.primitive[j, i]
-    assert not hv.cast_pixel(state, 160, 0) and "outside" in state.status
+    assert not image_actions.cast_pixel(state, 160, 0) and "outside" in state.status
     select_query(state, 1)
-    assert hv.out_of_date(state) is False and state.structure is view.structure
+    assert image_actions.out_of_date(state) is False and state.structure is view.structure
 
 
 def test_the_image_needs_a_3d_scene():
     from lessons.loader import find_lesson
-    from viz.viewer import heatmap_view as hv
-    from viz.viewer.state import from_lesson
+    from viz.viewer.actions import image as image_actions
+    from viz.viewer.actions.query import from_lesson
 
     state = from_lesson(find_lesson(LESSON))
-    assert not hv.start_render(state) and "3D" in state.status and state.image.job is None
+    assert not image_actions.start_render(state) and "3D" in state.status and state.image.job is None
 
 
 def test_heat_colours_run_from_dark_to_bright():

@@ -17,10 +17,10 @@ from typing import Callable
 
 from imgui_bundle import hello_imgui, imgui, immapp
 
-from viz.viewer import compare
+from viz.viewer.actions import compare
 from viz.viewer.state import AppState
 from viz.viewer.display import NO_DISPLAY, has_display, window_error
-from viz.viewer.mesh_dialog import poll_dialog
+from viz.viewer.actions.mesh import poll_dialog
 from viz.viewer.panels import gui_blank, gui_canvas, gui_counters, gui_help, gui_narration, gui_status, gui_structure, \
     gui_timeline
 from viz.viewer.panels_compare import close_compare_views, gui_compare

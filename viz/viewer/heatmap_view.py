@@ -1,6 +1,6 @@
 """The Image window's model: a whole image of the current structure from the current camera,
 what each pixel cost, and the ray of a clicked pixel.  No imgui and no GL here
-(the window is :mod:`viz.viewer.panels_image`).
+(the operations are :mod:`viz.viewer.actions.image`, the window :mod:`viz.viewer.panels_image`).
 
 The image is :func:`viz.export.render.render` (the batch traversal where the
 structure has one, else the slide's reference loop), run on a worker thread
@@ -16,7 +16,7 @@ from __future__ import annotations
 import threading
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -24,10 +24,6 @@ from numpy.typing import NDArray
 from raycaster.camera import Camera, RenderResult, construct_ray_through_pixel
 from raycaster.geometry import Ray
 from raycaster.structures import Structure
-from viz.drawlist.items import default_camera
-
-if TYPE_CHECKING:
-    from viz.viewer.state import AppState
 
 #: Image sizes offered (small: the reference loop is pure Python).
 SIZES: tuple[tuple[int, int], ...] = ((80, 60), (160, 120), (320, 240))
@@ -109,71 +105,6 @@ class ImageView:
     version: int = 0
 
 
-def camera_of(state: AppState) -> Camera:
-    """The viewer's 3D camera (``state.camera``; a default view when there is none) as a :class:`Camera`."""
-    spec = state.camera or default_camera(state.scene.bounds)
-    return Camera(spec["eye"], spec["target"], spec.get("up", (0.0, 1.0, 0.0)), float(spec.get("fov", 40.0)))
-
-
-def start_render(state: AppState) -> bool:
-    """Render the current structure from the current camera at ``state.image.size`` on a worker thread.
-
-    False with a status line when it cannot start (a 2D scene, a bad camera, a render running).
-    """
-    view = state.image
-    if state.scene.dim != 3:
-        state.status = "rayviz: the image needs a 3D scene (a 2D lesson has no camera image)"
-        return False
-    if view.job is not None:
-        state.status = "rayviz: a render is already running"
-        return False
-    try:
-        camera = camera_of(state)
-    except (ValueError, KeyError, TypeError) as error:
-        state.status = f"rayviz: cannot render from this camera: {error}"
-        return False
-    view.job = RenderJob(state.structure, camera, tuple(view.size))  # type: ignore[arg-type]
-    return True
-
-
-def poll(state: AppState) -> bool:
-    """Take the finished render, if any (call once a frame); True when a new image arrived."""
-    view = state.image
-    job = view.job
-    if job is None or not job.done:
-        return False
-    view.job = None
-    if job.result is None:
-        state.status = f"rayviz: the render failed: {job.error}"
-        return False
-    view.result, view.camera, view.structure = job.result, job.camera, job.structure
-    view.rendered_size, view.seconds = job.size, job.seconds
-    view.version += 1
-    return True
-
-
-def forget_if_stale(state: AppState) -> None:
-    """Drop the image when the scene it shows is no longer the viewer's (another lesson or mesh)."""
-    view = state.image
-    if view.structure is not None and view.structure.scene is not state.scene:
-        view.result, view.camera, view.structure = None, None, None
-        view.version += 1
-
-
-def out_of_date(state: AppState) -> bool:
-    """True when the image was rendered with another structure or camera than the current ones."""
-    view = state.image
-    if view.result is None or view.camera is None:
-        return False
-    try:
-        now = camera_of(state)
-    except (ValueError, KeyError, TypeError):
-        return True
-    same_camera = all(np.array_equal(getattr(now, a), getattr(view.camera, a)) for a in ("eye", "target", "up")) \
-        and now.fov == view.camera.fov
-    return view.structure is not state.structure or not same_camera
-
-
 def heat_colours(values: NDArray[np.integer], top: int | None = None) -> NDArray[np.uint8]:
     """``values`` (one count per pixel) as ``(h, w, 3)`` colours of :data:`COLORMAP`, 0 .. ``top`` (default: the max)."""
     from matplotlib import colormaps
@@ -188,32 +119,3 @@ def pixel_ray(view: ImageView, i: int, j: int) -> Ray:
     assert view.camera is not None
     width, height = view.rendered_size
     return construct_ray_through_pixel(view.camera, i, j, width, height)
-
-
-def cast_pixel(state: AppState, i: int, j: int) -> bool:
-    """Make pixel ``(i, j)``'s ray the current ray (re-traced, timeline at step 1); False with a status line."""
-    from viz.viewer.state import retrace, set_ray  # (app_state holds an ImageView: imported here)
-
-    view = state.image
-    if view.result is None or view.camera is None:
-        state.status = "rayviz: render the image first"
-        return False
-    try:
-        ray = pixel_ray(view, i, j)
-    except ValueError as error:
-        state.status = f"rayviz: {error}"
-        return False
-    origin, direction = [float(v) for v in ray.origin], [float(v) for v in ray.direction]
-    if state.ray is None:   # the build or a point query was shown: this becomes a ray query
-        old = (state.build_query, state.point)
-        state.build_query, state.point, state.ray = False, None, (origin, direction)
-        if not retrace(state):
-            state.build_query, state.point = old
-            state.ray = None
-            return False
-    elif not set_ray(state, origin, direction):
-        return False
-    primitive = int(view.result.primitive[j, i])
-    label = state.scene[primitive].label if primitive >= 0 else "nothing"
-    state.status = f"pixel ({i}, {j}): its ray hits {label or primitive}; step through it on the canvas"
-    return True

@@ -12,7 +12,8 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from raycaster.events import Counters
-from viz.viewer.state import JUMP_KINDS, AppState, node_at, select_query, set_ray, structure_stats
+from viz.viewer.state import JUMP_KINDS, AppState
+from viz.viewer.actions.query import node_at, select_query, set_ray, structure_stats
 from viz.drawlist.items import node_views
 
 #: Colour of the current pseudocode line and of the selected node's text.

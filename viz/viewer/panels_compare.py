@@ -19,8 +19,10 @@ import numpy as np
 from imgui_bundle import imgui
 
 from raycaster.structures import kinds
-from viz.viewer import compare as cmp
-from viz.viewer.state import AppState, set_ray
+from viz.viewer import compare as model
+from viz.viewer.actions import compare as cmp
+from viz.viewer.state import AppState
+from viz.viewer.actions.query import set_ray
 from viz.viewer.canvas import upload
 from viz.drawlist.items import draw_list
 from viz.drawlist.layout import Layout, layout
@@ -65,7 +67,7 @@ def _kind_picker(state: AppState) -> None:
         if changed:
             cmp.choose(state, kind, wanted)
     imgui.same_line()
-    imgui.text_disabled(f"({cmp.MIN_PANES} to {cmp.MAX_PANES})")
+    imgui.text_disabled(f"({model.MIN_PANES} to {model.MAX_PANES})")
     imgui.set_item_tooltip("The current structure with its own parameters, the others with their defaults.")
 
 
@@ -105,7 +107,7 @@ def _panes(state: AppState) -> None:
     state.shown["compare"] = shown
 
 
-def _pane(state: AppState, index: int, pane: cmp.Pane, frame_h: int) -> dict[str, Any]:
+def _pane(state: AppState, index: int, pane: model.Pane, frame_h: int) -> dict[str, Any]:
     """One pane: its frame, name, step and counters; what it showed, for ``state.shown``."""
     if pane.player is None or pane.trace is None:
         imgui.text_colored(ERROR, pane.kind)
@@ -144,7 +146,7 @@ def _pane(state: AppState, index: int, pane: cmp.Pane, frame_h: int) -> dict[str
             "frame": [float(top_left.x), float(top_left.y), width, frame_h]}
 
 
-def _frame(state: AppState, index: int, pane: cmp.Pane, size: tuple[int, int]) -> tuple[Any, Layout | None]:
+def _frame(state: AppState, index: int, pane: model.Pane, size: tuple[int, int]) -> tuple[Any, Layout | None]:
     """The pane's texture (re-rendered when its step, size or the camera changed) and its layout."""
     from viz.gl import FrameRenderer
 

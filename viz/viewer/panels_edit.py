@@ -12,10 +12,11 @@ from imgui_bundle import imgui
 
 from raycaster.structures import kinds, structure_class
 from lessons.loader import builtin_lessons
-from viz.viewer import compare
-from viz.viewer.state import AppState, from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle, \
+from viz.viewer.actions import compare
+from viz.viewer.state import AppState
+from viz.viewer.actions.mesh import load_mesh_into, open_dialog
+from viz.viewer.actions.query import from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle, \
     structure_stats
-from viz.viewer.mesh_dialog import gui_open_mesh
 
 #: Parameters whose ``None`` default means "chosen by the build" (shown as 0 = auto).
 AUTO_INTS = ("resolution", "max_depth")
@@ -133,6 +134,24 @@ def gui_ray(state: AppState) -> None:
         if changed_o or changed_d:
             set_ray(state, new_origin, new_direction)
     if state.lesson is not None and imgui.button("Reset to the lesson's ray"):
-        from viz.viewer.state import select_query
+        from viz.viewer.actions.query import select_query
 
         select_query(state, state.query)
+
+
+def gui_open_mesh(state: AppState) -> None:
+    """The Build window's "Open mesh..." button, and the path field with its Load button."""
+    from imgui_bundle import imgui
+
+    dialog = state.mesh_dialog
+    if imgui.button("Open mesh..."):
+        open_dialog(state)
+    imgui.set_item_tooltip("OBJ, PLY, STL, GLB or OFF, into a BVH")
+    imgui.same_line()
+    style = imgui.get_style()
+    imgui.set_next_item_width(-(imgui.calc_text_size("Load").x + 2 * style.frame_padding.x + style.item_spacing.x))
+    entered, dialog.path = imgui.input_text_with_hint("##mesh path", "or type a mesh's path", dialog.path,
+                                                      imgui.InputTextFlags_.enter_returns_true)
+    imgui.same_line()
+    if imgui.button("Load") or entered:
+        load_mesh_into(state, dialog.path)

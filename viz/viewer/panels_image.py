@@ -15,6 +15,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from viz.viewer import heatmap_view as hv
+from viz.viewer.actions import image
 from viz.viewer.state import AppState
 
 #: Where the window opens the first time (right of the canvas) and its size.
@@ -26,8 +27,8 @@ BAR_STEPS = 48
 def gui_image(state: AppState) -> None:
     """The Image window, while ``state.image.on`` (the Image button of the Build window)."""
     view = state.image
-    hv.poll(state)
-    hv.forget_if_stale(state)
+    image.poll(state)
+    image.forget_if_stale(state)
     if not view.on:
         return
     imgui.set_next_window_pos(imgui.ImVec2(*FIRST_POS), imgui.Cond_.first_use_ever)
@@ -63,7 +64,7 @@ def _controls(state: AppState) -> None:
     busy = view.job is not None
     imgui.begin_disabled(busy)
     if imgui.button("Render"):
-        hv.start_render(state)
+        image.start_render(state)
     imgui.end_disabled()
     imgui.same_line()
     how = "batch" if hasattr(state.structure, "intersect_many") else "reference loop, one ray at a time"
@@ -73,7 +74,7 @@ def _controls(state: AppState) -> None:
     elif view.result is not None:
         width, height = view.rendered_size
         imgui.text(f"{width}x{height}, {view.structure.kind if view.structure else '?'}, {view.seconds:.2f} s")
-        if hv.out_of_date(state):
+        if image.out_of_date(state):
             imgui.text_disabled("(out of date: the structure or camera changed; press Render)")
     else:
         imgui.text_disabled(f"renders {state.kind} from the current camera ({how})")
@@ -118,7 +119,7 @@ def _picture(state: AppState, texture: Any, size: imgui.ImVec2, scale: float) ->
         imgui.set_tooltip(f"pixel ({i}, {j}): {what}; {int(result.counters[state.image.metric][j, i])} "
                           f"{dict(hv.METRICS)[state.image.metric]}")
         if imgui.is_item_clicked(imgui.MouseButton_.left):
-            hv.cast_pixel(state, i, j)
+            image.cast_pixel(state, i, j)
     return [float(top_left.x), float(top_left.y)]
 
 

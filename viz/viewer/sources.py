@@ -14,7 +14,8 @@ import numpy as np
 from lessons.loader import builtin_lessons, find_lesson
 from raycaster import meshes
 from raycaster.structures import build
-from viz.viewer.state import AppState, fallback_ray, from_lesson, naive_counters
+from viz.viewer.state import AppState
+from viz.viewer.actions.query import fallback_ray, from_lesson, naive_counters
 from viz.drawlist.items import default_camera
 from viz.viewer.timeline import Player
 

@@ -1,29 +1,21 @@
-"""The viewer's state: one dataclass, and the few operations that change it.
+"""The viewer's state: plain data, no imgui and no GL.
 
-No imgui and no GL here: the panels (:mod:`viz.viewer.panels`) and the key handler
-(:mod:`viz.viewer.app`) call these functions, and so can a test.  Every operation
-that changes the model re-traces the query and puts the timeline back on its
-first step; a user error (a zero direction, a bad parameter, a mesh that does
-not load) becomes the status line and leaves the rest as it was.
+The operations that change it are in :mod:`viz.viewer.actions`; this module
+imports none of them (nor anything else of the viewer but its parts' data).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from lessons.loader import Lesson
-from lessons.runner import LessonRun, run_lesson
-from raycaster.events import Counters, CountingRecorder, EventKind
-from raycaster.geometry import Ray
+from raycaster.events import Counters, EventKind
 from raycaster.scene import Scene
-from raycaster.structures import Structure, build, structure_class
+from raycaster.structures import Structure
 from raycaster.trace import Trace
-from viz.viewer.compare import Compare, query_trace
-from viz.drawlist.items import node_views, DrawList, default_camera, draw_list
+from viz.viewer.compare import Compare
+from viz.drawlist.items import DrawList, draw_list
 from viz.export.frames import caption_for
 from viz.viewer.heatmap_view import ImageView
 from viz.viewer.mesh_dialog import MeshDialog
@@ -136,168 +128,3 @@ class AppState:
         if self.lesson is None:
             return ""
         return caption_for(self.lesson, self.query, self.player.position[0])
-
-
-def from_lesson(lesson: Lesson, query: int = 1, run: LessonRun | None = None) -> AppState:
-    """The viewer on ``lesson``, at the first step of query ``query`` (1-based)."""
-    run = run or run_lesson(lesson)
-    camera = lesson.spec.camera.model_dump() if lesson.spec.camera else None
-    first = run.queries[0].trace if run.queries else run.structure.trace(fallback_ray(run.scene))
-    state = AppState(run.scene, run.structure, first, Player(first), title=lesson.spec.title,
-                     lesson=lesson, camera=camera)
-    if run.queries:
-        select_query(state, query)
-    else:
-        _set_query_from_trace(state)
-    return state
-
-
-def replace_with(state: AppState, other: AppState) -> None:
-    """Show ``other`` (another lesson or mesh) in ``state``'s window, keeping the window's own fields."""
-    keep = {"canvas", "blank", "show_help", "fullscreen", "compare", "image", "mesh_dialog"}
-    for f in fields(AppState):
-        if f.name not in keep:
-            setattr(state, f.name, getattr(other, f.name))
-    state.version += 1
-
-
-def fallback_ray(scene: Scene) -> Ray:
-    """A ray from the default camera's eye to the middle of the scene."""
-    if scene.dim == 2:
-        box = scene.bounds
-        return Ray(box.lo - 0.1 * box.extent, box.extent + 1e-9)
-    camera = default_camera(scene.bounds)
-    eye, target = np.array(camera["eye"]), np.array(camera["target"])
-    return Ray(eye, target - eye)
-
-
-def select_query(state: AppState, number: int) -> None:
-    """Show the lesson's query ``number`` (1-based), as recorded by the lesson, at its first step."""
-    assert state.lesson is not None
-    spec = state.lesson.spec.queries[number - 1]
-    state.query = number
-    state.build_query = bool(spec.build)
-    state.point = list(spec.point) if spec.point is not None else None
-    state.ray = (list(spec.ray.origin), list(spec.ray.direction)) if spec.ray is not None else None
-    retrace(state)
-
-
-def _set_query_from_trace(state: AppState) -> None:
-    ray = state.trace.ray
-    state.ray = (list(map(float, ray.origin)), list(map(float, ray.direction))) if ray is not None else None
-    state.naive = naive_counters(state)
-
-
-def retrace(state: AppState) -> bool:
-    """Trace the current query again with the current structure; the timeline restarts.
-
-    Returns False (and sets the status line, changing nothing) on a bad query.
-    """
-    try:
-        trace = query_trace(state.structure, state.ray, state.point, state.build_query)
-    except ValueError as error:
-        state.status = f"rayviz: {error}"
-        return False
-    key_only = state.player.key_only
-    state.trace = trace
-    state.player = Player(trace, key_only=key_only)
-    state.naive = naive_counters(state)
-    state.version += 1
-    return True
-
-
-def structure_stats(structure: Structure) -> dict[str, Any]:
-    """``structure.stats()``, computed once per structure (it does not change once built; a big tree's is slow)."""
-    cached = getattr(structure, "_viewer_stats", None)
-    if cached is None:
-        cached = structure.stats()
-        structure._viewer_stats = cached  # type: ignore[attr-defined]
-    return cached
-
-
-def naive_counters(state: AppState) -> Counters | None:
-    """The naive loop's counters for the current ray (``None`` for build and point queries)."""
-    if state.ray is None or state.build_query or state.point is not None:
-        return None
-    if state._naive_structure is None or state._naive_structure.scene is not state.scene:
-        state._naive_structure = build("naive", state.scene)
-    recorder = CountingRecorder()
-    try:
-        state._naive_structure.intersect(Ray(state.ray[0], state.ray[1]), recorder)
-    except ValueError:
-        return None
-    return recorder.counters
-
-
-def build_params(state: AppState, kind: str) -> dict[str, Any]:
-    """The parameters ``kind`` is built with here: the lesson's own for its kind, else the defaults."""
-    params = dict(structure_class(kind).defaults)
-    if state.lesson is not None and state.lesson.spec.structure.kind == kind:
-        params.update(state.lesson.spec.structure.params)
-    return params
-
-
-def rebuild(state: AppState, kind: str, params: dict[str, Any] | None = None) -> bool:
-    """Build ``kind`` over the scene with ``params`` (default: :func:`build_params`) and re-trace.
-
-    Returns False (status line set, nothing changed) when the build is refused.
-    """
-    params = build_params(state, kind) if params is None else dict(params)
-    try:
-        structure = build(kind, state.scene, **params)
-    except (ValueError, TypeError, KeyError) as error:
-        state.status = f"rayviz: {error}"
-        return False
-    old = state.structure
-    state.structure = structure
-    if not retrace(state):
-        state.structure = old
-        return False
-    state.selected = None
-    state.status = f"rebuilt: {kind} " + ", ".join(f"{k}={v}" for k, v in params.items()
-                                                   if k not in ("planes", "groups"))
-    return True
-
-
-def set_ray(state: AppState, origin: list[float], direction: list[float]) -> bool:
-    """Cast a new ray (2D or 3D) and re-trace; False with a status line when it is not a valid ray."""
-    if state.ray is None:
-        state.status = "rayviz: this query has no ray to change"
-        return False
-    if not all(math.isfinite(float(v)) for v in (*origin, *direction)) or not any(float(v) for v in direction):
-        state.status = "rayviz: a ray needs a finite origin and a non-zero direction"
-        return False
-    old = state.ray
-    state.ray = ([float(v) for v in origin], [float(v) for v in direction])
-    if not retrace(state):
-        state.ray = old
-        return False
-    state.status = ""
-    return True
-
-
-def ray_angle(state: AppState) -> float:
-    """The 2D ray's direction as an angle in degrees (0 = +x, counter-clockwise)."""
-    assert state.ray is not None
-    dx, dy = state.ray[1][0], state.ray[1][1]
-    return math.degrees(math.atan2(dy, dx))
-
-
-def set_ray_angle(state: AppState, degrees: float) -> bool:
-    """Turn the 2D ray to ``degrees`` (keeping its origin)."""
-    assert state.ray is not None
-    a = math.radians(degrees)
-    return set_ray(state, state.ray[0], [math.cos(a), math.sin(a)])
-
-
-def node_at(state: AppState, point: tuple[float, float]) -> int | None:
-    """The deepest node whose box holds the 2D world ``point`` (``None`` if none)."""
-    best: tuple[int, int] | None = None
-    for node in state.structure.nodes():
-        box = node.bounds
-        if box is None or box.is_empty or node.depth > state.max_depth:
-            continue
-        if all(box.lo[i] <= point[i] <= box.hi[i] for i in range(2)):
-            if best is None or node.depth > best[0]:
-                best = (node.depth, node.id)
-    return None if best is None else best[1]

@@ -11,7 +11,8 @@ the camera the scene opened with is kept in ``state.home_camera``:
 from __future__ import annotations
 
 from viz.viewer import orbit
-from viz.viewer.state import AppState, set_ray
+from viz.viewer.state import AppState
+from viz.viewer.actions.query import set_ray
 
 
 def view_camera(state: AppState) -> dict:
