@@ -149,20 +149,20 @@ def stepping(ctx: Any, state: Any) -> dict[str, float]:
     from viz.viewer.canvas import Canvas
 
     canvas = Canvas(ctx)
-    state.canvas, first = canvas, state.player.step
-    last = state.player.position[1]
+    state.window.canvas, first = canvas, state.query.player.step
+    last = state.query.player.position[1]
     canvas.update(state, CANVAS)   # the first frame builds the caches
     times, draw_lists = [], []
     for k in range(1, min(last, 40)):
-        state.player.seek(k)
+        state.query.player.seek(k)
         t = time.perf_counter()
         canvas.drawlist(state)          # the step's draw list (the canvas keeps it for the frame)
         middle = time.perf_counter()
         canvas.update(state, CANVAS)    # and its still frame
         times.append(time.perf_counter() - t)
         draw_lists.append(middle - t)
-    state.player.seek(first)
-    state.canvas = None
+    state.query.player.seek(first)
+    state.window.canvas = None
     canvas.close()
     mean = float(np.mean(times))
     return {"frames": len(times), "fps": 1.0 / mean, "ms_mean": 1000 * mean, "ms_median": 1000 * float(np.median(times)),
@@ -196,15 +196,15 @@ def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, f
 
     def on_frame(state: Any) -> None:
         nonlocal canvas
-        if state.canvas is not None and canvas is None:   # time the canvas's part of each frame
-            canvas = state.canvas
+        if state.window.canvas is not None and canvas is None:   # time the canvas's part of each frame
+            canvas = state.window.canvas
             if full_mesh:
                 canvas.live.budget = None
             canvas.update, canvas.draw_into_window = timed(canvas.update), timed(canvas.draw_into_window)
         if canvas is not None:
             seen["mode"], seen["into window"] = canvas.mode, canvas.window_frames > 0
-            seen["triangles drawn"] = canvas.live.simplified or len(state.scene)
-        state.camera = orbit(state.camera, 1.0, 0.0)
+            seen["triangles drawn"] = canvas.live.simplified or len(state.query.scene)
+        state.view.camera = orbit(state.view.camera, 1.0, 0.0)
         ticks.append(time.perf_counter())
         if len(ticks) > 5 and ticks[-1] - ticks[5] > seconds:
             hello_imgui.get_runner_params().app_shall_exit = True
@@ -274,16 +274,16 @@ def main() -> None:
         except ValueError as error:
             raise SystemExit(f"viewer_fps: {error}") from None
         setup = time.perf_counter() - start
-        if state.scene.dim != 3:
+        if state.query.scene.dim != 3:
             raise SystemExit(f"viewer_fps: {args.source} is not a 3D scene")
     else:
         state, setup = open_torus()
-    state.player.seek(state.player.position[1] // 2)   # half way: the boxes the ray has touched so far
-    print(f"{len(state.scene)} triangles, {len(state.structure.nodes())} BVH nodes, set up in {setup:.1f} s",
+    state.query.player.seek(state.query.player.position[1] // 2)   # half way: the boxes the ray has touched so far
+    print(f"{len(state.query.scene)} triangles, {len(state.query.structure.nodes())} BVH nodes, set up in {setup:.1f} s",
           file=sys.stderr)
     results = window(state, args.seconds, args.full_mesh) if args.window else offscreen(state, args.seconds, args.depth)
     if args.json:
-        print(json.dumps({"triangles": len(state.scene), "results": results}, indent=2))
+        print(json.dumps({"triangles": len(state.query.scene), "results": results}, indent=2))
         return
     report(results)
 

@@ -13,7 +13,7 @@ from viz.viewer.actions.query import from_lesson
 def test_export_current_frame_and_never_overwrite(tmp_path: Path) -> None:
     state = from_lesson(find_lesson("bsp-example-3"))
     for _ in range(3):
-        state.player.next()
+        state.query.player.next()
     first = export_frame(state, tmp_path, size=(480, 270))
     second = export_frame(state, tmp_path, size=(480, 270))
     assert first.name == "bsp-example-3-q1-004.png" and second.name == "bsp-example-3-q1-004-2.png"
@@ -31,7 +31,7 @@ def test_export_whole_lesson(tmp_path: Path) -> None:
 def test_depth_filter_applies_to_the_canvas() -> None:
     state = from_lesson(find_lesson("bsp-example-3"))
     every = state.drawlist()
-    state.max_depth = 0
+    state.view.max_depth = 0
     shallow = state.drawlist()
     assert len(shallow.planes) == 1 and len(every.planes) == 4
     assert all(v.depth == 0 for v in shallow.volumes) and len(shallow.volumes) < len(every.volumes)

@@ -30,7 +30,7 @@ def _state(max_depth: int = 64):
     from viz.viewer.actions.query import from_lesson
 
     state = from_lesson(find_lesson(LESSON))
-    state.max_depth = max_depth
+    state.view.max_depth = max_depth
     return state
 
 
@@ -39,11 +39,11 @@ def test_one_instance_per_box_shown_at_the_depth_filter(depth):
     from viz.gl.instanced import box_instances, shown_volumes
 
     state = _state(depth)
-    state.player.seek(8)
+    state.query.player.seek(8)
     dl = state.drawlist()
     shown = shown_volumes(dl)
     instances, batches = box_instances(shown, 1.0)
-    nodes = [n for n in state.structure.nodes() if n.bounds is not None and not n.bounds.is_empty]
+    nodes = [n for n in state.query.structure.nodes() if n.bounds is not None and not n.bounds.is_empty]
     assert len(dl.volumes) == sum(1 for n in nodes if n.depth <= depth)
     assert len(instances) == len(shown) == len(dl.volumes)   # bvh-3d: few enough boxes to show them all
     assert batches == len({v.state for v in shown})
@@ -69,7 +69,7 @@ def test_all_boxes_go_in_one_instanced_draw_call(gl_context):
     from viz.gl.live import LivePainter
 
     state = _state()
-    state.player.seek(10)
+    state.query.player.seek(10)
     live = LivePainter(gl_context)
     calls = live.solid.boxes.draw_calls
     live.render(state.drawlist(), (640, 400))
@@ -83,7 +83,7 @@ def test_live_frame_is_the_exported_frame_without_the_text(gl_context):
     from viz.gl.live import LivePainter
 
     state = _state()
-    state.player.seek(12)
+    state.query.player.seek(12)
     dl = state.drawlist()
     still = np.asarray(FrameRenderer(ctx=gl_context).render(dl, (720, 480))).astype(int)
     live = LivePainter(gl_context, samples=4)
@@ -111,7 +111,7 @@ def test_live_painter_uploads_the_mesh_once_and_colours_per_step(gl_context):
         live.render(dl, (320, 200))
     assert live.uploads == {"mesh": 1, "colors": 1, "boxes": 1}
     assert not np.array_equal(live.read(), first_pixels)
-    state.player.seek(20)
+    state.query.player.seek(20)
     live.render(state.drawlist(), (320, 200))   # a new step: its colours and boxes, not the mesh
     assert live.uploads == {"mesh": 1, "colors": 2, "boxes": 2}
     assert live.texture is first   # the same texture, drawn again
@@ -123,7 +123,7 @@ def test_the_ray_and_markers_reuse_their_buffers_from_frame_to_frame(gl_context)
     from viz.viewer.orbit import orbit
 
     state = _state()
-    state.player.seek(state.player.position[1])   # the end: a hit, its marker and the ray
+    state.query.player.seek(state.query.player.position[1])   # the end: a hit, its marker and the ray
     live = LivePainter(gl_context)
     dl = state.drawlist()
     live.render(dl, (320, 200))
@@ -175,7 +175,7 @@ def test_canvas_goes_live_while_the_camera_moves_and_still_once_it_rests(gl_cont
 
     state = _state()
     canvas = Canvas(gl_context)
-    state.canvas = canvas
+    state.window.canvas = canvas
     monkeypatch.setattr("viz.viewer.canvas.SETTLE_S", 3600.0)   # the camera never rests...
     canvas.update(state, (480, 320))
     assert canvas.mode == "still" and canvas.uv == IMAGE_UV and canvas.renders == 1
@@ -185,14 +185,14 @@ def test_canvas_goes_live_while_the_camera_moves_and_still_once_it_rests(gl_cont
     assert canvas.renders == 1 and canvas.live_frames == 1
     canvas.update(state, (480, 320))   # nothing changed: nothing drawn
     assert canvas.live_frames == 1
-    state.player.seek(3)                # a step while it moves: a live frame of that step
+    state.query.player.seek(3)                # a step while it moves: a live frame of that step
     canvas.update(state, (480, 320))
     assert canvas.live_frames == 2 and canvas.live.uploads["colors"] == 2
     monkeypatch.setattr("viz.viewer.canvas.SETTLE_S", 0.0)      # ...until it has
     canvas.update(state, (480, 320))
     assert canvas.mode == "still" and canvas.renders == 2
     assert canvas.camera3d.rect == canvas.live.render(canvas.drawlist(state), (480, 320))[1].rect
-    state.max_depth = 1                 # the depth filter: a new still frame
+    state.view.max_depth = 1                 # the depth filter: a new still frame
     canvas.update(state, (480, 320))
     assert canvas.renders == 3
     canvas.close()
@@ -203,7 +203,7 @@ def test_a_frame_drawn_into_a_window_framebuffer_is_the_texture_frame_at_its_pla
     from viz.gl.live import LivePainter
 
     state = _state()
-    state.player.seek(12)
+    state.query.player.seek(12)
     dl = state.drawlist()
     live = LivePainter(gl_context)
     _, cam = live.render(dl, (320, 200))
@@ -233,7 +233,7 @@ def test_the_canvas_leaves_a_live_frame_for_the_window_and_draws_it_where_placed
     window.use()
     monkeypatch.setattr(type(gl_context), "screen", property(lambda ctx: window))   # as the window's would be
     canvas = Canvas(gl_context, direct=True)
-    state.canvas = canvas
+    state.window.canvas = canvas
     monkeypatch.setattr("viz.viewer.canvas.SETTLE_S", 3600.0)
     assert canvas.update(state, (320, 240), into_window=True) is not None   # a still frame: a texture
     orbit_view(state, 30.0, 0.0)
@@ -277,7 +277,7 @@ def test_culling_back_faces_changes_no_pixel_and_stops_inside(gl_context):
     from viz.viewer.orbit import dolly
 
     state = _state()
-    state.player.seek(12)
+    state.query.player.seek(12)
     dl = state.drawlist()
     culled, both = LivePainter(gl_context, cull=True), LivePainter(gl_context, cull=False)
     culled.render(dl, (640, 400))

@@ -98,7 +98,7 @@ def test_pan_keeps_the_target_depth_under_the_mouse():
     rect = before.rect
     dl.camera = orbit.pan(dl.camera, 30.0, 20.0, rect[3] - rect[1])
     after = camera_3d(dl, lay)
-    target = np.asarray(state.camera["target"], float)[None]
+    target = np.asarray(state.view.camera["target"], float)[None]
     (p0,), _ = before.project(target)
     (p1,), _ = after.project(target)
     assert np.allclose(p1 - p0, (30.0, 20.0), atol=1e-6)
@@ -155,41 +155,41 @@ def test_pixel_ray_lands_on_the_pixel_it_was_cast_through(size):
 
 def test_moving_the_view_keeps_the_camera_it_opened_with_and_reset_restores_it():
     state = from_lesson(find_lesson("bvh-3d"))
-    lesson_camera = dict(state.camera)
+    lesson_camera = dict(state.view.camera)
     assert reset_view(state) is False   # nothing moved yet
     orbit_view(state, 80.0, 10.0)
     pan_view(state, 5.0, 5.0, 400.0)
     zoom_view(state, 1.0)
-    assert state.camera != lesson_camera and state.home_camera == lesson_camera
+    assert state.view.camera != lesson_camera and state.view.home_camera == lesson_camera
     assert reset_view(state) is True
-    assert all(np.allclose(state.camera[k], lesson_camera[k]) for k in ("eye", "target", "up", "fov"))
+    assert all(np.allclose(state.view.camera[k], lesson_camera[k]) for k in ("eye", "target", "up", "fov"))
 
 
 def test_a_scene_without_a_camera_gets_the_one_it_is_drawn_with():
     state = from_lesson(find_lesson("bvh-3d"))
-    state.camera = None
+    state.view.camera = None
     drawn = state.drawlist().camera
-    assert view_camera(state) == drawn and state.camera == drawn
+    assert view_camera(state) == drawn and state.view.camera == drawn
 
 
 def test_cast_through_pixel_retraces_from_the_first_step():
     state = from_lesson(find_lesson("bvh-3d"))
-    state.player.seek(5)
-    before = state.trace
+    state.query.player.seek(5)
+    before = state.query.trace
     rect = (0, 0, 640, 400)
     assert cast_through_pixel(state, (320.5, 200.5), rect)
-    assert state.trace is not before and state.player.step == 0
-    assert state.trace.hit is not None and "hits" in state.status
-    expected = construct_ray_through_pixel(Camera(state.camera["eye"], state.camera["target"],
-                                                  state.camera["up"], state.camera["fov"]), 320, 200, 640, 400)
-    assert np.allclose(state.ray[1], expected.direction) and np.allclose(state.ray[0], expected.origin)
+    assert state.query.trace is not before and state.query.player.step == 0
+    assert state.query.trace.hit is not None and "hits" in state.view.status
+    expected = construct_ray_through_pixel(Camera(state.view.camera["eye"], state.view.camera["target"],
+                                                  state.view.camera["up"], state.view.camera["fov"]), 320, 200, 640, 400)
+    assert np.allclose(state.query.ray[1], expected.direction) and np.allclose(state.query.ray[0], expected.origin)
 
 
 def test_cast_outside_the_view_or_without_a_ray_says_so():
     state = from_lesson(find_lesson("bvh-3d"))
-    before = state.trace
+    before = state.query.trace
     assert not cast_through_pixel(state, (-3.0, 10.0), (0, 0, 64, 64))
-    assert state.trace is before and "outside the 3D view" in state.status
-    state.ray = None
+    assert state.query.trace is before and "outside the 3D view" in state.view.status
+    state.query.ray = None
     assert not cast_through_pixel(state, (10.0, 10.0), (0, 0, 64, 64))
-    assert state.trace is before and "no ray" in state.status
+    assert state.query.trace is before and "no ray" in state.view.status

@@ -106,10 +106,10 @@ def torus_state(tmp_path_factory):
     meshes.torus(RADIUS, 80).export(path)
     state = from_mesh(path)
     set_ray(state, [1.0, -3.0, 0.05], [0.0, 1.0, 0.0])   # into the tube, not through the hole
-    trace = state.trace
+    trace = state.query.trace
     tested = [e for e in trace.events if e.kind is EventKind.PRIM_TEST]
     assert tested, "the torus's default ray should test triangles"
-    state.player.last()
+    state.query.player.last()
     return state
 
 
@@ -148,10 +148,10 @@ def test_the_simplified_mesh_is_recoloured_by_the_states_of_the_triangles_it_sta
     written = np.frombuffer(mesh.colors.read(), np.float32).reshape(-1, 3, 3)
     expected = triangle_colors(dl)[mesh.proxy.source]
     assert np.array_equal(written[:, 0], expected) and np.array_equal(written[:, 2], expected)
-    torus_state.player.first()   # another step: new colours, the same simplified mesh
+    torus_state.query.player.first()   # another step: new colours, the same simplified mesh
     live.render(torus_state.drawlist(), (320, 240))
     assert live.uploads["mesh"] == 1 and live.uploads["colors"] == 2
-    torus_state.player.last()
+    torus_state.query.player.last()
     live.close()
 
 

@@ -186,7 +186,7 @@ def test_a_mesh_that_fails_to_load_is_reported(tmp_path):
     bad = tmp_path / "broken.obj"
     bad.write_text("this is not a mesh\n")
     state = open_source(str(bad))
-    assert "broken.obj" in state.status and state.lesson is not None   # the first lesson, still running
+    assert "broken.obj" in state.view.status and state.query.lesson is not None   # the first lesson, still running
 
 
 def test_a_mesh_loads_into_a_bvh_with_a_camera_ray(tmp_path):
@@ -197,8 +197,8 @@ def test_a_mesh_loads_into_a_bvh_with_a_camera_ray(tmp_path):
     path = tmp_path / "ball.ply"
     trimesh.creation.icosphere(subdivisions=1).export(path)
     state = open_source(str(path))
-    assert state.kind == "bvh" and state.scene.dim == 3 and state.trace.hit is not None
-    assert state.naive is not None and state.naive.primitive_tests == len(state.scene)
+    assert state.kind == "bvh" and state.query.scene.dim == 3 and state.query.trace.hit is not None
+    assert state.query.naive is not None and state.query.naive.primitive_tests == len(state.query.scene)
 
 
 # --- the driver (runs in the child, in the window) ---------------------------------------------
@@ -215,20 +215,20 @@ def drive(out: Path) -> None:
     results: dict = {}
 
     def seen() -> dict:
-        return {"position": list(state.player.position), "narration": state.shown.get("narration"),
-                "hit": state.trace.hit.label if state.trace.hit is not None else None}
+        return {"position": list(state.query.player.position), "narration": state.window.shown.get("narration"),
+                "hit": state.query.trace.hit.label if state.query.trace.hit is not None else None}
 
     def press(ctx, key, frames: int = 2) -> None:
         ctx.key_press(key)
         ctx.yield_(frames)
 
     def counters() -> dict:
-        return {k: list(v) for k, v in state.shown["counters"].items()}
+        return {k: list(v) for k, v in state.window.shown["counters"].items()}
 
     def test(ctx) -> None:
         ctx.yield_(3)
-        results["start"] = {**seen(), "stops": state.player.position[1],
-                            "key_narration": state.trace.key_narration}
+        results["start"] = {**seen(), "stops": state.query.player.position[1],
+                            "key_narration": state.query.trace.key_narration}
         for k in range(STEPS):   # half clicks on the button, half the Right key
             if k % 2 == 0:
                 ctx.item_click("//Timeline/Next >")
@@ -247,30 +247,30 @@ def drive(out: Path) -> None:
 
         keys: dict = {}
         press(ctx, imgui.Key.space)
-        playing = state.player.playing
+        playing = state.query.player.playing
         press(ctx, imgui.Key.space)
-        keys["space"] = [playing, state.player.playing]
-        state.player.first()
+        keys["space"] = [playing, state.query.player.playing]
+        state.query.player.first()
         press(ctx, imgui.Key.page_down)
-        down = state.player.position[0]
+        down = state.query.player.position[0]
         press(ctx, imgui.Key.page_up)
-        keys["page_down_up"] = [down, state.player.position[0]]
+        keys["page_down_up"] = [down, state.query.player.position[0]]
         press(ctx, imgui.Key.b)
-        blank = state.blank
+        blank = state.window.blank
         testing.capture(ctx, str(out / "blank.png"))
         keys["blank_mean"] = float(np.asarray(Image.open(out / "blank.png").convert("L"), dtype=float).mean())
         press(ctx, imgui.Key.b)
-        keys["blank"] = [blank, state.blank]
+        keys["blank"] = [blank, state.window.blank]
         press(ctx, imgui.Key.h, 3)
-        shown = state.show_help
-        keys["help_window"] = bool(ctx.item_exists("//Keys/keys")) or "help" in state.shown
+        shown = state.window.show_help
+        keys["help_window"] = bool(ctx.item_exists("//Keys/keys")) or "help" in state.window.shown
         testing.capture(ctx, str(out / "help.png"))
         press(ctx, imgui.Key.h)
-        keys["help"] = [shown, state.show_help]
+        keys["help"] = [shown, state.window.show_help]
         press(ctx, imgui.Key.f, 4)
-        full = state.fullscreen
+        full = state.window.fullscreen
         press(ctx, imgui.Key.f, 4)
-        keys["fullscreen"] = [full, state.fullscreen]
+        keys["fullscreen"] = [full, state.window.fullscreen]
         results["keys"] = keys
 
         build: dict = {"kinds": [], "counters": [], "leaf_size": [], "positions": []}
@@ -279,7 +279,7 @@ def drive(out: Path) -> None:
             ctx.yield_(2)
             build["kinds"].append(state.kind)
             build["counters"].append(counters())
-            build["positions"].append(state.player.position[0])
+            build["positions"].append(state.query.player.position[0])
 
         press(ctx, imgui.Key.right_arrow)
         note()
@@ -287,37 +287,37 @@ def drive(out: Path) -> None:
         ctx.combo_click("structure/bvh")   # a combo's ref is relative: "combo/item"
         ctx.set_ref("")
         note()
-        build["leaf_size"].append(state.structure.params["leaf_size"])
+        build["leaf_size"].append(state.query.structure.params["leaf_size"])
         ctx.item_input_value("//Build/leaf_size", 3)
         note()
-        build["leaf_size"].append(state.structure.params["leaf_size"])
+        build["leaf_size"].append(state.query.structure.params["leaf_size"])
         results["build"] = build
 
         ray: dict = {}
-        before = state.trace
+        before = state.query.trace
         press(ctx, imgui.Key.right_arrow)
         ctx.item_input_value("//Ray/direction", 10.0)
         ctx.yield_(2)
-        ray.update(angle=float(np.degrees(np.arctan2(state.ray[1][1], state.ray[1][0]))),
-                   angle_trace_changed=state.trace is not before, angle_position=state.player.position[0])
-        before, origin = state.trace, list(state.ray[0])
+        ray.update(angle=float(np.degrees(np.arctan2(state.query.ray[1][1], state.query.ray[1][0]))),
+                   angle_trace_changed=state.query.trace is not before, angle_position=state.query.player.position[0])
+        before, origin = state.query.trace, list(state.query.ray[0])
         press(ctx, imgui.Key.right_arrow)
-        x, y, _, _ = state.shown["canvas"]
-        px, py = state.canvas.to_pixel(tuple(origin))
+        x, y, _, _ = state.window.shown["canvas"]
+        px, py = state.window.canvas.to_pixel(tuple(origin))
         ctx.mouse_move_to_pos(imgui.ImVec2(x + px, y + py))
         ctx.mouse_down(0)
         ctx.mouse_move_to_pos(imgui.ImVec2(x + px, y + py + 60))
         ctx.mouse_up(0)
         ctx.yield_(2)
-        ray.update(drag_origin_moved=list(state.ray[0]) != origin, drag_trace_changed=state.trace is not before,
-                   drag_position=state.player.position[0])
+        ray.update(drag_origin_moved=list(state.query.ray[0]) != origin, drag_trace_changed=state.query.trace is not before,
+                   drag_position=state.query.player.position[0])
         results["ray"] = ray
 
         ctx.item_click("//Structure/**/###node0")
         ctx.yield_(3)
-        image = np.asarray(state.canvas.image.convert("RGB"), dtype=int)
+        image = np.asarray(state.window.canvas.image.convert("RGB"), dtype=int)
         magenta = (np.abs(image - np.array([255, 0, 200])).sum(axis=2) < 30).sum()
-        results["pick"] = {"selected": state.selected, "highlight_pixels": int(magenta)}
+        results["pick"] = {"selected": state.view.selected, "highlight_pixels": int(magenta)}
         testing.capture(ctx, str(out / "final.png"))
 
     testing.run(test_function=test, runner_params=runner_params(state))

@@ -142,19 +142,19 @@ def drive(out: Path) -> None:
     results: dict = {}
 
     def camera() -> dict:
-        return {k: (list(map(float, v)) if k != "fov" else float(v)) for k, v in state.camera.items()}
+        return {k: (list(map(float, v)) if k != "fov" else float(v)) for k, v in state.view.camera.items()}
 
     def settle(ctx) -> None:   # until the exporter's frame is back (the camera rested SETTLE_S)
         for _ in range(3000):
             ctx.yield_()
-            if state.canvas.mode == "still":
+            if state.window.canvas.mode == "still":
                 break
         ctx.yield_(2)
 
     def test(ctx) -> None:
         ctx.yield_(3)
-        canvas = state.canvas
-        x, y, w, h = state.shown["canvas"]
+        canvas = state.window.canvas
+        x, y, w, h = state.window.shown["canvas"]
         x0, y0, x1, y1 = canvas.camera3d.rect
         middle = imgui.ImVec2(x + (x0 + x1) / 2 + 0.5, y + (y0 + y1) / 2 + 0.5)
         results["start"] = {"camera": camera(), "canvas": [x, y, w, h], "rect": list(canvas.camera3d.rect)}
@@ -164,14 +164,14 @@ def drive(out: Path) -> None:
         ctx.mouse_down(0)
         ctx.mouse_move_to_pos(imgui.ImVec2(middle.x + DRAG[0], middle.y + DRAG[1]))
         ctx.yield_(2)
-        during = {"mode_during": canvas.mode, "dragging_during": state.dragging}
+        during = {"mode_during": canvas.mode, "dragging_during": state.view.dragging}
         testing.capture(ctx, str(out / "orbit_live.png"))
         ctx.mouse_up(0)
         settle(ctx)
         results["orbit"] = {**during, "camera": camera(), "mode_after": canvas.mode, "renders_before": renders,
                             "renders_after": canvas.renders, "live_frames": canvas.live_frames,
                             "window_frames": canvas.window_frames, "direct": canvas.direct,
-                            "mesh_uploads": canvas.live.uploads["mesh"], "dragging_after": state.dragging}
+                            "mesh_uploads": canvas.live.uploads["mesh"], "dragging_after": state.view.dragging}
         testing.capture(ctx, str(out / "orbit_still.png"))
 
         before = camera()
@@ -192,9 +192,9 @@ def drive(out: Path) -> None:
         settle(ctx)
         results["reset"] = {"camera": camera()}
 
-        state.player.seek(6)
+        state.query.player.seek(6)
         ctx.yield_(2)
-        trace = state.trace
+        trace = state.query.trace
         ctx.mouse_move_to_pos(middle)
         ctx.mouse_click(0)
         ctx.yield_(3)
@@ -202,17 +202,17 @@ def drive(out: Path) -> None:
         local = (middle.x - x, middle.y - y)
         dl = state.drawlist()
         cam = camera_3d(dl, layout(dl, int(w), int(h)))
-        hit = state.trace.hit
+        hit = state.query.trace.hit
         hit_pixel = None
         if hit is not None:
-            point = np.asarray(state.ray[0]) + hit.t * np.asarray(state.ray[1])
+            point = np.asarray(state.query.ray[0]) + hit.t * np.asarray(state.query.ray[1])
             hit_pixel = [float(v) for v in cam.project(point[None])[0][0]]
-        results["click"] = {"trace_changed": state.trace is not trace, "step": state.player.step,
-                            "position": list(state.player.position), "camera": camera(),
+        results["click"] = {"trace_changed": state.query.trace is not trace, "step": state.query.player.step,
+                            "position": list(state.query.player.position), "camera": camera(),
                             "rect": list(canvas.camera3d.rect), "local": list(local),
-                            "ray": [list(map(float, v)) for v in state.ray],
+                            "ray": [list(map(float, v)) for v in state.query.ray],
                             "hit": hit.label if hit is not None else None, "hit_pixel": hit_pixel,
-                            "ring": state.shown.get("cast_hit"), "status": state.status}
+                            "ring": state.window.shown.get("cast_hit"), "status": state.view.status}
         testing.capture(ctx, str(out / "click.png"))
 
         ctx.mouse_move_to_pos(middle)   # orbit: the ray cast from the old eye now shows, and its hit
@@ -223,7 +223,7 @@ def drive(out: Path) -> None:
         dl = state.drawlist()
         cam = camera_3d(dl, layout(dl, int(w), int(h)))
         hit_pixel = [float(v) for v in cam.project(point[None])[0][0]] if hit is not None else None
-        results["click_orbit"] = {"ring": state.shown.get("cast_hit"), "hit_pixel": hit_pixel}
+        results["click_orbit"] = {"ring": state.window.shown.get("cast_hit"), "hit_pixel": hit_pixel}
         testing.capture(ctx, str(out / "click_orbit.png"))
 
     testing.run(test_function=test, runner_params=runner_params(state))

@@ -220,14 +220,14 @@ def test_load_mesh_into_reports_in_one_line_and_keeps_the_scene(tmp_path):
     from viz.viewer.actions.mesh import load_mesh_into
 
     state = from_lesson(find_lesson(LESSON))
-    scene = state.scene
+    scene = state.query.scene
     (tmp_path / "empty.obj").write_text("# no faces\nv 0 0 0\n")
     for path, name in ((tmp_path / "empty.obj", "empty.obj"), (tmp_path, tmp_path.name), ("  ", "path")):
         assert not load_mesh_into(state, path)
-        assert state.scene is scene and name in state.status and "\n" not in state.status
+        assert state.query.scene is scene and name in state.view.status and "\n" not in state.view.status
     (tmp_path / "cube.obj").write_text(CUBE_OBJ)
     assert load_mesh_into(state, f" {tmp_path / 'cube.obj'} ")   # stray spaces from a paste
-    assert len(state.scene) == 12 and state.lesson is None and state.trace.hit is not None
+    assert len(state.query.scene) == 12 and state.query.lesson is None and state.query.trace.hit is not None
 
 
 def test_a_pixel_ray_replaces_a_build_query():
@@ -238,18 +238,18 @@ def test_a_pixel_ray_replaces_a_build_query():
     from viz.viewer.actions.query import from_lesson, select_query
 
     state = from_lesson(find_lesson("bvh-3d"))
-    view = state.image
+    view = state.window.image
     assert image_actions.start_render(state) and view.job.wait(120) and image_actions.poll(state)
     assert view.result.image.shape == (120, 160, 3) and not image_actions.out_of_date(state)
-    state.build_query, state.ray = True, None       # as if the build were shown
+    state.query.build_query, state.query.ray = True, None       # as if the build were shown
     j, i = np.argwhere(view.result.primitive >= 0)[0]
     assert image_actions.cast_pixel(state, int(i), int(j))
-    assert not state.build_query and state.trace.hit.primitive == view.result.primitive[j, i]
-    naive = build("naive", state.scene).intersect(hv.pixel_ray(view, int(i), int(j)))
+    assert not state.query.build_query and state.query.trace.hit.primitive == view.result.primitive[j, i]
+    naive = build("naive", state.query.scene).intersect(hv.pixel_ray(view, int(i), int(j)))
     assert naive.primitive == view.result.primitive[j, i]
-    assert not image_actions.cast_pixel(state, 160, 0) and "outside" in state.status
+    assert not image_actions.cast_pixel(state, 160, 0) and "outside" in state.view.status
     select_query(state, 1)
-    assert image_actions.out_of_date(state) is False and state.structure is view.structure
+    assert image_actions.out_of_date(state) is False and state.query.structure is view.structure
 
 
 def test_the_image_needs_a_3d_scene():
@@ -258,7 +258,7 @@ def test_the_image_needs_a_3d_scene():
     from viz.viewer.actions.query import from_lesson
 
     state = from_lesson(find_lesson(LESSON))
-    assert not image_actions.start_render(state) and "3D" in state.status and state.image.job is None
+    assert not image_actions.start_render(state) and "3D" in state.view.status and state.window.image.job is None
 
 
 def test_heat_colours_run_from_dark_to_bright():
@@ -292,23 +292,23 @@ def drive(out: Path) -> None:
         ctx.yield_(frames)
 
     def panes() -> list:
-        return [dict(p) for p in state.shown.get("compare", [])]
+        return [dict(p) for p in state.window.shown.get("compare", [])]
 
     def ray() -> list:
-        return [list(state.ray[0]), list(state.ray[1])]
+        return [list(state.query.ray[0]), list(state.query.ray[1])]
 
     def test(ctx) -> None:
         watchdog = imgui.test_engine.get_io(ctx.engine)   # a loaded machine (two test workers) is slow:
         watchdog.config_watchdog_warning, watchdog.config_watchdog_kill_test = 240.0, 280.0   # not 30 s, 60 s
         ctx.yield_(3)
         press(ctx, imgui.Key.c, 3)
-        results["start"] = {"on": state.compare.on, "shown": panes(), "ray": ray()}
+        results["start"] = {"on": state.window.compare.on, "shown": panes(), "ray": ray()}
         ctx.item_click("//Compare/octree##compare")
         ctx.yield_(2)
-        results["picked"] = [p.kind for p in state.compare.panes]
+        results["picked"] = [p.kind for p in state.window.compare.panes]
         ctx.item_click("//Compare/octree##compare")
         ctx.yield_(2)
-        results["unpicked"] = [p.kind for p in state.compare.panes]
+        results["unpicked"] = [p.kind for p in state.window.compare.panes]
         for k in range(PRESSES):   # the Right key, and the window's own button
             if k % 3 == 2:
                 ctx.item_click("//Compare/Next >")
@@ -328,64 +328,64 @@ def drive(out: Path) -> None:
         press(ctx, imgui.Key.right_arrow)
         ctx.item_input_value("//Ray/direction", 20.0)
         ctx.yield_(3)
-        results["ray_panel"] = {"ray": ray(), "shown": panes(), "main_position": state.player.position[0]}
+        results["ray_panel"] = {"ray": ray(), "shown": panes(), "main_position": state.query.player.position[0]}
         press(ctx, imgui.Key.right_arrow)
-        x, y, _, _ = state.shown["compare"][0]["frame"]
-        lay = state.compare.views["panes"][0]["layout"]
-        px, py = lay.to_pixels(np.array(state.ray[0][:2]))[0]
+        x, y, _, _ = state.window.shown["compare"][0]["frame"]
+        lay = state.window.compare.views["panes"][0]["layout"]
+        px, py = lay.to_pixels(np.array(state.query.ray[0][:2]))[0]
         ctx.mouse_move_to_pos(imgui.ImVec2(x + px, y + py))
         ctx.mouse_down(0)
         ctx.mouse_move_to_pos(imgui.ImVec2(x + px, y + py - 40))
         ctx.mouse_up(0)
         ctx.yield_(3)
-        results["drag"] = {"ray": ray(), "shown": panes(), "main_position": state.player.position[0]}
+        results["drag"] = {"ray": ray(), "shown": panes(), "main_position": state.query.player.position[0]}
         press(ctx, imgui.Key.c, 2)
-        results["off"] = state.compare.on
+        results["off"] = state.window.compare.on
 
-        mesh: dict = {"before": len(state.scene)}
+        mesh: dict = {"before": len(state.query.scene)}
 
         def load(path: str) -> dict:
-            scene = state.scene
+            scene = state.query.scene
             ctx.item_input_value("//Build/##mesh path", path)
             ctx.item_click("//Build/Load")
             ctx.yield_(3)
-            return {"loaded": state.scene is not scene, "same_scene": state.scene is scene, "size": len(state.scene),
-                    "dim": state.scene.dim, "kind": state.kind, "status": state.status}
+            return {"loaded": state.query.scene is not scene, "same_scene": state.query.scene is scene, "size": len(state.query.scene),
+                    "dim": state.query.scene.dim, "kind": state.kind, "status": state.view.status}
 
         mesh["good"] = load(str(out / "cube.obj"))
         mesh["broken"] = load(str(out / "broken.obj"))
         mesh["missing"] = load(str(out / "missing.obj"))
         ctx.item_click("//Build/Open mesh...")
         ctx.yield_(2)
-        mesh["dialog"] = {"available": dialog_available(), "status": state.status,
-                          "pending": state.mesh_dialog.pending is not None}
-        if state.mesh_dialog.pending is not None:
-            state.mesh_dialog.pending.kill()
-            state.mesh_dialog.pending = None
+        mesh["dialog"] = {"available": dialog_available(), "status": state.view.status,
+                          "pending": state.window.mesh_dialog.pending is not None}
+        if state.window.mesh_dialog.pending is not None:
+            state.window.mesh_dialog.pending.kill()
+            state.window.mesh_dialog.pending = None
         results["mesh"] = mesh
 
         def drag_canvas() -> dict:   # orbit a little, and see what the live frame drew
-            x, y, w, h = state.shown["canvas"]
+            x, y, w, h = state.window.shown["canvas"]
             middle = imgui.ImVec2(x + w / 2, y + h / 2)
             ctx.mouse_move_to_pos(middle)
             ctx.mouse_down(0)
             ctx.mouse_move_to_pos(imgui.ImVec2(middle.x + 60, middle.y + 10))
             ctx.yield_(2)
-            seen = {"mode": state.canvas.mode, "simplified": state.canvas.live.simplified,
-                    "exact": state.canvas.live._mesh.exact if state.canvas.live._mesh is not None else None}
+            seen = {"mode": state.window.canvas.mode, "simplified": state.window.canvas.live.simplified,
+                    "exact": state.window.canvas.live._mesh.exact if state.window.canvas.live._mesh is not None else None}
             ctx.mouse_up(0)
             ctx.yield_(2)
             return seen
 
         big = {"load": load(str(out / "big.ply"))}
-        big["switch_shown"] = state.shown.get("simpler_while_moving")
-        big["software"] = software_renderer(state.canvas.ctx)
-        big["budget"] = state.canvas.live.budget
+        big["switch_shown"] = state.window.shown.get("simpler_while_moving")
+        big["software"] = software_renderer(state.window.canvas.ctx)
+        big["budget"] = state.window.canvas.live.budget
         big["moving"] = drag_canvas()
         testing.capture(ctx, str(out / "big_moving.png"))
         ctx.item_click("//Ray/simpler mesh while moving")
         ctx.yield_(2)
-        big["switched_off"] = {"shown": state.shown.get("simpler_while_moving"), "budget": state.canvas.live.budget,
+        big["switched_off"] = {"shown": state.window.shown.get("simpler_while_moving"), "budget": state.window.canvas.live.budget,
                                "moving": drag_canvas()}
         results["big"] = big
 
@@ -398,26 +398,26 @@ def drive(out: Path) -> None:
         ctx.item_click("//Image/Render")
         for _ in range(600):
             ctx.yield_(1)
-            if state.image.result is not None and state.image.job is None:
+            if state.window.image.result is not None and state.window.image.job is None:
                 break
         ctx.yield_(3)
-        places = state.shown["image"]
-        results["image"] = {**places, "status": state.shown.get("image_status")}
+        places = state.window.shown["image"]
+        results["image"] = {**places, "status": state.window.shown.get("image_status")}
         testing.capture(ctx, str(out / "image.png"))
-        view = state.image
+        view = state.window.image
         hits = np.argwhere(view.result.primitive >= 0)
         clicks: dict = {}
         for picture, (j, i) in (("shaded", hits[len(hits) // 2]), ("heat", hits[len(hits) // 3])):
             press(ctx, imgui.Key.right_arrow)
-            x0, y0 = state.shown["image"][picture]
-            scale = state.shown["image"]["scale"]
+            x0, y0 = state.window.shown["image"][picture]
+            scale = state.window.shown["image"]["scale"]
             ctx.mouse_move_to_pos(imgui.ImVec2(x0 + (i + 0.5) * scale, y0 + (j + 0.5) * scale))
             ctx.mouse_click(0)
             ctx.yield_(3)
             expected = construct_ray_through_pixel(view.camera, int(i), int(j), *view.rendered_size)
             clicks[picture] = {"ray": ray(), "expected": [expected.origin.tolist(), expected.direction.tolist()],
-                               "position": state.player.position[0], "primitive": int(view.result.primitive[j, i]),
-                               "hit": state.trace.hit.primitive if state.trace.hit is not None else -1}
+                               "position": state.query.player.position[0], "primitive": int(view.result.primitive[j, i]),
+                               "hit": state.query.trace.hit.primitive if state.query.trace.hit is not None else -1}
         results["clicks"] = clicks
         testing.capture(ctx, str(out / "final.png"))
 

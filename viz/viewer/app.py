@@ -45,10 +45,10 @@ def handle_keys(state: AppState) -> None:
         return
     key = imgui.Key
     pressed = imgui.is_key_pressed
-    if state.blank:   # any key (or a click) brings the screen back; the key does nothing else
+    if state.window.blank:   # any key (or a click) brings the screen back; the key does nothing else
         if any(pressed(k, False) for k in (key.b, key.escape, key.space, key.right_arrow, key.left_arrow,
                                             key.page_down, key.page_up, key.period)):
-            state.blank = False
+            state.window.blank = False
         return
     player = compare.timeline(state)
     if pressed(key.right_arrow) or pressed(key.page_down):
@@ -62,13 +62,13 @@ def handle_keys(state: AppState) -> None:
     if pressed(key.end, False):
         player.last()
     if pressed(key.b, False) or pressed(key.period, False):   # clickers send "." or "b" for a black screen
-        state.blank = True
+        state.window.blank = True
     if pressed(key.h, False):
-        state.show_help = not state.show_help
+        state.window.show_help = not state.window.show_help
     if pressed(key.c, False):
         compare.toggle(state)
     if pressed(key.escape, False):
-        state.show_help = False
+        state.window.show_help = False
     if pressed(key.f, False) or pressed(key.f5, False):
         toggle_fullscreen(state)
 
@@ -80,19 +80,19 @@ def toggle_fullscreen(state: AppState) -> None:
         from imgui_bundle.glfw_utils import glfw_window_hello_imgui
 
         window = glfw_window_hello_imgui()
-        if not state.fullscreen:
+        if not state.window.fullscreen:
             monitor = glfw.get_primary_monitor()
             mode = glfw.get_video_mode(monitor)
-            state.shown["windowed"] = (*glfw.get_window_pos(window), *glfw.get_window_size(window))
+            state.window.shown["windowed"] = (*glfw.get_window_pos(window), *glfw.get_window_size(window))
             glfw.set_window_monitor(window, monitor, 0, 0, mode.size.width, mode.size.height, mode.refresh_rate)
         else:
-            x, y, w, h = state.shown.get("windowed", (40, 40, *WINDOW_SIZE))
+            x, y, w, h = state.window.shown.get("windowed", (40, 40, *WINDOW_SIZE))
             glfw.set_window_monitor(window, None, x, y, w, h, 0)
     except Exception as error:  # no glfw, no monitor: say so, keep running
-        state.status = f"rayviz: cannot switch to fullscreen: {error}"
+        state.view.status = f"rayviz: cannot switch to fullscreen: {error}"
         return
-    state.fullscreen = not state.fullscreen
-    imgui.get_style().font_scale_main = PRESENTER_FONT_SCALE if state.fullscreen else 1.0
+    state.window.fullscreen = not state.window.fullscreen
+    imgui.get_style().font_scale_main = PRESENTER_FONT_SCALE if state.window.fullscreen else 1.0
 
 
 def see_through_panels(params: hello_imgui.RunnerParams) -> None:
@@ -154,12 +154,12 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     Parameters
     ----------
     state : AppState
-        What the windows show; ``state.canvas`` is set once the window's GL context exists.
+        What the windows show; ``state.window.canvas`` is set once the window's GL context exists.
     on_frame : callable, optional
         Called once a frame after the keys are handled (tests, benchmarks).
     """
     params = hello_imgui.RunnerParams()
-    params.app_window_params.window_title = f"rayviz — {state.title}"
+    params.app_window_params.window_title = f"rayviz — {state.query.title}"
     params.app_window_params.window_geometry.size = WINDOW_SIZE
     params.app_window_params.restore_previous_geometry = False
     params.ini_disable = True
@@ -199,18 +199,18 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         io = imgui.get_io()   # arrows and Space are the presenter's keys, not widget navigation
         io.config_flags &= ~imgui.ConfigFlags_.nav_enable_keyboard
         ctx = moderngl.create_context()
-        state.canvas = Canvas(ctx, direct=window_has_depth(ctx))
+        state.window.canvas = Canvas(ctx, direct=window_has_depth(ctx))
 
     def before_imgui_render() -> None:   # the window is cleared: a live 3D frame goes in under the panels
-        if state.canvas is not None:
-            state.canvas.draw_into_window(int(imgui.get_io().display_size.y))
+        if state.window.canvas is not None:
+            state.window.canvas.draw_into_window(int(imgui.get_io().display_size.y))
 
     def before_exit() -> None:
-        if state.canvas is not None:
+        if state.window.canvas is not None:
             close_compare_views(state)
             close_image_views(state)
-            state.canvas.close()
-            state.canvas = None
+            state.window.canvas.close()
+            state.window.canvas = None
 
     def show_gui() -> None:
         handle_keys(state)

@@ -12,7 +12,7 @@ EXPORT_ROOT = Path("out")
 
 
 def _renderer(state: AppState) -> object | None:
-    canvas = state.canvas
+    canvas = state.window.canvas
     return getattr(canvas, "renderer", None)
 
 
@@ -20,11 +20,11 @@ def export_frame(state: AppState, root: Path = EXPORT_ROOT, size: tuple[int, int
     """The current step as a 1920x1080 PNG in ``root/<title>/``; never overwrites (adds a number)."""
     from viz.gl import FrameRenderer
 
-    name = (state.lesson.id if state.lesson is not None else Path(state.title).stem) or "frame"
+    name = (state.query.lesson.id if state.query.lesson is not None else Path(state.query.title).stem) or "frame"
     folder = root / name
     folder.mkdir(parents=True, exist_ok=True)
-    number, _ = state.player.position
-    base = f"{name}-q{state.query}-{number:03d}" if state.lesson is not None else f"{name}-{number:03d}"
+    number, _ = state.query.player.position
+    base = f"{name}-q{state.query.number}-{number:03d}" if state.query.lesson is not None else f"{name}-{number:03d}"
     path, copy = folder / f"{base}.png", 1
     while path.exists():
         copy += 1
@@ -40,7 +40,7 @@ def export_lesson(state: AppState, root: Path = EXPORT_ROOT, fmt: str = "png") -
     from lessons.runner import run_lesson
     from viz.export.frames import export
 
-    if state.lesson is None:
+    if state.query.lesson is None:
         raise ValueError("only a lesson can be exported as a whole; export the current frame instead")
-    return export(run_lesson(state.lesson), root / state.lesson.id, fmt=fmt, force=True, progress=False,
+    return export(run_lesson(state.query.lesson), root / state.query.lesson.id, fmt=fmt, force=True, progress=False,
                   renderer=_renderer(state))

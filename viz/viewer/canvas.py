@@ -139,15 +139,16 @@ class Canvas:
         """
         width, height = max(16, min(3840, int(size[0]))), max(16, min(2160, int(size[1])))
         self.pending = None
-        if state.scene.dim == 3:
+        if state.query.scene.dim == 3:
             return self._update_3d(state, width, height, into_window)
         self.mode, self.uv = "still", IMAGE_UV
-        key = (state.version, id(state.trace), state.player.step, width, height, state.selected, state.max_depth)
+        key = (state.version, id(state.query.trace), state.query.player.step, width, height, state.view.selected,
+               state.view.max_depth)
         if key != self.key or self.texture is None:
             drawlist = state.drawlist()
             image = self.renderer.render(drawlist, (width, height))
             self.layout = layout(drawlist, width, height)
-            if state.selected is not None:
+            if state.view.selected is not None:
                 outline_node(image, self.layout, state)
             self._upload(image)
             self.image, self.key = image, key
@@ -156,22 +157,22 @@ class Canvas:
 
     def drawlist(self, state: AppState) -> DrawList:
         """``state.drawlist()`` with the current camera; made again only when the step or the scene changes."""
-        scene = (state.version, id(state.trace), state.player.step, state.max_depth)
+        scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth)
         if self._drawlist is None or self._drawlist[0] != scene:
             self._drawlist = (scene, state.drawlist())
         drawlist = self._drawlist[1]
-        if state.camera is None or state.camera == drawlist.camera:
+        if state.view.camera is None or state.view.camera == drawlist.camera:
             return drawlist
-        return dataclasses.replace(drawlist, camera=dict(state.camera))
+        return dataclasses.replace(drawlist, camera=dict(state.view.camera))
 
     def _update_3d(self, state: AppState, width: int, height: int, into_window: bool = False) -> Any:
         """The live frame while the camera moves, else the exporter's frame (see the module's notes)."""
         from viz.gl.camera import camera_3d
 
         now = time.monotonic()
-        camera = _frozen(state.camera)
-        scene = (state.version, id(state.trace), state.player.step, state.max_depth)
-        dragging = state.dragging in ("orbit", "pan")
+        camera = _frozen(state.view.camera)
+        scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth)
+        dragging = state.view.dragging in ("orbit", "pan")
         if camera != self._camera_seen:
             if self._camera_seen is not None and scene == self._scene_seen:   # the view moved, nothing else
                 self._moved_at = now
@@ -261,15 +262,15 @@ def window_has_depth(ctx: Any) -> bool:
 
 def outline_node(image: Image.Image, lay: Layout, state: AppState) -> None:
     """Draw the selected node's box (or BSP region) outline over ``image``, in place."""
-    nodes = node_views(state.structure)
-    if state.selected is None or not 0 <= state.selected < len(nodes):
+    nodes = node_views(state.query.structure)
+    if state.view.selected is None or not 0 <= state.view.selected < len(nodes):
         return
-    node = nodes[state.selected]
+    node = nodes[state.view.selected]
     draw = ImageDraw.Draw(image)
     width = max(2, round(4 * lay.unit))
     region = None
-    if state.kind == "bsp" and hasattr(state.structure, "region"):
-        region = [tuple(p) for p in state.structure.region(node.id)]  # type: ignore[attr-defined]
+    if state.kind == "bsp" and hasattr(state.query.structure, "region"):
+        region = [tuple(p) for p in state.query.structure.region(node.id)]  # type: ignore[attr-defined]
     if region and len(region) >= 3:
         pixels = [tuple(map(float, q)) for q in lay.to_pixels(np.array(region, dtype=float))]
         draw.line(pixels + [pixels[0]], fill=HIGHLIGHT, width=width, joint="curve")

@@ -1,7 +1,7 @@
 """The 3D view's camera moves: orbit, pan and dolly, and the ray through a pixel.
 
 A camera is the viewer's dict ``{"eye", "target", "up", "fov"}`` (the one in
-``AppState.camera``, a lesson's ``[camera]``); every function here takes one
+``AppState.view.camera``, a lesson's ``[camera]``); every function here takes one
 and returns a new one, leaving the argument as it was.  No imgui and no GL:
 the canvas turns mouse motion into calls of these functions.
 

@@ -3,7 +3,7 @@
 Each function draws one window's contents from :class:`~viz.viewer.state.AppState`
 and changes it only through the functions of :mod:`viz.viewer.state` (or the
 timeline's :class:`~viz.viewer.timeline.Player`).  What a panel shows is also written
-to ``state.shown`` so a test can read what the user read.  The editing panels
+to ``state.window.shown`` so a test can read what the user read.  The editing panels
 (build, ray) are in :mod:`viz.viewer.panels_edit`.
 """
 
@@ -32,7 +32,7 @@ def gui_canvas(state: AppState) -> None:
     In 3D: drag orbits, right-drag pans, the wheel zooms, a click casts the
     camera ray through that pixel (:mod:`viz.viewer.panels_view`).
     """
-    canvas = state.canvas
+    canvas = state.window.canvas
     if canvas is None:
         imgui.text("(no GL context yet)")
         return
@@ -51,8 +51,8 @@ def gui_canvas(state: AppState) -> None:
         uv0, uv1 = canvas.uv   # a live 3D frame is drawn bottom-up
         imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(width, height), imgui.ImVec2(*uv0),
                     imgui.ImVec2(*uv1))
-    state.shown["canvas"] = (float(top_left.x), float(top_left.y), width, height)
-    if state.scene.dim == 2:
+    state.window.shown["canvas"] = (float(top_left.x), float(top_left.y), width, height)
+    if state.query.scene.dim == 2:
         _canvas_mouse(state, top_left)
     else:   # orbit, pan, zoom; a click casts the ray through the pixel
         from viz.viewer.panels_view import canvas_mouse_3d
@@ -62,26 +62,26 @@ def gui_canvas(state: AppState) -> None:
 
 def _canvas_mouse(state: AppState, top_left: imgui.ImVec2) -> None:
     io = imgui.get_io()
-    canvas = state.canvas
+    canvas = state.window.canvas
     local = (io.mouse_pos.x - top_left.x, io.mouse_pos.y - top_left.y)
     world = canvas.to_world(local)
     if world is None:
         return
     hovered = imgui.is_item_hovered()
     if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.left):
-        origin_px = canvas.to_pixel(tuple(state.ray[0])) if state.ray is not None else None
+        origin_px = canvas.to_pixel(tuple(state.query.ray[0])) if state.query.ray is not None else None
         if origin_px is not None and (origin_px[0] - local[0]) ** 2 + (origin_px[1] - local[1]) ** 2 <= GRAB_RADIUS ** 2:
-            state.dragging = "origin"
-        elif state.ray is not None and io.key_shift:
-            state.dragging = "aim"
+            state.view.dragging = "origin"
+        elif state.query.ray is not None and io.key_shift:
+            state.view.dragging = "aim"
         else:
-            state.selected = node_at(state, world)
-            state.reveal = True
-    if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.right) and state.ray is not None:
-        state.dragging = "aim"
-    if state.dragging and state.ray is not None:
-        origin, direction = state.ray
-        if state.dragging == "origin":
+            state.view.selected = node_at(state, world)
+            state.view.reveal = True
+    if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.right) and state.query.ray is not None:
+        state.view.dragging = "aim"
+    if state.view.dragging and state.query.ray is not None:
+        origin, direction = state.query.ray
+        if state.view.dragging == "origin":
             if (world[0], world[1]) != (origin[0], origin[1]):
                 set_ray(state, [world[0], world[1]], direction)
         else:
@@ -89,12 +89,12 @@ def _canvas_mouse(state: AppState, top_left: imgui.ImVec2) -> None:
             if any(aim) and aim != direction:
                 set_ray(state, origin, aim)
         if not (imgui.is_mouse_down(imgui.MouseButton_.left) or imgui.is_mouse_down(imgui.MouseButton_.right)):
-            state.dragging = None
+            state.view.dragging = None
 
 
 def gui_timeline(state: AppState) -> None:
     """Step, play at a speed, scrub, first/last, and jump to the next event of a kind."""
-    player = state.player
+    player = state.query.player
     k, n = player.position
     if imgui.button("|< First"):
         player.first()
@@ -127,27 +127,27 @@ def gui_timeline(state: AppState) -> None:
         imgui.same_line()
         if imgui.button(label):
             player.next_of(kind)
-    if state.lesson is not None and len(state.lesson.spec.queries) > 1:
+    if state.query.lesson is not None and len(state.query.lesson.spec.queries) > 1:
         imgui.same_line()
         imgui.set_next_item_width(260)
-        queries = state.lesson.spec.queries
-        if imgui.begin_combo("query", f"{state.query}. {_query_name(state, state.query)}"):
+        queries = state.query.lesson.spec.queries
+        if imgui.begin_combo("query", f"{state.query.number}. {_query_name(state, state.query.number)}"):
             for number in range(1, len(queries) + 1):
-                if imgui.selectable(f"{number}. {_query_name(state, number)}", number == state.query)[0]:
+                if imgui.selectable(f"{number}. {_query_name(state, number)}", number == state.query.number)[0]:
                     select_query(state, number)
             imgui.end_combo()
-    state.shown["position"] = player.position
+    state.window.shown["position"] = player.position
 
 
 def _query_name(state: AppState, number: int) -> str:
-    assert state.lesson is not None
-    spec = state.lesson.spec.queries[number - 1]
+    assert state.query.lesson is not None
+    spec = state.query.lesson.spec.queries[number - 1]
     return spec.name or ("the build" if spec.build else "point query" if spec.point is not None else "ray query")
 
 
 def gui_narration(state: AppState) -> None:
     """The section's caption, the step's narration and the pseudocode, its current line highlighted."""
-    event = state.player.event
+    event = state.query.player.event
     section = _section_title(state)
     caption = state.caption()
     if section:
@@ -155,11 +155,11 @@ def gui_narration(state: AppState) -> None:
     if caption:
         imgui.text_wrapped(caption)
         imgui.separator()
-    k, n = state.player.position
+    k, n = state.query.player.position
     imgui.text(f"Step {k} of {n}")
     imgui.text_wrapped(event.narration)
     imgui.separator()
-    lines = state.trace.pseudocode
+    lines = state.query.trace.pseudocode
     if lines:
         imgui.text("Pseudocode")
         imgui.begin_child("pseudocode", imgui.ImVec2(0, 0), imgui.ChildFlags_.borders,
@@ -171,47 +171,47 @@ def gui_narration(state: AppState) -> None:
             imgui.selectable(f"{number:>2}  {line}##pc{number}", current)
             if current:
                 imgui.pop_style_color()
-                if state.shown.get("line") != number:
+                if state.window.shown.get("line") != number:
                     imgui.set_scroll_here_y(0.5)
         imgui.end_child()
-    state.shown.update(narration=event.narration, caption=caption, section=section, line=event.line)
+    state.window.shown.update(narration=event.narration, caption=caption, section=section, line=event.line)
 
 
 def _section_title(state: AppState) -> str:
-    if state.lesson is None:
+    if state.query.lesson is None:
         return ""
     title = ""
-    for section in state.lesson.spec.sections:
-        if section.query == state.query and section.step <= state.player.position[0]:
+    for section in state.query.lesson.spec.sections:
+        if section.query == state.query.number and section.step <= state.query.player.position[0]:
             title = section.title
     return title
 
 
 def gui_structure(state: AppState) -> None:
     """The structure as a tree (or list of cells); a click selects a node and outlines it on the canvas."""
-    nodes = node_views(state.structure)   # computed once per structure: a big tree's take seconds
+    nodes = node_views(state.query.structure)   # computed once per structure: a big tree's take seconds
     if not nodes:
         imgui.text_wrapped(f"{state.kind}: no nodes; every shape is tested in turn.")
         return
-    stats = structure_stats(state.structure)
+    stats = structure_stats(state.query.structure)
     deepest = stats["depth"]
     imgui.set_next_item_width(160)
-    _, state.max_depth = imgui.slider_int("max depth", min(state.max_depth, deepest), 0, max(deepest, 1))
+    _, state.view.max_depth = imgui.slider_int("max depth", min(state.view.max_depth, deepest), 0, max(deepest, 1))
     imgui.text(f"{stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}")
-    now = state.player.event.node
-    reveal = _ancestors(nodes, state.selected) if state.reveal else set()
+    now = state.query.player.event.node
+    reveal = _ancestors(nodes, state.view.selected) if state.view.reveal else set()
     imgui.begin_child("tree")
-    roots = _roots(state.structure, nodes)
+    roots = _roots(state.query.structure, nodes)
     for root in roots[:500]:
         _tree_node(state, nodes, root, now, reveal)
     if len(roots) > 500:
         imgui.text(f"... {len(roots) - 500} more")
     imgui.end_child()
-    state.reveal = False
-    if state.selected is not None and 0 <= state.selected < len(nodes):
-        node = nodes[state.selected]
-        labels = ", ".join(state.scene[i].label or str(i) for i in node.primitives[:12])
-        state.shown["selected"] = f"{node.name}: depth {node.depth}, shapes {labels or '-'}"
+    state.view.reveal = False
+    if state.view.selected is not None and 0 <= state.view.selected < len(nodes):
+        node = nodes[state.view.selected]
+        labels = ", ".join(state.query.scene[i].label or str(i) for i in node.primitives[:12])
+        state.window.shown["selected"] = f"{node.name}: depth {node.depth}, shapes {labels or '-'}"
 
 
 def _roots(structure: object, nodes: list) -> list[int]:
@@ -234,13 +234,13 @@ def _ancestors(nodes: list, node_id: int | None) -> set[int]:
 
 def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reveal: set[int]) -> None:
     node = nodes[node_id]
-    children = [c for c in node.children if nodes[c].depth <= state.max_depth]
+    children = [c for c in node.children if nodes[c].depth <= state.view.max_depth]
     flags = imgui.TreeNodeFlags_.open_on_arrow | imgui.TreeNodeFlags_.span_avail_width
     if not children:
         flags |= imgui.TreeNodeFlags_.leaf | imgui.TreeNodeFlags_.no_tree_push_on_open
     if node.depth < 2:
         flags |= imgui.TreeNodeFlags_.default_open
-    if node_id == state.selected:
+    if node_id == state.view.selected:
         flags |= imgui.TreeNodeFlags_.selected
     if node_id in reveal:
         imgui.set_next_item_open(True)
@@ -248,7 +248,7 @@ def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reve
     mark = "   <- now" if node_id == now else ""
     opened = imgui.tree_node_ex(f"{node.name}{shapes}{mark}###node{node_id}", flags)
     if imgui.is_item_clicked() and not imgui.is_item_toggled_open():
-        state.selected = None if state.selected == node_id else node_id
+        state.view.selected = None if state.view.selected == node_id else node_id
     if opened and children:
         for child in children[:500]:
             _tree_node(state, nodes, child, now, reveal)
@@ -259,9 +259,9 @@ def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reve
 
 def gui_counters(state: AppState) -> None:
     """Node visits, box tests, cell visits, primitive tests and early exits: so far, in all, and naive's."""
-    total = state.trace.counters
-    so_far = Counters.of_events(state.trace.events[: state.player.step + 1])
-    naive = state.naive
+    total = state.query.trace.counters
+    so_far = Counters.of_events(state.query.trace.events[: state.query.player.step + 1])
+    naive = state.query.naive
     shown: dict[str, tuple[int, int, int | None]] = {}
     flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.row_bg
     if imgui.begin_table("counters", 4, flags):
@@ -277,9 +277,9 @@ def gui_counters(state: AppState) -> None:
                 imgui.table_next_column()
                 imgui.text(text)
         imgui.end_table()
-    hit = state.trace.hit
+    hit = state.query.trace.hit
     imgui.text(f"hit: {hit.label} at t = {hit.t:.4g}" if hit is not None else "hit: none")
-    state.shown["counters"] = shown
+    state.window.shown["counters"] = shown
 
 
 HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step"), ("Space", "play / pause"),
@@ -290,13 +290,13 @@ HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step
 
 def gui_help(state: AppState) -> None:
     """The presenter keys, in a window over the middle of the screen (H toggles it)."""
-    if not state.show_help:
+    if not state.window.show_help:
         return
     viewport = imgui.get_main_viewport()
     imgui.set_next_window_pos(viewport.get_center(), imgui.Cond_.always, imgui.ImVec2(0.5, 0.5))
     flags = imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.no_docking
     imgui.set_next_window_bg_alpha(0.97)
-    opened, state.show_help = imgui.begin("Keys", state.show_help, flags)
+    opened, state.window.show_help = imgui.begin("Keys", state.window.show_help, flags)
     if opened:
         if imgui.begin_table("keys", 2):
             for key, what in HELP_KEYS:
@@ -307,12 +307,12 @@ def gui_help(state: AppState) -> None:
                 imgui.text(what)
             imgui.end_table()
     imgui.end()
-    state.shown["help"] = [key for key, _ in HELP_KEYS]
+    state.window.shown["help"] = [key for key, _ in HELP_KEYS]
 
 
 def gui_blank(state: AppState) -> None:
-    """A black screen over everything while ``state.blank`` (the B key of a presentation clicker)."""
-    if state.blank:
+    """A black screen over everything while ``state.window.blank`` (the B key of a presentation clicker)."""
+    if state.window.blank:
         viewport = imgui.get_main_viewport()
         draw = imgui.get_foreground_draw_list(viewport)
         p0 = viewport.pos
@@ -326,15 +326,16 @@ def gui_status(state: AppState) -> None:
 
     if imgui.small_button("Export frame"):
         try:
-            state.status = f"wrote {export_frame(state)}"
+            state.view.status = f"wrote {export_frame(state)}"
         except (OSError, ValueError) as error:
-            state.status = f"export failed: {error}"
+            state.view.status = f"export failed: {error}"
     imgui.same_line()
-    if state.lesson is not None and imgui.small_button("Export lesson"):
+    if state.query.lesson is not None and imgui.small_button("Export lesson"):
         try:
             written = export_lesson(state)
-            state.status = f"wrote {len(written)} frames to {written[0].parent}" if written else "nothing to export"
+            state.view.status = (f"wrote {len(written)} frames to {written[0].parent}" if written
+                                 else "nothing to export")
         except (OSError, ValueError) as error:
-            state.status = f"export failed: {error}"
+            state.view.status = f"export failed: {error}"
     imgui.same_line()
-    imgui.text(state.status or f"{state.title}  ·  {state.kind}")
+    imgui.text(state.view.status or f"{state.query.title}  ·  {state.kind}")

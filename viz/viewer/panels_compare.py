@@ -37,11 +37,11 @@ LINES_UNDER = 12
 
 def gui_compare(state: AppState) -> None:
     """The Compare window, while compare mode is on (C, or the button in the Build window)."""
-    compare = state.compare
+    compare = state.window.compare
     if not compare.on:
         return
     cmp.sync(state)
-    canvas = state.shown.get("canvas")
+    canvas = state.window.shown.get("canvas")
     if canvas is not None:   # open over the canvas, the same size
         imgui.set_next_window_pos(imgui.ImVec2(canvas[0], canvas[1] - 20), imgui.Cond_.appearing)
         imgui.set_next_window_size(imgui.ImVec2(canvas[2], canvas[3] + 20), imgui.Cond_.appearing)
@@ -63,7 +63,7 @@ def _kind_picker(state: AppState) -> None:
     imgui.text("Compare:")
     for kind in kinds():
         imgui.same_line()
-        changed, wanted = imgui.checkbox(f"{kind}##compare", kind in state.compare.kinds)
+        changed, wanted = imgui.checkbox(f"{kind}##compare", kind in state.window.compare.kinds)
         if changed:
             cmp.choose(state, kind, wanted)
     imgui.same_line()
@@ -79,7 +79,7 @@ def _controls(state: AppState) -> None:
     if imgui.button("< Back"):
         lockstep.back()
     imgui.same_line()
-    if imgui.button(("Pause" if state.compare.playing else "Play") + "###compare-play"):
+    if imgui.button(("Pause" if state.window.compare.playing else "Play") + "###compare-play"):
         lockstep.toggle()
     imgui.same_line()
     if imgui.button("Next >"):
@@ -88,13 +88,13 @@ def _controls(state: AppState) -> None:
     if imgui.button("Last >|"):
         lockstep.last()
     imgui.same_line()
-    imgui.text(f"step {state.compare.number} of {cmp.length(state)}")
+    imgui.text(f"step {state.window.compare.number} of {cmp.length(state)}")
     imgui.set_item_tooltip("Every pane shows its own step of this number; a shorter trace stays on its "
                            "final hit, marked done.")
 
 
 def _panes(state: AppState) -> None:
-    panes = state.compare.panes
+    panes = state.window.compare.panes
     shown: list[dict[str, Any]] = []
     avail = imgui.get_content_region_avail()
     frame_h = int(max(80.0, avail.y - LINES_UNDER * imgui.get_text_line_height_with_spacing()))
@@ -104,11 +104,11 @@ def _panes(state: AppState) -> None:
             imgui.table_next_column()
             shown.append(_pane(state, index, pane, frame_h))
         imgui.end_table()
-    state.shown["compare"] = shown
+    state.window.shown["compare"] = shown
 
 
 def _pane(state: AppState, index: int, pane: model.Pane, frame_h: int) -> dict[str, Any]:
-    """One pane: its frame, name, step and counters; what it showed, for ``state.shown``."""
+    """One pane: its frame, name, step and counters; what it showed, for ``state.window.shown``."""
     if pane.player is None or pane.trace is None:
         imgui.text_colored(ERROR, pane.kind)
         imgui.text_wrapped(pane.error)
@@ -117,7 +117,7 @@ def _pane(state: AppState, index: int, pane: model.Pane, frame_h: int) -> dict[s
     top_left = imgui.get_cursor_screen_pos()
     texture, lay = _frame(state, index, pane, (width, frame_h))
     imgui.image(imgui.ImTextureRef(texture.glo), imgui.ImVec2(width, frame_h))
-    if state.scene.dim == 2 and lay is not None:
+    if state.query.scene.dim == 2 and lay is not None:
         _drag_ray(state, index, lay, top_left)
     k, n = pane.player.position
     imgui.text_colored(CURRENT, pane.kind)
@@ -150,33 +150,33 @@ def _frame(state: AppState, index: int, pane: model.Pane, size: tuple[int, int])
     """The pane's texture (re-rendered when its step, size or the camera changed) and its layout."""
     from viz.gl import FrameRenderer
 
-    views = state.compare.views
+    views = state.window.compare.views
     if "renderer" not in views:
-        views["renderer"] = FrameRenderer(ctx=state.canvas.ctx)
+        views["renderer"] = FrameRenderer(ctx=state.window.canvas.ctx)
     slots: dict[int, dict[str, Any]] = views.setdefault("panes", {})
     slot = slots.setdefault(index, {})
     width, height = max(16, min(3840, size[0])), max(16, min(2160, size[1]))
-    key = (id(pane.trace), pane.player.step, width, height, repr(state.camera))
+    key = (id(pane.trace), pane.player.step, width, height, repr(state.view.camera))
     if slot.get("key") != key:
-        dl = dataclasses.replace(draw_list(state.scene, pane.structure, pane.trace, pane.player.step,
-                                           title=pane.kind, camera=state.camera), compact=True)
+        dl = dataclasses.replace(draw_list(state.query.scene, pane.structure, pane.trace, pane.player.step,
+                                           title=pane.kind, camera=state.view.camera), compact=True)
         image = views["renderer"].render(dl, (width, height))
         slot["layout"] = layout(dl, width, height)
-        slot["texture"] = upload(state.canvas.ctx, slot.get("texture"), image)
+        slot["texture"] = upload(state.window.canvas.ctx, slot.get("texture"), image)
         slot["key"], slot["image"] = key, image
     return slot["texture"], slot.get("layout")
 
 
 def _drag_ray(state: AppState, index: int, lay: Layout, top_left: imgui.ImVec2) -> None:
     """Drag the ray's origin (left) or aim it (right, or shift+left) in a 2D pane."""
-    if state.ray is None:
+    if state.query.ray is None:
         return
     io = imgui.get_io()
     local = (io.mouse_pos.x - top_left.x, io.mouse_pos.y - top_left.y)
     world = ((local[0] - lay.offset[0]) / lay.scale, (lay.offset[1] - local[1]) / lay.scale)
-    views = state.compare.views
+    views = state.window.compare.views
     if imgui.is_item_hovered():
-        origin = lay.to_pixels(np.array(state.ray[0][:2], dtype=float))[0]
+        origin = lay.to_pixels(np.array(state.query.ray[0][:2], dtype=float))[0]
         near = (origin[0] - local[0]) ** 2 + (origin[1] - local[1]) ** 2 <= GRAB_RADIUS ** 2
         if imgui.is_mouse_clicked(imgui.MouseButton_.left):
             views["dragging"] = (index, "aim") if io.key_shift else (index, "origin") if near else None
@@ -185,7 +185,7 @@ def _drag_ray(state: AppState, index: int, lay: Layout, top_left: imgui.ImVec2) 
     dragging = views.get("dragging")
     if dragging is None or dragging[0] != index:
         return
-    origin, direction = state.ray
+    origin, direction = state.query.ray
     if dragging[1] == "origin" and (world[0], world[1]) != (origin[0], origin[1]):
         set_ray(state, [world[0], world[1]], direction)
     elif dragging[1] == "aim":
@@ -198,7 +198,7 @@ def _drag_ray(state: AppState, index: int, lay: Layout, top_left: imgui.ImVec2) 
 
 def close_compare_views(state: AppState) -> None:
     """Release the panes' textures and renderer (at exit; the context stays the window's)."""
-    views = state.compare.views
+    views = state.window.compare.views
     for slot in views.get("panes", {}).values():
         if slot.get("texture") is not None:
             slot["texture"].release()

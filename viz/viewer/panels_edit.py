@@ -1,7 +1,7 @@
 """The viewer's editing windows: the build (structure kind and parameters) and the ray.
 
-Every change rebuilds or re-traces at once (:func:`~viz.viewer.state.rebuild`,
-:func:`~viz.viewer.state.set_ray`) and the timeline restarts at step 1.
+Every change rebuilds or re-traces at once (:func:`~viz.viewer.actions.query.rebuild`,
+:func:`~viz.viewer.actions.query.set_ray`) and the timeline restarts at step 1.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def param_choices(kind: str, name: str) -> list[Any]:
 
 def gui_build(state: AppState) -> None:
     """The lesson, the structure kind and its parameters; any change rebuilds live."""
-    current = state.lesson.id if state.lesson is not None else state.title
+    current = state.query.lesson.id if state.query.lesson is not None else state.query.title
     imgui.set_next_item_width(-90)
     if imgui.begin_combo("lesson", current):
         for lesson in builtin_lessons():
@@ -39,7 +39,7 @@ def gui_build(state: AppState) -> None:
                 try:
                     replace_with(state, from_lesson(lesson))
                 except ValueError as error:
-                    state.status = f"rayviz: {error}"
+                    state.view.status = f"rayviz: {error}"
             imgui.set_item_tooltip(lesson.spec.title)
         imgui.end_combo()
     imgui.set_next_item_width(-90)
@@ -48,14 +48,14 @@ def gui_build(state: AppState) -> None:
             if imgui.selectable(kind, kind == state.kind)[0] and kind != state.kind:
                 rebuild(state, kind)
         imgui.end_combo()
-    params = dict(state.structure.params)
+    params = dict(state.query.structure.params)
     for name, default in structure_class(state.kind).defaults.items():
         value = params.get(name, default)
         new = _param_widget(state.kind, name, value, default)
         if new is not _UNCHANGED and new != value:
             rebuild(state, state.kind, {**params, name: new})
             return
-    stats = structure_stats(state.structure)
+    stats = structure_stats(state.query.structure)
     imgui.text(f"{stats['nodes']} nodes, {stats['leaves']} leaves, depth {stats['depth']}")
     imgui.text(f"{stats['references_per_primitive']:.2f} references per shape")
     imgui.separator()
@@ -63,7 +63,7 @@ def gui_build(state: AppState) -> None:
         compare.toggle(state)
     imgui.same_line()
     if imgui.button("Image..."):
-        state.image.on = not state.image.on
+        state.window.image.on = not state.window.image.on
     gui_open_mesh(state)
 
 
@@ -106,15 +106,15 @@ def gui_ray(state: AppState) -> None:
 
     In 3D, also "Reset view": the camera as the lesson had it.
     """
-    if state.scene.dim == 3:
+    if state.query.scene.dim == 3:
         from viz.viewer.panels_view import gui_view_buttons
 
         gui_view_buttons(state)
-    if state.ray is None:
+    if state.query.ray is None:
         imgui.text_wrapped("This query has no ray (it is the build, or a point query).")
         return
-    origin, direction = state.ray
-    if state.scene.dim == 2:
+    origin, direction = state.query.ray
+    if state.query.scene.dim == 2:
         imgui.set_next_item_width(-80)
         changed_x, x = imgui.drag_float("origin x", origin[0], 0.05, 0.0, 0.0, "%.2f")
         imgui.set_next_item_width(-80)
@@ -133,17 +133,17 @@ def gui_ray(state: AppState) -> None:
         changed_d, new_direction = imgui.drag_float3("direction", list(direction), 0.01, 0.0, 0.0, "%.3f")
         if changed_o or changed_d:
             set_ray(state, new_origin, new_direction)
-    if state.lesson is not None and imgui.button("Reset to the lesson's ray"):
+    if state.query.lesson is not None and imgui.button("Reset to the lesson's ray"):
         from viz.viewer.actions.query import select_query
 
-        select_query(state, state.query)
+        select_query(state, state.query.number)
 
 
 def gui_open_mesh(state: AppState) -> None:
     """The Build window's "Open mesh..." button, and the path field with its Load button."""
     from imgui_bundle import imgui
 
-    dialog = state.mesh_dialog
+    dialog = state.window.mesh_dialog
     if imgui.button("Open mesh..."):
         open_dialog(state)
     imgui.set_item_tooltip("OBJ, PLY, STL, GLB or OFF, into a BVH")

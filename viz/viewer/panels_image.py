@@ -25,8 +25,8 @@ BAR_STEPS = 48
 
 
 def gui_image(state: AppState) -> None:
-    """The Image window, while ``state.image.on`` (the Image button of the Build window)."""
-    view = state.image
+    """The Image window, while ``state.window.image.on`` (the Image button of the Build window)."""
+    view = state.window.image
     image.poll(state)
     image.forget_if_stale(state)
     if not view.on:
@@ -36,7 +36,7 @@ def gui_image(state: AppState) -> None:
     imgui.set_next_window_bg_alpha(1.0)
     opened, view.on = imgui.begin("Image", True, imgui.WindowFlags_.no_docking)
     if opened:
-        if state.scene.dim != 3:
+        if state.query.scene.dim != 3:
             imgui.text_wrapped("The image and its heatmap are for 3D scenes (a mesh, or a 3D lesson "
                                "such as bvh-3d).")
         else:
@@ -46,7 +46,7 @@ def gui_image(state: AppState) -> None:
 
 
 def _controls(state: AppState) -> None:
-    view = state.image
+    view = state.window.image
     imgui.set_next_item_width(110)
     if imgui.begin_combo("size", f"{view.size[0]}x{view.size[1]}"):
         for size in hv.SIZES:
@@ -67,7 +67,7 @@ def _controls(state: AppState) -> None:
         image.start_render(state)
     imgui.end_disabled()
     imgui.same_line()
-    how = "batch" if hasattr(state.structure, "intersect_many") else "reference loop, one ray at a time"
+    how = "batch" if hasattr(state.query.structure, "intersect_many") else "reference loop, one ray at a time"
     if view.job is not None:
         seconds = time.perf_counter() - view.job.started
         imgui.text(f"rendering… {view.job.size[0]}x{view.job.size[1]}, {state.kind} ({how}), {seconds:.1f} s")
@@ -78,11 +78,11 @@ def _controls(state: AppState) -> None:
             imgui.text_disabled("(out of date: the structure or camera changed; press Render)")
     else:
         imgui.text_disabled(f"renders {state.kind} from the current camera ({how})")
-    state.shown["image_status"] = "rendering" if view.job is not None else ("ready" if view.result else "empty")
+    state.window.shown["image_status"] = "rendering" if view.job is not None else ("ready" if view.result else "empty")
 
 
 def _pictures(state: AppState) -> None:
-    view = state.image
+    view = state.window.image
     result = view.result
     if result is None:
         return
@@ -101,23 +101,23 @@ def _pictures(state: AppState) -> None:
     imgui.text(f"Cost: {label} per pixel (mean {values.mean():.2f}, max {int(values.max())})")
     places["heat"] = _picture(state, textures["heat"], size, scale)
     _colour_bar(top, size.x)
-    state.shown["image"] = places
+    state.window.shown["image"] = places
 
 
 def _picture(state: AppState, texture: Any, size: imgui.ImVec2, scale: float) -> list[float]:
     """One picture; a click on it casts the pixel's ray, hovering names the pixel."""
     top_left = imgui.get_cursor_screen_pos()
     imgui.image(imgui.ImTextureRef(texture.glo), size)
-    width, height = state.image.rendered_size
+    width, height = state.window.image.rendered_size
     mouse = imgui.get_io().mouse_pos
     i, j = int((mouse.x - top_left.x) / scale), int((mouse.y - top_left.y) / scale)
     inside = 0 <= i < width and 0 <= j < height
     if inside and imgui.is_item_hovered():
-        result = state.image.result
+        result = state.window.image.result
         primitive = int(result.primitive[j, i])
-        what = state.scene[primitive].label if primitive >= 0 else "no hit"
-        imgui.set_tooltip(f"pixel ({i}, {j}): {what}; {int(result.counters[state.image.metric][j, i])} "
-                          f"{dict(hv.METRICS)[state.image.metric]}")
+        what = state.query.scene[primitive].label if primitive >= 0 else "no hit"
+        imgui.set_tooltip(f"pixel ({i}, {j}): {what}; {int(result.counters[state.window.image.metric][j, i])} "
+                          f"{dict(hv.METRICS)[state.window.image.metric]}")
         if imgui.is_item_clicked(imgui.MouseButton_.left):
             image.cast_pixel(state, i, j)
     return [float(top_left.x), float(top_left.y)]
@@ -142,7 +142,7 @@ def _upload(state: AppState) -> dict[str, Any]:
     """The shaded image and the heatmap as textures (uploaded again on a new render or metric)."""
     import moderngl
 
-    view = state.image
+    view = state.window.image
     textures = view.textures
     key = (view.version, view.metric)
     if textures.get("key") != key:
@@ -153,7 +153,7 @@ def _upload(state: AppState) -> dict[str, Any]:
             old = textures.get(name)
             if old is not None:
                 old.release()
-            texture = state.canvas.ctx.texture((pixels.shape[1], pixels.shape[0]), 3, pixels.tobytes())
+            texture = state.window.canvas.ctx.texture((pixels.shape[1], pixels.shape[0]), 3, pixels.tobytes())
             texture.filter = (moderngl.NEAREST, moderngl.NEAREST)
             textures[name] = texture
         textures["key"] = key
@@ -163,7 +163,7 @@ def _upload(state: AppState) -> dict[str, Any]:
 def close_image_views(state: AppState) -> None:
     """Release the window's textures (at exit)."""
     for name in ("shaded", "heat"):
-        texture = state.image.textures.pop(name, None)
+        texture = state.window.image.textures.pop(name, None)
         if texture is not None:
             texture.release()
-    state.image.textures.clear()
+    state.window.image.textures.clear()

@@ -27,46 +27,46 @@ _BUTTONS = imgui.ButtonFlags_.mouse_button_left | imgui.ButtonFlags_.mouse_butto
 
 def canvas_mouse_3d(state: AppState, top_left: imgui.ImVec2, size: tuple[int, int]) -> None:
     """Handle the mouse over the 3D canvas drawn at ``top_left`` (screen pixels), ``size`` pixels large."""
-    canvas = state.canvas
+    canvas = state.window.canvas
     imgui.set_cursor_screen_pos(top_left)
     imgui.invisible_button("##view3d", imgui.ImVec2(*size), _BUTTONS)
     io = imgui.get_io()
     left, right, middle = imgui.MouseButton_.left, imgui.MouseButton_.right, imgui.MouseButton_.middle
     if imgui.is_item_activated():
         pans = imgui.is_mouse_clicked(right) or imgui.is_mouse_clicked(middle) or io.key_shift
-        state.dragging = "pan" if pans else "orbit"
-    if imgui.is_item_active() and state.dragging in ("orbit", "pan"):
+        state.view.dragging = "pan" if pans else "orbit"
+    if imgui.is_item_active() and state.view.dragging in ("orbit", "pan"):
         button = next((b for b in (left, right, middle) if imgui.is_mouse_down(b)), left)
         if imgui.is_mouse_dragging(button):
             delta = imgui.get_mouse_drag_delta(button)
             imgui.reset_mouse_drag_delta(button)
             if delta.x or delta.y:
-                if state.dragging == "orbit":
+                if state.view.dragging == "orbit":
                     orbit_view(state, delta.x, delta.y)
                 else:
                     rect = canvas.camera3d.rect if canvas.camera3d is not None else (0, 0, size[0], size[1])
                     pan_view(state, delta.x, delta.y, rect[3] - rect[1])
     if imgui.is_item_deactivated():
         moved = io.mouse_drag_max_distance_sqr[left] >= io.mouse_drag_threshold ** 2
-        clicked = state.dragging == "orbit" and not moved
-        state.dragging = None
+        clicked = state.view.dragging == "orbit" and not moved
+        state.view.dragging = None
         if clicked and canvas.camera3d is not None:
             pixel = (io.mouse_pos.x - top_left.x, io.mouse_pos.y - top_left.y)
-            if cast_through_pixel(state, pixel, canvas.camera3d.rect) and state.trace.hit is not None:
-                origin, direction = (np.asarray(v, float) for v in state.ray)
-                canvas.cast = (state.trace, origin + state.trace.hit.t * direction)
+            if cast_through_pixel(state, pixel, canvas.camera3d.rect) and state.query.trace.hit is not None:
+                origin, direction = (np.asarray(v, float) for v in state.query.ray)
+                canvas.cast = (state.query.trace, origin + state.query.trace.hit.t * direction)
     if imgui.is_item_hovered() and io.mouse_wheel:
         zoom_view(state, io.mouse_wheel)
     _ring_cast_hit(state, top_left)
-    state.shown["camera"] = dict(state.camera) if state.camera is not None else None
+    state.window.shown["camera"] = dict(state.view.camera) if state.view.camera is not None else None
 
 
 def _ring_cast_hit(state: AppState, top_left: imgui.ImVec2) -> None:
     """A ring round the hit of the ray cast by a click, while its trace is shown."""
-    canvas = state.canvas
+    canvas = state.window.canvas
     cast = canvas.cast
-    if cast is None or cast[0] is not state.trace or canvas.camera3d is None:
-        state.shown["cast_hit"] = None
+    if cast is None or cast[0] is not state.query.trace or canvas.camera3d is None:
+        state.window.shown["cast_hit"] = None
         return
     (pixel,), front = canvas.camera3d.project(cast[1][None])
     if not front[0]:
@@ -76,7 +76,7 @@ def _ring_cast_hit(state: AppState, top_left: imgui.ImVec2) -> None:
     r, g, b = (int(round(255 * c)) for c in style.HIT_COLOR)
     draw.add_circle(at, 11.0, imgui.IM_COL32(255, 255, 255, 255), 0, 5.0)
     draw.add_circle(at, 11.0, imgui.IM_COL32(r, g, b, 255), 0, 2.5)
-    state.shown["cast_hit"] = (float(pixel[0]), float(pixel[1]))
+    state.window.shown["cast_hit"] = (float(pixel[0]), float(pixel[1]))
 
 
 def gui_view_buttons(state: AppState) -> None:
@@ -96,8 +96,8 @@ def gui_simpler_while_moving(state: AppState) -> None:
     """The "simpler mesh while moving" switch of the live view (:mod:`viz.gl.live_mesh`), for a big mesh."""
     from viz.viewer.canvas import LIVE_BUDGET
 
-    canvas = state.canvas
-    count = len(state.scene)
+    canvas = state.window.canvas
+    count = len(state.query.scene)
     if canvas is None or count <= LIVE_BUDGET:
         return
     live = canvas.live
@@ -109,4 +109,4 @@ def gui_simpler_while_moving(state: AppState) -> None:
     imgui.set_item_tooltip(f"While the camera moves, draw the {count:,}-triangle mesh simplified to about "
                            f"{LIVE_BUDGET:,} triangles (the tested ones exactly, on top); every triangle comes "
                            f"back once the camera rests. On by default on a software renderer ({renderer}).")
-    state.shown["simpler_while_moving"] = live.budget is not None
+    state.window.shown["simpler_while_moving"] = live.budget is not None

@@ -14,7 +14,7 @@ import numpy as np
 from lessons.loader import builtin_lessons, find_lesson
 from raycaster import meshes
 from raycaster.structures import build
-from viz.viewer.state import AppState
+from viz.viewer.state import AppState, Query
 from viz.viewer.actions.query import fallback_ray, from_lesson, naive_counters
 from viz.drawlist.items import default_camera
 from viz.viewer.timeline import Player
@@ -33,11 +33,11 @@ def from_mesh(path: str | Path, kind: str = "bvh") -> AppState:
     structure = build(kind, scene)
     ray = fallback_ray(scene)
     trace = structure.trace(ray)
-    state = AppState(scene, structure, trace, Player(trace), title=path.name)
-    state.camera = default_camera(scene.bounds.padded(0.08 * float(np.max(scene.bounds.extent))))
-    state.ray = (list(map(float, ray.origin)), list(map(float, ray.direction)))
-    state.naive = naive_counters(state)
-    state.status = f"{path.name}: {len(scene)} triangles" + (
+    state = AppState(Query(scene, structure, trace, Player(trace), title=path.name))
+    state.view.camera = default_camera(scene.bounds.padded(0.08 * float(np.max(scene.bounds.extent))))
+    state.query.ray = (list(map(float, ray.origin)), list(map(float, ray.direction)))
+    state.query.naive = naive_counters(state)
+    state.view.status = f"{path.name}: {len(scene)} triangles" + (
         f" ({len(scene.dropped)} degenerate ones dropped)" if getattr(scene, "dropped", None) else "")
     return state
 
@@ -53,6 +53,6 @@ def open_source(source: str | None) -> AppState:
             return from_mesh(source)
         except ValueError as error:
             state = from_lesson(builtin_lessons()[0])
-            state.status = f"rayviz: {error}"
+            state.view.status = f"rayviz: {error}"
             return state
     return from_lesson(find_lesson(source) if source is not None else builtin_lessons()[0])

@@ -1,18 +1,24 @@
 """The viewer's state: plain data, no imgui and no GL.
 
-The operations that change it are in :mod:`viz.viewer.actions`; this module
-imports none of them (nor anything else of the viewer but its parts' data).
+:class:`AppState` has three parts: the :class:`Query` (what is asked of which
+structure, and its trace), the :class:`View` of that query (camera, selection,
+status line), both replaced when another lesson or mesh is opened, and the
+:class:`Window` (presenter toggles, the compare, image and open-mesh panels,
+the canvas), which stays.  The operations that change the state are in
+:mod:`viz.viewer.actions`; this module imports none of them (nor anything else
+of the viewer but its parts' data).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 from lessons.loader import Lesson
 from raycaster.events import Counters, EventKind
 from raycaster.scene import Scene
-from raycaster.structures import Structure
+from raycaster.structures import Structure, build
 from raycaster.trace import Trace
 from viz.viewer.compare import Compare
 from viz.drawlist.items import DrawList, draw_list
@@ -28,21 +34,22 @@ JUMP_KINDS = ((EventKind.BOX_TEST, "box test"), (EventKind.CELL_VISIT, "cell vis
 
 
 @dataclass
-class AppState:
-    """Everything the viewer shows and edits.
+class Query:
+    """What the viewer asks, of which structure, and the answer.
 
     Attributes
     ----------
     scene : Scene
+        Never changes for one query object (another scene is another :class:`AppState`).
     structure : Structure
-        The structure being stepped through (rebuilt by :func:`rebuild`).
+        The structure being stepped through (rebuilt by :func:`~viz.viewer.actions.query.rebuild`).
     trace : Trace
         The current query's trace; ``player`` is a cursor over it.
     player : Player
     title : str
     lesson : Lesson or None
         The lesson shown (``None`` for a mesh given on the command line).
-    query : int
+    number : int
         1-based number of the lesson query shown.
     ray : (origin, direction) or None
         The ray of the current query (editable); ``None`` for build and point queries.
@@ -52,35 +59,6 @@ class AppState:
         True when the current query is the build itself.
     naive : Counters or None
         What the naive loop costs for the same ray.
-    camera : dict or None
-        The 3D view (a lesson's camera, or a default one); the canvas orbits, pans and zooms it.
-    home_camera : dict or None
-        The camera before the view was first moved ("Reset view" restores it).
-    selected : int or None
-        The node picked in the tree or on the canvas; highlighted in both.
-    max_depth : int
-        Depth filter of the structure tree.
-    blank, show_help, fullscreen : bool
-        Presenter mode: a black screen, the key help, the window on a whole monitor.
-    status : str
-        One line shown under the canvas (errors, what was loaded).
-    shown : dict
-        What the panels drew in the last frame (``narration``, ``caption``,
-        ``line``, ``counters``...), for tests and screen readers.
-    version : int
-        Incremented on every change of scene, structure or trace (the canvas re-renders).
-    canvas : Canvas or None
-        The window's canvas (GL texture and renderer), set by the app once the window exists.
-    dragging : str or None
-        ``"origin"`` or ``"aim"`` while the mouse drags the 2D ray; ``"orbit"`` or ``"pan"`` the 3D view.
-    reveal : bool
-        Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
-    compare : Compare
-        Compare mode: two to four structures on the same query, stepping in lockstep (:mod:`viz.viewer.compare`).
-    image : ImageView
-        The Image window: a whole image of the structure, its cost heatmap, click-to-cast (:mod:`viz.viewer.heatmap_view`).
-    mesh_dialog : MeshDialog
-        The open-mesh dialog and path field (:mod:`viz.viewer.mesh_dialog`).
     """
 
     scene: Scene
@@ -89,42 +67,113 @@ class AppState:
     player: Player
     title: str = ""
     lesson: Lesson | None = None
-    query: int = 1
+    number: int = 1
     ray: tuple[list[float], list[float]] | None = None
     point: list[float] | None = None
     build_query: bool = False
     naive: Counters | None = None
+
+    @cached_property
+    def naive_structure(self) -> Structure:
+        """The naive loop over the scene (what ``naive`` is counted with), built once."""
+        return build("naive", self.scene)
+
+
+@dataclass
+class View:
+    """How the query is shown: replaced with it when another lesson or mesh opens.
+
+    Attributes
+    ----------
+    camera : dict or None
+        The 3D view (a lesson's camera, or a default one); the canvas orbits, pans and zooms it.
+    home_camera : dict or None
+        The camera before the view was first moved ("Reset view" restores it).
+    selected : int or None
+        The node picked in the tree or on the canvas; highlighted in both.
+    max_depth : int
+        Depth filter of the structure tree.
+    status : str
+        One line shown under the canvas (errors, what was loaded).
+    dragging : str or None
+        ``"origin"`` or ``"aim"`` while the mouse drags the 2D ray; ``"orbit"`` or ``"pan"`` the 3D view.
+    reveal : bool
+        Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
+    """
+
     camera: dict | None = None
     home_camera: dict | None = None
     selected: int | None = None
     max_depth: int = 64
+    status: str = ""
+    dragging: str | None = None
+    reveal: bool = False
+
+
+@dataclass
+class Window:
+    """What belongs to the window, whatever it shows: kept when another lesson or mesh opens.
+
+    Attributes
+    ----------
+    blank, show_help, fullscreen : bool
+        Presenter mode: a black screen, the key help, the window on a whole monitor.
+    compare : Compare
+        Compare mode: two to four structures on the same query, stepping in lockstep (:mod:`viz.viewer.compare`).
+    image : ImageView
+        The Image window: a whole image of the structure, its cost heatmap, click-to-cast
+        (:mod:`viz.viewer.heatmap_view`).
+    mesh_dialog : MeshDialog
+        The open-mesh dialog and path field (:mod:`viz.viewer.mesh_dialog`).
+    canvas : Canvas or None
+        The window's canvas (GL texture and renderer), set by the app once the window exists.
+    shown : dict
+        What the panels drew in the last frame (``narration``, ``caption``,
+        ``line``, ``counters``...), for tests and screen readers.
+    """
+
     blank: bool = False
     show_help: bool = False
     fullscreen: bool = False
-    status: str = ""
-    shown: dict[str, Any] = field(default_factory=dict)
-    version: int = 0
-    canvas: Any = None
-    dragging: str | None = None
-    reveal: bool = False
     compare: Compare = field(default_factory=Compare)
     image: ImageView = field(default_factory=ImageView)
     mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
-    _naive_structure: Structure | None = None
+    canvas: Any = None
+    shown: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass
+class AppState:
+    """Everything the viewer shows and edits: the query, its view, and the window.
+
+    Attributes
+    ----------
+    query : Query
+    view : View
+    window : Window
+    version : int
+        Incremented on every change of scene, structure or trace (the canvas re-renders).
+    """
+
+    query: Query
+    view: View = field(default_factory=View)
+    window: Window = field(default_factory=Window)
+    version: int = 0
 
     @property
     def kind(self) -> str:
         """The structure's kind ("bvh", "grid"...)."""
-        return self.structure.kind
+        return self.query.structure.kind
 
     def drawlist(self) -> DrawList:
         """The frame of the current step, as the exporter would draw it, with the
         structure tree's depth filter applied to the boxes, cells and planes."""
-        return draw_list(self.scene, self.structure, self.trace, self.player.step, title=self.title,
-                         caption=self.caption(), camera=self.camera, max_depth=self.max_depth)
+        query = self.query
+        return draw_list(query.scene, query.structure, query.trace, query.player.step, title=query.title,
+                         caption=self.caption(), camera=self.view.camera, max_depth=self.view.max_depth)
 
     def caption(self) -> str:
         """The lesson section's caption at the current step ("" without a lesson)."""
-        if self.lesson is None:
+        if self.query.lesson is None:
             return ""
-        return caption_for(self.lesson, self.query, self.player.position[0])
+        return caption_for(self.query.lesson, self.query.number, self.query.player.position[0])

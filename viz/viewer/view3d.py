@@ -2,9 +2,9 @@
 
 No imgui and no GL here: the canvas's mouse handling
 (:mod:`viz.viewer.panels_view`) calls these, and so can a test.  The camera lives in
-``state.camera`` (the dict the draw list, the exporter and every other window
+``state.view.camera`` (the dict the draw list, the exporter and every other window
 read), so whatever moves it moves every view of it.  Before the first move,
-the camera the scene opened with is kept in ``state.home_camera``:
+the camera the scene opened with is kept in ``state.view.home_camera``:
 :func:`reset_view` puts it back.
 """
 
@@ -16,16 +16,16 @@ from viz.viewer.actions.query import set_ray
 
 
 def view_camera(state: AppState) -> dict:
-    """``state.camera``; a scene without one gets the default camera it is drawn with, from now on."""
-    if state.camera is None:
-        state.camera = dict(state.drawlist().camera or {})
-    return state.camera
+    """``state.view.camera``; a scene without one gets the default camera it is drawn with, from now on."""
+    if state.view.camera is None:
+        state.view.camera = dict(state.drawlist().camera or {})
+    return state.view.camera
 
 
 def _move(state: AppState, camera: dict) -> None:
-    if state.home_camera is None:
-        state.home_camera = dict(view_camera(state))
-    state.camera = camera
+    if state.view.home_camera is None:
+        state.view.home_camera = dict(view_camera(state))
+    state.view.camera = camera
 
 
 def orbit_view(state: AppState, dx: float, dy: float) -> None:
@@ -45,9 +45,9 @@ def zoom_view(state: AppState, steps: float) -> None:
 
 def reset_view(state: AppState) -> bool:
     """Put back the camera the scene opened with; False when the view was never moved."""
-    if state.home_camera is None:
+    if state.view.home_camera is None:
         return False
-    state.camera = dict(state.home_camera)
+    state.view.camera = dict(state.view.home_camera)
     return True
 
 
@@ -55,17 +55,17 @@ def cast_through_pixel(state: AppState, pixel: tuple[float, float], rect: tuple[
     """Cast the camera ray through ``pixel`` of the view drawn into ``rect`` as the query's ray.
 
     The query is traced again and the timeline restarts at its first step
-    (:func:`viz.viewer.state.set_ray`).  Returns False, with the status line
+    (:func:`viz.viewer.actions.query.set_ray`).  Returns False, with the status line
     saying why, when the pixel is outside the view or the query has no ray.
     """
     try:
         origin, direction = orbit.pixel_ray(view_camera(state), pixel, rect)
     except ValueError as error:
-        state.status = f"rayviz: {error}"
+        state.view.status = f"rayviz: {error}"
         return False
     if not set_ray(state, list(origin), list(direction)):
         return False
-    hit = state.trace.hit
-    state.status = (f"cast through pixel ({pixel[0]:.0f}, {pixel[1]:.0f}): "
+    hit = state.query.trace.hit
+    state.view.status = (f"cast through pixel ({pixel[0]:.0f}, {pixel[1]:.0f}): "
                     + (f"hits {hit.label} at t = {hit.t:.4g}" if hit is not None else "misses"))
     return True

@@ -14,7 +14,7 @@ from viz.viewer.timeline import Player
 
 def toggle(state: AppState) -> None:
     """Compare mode on (with the last kinds chosen, or :func:`default_kinds`) or off."""
-    compare = state.compare
+    compare = state.window.compare
     compare.on = not compare.on
     compare.playing = False
     if compare.on:
@@ -29,21 +29,21 @@ def set_kinds(state: AppState, chosen: list[str]) -> bool:
     known = kinds()
     unknown = [k for k in chosen if k not in known]
     if unknown:
-        state.status = f"rayviz: unknown structure {unknown[0]!r} (expected: {', '.join(known)})"
+        state.view.status = f"rayviz: unknown structure {unknown[0]!r} (expected: {', '.join(known)})"
         return False
     chosen = list(dict.fromkeys(chosen))
     if not MIN_PANES <= len(chosen) <= MAX_PANES:
-        state.status = f"rayviz: compare shows {MIN_PANES} to {MAX_PANES} structures, not {len(chosen)}"
+        state.view.status = f"rayviz: compare shows {MIN_PANES} to {MAX_PANES} structures, not {len(chosen)}"
         return False
-    state.compare.kinds = chosen
-    state.compare._source = None
+    state.window.compare.kinds = chosen
+    state.window.compare._source = None
     sync(state)
     return True
 
 
 def choose(state: AppState, kind: str, wanted: bool) -> bool:
     """Add ``kind`` to the comparison or take it out (keeping 2 to 4)."""
-    current = state.compare.kinds
+    current = state.window.compare.kinds
     if wanted:
         chosen = current if kind in current else current + [kind]
     else:
@@ -57,13 +57,13 @@ def sync(state: AppState) -> None:
     A new main trace re-traces every pane and restarts at step 1; a main
     player moved from the Timeline window takes the panes to its step number.
     """
-    compare = state.compare
+    compare = state.window.compare
     if not compare.on:
         return
-    main = state.player
-    if compare._source is not state.trace:
+    main = state.query.player
+    if compare._source is not state.query.trace:
         _retrace_panes(state)
-        compare._source, compare._key_only = state.trace, main.key_only
+        compare._source, compare._key_only = state.query.trace, main.key_only
         compare.number, compare._clock = main.position[0], 0.0
         _apply(state)
         return
@@ -83,37 +83,37 @@ def sync(state: AppState) -> None:
 
 
 def _retrace_panes(state: AppState) -> None:
-    compare = state.compare
-    if any(s.scene is not state.scene for s in compare._built.values()):
+    compare = state.window.compare
+    if any(s.scene is not state.query.scene for s in compare._built.values()):
         compare._built.clear()   # a new scene: every structure is built again
     panes = []
     for kind in compare.kinds:
         try:
             if kind == state.kind:   # the current structure, with its own parameters and trace
-                structure, trace = state.structure, state.trace
+                structure, trace = state.query.structure, state.query.trace
             else:
-                structure = compare._built.get(kind) or build(kind, state.scene, **structure_class(kind).defaults)
+                structure = compare._built.get(kind) or build(kind, state.query.scene, **structure_class(kind).defaults)
                 compare._built[kind] = structure
-                trace = query_trace(structure, state.ray, state.point, state.build_query)
+                trace = query_trace(structure, state.query.ray, state.query.point, state.query.build_query)
         except (ValueError, TypeError, KeyError) as error:
             panes.append(Pane(kind, error=f"{kind}: {error}"))
             continue
-        panes.append(Pane(kind, structure, trace, Player(trace, key_only=state.player.key_only)))
+        panes.append(Pane(kind, structure, trace, Player(trace, key_only=state.query.player.key_only)))
     compare.panes = panes
 
 
 def length(state: AppState) -> int:
     """The largest step number: the longest timeline of the panes and the main view."""
-    return max([pane.length for pane in state.compare.panes] + [state.player.position[1]])
+    return max([pane.length for pane in state.window.compare.panes] + [state.query.player.position[1]])
 
 
 def _apply(state: AppState) -> None:
     """Every pane (and the main view) to its own step ``min(k, length)``."""
-    number = state.compare.number
-    for pane in state.compare.panes:
+    number = state.window.compare.number
+    for pane in state.window.compare.panes:
         if pane.player is not None:
             pane.player.seek(number)
-    main = state.player
+    main = state.query.player
     if main.position[0] != min(number, main.position[1]):   # leave a jump (a non-key step) alone
         main.seek(number)
 
@@ -124,7 +124,7 @@ class Lockstep:
 
     def __init__(self, state: AppState) -> None:
         self.state = state
-        self.compare = state.compare
+        self.compare = state.window.compare
         sync(state)
 
     def seek(self, number: int) -> None:
@@ -169,7 +169,7 @@ class Lockstep:
         if not self.compare.playing:
             return False
         self.compare._clock += seconds
-        period = 1.0 / self.state.player.speed
+        period = 1.0 / self.state.query.player.speed
         moved = False
         while self.compare._clock >= period and self.compare.playing:
             self.compare._clock -= period
@@ -179,4 +179,4 @@ class Lockstep:
 
 def timeline(state: AppState) -> Player | Lockstep:
     """What the timeline keys drive: the main player, or every pane while compare mode is on."""
-    return Lockstep(state) if state.compare.on else state.player
+    return Lockstep(state) if state.window.compare.on else state.query.player

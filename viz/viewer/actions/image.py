@@ -15,41 +15,41 @@ from viz.viewer.state import AppState
 
 
 def camera_of(state: AppState) -> Camera:
-    """The viewer's 3D camera (``state.camera``; a default view when there is none) as a :class:`Camera`."""
-    spec = state.camera or default_camera(state.scene.bounds)
+    """The viewer's 3D camera (``state.view.camera``; a default view when there is none) as a :class:`Camera`."""
+    spec = state.view.camera or default_camera(state.query.scene.bounds)
     return Camera(spec["eye"], spec["target"], spec.get("up", (0.0, 1.0, 0.0)), float(spec.get("fov", 40.0)))
 
 
 def start_render(state: AppState) -> bool:
-    """Render the current structure from the current camera at ``state.image.size`` on a worker thread.
+    """Render the current structure from the current camera at ``state.window.image.size`` on a worker thread.
 
     False with a status line when it cannot start (a 2D scene, a bad camera, a render running).
     """
-    view = state.image
-    if state.scene.dim != 3:
-        state.status = "rayviz: the image needs a 3D scene (a 2D lesson has no camera image)"
+    view = state.window.image
+    if state.query.scene.dim != 3:
+        state.view.status = "rayviz: the image needs a 3D scene (a 2D lesson has no camera image)"
         return False
     if view.job is not None:
-        state.status = "rayviz: a render is already running"
+        state.view.status = "rayviz: a render is already running"
         return False
     try:
         camera = camera_of(state)
     except (ValueError, KeyError, TypeError) as error:
-        state.status = f"rayviz: cannot render from this camera: {error}"
+        state.view.status = f"rayviz: cannot render from this camera: {error}"
         return False
-    view.job = RenderJob(state.structure, camera, tuple(view.size))  # type: ignore[arg-type]
+    view.job = RenderJob(state.query.structure, camera, tuple(view.size))  # type: ignore[arg-type]
     return True
 
 
 def poll(state: AppState) -> bool:
     """Take the finished render, if any (call once a frame); True when a new image arrived."""
-    view = state.image
+    view = state.window.image
     job = view.job
     if job is None or not job.done:
         return False
     view.job = None
     if job.result is None:
-        state.status = f"rayviz: the render failed: {job.error}"
+        state.view.status = f"rayviz: the render failed: {job.error}"
         return False
     view.result, view.camera, view.structure = job.result, job.camera, job.structure
     view.rendered_size, view.seconds = job.size, job.seconds
@@ -59,15 +59,15 @@ def poll(state: AppState) -> bool:
 
 def forget_if_stale(state: AppState) -> None:
     """Drop the image when the scene it shows is no longer the viewer's (another lesson or mesh)."""
-    view = state.image
-    if view.structure is not None and view.structure.scene is not state.scene:
+    view = state.window.image
+    if view.structure is not None and view.structure.scene is not state.query.scene:
         view.result, view.camera, view.structure = None, None, None
         view.version += 1
 
 
 def out_of_date(state: AppState) -> bool:
     """True when the image was rendered with another structure or camera than the current ones."""
-    view = state.image
+    view = state.window.image
     if view.result is None or view.camera is None:
         return False
     try:
@@ -76,31 +76,31 @@ def out_of_date(state: AppState) -> bool:
         return True
     same_camera = all(np.array_equal(getattr(now, a), getattr(view.camera, a)) for a in ("eye", "target", "up")) \
         and now.fov == view.camera.fov
-    return view.structure is not state.structure or not same_camera
+    return view.structure is not state.query.structure or not same_camera
 
 
 def cast_pixel(state: AppState, i: int, j: int) -> bool:
     """Make pixel ``(i, j)``'s ray the current ray (re-traced, timeline at step 1); False with a status line."""
-    view = state.image
+    view = state.window.image
     if view.result is None or view.camera is None:
-        state.status = "rayviz: render the image first"
+        state.view.status = "rayviz: render the image first"
         return False
     try:
         ray = pixel_ray(view, i, j)
     except ValueError as error:
-        state.status = f"rayviz: {error}"
+        state.view.status = f"rayviz: {error}"
         return False
     origin, direction = [float(v) for v in ray.origin], [float(v) for v in ray.direction]
-    if state.ray is None:   # the build or a point query was shown: this becomes a ray query
-        old = (state.build_query, state.point)
-        state.build_query, state.point, state.ray = False, None, (origin, direction)
+    if state.query.ray is None:   # the build or a point query was shown: this becomes a ray query
+        old = (state.query.build_query, state.query.point)
+        state.query.build_query, state.query.point, state.query.ray = False, None, (origin, direction)
         if not retrace(state):
-            state.build_query, state.point = old
-            state.ray = None
+            state.query.build_query, state.query.point = old
+            state.query.ray = None
             return False
     elif not set_ray(state, origin, direction):
         return False
     primitive = int(view.result.primitive[j, i])
-    label = state.scene[primitive].label if primitive >= 0 else "nothing"
-    state.status = f"pixel ({i}, {j}): its ray hits {label or primitive}; step through it on the canvas"
+    label = state.query.scene[primitive].label if primitive >= 0 else "nothing"
+    state.view.status = f"pixel ({i}, {j}): its ray hits {label or primitive}; step through it on the canvas"
     return True

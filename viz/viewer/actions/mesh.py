@@ -21,12 +21,12 @@ def load_mesh_into(state: AppState, path: str | Path) -> bool:
     """
     text = str(path).strip()
     if not text:
-        state.status = "rayviz: type the path of a mesh file (OBJ, PLY, STL, GLB, OFF) first"
+        state.view.status = "rayviz: type the path of a mesh file (OBJ, PLY, STL, GLB, OFF) first"
         return False
     try:
         loaded = from_mesh(Path(text).expanduser())
     except (ValueError, OSError) as error:
-        state.status = one_line(f"rayviz: {error}")
+        state.view.status = one_line(f"rayviz: {error}")
         return False
     replace_with(state, loaded)
     return True
@@ -34,11 +34,11 @@ def load_mesh_into(state: AppState, path: str | Path) -> bool:
 
 def open_dialog(state: AppState) -> bool:
     """Start the file dialog (non-blocking); False with a status line when it cannot open."""
-    dialog = state.mesh_dialog
+    dialog = state.window.mesh_dialog
     if dialog.pending is not None:
         return True
     if not dialog_available():
-        state.status = ("rayviz: no file dialog here (it needs " + ", ".join(DIALOG_PROGRAMS[:-1])
+        state.view.status = ("rayviz: no file dialog here (it needs " + ", ".join(DIALOG_PROGRAMS[:-1])
                         + f" or {DIALOG_PROGRAMS[-1]}); type the mesh's path in the Build window instead")
         return False
     try:
@@ -46,14 +46,14 @@ def open_dialog(state: AppState) -> bool:
 
         dialog.pending = pfd.open_file("Open mesh", dialog.path or str(Path.cwd()), FILTERS)
     except Exception as error:  # the native dialog failed to start: say so, keep running
-        state.status = one_line(f"rayviz: cannot open the file dialog: {error}")
+        state.view.status = one_line(f"rayviz: cannot open the file dialog: {error}")
         return False
     return True
 
 
 def poll_dialog(state: AppState) -> bool:
     """Load the file chosen in the dialog once it is ready (call once a frame); True when a mesh loaded."""
-    dialog = state.mesh_dialog
+    dialog = state.window.mesh_dialog
     if dialog.pending is None or not dialog.pending.ready(0):
         return False
     chosen = list(dialog.pending.result())

@@ -10,7 +10,6 @@ not load) becomes the status line and leaves the rest as it was.
 from __future__ import annotations
 
 import math
-from dataclasses import fields
 from typing import Any
 
 import numpy as np
@@ -24,7 +23,7 @@ from raycaster.scene import Scene
 from raycaster.structures import Structure, build, structure_class
 from raycaster.trace import Trace
 from viz.drawlist.items import default_camera
-from viz.viewer.state import AppState
+from viz.viewer.state import AppState, Query, View
 from viz.viewer.timeline import Player
 
 
@@ -33,8 +32,8 @@ def from_lesson(lesson: Lesson, query: int = 1, run: LessonRun | None = None) ->
     run = run or run_lesson(lesson)
     camera = lesson.spec.camera.model_dump() if lesson.spec.camera else None
     first = run.queries[0].trace if run.queries else run.structure.trace(fallback_ray(run.scene))
-    state = AppState(run.scene, run.structure, first, Player(first), title=lesson.spec.title,
-                     lesson=lesson, camera=camera)
+    state = AppState(Query(run.scene, run.structure, first, Player(first), title=lesson.spec.title, lesson=lesson),
+                     View(camera=camera))
     if run.queries:
         select_query(state, query)
     else:
@@ -43,11 +42,8 @@ def from_lesson(lesson: Lesson, query: int = 1, run: LessonRun | None = None) ->
 
 
 def replace_with(state: AppState, other: AppState) -> None:
-    """Show ``other`` (another lesson or mesh) in ``state``'s window, keeping the window's own fields."""
-    keep = {"canvas", "blank", "show_help", "fullscreen", "compare", "image", "mesh_dialog"}
-    for f in fields(AppState):
-        if f.name not in keep:
-            setattr(state, f.name, getattr(other, f.name))
+    """Show ``other`` (another lesson or mesh) in ``state``'s window: its query and view; the window stays."""
+    state.query, state.view = other.query, other.view
     state.version += 1
 
 
@@ -63,19 +59,19 @@ def fallback_ray(scene: Scene) -> Ray:
 
 def select_query(state: AppState, number: int) -> None:
     """Show the lesson's query ``number`` (1-based), as recorded by the lesson, at its first step."""
-    assert state.lesson is not None
-    spec = state.lesson.spec.queries[number - 1]
-    state.query = number
-    state.build_query = bool(spec.build)
-    state.point = list(spec.point) if spec.point is not None else None
-    state.ray = (list(spec.ray.origin), list(spec.ray.direction)) if spec.ray is not None else None
+    assert state.query.lesson is not None
+    spec = state.query.lesson.spec.queries[number - 1]
+    state.query.number = number
+    state.query.build_query = bool(spec.build)
+    state.query.point = list(spec.point) if spec.point is not None else None
+    state.query.ray = (list(spec.ray.origin), list(spec.ray.direction)) if spec.ray is not None else None
     retrace(state)
 
 
 def _set_query_from_trace(state: AppState) -> None:
-    ray = state.trace.ray
-    state.ray = (list(map(float, ray.origin)), list(map(float, ray.direction))) if ray is not None else None
-    state.naive = naive_counters(state)
+    ray = state.query.trace.ray
+    state.query.ray = (list(map(float, ray.origin)), list(map(float, ray.direction))) if ray is not None else None
+    state.query.naive = naive_counters(state)
 
 
 def retrace(state: AppState) -> bool:
@@ -84,14 +80,14 @@ def retrace(state: AppState) -> bool:
     Returns False (and sets the status line, changing nothing) on a bad query.
     """
     try:
-        trace = query_trace(state.structure, state.ray, state.point, state.build_query)
+        trace = query_trace(state.query.structure, state.query.ray, state.query.point, state.query.build_query)
     except ValueError as error:
-        state.status = f"rayviz: {error}"
+        state.view.status = f"rayviz: {error}"
         return False
-    key_only = state.player.key_only
-    state.trace = trace
-    state.player = Player(trace, key_only=key_only)
-    state.naive = naive_counters(state)
+    key_only = state.query.player.key_only
+    state.query.trace = trace
+    state.query.player = Player(trace, key_only=key_only)
+    state.query.naive = naive_counters(state)
     state.version += 1
     return True
 
@@ -107,13 +103,11 @@ def structure_stats(structure: Structure) -> dict[str, Any]:
 
 def naive_counters(state: AppState) -> Counters | None:
     """The naive loop's counters for the current ray (``None`` for build and point queries)."""
-    if state.ray is None or state.build_query or state.point is not None:
+    if state.query.ray is None or state.query.build_query or state.query.point is not None:
         return None
-    if state._naive_structure is None or state._naive_structure.scene is not state.scene:
-        state._naive_structure = build("naive", state.scene)
     recorder = CountingRecorder()
     try:
-        state._naive_structure.intersect(Ray(state.ray[0], state.ray[1]), recorder)
+        state.query.naive_structure.intersect(Ray(state.query.ray[0], state.query.ray[1]), recorder)
     except ValueError:
         return None
     return recorder.counters
@@ -122,8 +116,8 @@ def naive_counters(state: AppState) -> Counters | None:
 def build_params(state: AppState, kind: str) -> dict[str, Any]:
     """The parameters ``kind`` is built with here: the lesson's own for its kind, else the defaults."""
     params = dict(structure_class(kind).defaults)
-    if state.lesson is not None and state.lesson.spec.structure.kind == kind:
-        params.update(state.lesson.spec.structure.params)
+    if state.query.lesson is not None and state.query.lesson.spec.structure.kind == kind:
+        params.update(state.query.lesson.spec.structure.params)
     return params
 
 
@@ -134,58 +128,58 @@ def rebuild(state: AppState, kind: str, params: dict[str, Any] | None = None) ->
     """
     params = build_params(state, kind) if params is None else dict(params)
     try:
-        structure = build(kind, state.scene, **params)
+        structure = build(kind, state.query.scene, **params)
     except (ValueError, TypeError, KeyError) as error:
-        state.status = f"rayviz: {error}"
+        state.view.status = f"rayviz: {error}"
         return False
-    old = state.structure
-    state.structure = structure
+    old = state.query.structure
+    state.query.structure = structure
     if not retrace(state):
-        state.structure = old
+        state.query.structure = old
         return False
-    state.selected = None
-    state.status = f"rebuilt: {kind} " + ", ".join(f"{k}={v}" for k, v in params.items()
+    state.view.selected = None
+    state.view.status = f"rebuilt: {kind} " + ", ".join(f"{k}={v}" for k, v in params.items()
                                                    if k not in ("planes", "groups"))
     return True
 
 
 def set_ray(state: AppState, origin: list[float], direction: list[float]) -> bool:
     """Cast a new ray (2D or 3D) and re-trace; False with a status line when it is not a valid ray."""
-    if state.ray is None:
-        state.status = "rayviz: this query has no ray to change"
+    if state.query.ray is None:
+        state.view.status = "rayviz: this query has no ray to change"
         return False
     if not all(math.isfinite(float(v)) for v in (*origin, *direction)) or not any(float(v) for v in direction):
-        state.status = "rayviz: a ray needs a finite origin and a non-zero direction"
+        state.view.status = "rayviz: a ray needs a finite origin and a non-zero direction"
         return False
-    old = state.ray
-    state.ray = ([float(v) for v in origin], [float(v) for v in direction])
+    old = state.query.ray
+    state.query.ray = ([float(v) for v in origin], [float(v) for v in direction])
     if not retrace(state):
-        state.ray = old
+        state.query.ray = old
         return False
-    state.status = ""
+    state.view.status = ""
     return True
 
 
 def ray_angle(state: AppState) -> float:
     """The 2D ray's direction as an angle in degrees (0 = +x, counter-clockwise)."""
-    assert state.ray is not None
-    dx, dy = state.ray[1][0], state.ray[1][1]
+    assert state.query.ray is not None
+    dx, dy = state.query.ray[1][0], state.query.ray[1][1]
     return math.degrees(math.atan2(dy, dx))
 
 
 def set_ray_angle(state: AppState, degrees: float) -> bool:
     """Turn the 2D ray to ``degrees`` (keeping its origin)."""
-    assert state.ray is not None
+    assert state.query.ray is not None
     a = math.radians(degrees)
-    return set_ray(state, state.ray[0], [math.cos(a), math.sin(a)])
+    return set_ray(state, state.query.ray[0], [math.cos(a), math.sin(a)])
 
 
 def node_at(state: AppState, point: tuple[float, float]) -> int | None:
     """The deepest node whose box holds the 2D world ``point`` (``None`` if none)."""
     best: tuple[int, int] | None = None
-    for node in state.structure.nodes():
+    for node in state.query.structure.nodes():
         box = node.bounds
-        if box is None or box.is_empty or node.depth > state.max_depth:
+        if box is None or box.is_empty or node.depth > state.view.max_depth:
             continue
         if all(box.lo[i] <= point[i] <= box.hi[i] for i in range(2)):
             if best is None or node.depth > best[0]:
