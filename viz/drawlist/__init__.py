@@ -4,4 +4,5 @@
 - :mod:`~viz.drawlist.states`: the state of each primitive and node at one event
 - :mod:`~viz.drawlist.style`: colours, widths, sizes, fonts
 - :mod:`~viz.drawlist.layout`: where the scene, legend, title and captions go on a frame
+- :mod:`~viz.drawlist.labels`: where a label goes, in pixels (both 2D renderers place them so)
 """

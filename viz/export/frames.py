@@ -19,6 +19,7 @@ from typing import Callable, Iterable
 from lessons.loader import Lesson
 from lessons.runner import LessonRun, run_lesson
 from viz.drawlist.items import DrawList, draw_list
+from viz.export import options
 
 FORMATS = ("png", "svg", "pdf", "gif", "mp4")
 MAX_SIZE = (3840, 2160)
@@ -30,13 +31,7 @@ class ExportError(ValueError):
 
 def parse_size(text: str) -> tuple[int, int]:
     """``"1920x1080"`` -> ``(1920, 1080)``, within 16x16 .. 3840x2160."""
-    match = re.fullmatch(r"(\d+)[xX](\d+)", text.strip())
-    if not match:
-        raise ExportError(f"--size: expected WIDTHxHEIGHT such as 1920x1080, got {text!r}")
-    width, height = int(match.group(1)), int(match.group(2))
-    if not (16 <= width <= MAX_SIZE[0] and 16 <= height <= MAX_SIZE[1]):
-        raise ExportError(f"--size: {width}x{height} is outside 16x16 .. {MAX_SIZE[0]}x{MAX_SIZE[1]}")
-    return width, height
+    return options.parse_size(text, (16, 16), MAX_SIZE, "1920x1080", ExportError)
 
 
 def parse_steps(text: str | None, count: int) -> list[int]:

@@ -9,7 +9,6 @@ heatmap shows one of them per pixel with a colour bar and its scale.
 
 from __future__ import annotations
 
-import re
 import sys
 import time
 from dataclasses import dataclass
@@ -23,6 +22,7 @@ from raycaster import meshes
 from raycaster.scene import Scene
 from raycaster.shading import hit_normals, shade
 from raycaster.structures import Structure, build, structure_class
+from viz.export import options
 
 #: File endings read as meshes (through trimesh).
 MESH_SUFFIXES = (".obj", ".ply", ".stl", ".glb", ".gltf", ".off")
@@ -49,13 +49,7 @@ class Source:
 
 def parse_size(text: str) -> tuple[int, int]:
     """``"512x512"`` -> ``(512, 512)``, each side 1 .. :data:`MAX_SIZE`."""
-    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
-    if not match:
-        raise RenderError(f"--size: expected WIDTHxHEIGHT such as 512x512, got {text!r}")
-    width, height = int(match.group(1)), int(match.group(2))
-    if not (1 <= width <= MAX_SIZE and 1 <= height <= MAX_SIZE):
-        raise RenderError(f"--size: {width}x{height} is outside 1x1 .. {MAX_SIZE}x{MAX_SIZE}")
-    return width, height
+    return options.parse_size(text, (1, 1), (MAX_SIZE, MAX_SIZE), "512x512", RenderError)
 
 
 def load_source(name: str) -> Source:

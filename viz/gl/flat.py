@@ -13,7 +13,8 @@ import numpy as np
 from viz.drawlist import style
 from viz.drawlist.items import DrawList, PlaneItem, ShapeItem, State
 from viz.gl.tessellate import Batch, arrow, circle_points, discs, fill_triangles, marker, rgba, stroke
-from viz.gl.text import Text, free_spot, text_box, text_width
+from viz.gl.text import Text, text_box, text_width
+from viz.drawlist.labels import free_spot, plane_label_at, shape_label_at
 from viz.drawlist.layout import Layout
 
 
@@ -92,10 +93,8 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
 def _plane_label(p: PlaneItem, lay: Layout, pending: bool = False) -> Text:
     """A split line's number near its second end, on the side away from its arrow."""
     a, b, f, t = lay.to_pixels(np.array([p.a[:2], p.b[:2], p.arrow_from[:2], p.arrow_to[:2]]))
-    along = (b - a) / max(float(np.hypot(*(b - a))), 1e-9)
-    side = (t - f) / max(float(np.hypot(*(t - f))), 1e-9)
     size = style.LABEL_SIZE * lay.unit
-    where = b - along * 0.9 * size - side * 0.75 * size
+    where = plane_label_at(a, b, f, t, size)
     return Text(p.name, (float(where[0]), float(where[1])), size, style.PLANE_COLOR, "mm", True, pending=pending)
 
 
@@ -109,25 +108,7 @@ def _shape_outline(g: dict, lay: Layout) -> np.ndarray:
 def _shape_label(s: ShapeItem, lay: Layout) -> Text:
     """A shape's letter: inside big circles/polygons, beside segments and small shapes."""
     size = style.LABEL_SIZE * lay.unit
-    g = s.geometry
-    at = lay.to_pixels(np.asarray(s.label_at[:2] or g.get("center", g.get("a"))))[0]
-    if g["kind"] == "segment":
-        a, b = lay.to_pixels(np.array([g["a"], g["b"]]))
-        d = (b - a) / max(float(np.hypot(*(b - a))), 1e-9)
-        n = np.array([-d[1], d[0]])
-        if n[1] > 0 or (abs(n[1]) < 1e-9 and n[0] < 0):
-            n = -n   # above, or to the right of a vertical segment
-        at = (a + b) / 2 + n * 0.85 * size
-    elif g["kind"] == "circle":
-        r = g["radius"] * lay.scale
-        if r < 0.9 * size:
-            at = at + (r + 0.6 * size) * np.array([0.75, -0.75])
-    else:
-        pts = lay.to_pixels(np.asarray(g["points"]))
-        extent = pts.max(axis=0) - pts.min(axis=0)
-        if min(extent) < 1.6 * size:
-            at = np.array([pts[:, 0].max() + 0.6 * size, pts[:, 1].min()])
-    return Text(s.label, (float(at[0]), float(at[1])), size, style.TEXT, "mm", True)
+    return Text(s.label, shape_label_at(s, lay, size), size, style.TEXT, "mm", True)
 
 
 def _paint_ray(dl: DrawList, lay: Layout, batch: Batch) -> None:

@@ -76,19 +76,6 @@ def text_box(t: Text) -> tuple[float, float, float, float]:
     return (x0 + t.xy[0], y0 + t.xy[1], x1 + t.xy[0], y1 + t.xy[1])
 
 
-def free_spot(placed: list[tuple[float, float, float, float]], x: float, y: float, w: float, h: float) -> float:
-    """The ``y`` at which a ``w`` x ``h`` label at ``x`` overlaps no label placed before; remembers it.
-
-    The label moves down by its height, at most eight times.
-    """
-    for _ in range(8):
-        if not any(x < bx1 and bx0 < x + w and y < by1 and by0 < y + h for bx0, by0, bx1, by1 in placed):
-            break
-        y += h
-    placed.append((x, y, x + w, y + h))
-    return y
-
-
 def pending_boxes(batch: Batch, texts: list[Text], unit: float) -> None:
     """A dashed box round every pending name in ``texts``: this node is on the stack, to visit later.
 

@@ -15,6 +15,7 @@ from matplotlib.text import Text
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList
+from viz.drawlist.labels import free_spot
 from viz.drawlist.layout import Layout
 from viz.vector.text import DPI, FONT, text_width
 
@@ -125,12 +126,7 @@ class Canvas:
         h = size * self.u * 1.25
         left = {"left": 0.0, "center": 0.5, "right": 1.0}[kw.get("ha", "left")]
         top = {"top": 0.0, "center": 0.5, "bottom": 1.0}[kw.get("va", "top")]
-        for _ in range(8):
-            box = (x - left * w, y - top * h, x - left * w + w, y - top * h + h)
-            if not any(box[0] < t[2] and t[0] < box[2] and box[1] < t[3] and t[1] < box[3] for t in self.taken):
-                break
-            y += h
-        self.taken.append(box)
+        y = free_spot(self.taken, x, y, w, h, left, top)
         bbox = dict(boxstyle=f"round,pad={style.LABEL_HALO}", facecolor=(*style.BACKGROUND, style.LABEL_BOX_ALPHA),
                     edgecolor="none")
         if pending:

@@ -10,7 +10,8 @@ import numpy as np
 from matplotlib.patches import Circle, Polygon, Rectangle
 
 from viz.drawlist import style
-from viz.drawlist.items import DrawList, ShapeItem, State
+from viz.drawlist.items import DrawList, State
+from viz.drawlist.labels import plane_label_at, shape_label_at
 from viz.vector.canvas import DASHES, Canvas, gid
 
 FLAT_BOX = 8.0   # the least width of a drawn box, pixels at 1080p (a flat box is drawn thickened)
@@ -74,11 +75,7 @@ def paint_planes(c: Canvas) -> None:
         c.arrow(c.px(p.arrow_from), c.px(p.arrow_to), style.ARROW_COLOR, style.ARROW_WIDTH, style.ARROW_HEAD,
                 gid("plane-arrow", p.name), z=2.1)
         if p.name:      # near the second end, on the side away from the arrow
-            along = (b - a) / max(float(np.hypot(*(b - a))), 1e-9)
-            side = c.px(p.arrow_to) - c.px(p.arrow_from)
-            side = side / max(float(np.hypot(*side)), 1e-9)
-            size = style.LABEL_SIZE * c.u
-            at = b - along * 0.9 * size - side * 0.75 * size
+            at = plane_label_at(a, b, c.px(p.arrow_from), c.px(p.arrow_to), style.LABEL_SIZE * c.u)
             c.label(at[0], at[1], p.name, style.LABEL_SIZE, gid("plane-name", p.name), ha="center",
                     va="center", bold=True, color=style.PLANE_COLOR, pending=p.node in c.pending)
 
@@ -102,31 +99,9 @@ def paint_shapes(c: Canvas) -> None:
         else:
             continue
         if s.label:
-            x, y = shape_label_at(c, s)
+            x, y = shape_label_at(s, c.frame, style.LABEL_SIZE * c.u)
             c.label(x, y, s.label, style.LABEL_SIZE, gid("shape-label", s.label), ha="center",
                     va="center", bold=True)
-
-
-def shape_label_at(c: Canvas, s: ShapeItem) -> tuple[float, float]:
-    """Inside big circles/polygons, beside segments (above, or right of a vertical one) and small shapes."""
-    g, size = s.geometry, style.LABEL_SIZE * c.u
-    at = c.px(s.label_at or g.get("center") or g.get("a"))
-    if g["kind"] == "segment":
-        a, b = c.px(g["a"]), c.px(g["b"])
-        d = (b - a) / max(float(np.hypot(*(b - a))), 1e-9)
-        n = np.array([-d[1], d[0]])
-        if n[1] > 0 or (abs(n[1]) < 1e-9 and n[0] < 0):
-            n = -n
-        at = (a + b) / 2 + n * 0.85 * size
-    elif g["kind"] == "polygon":
-        pts = c.frame.to_pixels(np.array(g["points"]))
-        if min(pts.max(axis=0) - pts.min(axis=0)) < 1.6 * size:
-            at = np.array([pts[:, 0].max() + 0.6 * size, pts[:, 1].min()])
-    else:
-        r = float(g["radius"]) * c.frame.scale
-        if r < 0.9 * size:
-            at = at + (r + 0.6 * size) * np.array([0.75, -0.75])
-    return float(at[0]), float(at[1])
 
 
 def paint_ray(c: Canvas) -> None:

@@ -1,7 +1,8 @@
 """The interactive viewer (``rayviz show``): Dear ImGui over the OpenGL renderer.
 
 - :mod:`~viz.viewer.app`: the window and its frame loop; :mod:`~viz.viewer.display`: is there a display
-- :mod:`~viz.viewer.state`: :class:`~viz.viewer.state.AppState` and the functions that change it
+- :mod:`~viz.viewer.state`: :class:`~viz.viewer.state.AppState` (its query, view and window), plain data
+- :mod:`~viz.viewer.actions`: every function that changes the state
 - :mod:`~viz.viewer.sources`: what to open (a lesson, a mesh); :mod:`~viz.viewer.mesh_dialog`: the file dialog
 - :mod:`~viz.viewer.timeline`: the step player; :mod:`~viz.viewer.compare`: structures side by side
 - :mod:`~viz.viewer.canvas`: the drawing area; :mod:`~viz.viewer.view3d`, :mod:`~viz.viewer.orbit`: the 3D camera

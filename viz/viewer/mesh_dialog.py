@@ -17,8 +17,10 @@ import sys
 from dataclasses import dataclass
 from typing import Any
 
+from viz.export.render import MESH_SUFFIXES
+
 #: The dialog's filter: a label, then its patterns (as portable-file-dialogs wants them).
-FILTERS = ["Meshes (.obj .ply .stl .glb .gltf .off)", "*.obj *.ply *.stl *.glb *.gltf *.off", "All files", "*"]
+FILTERS = [f"Meshes ({' '.join(MESH_SUFFIXES)})", " ".join("*" + suffix for suffix in MESH_SUFFIXES), "All files", "*"]
 #: The programs portable-file-dialogs shows its dialogs with on Linux and the BSDs.
 DIALOG_PROGRAMS = ("zenity", "matedialog", "qarma", "kdialog")
 

@@ -17,10 +17,9 @@ from raycaster.structures import build
 from viz.viewer.state import AppState, Query
 from viz.viewer.actions.query import fallback_ray, from_lesson, naive_counters
 from viz.drawlist.items import default_camera
+from viz.export.render import MESH_SUFFIXES
 from viz.viewer.timeline import Player
 
-#: File endings ``rayviz show`` reads as meshes (through trimesh).
-MESH_SUFFIXES = (".obj", ".ply", ".stl", ".glb", ".gltf", ".off")
 
 
 def from_mesh(path: str | Path, kind: str = "bvh") -> AppState:
