@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import string
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Iterable, Sequence
 
 import numpy as np
@@ -126,3 +127,16 @@ class Scene:
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form: the primitives' own descriptions."""
         return {"dim": self.dim, "primitives": [p.to_dict() for p in self.primitives]}
+
+    # --- Computed once, on first use: a scene does not change once made (the viewer and exporter read these) ---
+
+    @cached_property
+    def is_triangle(self) -> np.ndarray:
+        """A mask over the primitives: the triangles."""
+        return np.array([p.kind == "triangle" for p in self.primitives], dtype=bool)
+
+    @cached_property
+    def triangles(self) -> np.ndarray:
+        """The triangles' vertices as one ``(m, 3, 3)`` array, in primitive order."""
+        return np.array([p.vertices for p in self.primitives if p.kind == "triangle"],
+                        dtype=np.float64).reshape(-1, 3, 3)

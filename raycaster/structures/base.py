@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Any, Callable, ClassVar, TypeVar
 
 import numpy as np
@@ -163,6 +164,111 @@ class Structure(ABC):
             rec.emit(EventKind.DONE, narration, line=line, primitive=hit.primitive if hit else None,
                      hit=hit.to_dict() if hit else None)
         return hit
+
+    # --- Computed once, on first use: a structure does not change once built (the viewer and exporter read these) ---
+
+    @cached_property
+    def node_list(self) -> list[NodeView]:
+        """:meth:`nodes`, computed once (a big tree's takes a while)."""
+        return self.nodes()
+
+    @cached_property
+    def summary(self) -> dict[str, Any]:
+        """:meth:`stats`, computed once."""
+        return self.stats()
+
+    @cached_property
+    def root_ids(self) -> list[int]:
+        """The ids of the nodes without a parent, in order."""
+        return [node.id for node in self.node_list if node.parent is None]
+
+    @cached_property
+    def node_depths(self) -> np.ndarray:
+        """Every node's depth, by node id."""
+        return np.array([n.depth for n in self.node_list], dtype=np.int64)
+
+    @cached_property
+    def node_boxes(self) -> dict[int, tuple[tuple[float, ...], tuple[float, ...], list[tuple[float, float]] | None]]:
+        """Each node with a non-empty box: ``(lo, hi, region)`` as plain floats, by node id.
+
+        ``region`` is a 2D BSP cell's polygon (``None`` elsewhere).
+        """
+        region = getattr(self, "region", None) if self.scene.dim == 2 else None
+        boxes = {}
+        for node in self.node_list:
+            if node.bounds is None or node.bounds.is_empty:
+                continue
+            polygon = [(float(p[0]), float(p[1])) for p in region(node.id)] if region else None
+            boxes[node.id] = (tuple(map(float, node.bounds.lo)), tuple(map(float, node.bounds.hi)), polygon)
+        return boxes
+
+    @cached_property
+    def node_has_box(self) -> np.ndarray:
+        """A mask over node ids: the nodes in :attr:`node_boxes`."""
+        mask = np.zeros(len(self.node_list), dtype=bool)
+        mask[np.fromiter(self.node_boxes, dtype=np.int64, count=len(self.node_boxes))] = True
+        return mask
+
+    @cached_property
+    def preorder(self) -> Preorder:
+        """The nodes in depth-first preorder (see :class:`Preorder`)."""
+        return Preorder.of(self.node_list)
+
+    @cached_property
+    def drawn_items(self) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+        """Room for the draw items a viewer made of this structure's nodes, to give again (they are frozen)."""
+        return {}
+
+
+@dataclass(frozen=True)
+class Preorder:
+    """A structure's nodes in depth-first preorder: each subtree is one run of positions.
+
+    Attributes
+    ----------
+    position : (n,) int64 ndarray
+        ``position[node]``: where the node comes in preorder.
+    size : (n,) int64 ndarray
+        How many nodes its subtree holds, itself included.
+    prim_start : (n + 1,) int64 ndarray
+        Over the primitives of the nodes in preorder, each node's own listed
+        in turn: where the node at preorder position ``p`` starts its own (and
+        its subtree's); ``prims[prim_start[p]:prim_start[p + size]]`` are all
+        the primitives of that subtree.
+    prims : (r,) int64 ndarray
+        Those primitives.
+    """
+
+    position: np.ndarray
+    size: np.ndarray
+    prim_start: np.ndarray
+    prims: np.ndarray
+
+    @classmethod
+    def of(cls, nodes: list[NodeView]) -> Preorder:
+        """The preorder numbering of ``nodes`` (a forest: its roots in order)."""
+        n = len(nodes)
+        order: list[int] = []
+        stack = [node.id for node in reversed(nodes) if node.parent is None]
+        while stack:
+            node_id = stack.pop()
+            order.append(node_id)
+            stack += reversed(nodes[node_id].children)
+        size = np.ones(n, dtype=np.int64)
+        for node_id in reversed(order):   # children come after their parent
+            for child in nodes[node_id].children:
+                size[node_id] += size[child]
+        position = np.empty(n, dtype=np.int64)
+        position[np.asarray(order, dtype=np.int64)] = np.arange(len(order))
+        counts = np.array([len(nodes[i].primitives) for i in order], dtype=np.int64)
+        prim_start = np.concatenate([[0], np.cumsum(counts)])
+        prims = np.array([p for i in order for p in nodes[i].primitives], dtype=np.int64)
+        return cls(position, size, prim_start, prims)
+
+    def subtree_prims(self, node: int) -> np.ndarray:
+        """The primitives stored in ``node`` and every node under it."""
+        p = int(self.position[node])
+        return self.prims[self.prim_start[p]:self.prim_start[p + int(self.size[node])]]
 
 
 def fmt(x: float) -> str:

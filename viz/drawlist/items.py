@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -19,6 +20,7 @@ from raycaster.geometry import AABB
 from raycaster.scene import Scene
 from raycaster.structures import Structure
 from raycaster.trace import Trace
+from viz.drawlist import style
 from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
     volume_items
 
@@ -119,6 +121,28 @@ class DrawList:
     #: (the viewer's compare panes, which show those as text beside it).
     compact: bool = False
 
+    # A draw list is not changed once made: what every 3D frame of it asks is computed once.
+
+    @cached_property
+    def triangle_extremes(self) -> np.ndarray | None:
+        """3D: the least and greatest corner coordinates of ``triangles``, ``(2, 3)`` (None without any)."""
+        if self.triangles is None or not len(self.triangles):
+            return None
+        corners = np.asarray(self.triangles, dtype=np.float64).reshape(-1, 3)
+        return np.stack([corners.min(axis=0), corners.max(axis=0)])
+
+    @cached_property
+    def shown_volumes(self) -> list[VolumeItem]:
+        """3D: the boxes a frame draws: all of ``volumes``, or, for a big tree, those the ray touched and the root.
+
+        ``volumes`` already holds only the boxes within the structure tree's depth
+        filter (``AppState.drawlist``).
+        """
+        if len(self.volumes) <= style.MAX_3D_QUIET_BOXES:
+            return self.volumes
+        untested, skipped = State.UNTESTED, State.SKIPPED   # (identity: an enum's == is slow over 200k boxes)
+        return [v for v in self.volumes if v.depth == 0 or (v.state is not untested and v.state is not skipped)]
+
 
 def default_camera(view: AABB) -> dict:
     """A camera looking at the middle of ``view`` from the front, above and right."""
@@ -143,22 +167,6 @@ def _view_box(scene: Scene, trace: Trace) -> AABB:
     box = AABB.of_points(points)
     margin = 0.08 * max(float(np.max(box.extent)), 1e-9)
     return box.padded(margin)
-
-
-def _boxes(structure: Structure) -> dict[int, tuple]:
-    """Each drawable node's ``(lo, hi, polygon)`` as plain floats, computed once per structure."""
-    cached = getattr(structure, "_drawlist_boxes", None)
-    if cached is None:
-        cached = {}
-        for node in node_views(structure):
-            if node.bounds is None or node.bounds.is_empty:
-                continue
-            polygon = None
-            if structure.kind == "bsp" and structure.scene.dim == 2:
-                polygon = [(float(p[0]), float(p[1])) for p in structure.region(node.id)]  # type: ignore[attr-defined]
-            cached[node.id] = (_t(node.bounds.lo), _t(node.bounds.hi), polygon)
-        structure._drawlist_boxes = cached  # type: ignore[attr-defined]
-    return cached
 
 
 def _clip_line(point: np.ndarray, direction: np.ndarray, box: AABB) -> tuple[float, float] | None:
@@ -210,7 +218,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     nodes = node_views(structure)
     volume_states = volume_codes(structure, event)
     shape_states = shape_codes(structure, event)
-    keep = _drawable(structure).copy()
+    keep = structure.node_has_box.copy()
     built: set[int] | None = None
     if trace.ray is None and trace.point is None:  # a build, node by node: show what exists so far
         built = {e.node for e in trace.events[: step + 1] if e.node is not None}
@@ -222,19 +230,19 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
             volume_states[event.node] = CODE[State.TESTING]
             shape_states[tree_order(structure).subtree_prims(event.node)] = CODE[State.TESTING]
     if max_depth is not None:
-        keep &= _depths(structure) <= max_depth
+        keep &= structure.node_depths <= max_depth
     best = event.best[1] if event.best is not None else None
     triangles = triangle_states = None
     if scene.dim == 3:
-        is_triangle = _is_triangle(scene)
-        triangles = _triangle_array(scene)
+        is_triangle = scene.is_triangle
+        triangles = scene.triangles
         triangle_states = shape_states[is_triangle].astype(np.int8)
         listed = [int(i) for i in np.flatnonzero(~is_triangle)]
     else:
         listed = list(range(len(scene)))
     shapes = [ShapeItem(i, scene[i].label or "", scene[i].to_dict(), STATE_CODES[int(shape_states[i])], best == i,
                         _t(scene[i].centroid())) for i in listed]
-    boxes = _boxes(structure)
+    boxes = structure.node_boxes
 
     def item(node_id: int, state: State, pending: bool) -> VolumeItem:
         node, (lo, hi, polygon) = nodes[node_id], boxes[node_id]
@@ -278,44 +286,6 @@ def step_counter(trace: Trace, step: int) -> str:
         return f"step {len(done)} / {len(keys)}"
     since = step - (done[-1] if done else -1)
     return f"step {len(done)}.{since} / {len(keys)}"
-
-
-def _drawable(structure: Structure) -> np.ndarray:
-    """A mask over node ids: the nodes with a box or region to draw (cached on the structure)."""
-    cached = getattr(structure, "_drawlist_drawable", None)
-    if cached is None:
-        cached = np.zeros(len(node_views(structure)), dtype=bool)
-        cached[as_ids(_boxes(structure))] = True
-        structure._drawlist_drawable = cached  # type: ignore[attr-defined]
-    return cached
-
-
-def _depths(structure: Structure) -> np.ndarray:
-    """Every node's depth (cached on the structure)."""
-    cached = getattr(structure, "_drawlist_depths", None)
-    if cached is None:
-        cached = np.array([n.depth for n in node_views(structure)], dtype=np.int64)
-        structure._drawlist_depths = cached  # type: ignore[attr-defined]
-    return cached
-
-
-def _is_triangle(scene: Scene) -> np.ndarray:
-    """A mask over the scene's primitives: the triangles (cached on the scene)."""
-    cached = getattr(scene, "_drawlist_is_triangle", None)
-    if cached is None:
-        cached = np.array([p.kind == "triangle" for p in scene.primitives], dtype=bool)
-        scene._drawlist_is_triangle = cached  # type: ignore[attr-defined]
-    return cached
-
-
-def _triangle_array(scene: Scene) -> np.ndarray:
-    """The scene's triangles as one ``(m, 3, 3)`` array (cached on the scene)."""
-    cached = getattr(scene, "_drawlist_triangles", None)
-    if cached is None:
-        cached = np.array([p.vertices for p in scene.primitives if p.kind == "triangle"],
-                          dtype=np.float64).reshape(-1, 3, 3)
-        scene._drawlist_triangles = cached  # type: ignore[attr-defined]
-    return cached
 
 
 def _counters_at(trace: Trace, step: int) -> dict[str, int]:

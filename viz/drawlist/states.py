@@ -16,7 +16,6 @@ node in the same state from one step to the next.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from enum import Enum
 from typing import Any, Callable
 
@@ -24,6 +23,7 @@ import numpy as np
 
 from raycaster.events import Event, EventKind
 from raycaster.structures import Structure
+from raycaster.structures.base import Preorder
 
 
 class State(str, Enum):
@@ -43,69 +43,13 @@ CODE = {state: k for k, state in enumerate(STATE_CODES)}
 
 
 def node_views(structure: Structure) -> list:
-    """``structure.nodes()``, computed once per structure (structures do not change once built)."""
-    cached = getattr(structure, "_drawlist_nodes", None)
-    if cached is None:
-        cached = structure.nodes()
-        structure._drawlist_nodes = cached  # type: ignore[attr-defined]
-    return cached
+    """``structure.nodes()``, computed once per structure (:attr:`Structure.node_list`)."""
+    return structure.node_list
 
 
-@dataclass(frozen=True)
-class TreeOrder:
-    """A structure's nodes in depth-first preorder: each subtree is one run of positions.
-
-    Attributes
-    ----------
-    position : (n,) int64 ndarray
-        ``position[node]``: where the node comes in preorder.
-    size : (n,) int64 ndarray
-        How many nodes its subtree holds, itself included.
-    prim_start : (n + 1,) int64 ndarray
-        Over the primitives of the nodes in preorder, each node's own listed
-        in turn: where the node at preorder position ``p`` starts its own (and
-        its subtree's); ``prims[prim_start[p]:prim_start[p + size]]`` are all
-        the primitives of that subtree.
-    prims : (r,) int64 ndarray
-        Those primitives.
-    """
-
-    position: np.ndarray
-    size: np.ndarray
-    prim_start: np.ndarray
-    prims: np.ndarray
-
-    def subtree_prims(self, node: int) -> np.ndarray:
-        """The primitives stored in ``node`` and every node under it."""
-        p = int(self.position[node])
-        return self.prims[self.prim_start[p]:self.prim_start[p + int(self.size[node])]]
-
-
-def tree_order(structure: Structure) -> TreeOrder:
-    """The preorder numbering of ``structure``'s nodes (computed once per structure)."""
-    cached = getattr(structure, "_drawlist_order", None)
-    if cached is not None:
-        return cached
-    nodes = node_views(structure)
-    n = len(nodes)
-    order: list[int] = []
-    stack = [node.id for node in reversed(nodes) if node.parent is None]   # a forest: its roots in order
-    while stack:
-        node_id = stack.pop()
-        order.append(node_id)
-        stack += reversed(nodes[node_id].children)
-    size = np.ones(n, dtype=np.int64)
-    for node_id in reversed(order):   # children come after their parent
-        for child in nodes[node_id].children:
-            size[node_id] += size[child]
-    position = np.empty(n, dtype=np.int64)
-    position[np.asarray(order, dtype=np.int64)] = np.arange(len(order))
-    counts = np.array([len(nodes[i].primitives) for i in order], dtype=np.int64)
-    prim_start = np.concatenate([[0], np.cumsum(counts)])
-    prims = np.array([p for i in order for p in nodes[i].primitives], dtype=np.int64)
-    cached = TreeOrder(position, size, prim_start, prims)
-    structure._drawlist_order = cached  # type: ignore[attr-defined]
-    return cached
+def tree_order(structure: Structure) -> Preorder:
+    """The preorder numbering of ``structure``'s nodes (:attr:`Structure.preorder`, computed once)."""
+    return structure.preorder
 
 
 def as_ids(values: Any) -> np.ndarray:
@@ -113,7 +57,7 @@ def as_ids(values: Any) -> np.ndarray:
     return np.asarray(list(values), dtype=np.int64)
 
 
-def _below_mark(order: TreeOrder, nodes: np.ndarray, count: int, itself: bool) -> np.ndarray:
+def _below_mark(order: Preorder, nodes: np.ndarray, count: int, itself: bool) -> np.ndarray:
     """A mask over node ids: the nodes under each of ``nodes`` (and each one itself if ``itself``)."""
     mark = np.zeros(count + 1, dtype=np.int64)
     if len(nodes):
@@ -178,8 +122,7 @@ def volume_items(structure: Structure, codes: np.ndarray, keep: np.ndarray, pend
     pending is kept per structure and state and given again at the next step
     that shows the node in that state (items are frozen: sharing is safe).
     """
-    bank: dict[int, tuple[np.ndarray, np.ndarray]] = getattr(structure, "_drawlist_items", None) or {}
-    structure._drawlist_items = bank  # type: ignore[attr-defined]
+    bank = structure.drawn_items
     chosen = np.flatnonzero(keep)
     wanted = codes[chosen]
     items = np.empty(len(chosen), dtype=object)

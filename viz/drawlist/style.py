@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from functools import lru_cache
 
-from viz.drawlist.items import State
+from viz.drawlist.states import State
 
 #: RGB in 0..1.
 BLACK = (0.0, 0.0, 0.0)

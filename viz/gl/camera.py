@@ -66,22 +66,6 @@ class Camera3D:
         return (self.rect[3] - self.rect[1]) / (2 * depth * math.tan(math.radians(self.fov) / 2))
 
 
-_last_extremes: tuple[np.ndarray, np.ndarray] | None = None   # (triangles, their extremes)
-
-
-def extremes(triangles: np.ndarray) -> np.ndarray:
-    """The least and greatest corner coordinates of ``triangles`` ``(m, 3, 3)``, ``(2, 3)``.
-
-    Remembered for the last array asked about (a scene's triangles are one
-    array, drawn at every step): 300k corners take a few ms each time.
-    """
-    global _last_extremes
-    if _last_extremes is None or _last_extremes[0] is not triangles:
-        corners = np.asarray(triangles, dtype=np.float64).reshape(-1, 3)
-        _last_extremes = (triangles, np.stack([corners.min(axis=0), corners.max(axis=0)]))
-    return _last_extremes[1]
-
-
 def camera_3d(dl: DrawList, lay: Layout) -> Camera3D:
     """The camera of the 3D ``dl`` (its own, or one looking down -z at the view), drawing into ``lay.draw``.
 
@@ -95,7 +79,7 @@ def camera_3d(dl: DrawList, lay: Layout) -> Camera3D:
     up = np.asarray(cam.get("up", (0.0, 1.0, 0.0)), float)
     view = look_at(eye, target, up)
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
-    points = corners if dl.triangles is None or not len(dl.triangles) else np.vstack([corners, extremes(dl.triangles)])
+    points = corners if dl.triangle_extremes is None else np.vstack([corners, dl.triangle_extremes])
     depth = -(points @ view[:3, :3].T + view[:3, 3])[:, 2]
     far = max(float(depth.max()) * 1.5, 1e-3)
     near = max(float(depth.min()) * 0.5, far * 1e-4)

@@ -44,25 +44,14 @@ def row_bias(row: int) -> float:
     return 2e-4 + 2e-5 * row
 
 
-_last_shown: tuple[list, list] | None = None   # (a draw list's volumes, those shown of them)
-
-
 def shown_volumes(dl: DrawList) -> list[VolumeItem]:
     """The boxes a 3D frame draws: all of ``dl.volumes``, or, for a big tree, those the ray touched and the root.
 
     ``dl.volumes`` already holds only the boxes within the structure tree's
-    depth filter (``AppState.drawlist``).  The answer for the last list asked
-    about is remembered (a list is not changed once a draw list holds it).
+    depth filter (``AppState.drawlist``).  Computed once per draw list
+    (:attr:`~viz.drawlist.items.DrawList.shown_volumes`): the still frame and the live one ask in turn.
     """
-    global _last_shown
-    volumes = dl.volumes
-    if len(volumes) <= style.MAX_3D_QUIET_BOXES:
-        return volumes
-    if _last_shown is None or _last_shown[0] is not volumes:   # the still frame and the live one ask in turn
-        untested, skipped = State.UNTESTED, State.SKIPPED   # (identity: an enum's == is slow over 200k boxes)
-        shown = [v for v in volumes if v.depth == 0 or (v.state is not untested and v.state is not skipped)]
-        _last_shown = (volumes, shown)
-    return _last_shown[1]
+    return dl.shown_volumes
 
 
 def box_instances(volumes: list[VolumeItem], unit: float, first_row: int = 0) -> tuple[np.ndarray, int]:

@@ -201,7 +201,7 @@ def gui_structure(state: AppState) -> None:
     now = state.query.player.event.node
     reveal = _ancestors(nodes, state.view.selected) if state.view.reveal else set()
     imgui.begin_child("tree")
-    roots = _roots(state.query.structure, nodes)
+    roots = state.query.structure.root_ids
     for root in roots[:500]:
         _tree_node(state, nodes, root, now, reveal)
     if len(roots) > 500:
@@ -212,15 +212,6 @@ def gui_structure(state: AppState) -> None:
         node = nodes[state.view.selected]
         labels = ", ".join(state.query.scene[i].label or str(i) for i in node.primitives[:12])
         state.window.shown["selected"] = f"{node.name}: depth {node.depth}, shapes {labels or '-'}"
-
-
-def _roots(structure: object, nodes: list) -> list[int]:
-    """The ids of the nodes without a parent, found once per structure (a big tree has 200k nodes)."""
-    cached = getattr(structure, "_viewer_roots", None)
-    if cached is None:
-        cached = [node.id for node in nodes if node.parent is None]
-        structure._viewer_roots = cached  # type: ignore[attr-defined]
-    return cached
 
 
 def _ancestors(nodes: list, node_id: int | None) -> set[int]:

@@ -94,11 +94,7 @@ def retrace(state: AppState) -> bool:
 
 def structure_stats(structure: Structure) -> dict[str, Any]:
     """``structure.stats()``, computed once per structure (it does not change once built; a big tree's is slow)."""
-    cached = getattr(structure, "_viewer_stats", None)
-    if cached is None:
-        cached = structure.stats()
-        structure._viewer_stats = cached  # type: ignore[attr-defined]
-    return cached
+    return structure.summary
 
 
 def naive_counters(state: AppState) -> Counters | None:
