@@ -9,7 +9,7 @@ every frame is a live frame (:class:`viz.gl.live.LivePainter`).  Two ways:
     1280x800, ``ctx.finish()`` after each frame: the mesh and the boxes the
     viewer shows (half way through the trace), with and without back-face
     culling, with every triangle and simplified to the viewer's budget on a
-    software renderer (``viz.canvas.LIVE_BUDGET``); the mesh alone; the mesh
+    software renderer (``viz.viewer.canvas.LIVE_BUDGET``); the mesh alone; the mesh
     with every box of the tree down to ``--depth`` (one instanced draw call);
     the boxes alone; each without and with 4x MSAA; the exporter's frame,
     which the canvas drew for every camera before; and what a step (Next)
@@ -58,7 +58,7 @@ SAMPLE_EVERY = 8   # --window: the canvas is timed (with a glFinish) on one fram
 def open_torus() -> tuple[Any, float]:
     """The viewer's state on the torus (as ``rayviz show torus.ply``), and the seconds it took."""
     from raycaster import meshes
-    from viz.sources import from_mesh
+    from viz.viewer.sources import from_mesh
 
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as tmp:
@@ -85,10 +85,10 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
     """The live painter alone, headless, in each configuration, without and with 4x MSAA."""
     import moderngl
 
-    from viz.canvas import LIVE_BUDGET
-    from viz.drawlist import State
+    from viz.viewer.canvas import LIVE_BUDGET
+    from viz.drawlist.items import State
     from viz.gl.live import LivePainter
-    from viz.orbit import orbit
+    from viz.viewer.orbit import orbit
 
     ctx = moderngl.create_standalone_context(backend="egl", require=330)
     shown = state.drawlist()
@@ -129,7 +129,7 @@ def offscreen(state: Any, seconds: float, depth: int) -> dict[str, dict[str, flo
 def exporter(ctx: Any, dl: Any, seconds: float) -> dict[str, float]:
     """The still frame of every camera: FrameRenderer (4x MSAA, readback, Pillow text), as the canvas had it."""
     from viz.gl import FrameRenderer
-    from viz.orbit import orbit
+    from viz.viewer.orbit import orbit
 
     renderer = FrameRenderer(ctx=ctx)
     camera = dict(dl.camera)
@@ -146,23 +146,23 @@ def exporter(ctx: Any, dl: Any, seconds: float) -> dict[str, float]:
 
 def stepping(ctx: Any, state: Any) -> dict[str, float]:
     """What Next costs on the canvas: the step's draw list and its still frame, at the canvas's size."""
-    from viz.canvas import Canvas
+    from viz.viewer.canvas import Canvas
 
     canvas = Canvas(ctx)
-    state.canvas, first = canvas, state.player.step
-    last = state.player.position[1]
+    state.window.canvas, first = canvas, state.query.player.step
+    last = state.query.player.position[1]
     canvas.update(state, CANVAS)   # the first frame builds the caches
     times, draw_lists = [], []
     for k in range(1, min(last, 40)):
-        state.player.seek(k)
+        state.query.player.seek(k)
         t = time.perf_counter()
         canvas.drawlist(state)          # the step's draw list (the canvas keeps it for the frame)
         middle = time.perf_counter()
         canvas.update(state, CANVAS)    # and its still frame
         times.append(time.perf_counter() - t)
         draw_lists.append(middle - t)
-    state.player.seek(first)
-    state.canvas = None
+    state.query.player.seek(first)
+    state.window.canvas = None
     canvas.close()
     mean = float(np.mean(times))
     return {"frames": len(times), "fps": 1.0 / mean, "ms_mean": 1000 * mean, "ms_median": 1000 * float(np.median(times)),
@@ -173,9 +173,9 @@ def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, f
     """The whole viewer in a window, the camera turned every frame; frame intervals and canvas time."""
     from imgui_bundle import hello_imgui, immapp
 
-    from viz.app import runner_params
-    from viz.display import NO_DISPLAY, has_display, window_error
-    from viz.orbit import orbit
+    from viz.viewer.app import runner_params
+    from viz.viewer.display import NO_DISPLAY, has_display, window_error
+    from viz.viewer.orbit import orbit
 
     if not has_display() or window_error() is not None:
         raise SystemExit(window_error() or NO_DISPLAY)
@@ -196,15 +196,15 @@ def window(state: Any, seconds: float, full_mesh: bool) -> dict[str, dict[str, f
 
     def on_frame(state: Any) -> None:
         nonlocal canvas
-        if state.canvas is not None and canvas is None:   # time the canvas's part of each frame
-            canvas = state.canvas
+        if state.window.canvas is not None and canvas is None:   # time the canvas's part of each frame
+            canvas = state.window.canvas
             if full_mesh:
                 canvas.live.budget = None
             canvas.update, canvas.draw_into_window = timed(canvas.update), timed(canvas.draw_into_window)
         if canvas is not None:
             seen["mode"], seen["into window"] = canvas.mode, canvas.window_frames > 0
-            seen["triangles drawn"] = canvas.live.simplified or len(state.scene)
-        state.camera = orbit(state.camera, 1.0, 0.0)
+            seen["triangles drawn"] = canvas.live.simplified or len(state.query.scene)
+        state.view.camera = orbit(state.view.camera, 1.0, 0.0)
         ticks.append(time.perf_counter())
         if len(ticks) > 5 and ticks[-1] - ticks[5] > seconds:
             hello_imgui.get_runner_params().app_shall_exit = True
@@ -266,7 +266,7 @@ def main() -> None:
             report(results)
         return
     if args.source:
-        from viz.sources import open_source
+        from viz.viewer.sources import open_source
 
         start = time.perf_counter()
         try:
@@ -274,16 +274,16 @@ def main() -> None:
         except ValueError as error:
             raise SystemExit(f"viewer_fps: {error}") from None
         setup = time.perf_counter() - start
-        if state.scene.dim != 3:
+        if state.query.scene.dim != 3:
             raise SystemExit(f"viewer_fps: {args.source} is not a 3D scene")
     else:
         state, setup = open_torus()
-    state.player.seek(state.player.position[1] // 2)   # half way: the boxes the ray has touched so far
-    print(f"{len(state.scene)} triangles, {len(state.structure.nodes())} BVH nodes, set up in {setup:.1f} s",
+    state.query.player.seek(state.query.player.position[1] // 2)   # half way: the boxes the ray has touched so far
+    print(f"{len(state.query.scene)} triangles, {len(state.query.structure.nodes())} BVH nodes, set up in {setup:.1f} s",
           file=sys.stderr)
     results = window(state, args.seconds, args.full_mesh) if args.window else offscreen(state, args.seconds, args.depth)
     if args.json:
-        print(json.dumps({"triangles": len(state.scene), "results": results}, indent=2))
+        print(json.dumps({"triangles": len(state.query.scene), "results": results}, indent=2))
         return
     report(results)
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from hardening import ROOT, assert_one_line_error, rayviz, snapshot
-from viz import atomic
+from viz.export import atomic
 
 
 def test_render_with_a_bad_heatmap_name_writes_nothing(tmp_path: Path) -> None:

@@ -99,22 +99,22 @@ def test_software_renderers_are_told_from_gpus(gl_context):
 def torus_state(tmp_path_factory):
     """``rayviz show torus.ply`` on a 6,400-triangle torus, at a step where triangles were tested."""
     from raycaster.events import EventKind
-    from viz.app_state import set_ray
-    from viz.sources import from_mesh
+    from viz.viewer.actions.query import set_ray
+    from viz.viewer.sources import from_mesh
 
     path = tmp_path_factory.mktemp("proxy") / "torus.ply"
     meshes.torus(RADIUS, 80).export(path)
     state = from_mesh(path)
     set_ray(state, [1.0, -3.0, 0.05], [0.0, 1.0, 0.0])   # into the tube, not through the hole
-    trace = state.trace
+    trace = state.query.trace
     tested = [e for e in trace.events if e.kind is EventKind.PRIM_TEST]
     assert tested, "the torus's default ray should test triangles"
-    state.player.last()
+    state.query.player.last()
     return state
 
 
 def test_the_live_painter_draws_a_big_mesh_simplified_and_the_tested_triangles_exactly(gl_context, torus_state):
-    from viz.drawlist import STATE_CODES
+    from viz.drawlist.items import STATE_CODES
     from viz.gl.live import LivePainter
     from viz.gl.live_mesh import EXACT_STATES
 
@@ -149,15 +149,15 @@ def test_the_simplified_mesh_is_recoloured_by_the_states_of_the_triangles_it_sta
     written = np.frombuffer(mesh.colors.read(), np.float32).reshape(-1, 3, 3)
     expected = triangle_colors(dl)[mesh.proxy.source]
     assert np.array_equal(written[:, 0], expected) and np.array_equal(written[:, 2], expected)
-    torus_state.player.first()   # another step: new colours, the same simplified mesh
+    torus_state.query.player.first()   # another step: new colours, the same simplified mesh
     live.render(torus_state.drawlist(), (320, 240))
     assert live.uploads["mesh"] == 1 and live.uploads["colors"] == 2
-    torus_state.player.last()
+    torus_state.query.player.last()
     live.close()
 
 
 def test_the_canvas_simplifies_only_on_a_software_renderer_unless_told(gl_context):
-    from viz.canvas import LIVE_BUDGET, Canvas
+    from viz.viewer.canvas import LIVE_BUDGET, Canvas
     from viz.gl.proxy import software_renderer
 
     canvases = [Canvas(gl_context), Canvas(gl_context, live_budget=None), Canvas(gl_context, live_budget=500)]

@@ -106,7 +106,7 @@ def cmd_export(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from lessons.loader import find_lesson
-    from viz.export import export_lesson, parse_size
+    from viz.export.frames import export_lesson, parse_size
 
     _positive("--frame-ms", args.frame_ms, 10, 60_000)
     _positive("--dpi", args.dpi, 1, 10_000)
@@ -123,19 +123,19 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 def cmd_show(args: argparse.Namespace) -> int:
     """Open the viewer window on a lesson or a mesh file (one line and status 1 without a display)."""
-    from viz.display import NO_DISPLAY, has_display
+    from viz.viewer.display import NO_DISPLAY, has_display
 
     if not has_display():
         print(NO_DISPLAY, file=sys.stderr)
         return 1
-    from viz.app import show
+    from viz.viewer.app import show
 
     return show(args.source)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
     """The viewer on the first lesson; without a display, its PNG frames in ``out/demo``."""
-    from viz.display import has_display
+    from viz.viewer.display import has_display
 
     if has_display():
         return cmd_show(argparse.Namespace(source=None))
@@ -143,7 +143,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
     from lessons.loader import builtin_lessons
     from lessons.runner import run_lesson
-    from viz.export import export
+    from viz.export.frames import export
 
     lesson = builtin_lessons()[0]
     out = Path("out") / "demo"
@@ -155,7 +155,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
 
 def cmd_render(args: argparse.Namespace) -> int:
     """Ray-cast a whole image of a mesh or a lesson, and optionally its cost heatmap."""
-    from viz.render import run_render
+    from viz.export.render import run_render
 
     print(run_render(args.scene, args.structure, args.size, args.out, heatmap=args.heatmap, metric=args.metric,
                      shading=args.shading, force=args.force, mesh_dirs=mesh_dirs(args)))
@@ -185,7 +185,7 @@ def _add_mesh_dir(parser: argparse.ArgumentParser) -> None:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Benchmark the structures against each other and against real ray engines."""
-    from benchmarks.report import run
+    from viz.bench.report import run
 
     _positive("--repeats", args.repeats, 1, 1000)
     _positive("--size", args.size, 1, 4096)
@@ -195,8 +195,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 
 def add_bench_parser(sub: "argparse._SubParsersAction[argparse.ArgumentParser]") -> None:
-    """The ``bench`` subcommand (its options live with the benchmark, in benchmarks/report.py)."""
-    from benchmarks.options import add_arguments
+    """The ``bench`` subcommand (its options live with the benchmark, in viz/bench/options.py)."""
+    from viz.bench.options import add_arguments
 
     bench = sub.add_parser("bench", help="benchmark the structures, and the batch BVH against embreex and trimesh")
     add_arguments(bench)
@@ -251,7 +251,7 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``rayviz`` console script."""
-    from viz.atomic import Stopped, stop_like_ctrl_c
+    from viz.export.atomic import Stopped, stop_like_ctrl_c
 
     args = make_parser().parse_args(argv)
     stop_like_ctrl_c()

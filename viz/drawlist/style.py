@@ -1,0 +1,112 @@
+"""The colour scheme and sizes every output shares (PNG, SVG, PDF, viewer).
+
+Colours are the Okabe-Ito palette, chosen to stay distinct for colour-blind
+viewers and on a washed-out projector; states are also told apart by line
+style (dashed = pruned, dotted = skipped) and weight, never by colour alone.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+from viz.drawlist.states import State
+
+#: RGB in 0..1.
+BLACK = (0.0, 0.0, 0.0)
+ORANGE = (0.902, 0.624, 0.0)        # E69F00
+SKY_BLUE = (0.337, 0.706, 0.914)    # 56B4E9
+GREEN = (0.0, 0.620, 0.451)         # 009E73
+YELLOW = (0.941, 0.894, 0.259)      # F0E442
+BLUE = (0.0, 0.447, 0.698)          # 0072B2
+VERMILLION = (0.835, 0.369, 0.0)    # D55E00
+PURPLE = (0.800, 0.475, 0.655)      # CC79A7
+GREY = (0.45, 0.45, 0.45)
+LIGHT_GREY = (0.78, 0.78, 0.78)
+BACKGROUND = (1.0, 1.0, 1.0)
+TEXT = (0.1, 0.1, 0.1)
+
+
+@dataclass(frozen=True)
+class Look:
+    """How an element in one state is drawn."""
+
+    color: tuple[float, float, float]
+    width: float        # stroke width in points at 1080p (scaled with the frame)
+    dash: str           # "solid", "dashed" or "dotted"
+    fill_alpha: float   # fill opacity for boxes/shapes
+
+
+LOOKS: dict[State, Look] = {
+    State.UNTESTED: Look(GREY, 2.0, "solid", 0.0),
+    State.TESTING: Look(ORANGE, 4.5, "solid", 0.25),
+    State.MISSED: Look(SKY_BLUE, 2.5, "solid", 0.08),
+    State.HIT: Look(GREEN, 3.5, "solid", 0.15),
+    State.PRUNED: Look(PURPLE, 2.5, "dashed", 0.10),
+    State.SKIPPED: Look(LIGHT_GREY, 2.0, "dotted", 0.0),
+}
+
+RAY_COLOR = BLACK
+RAY_PART_COLOR = VERMILLION    # the part of the ray under test
+HIT_COLOR = VERMILLION         # the best hit so far
+PLANE_COLOR = BLUE
+ARROW_COLOR = BLUE
+MESH_UNTESTED = LIGHT_GREY     # an untested triangle (3D): paler than a grey outline, so tested ones stand out
+PENDING_COLOR = LOOKS[State.TESTING].color   # a node waiting on the stack: to be tested later
+
+#: Widths and marker sizes every renderer draws the same, in pixels at 1080p (scale by height / 1080).
+RAY_WIDTH = 2.0           # the whole ray, thin
+RAY_PART_WIDTH = 6.0      # the part of the ray under test, thick
+RAY_ORIGIN_RADIUS = 5.0   # the dot at the ray's origin
+HIT_RADIUS = 9.0          # the closest hit, or the query point (2D)
+MARKER_RING = 2.5         # a marker's white ring reaches this far beyond its dot...
+MARKER_EDGE = 3.5         # ...and its thin dark edge this far: a marker shows on any line
+PLANE_WIDTH = 2.5         # the least width of a split line
+ARROW_WIDTH = 2.5         # the shaft of a split line's arrow (and of the 3D ray's head)
+ARROW_HEAD = 16.0         # the length of an arrowhead (the ray's, a split line's)
+LEGEND_ARROW_WIDTH = 2.0  # a split line's arrow in its legend swatch
+NEST_GAP = 5.0            # a BVH box grows this much per level below it, to stay apart from its children
+#: How a pending node's name is marked: a dashed box, ``PENDING_PAD`` font sizes around the name.
+PENDING_WIDTH = 2.5
+PENDING_DASH = "dashed"
+PENDING_PAD = 0.3
+#: A label stands out from the lines under it: a halo (PNG) or a faint box (SVG/PDF) of the background
+#: colour, ``LABEL_HALO`` font sizes wide; the box has opacity ``LABEL_BOX_ALPHA``.
+LABEL_HALO = 0.12
+LABEL_BOX_ALPHA = 0.7
+
+#: Sizes in points at a 1080-pixel-high frame; scale by height / 1080.
+TITLE_SIZE = 34
+CAPTION_SIZE = 26
+NARRATION_SIZE = 30
+LABEL_SIZE = 26
+LEGEND_SIZE = 20
+#: Fractions of the frame: the drawing area leaves room for the text.
+TOP_MARGIN = 0.10      # title
+BOTTOM_MARGIN = 0.17   # narration and caption
+LEGEND_WIDTH = 0.17    # legend on the right
+#: The counters the legend shows, in order: the non-zero ones, and always the shape tests.
+COUNTER_NAMES = {"node_visits": "nodes visited", "box_tests": "box tests", "cell_visits": "cells visited",
+                 "primitive_tests": "shape tests", "early_exits": "early exits"}
+
+
+def look(state: State) -> Look:
+    """The look of ``state``."""
+    return LOOKS[state]
+
+
+def mesh_color(state: State) -> tuple[float, float, float]:
+    """The colour a triangle (3D) in ``state`` is painted: its look's, but pale when untested."""
+    return MESH_UNTESTED if state is State.UNTESTED else LOOKS[state].color
+
+
+@lru_cache(maxsize=1)
+def font_path() -> str:
+    """DejaVu Sans, shipped with matplotlib: the same face in every output."""
+    from matplotlib import font_manager
+
+    return font_manager.findfont(font_manager.FontProperties(family="DejaVu Sans"), fallback_to_default=True)
+
+#: A 3D frame with more boxes than this draws only those the ray touched
+#: (tested, hit, missed, pruned) and the root: thousands of grey boxes read as noise.
+MAX_3D_QUIET_BOXES = 256

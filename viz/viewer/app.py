@@ -1,0 +1,259 @@
+"""``rayviz show``: the interactive viewer (imgui-bundle, a GLFW window, a moderngl canvas).
+
+The window is a dock space: the canvas in the middle, the build, ray and
+counters on the left, the narration and the structure tree on the right, the
+timeline under the canvas.  Each window is one ``gui_*`` function of
+:mod:`viz.viewer.panels` / :mod:`viz.viewer.panels_edit`; all of them read and change one
+:class:`~viz.viewer.state.AppState`.  Presenter keys (a clicker sends
+PageDown/PageUp/B) are handled here, once a frame, before the windows.
+
+:func:`runner_params` sets the app up without running it, so a test can run
+it under imgui's test engine (``imgui_bundle.immapp.testing.run``).
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+from imgui_bundle import hello_imgui, imgui, immapp
+
+from viz.viewer.actions import compare
+from viz.viewer.state import AppState
+from viz.viewer.display import NO_DISPLAY, has_display, window_error
+from viz.viewer.actions.mesh import poll_dialog
+from viz.viewer.panels import gui_blank, gui_canvas, gui_counters, gui_help, gui_narration, gui_status, gui_structure, \
+    gui_timeline
+from viz.viewer.panels_compare import close_compare_views, gui_compare
+from viz.viewer.panels_edit import gui_build, gui_ray
+from viz.viewer.panels_image import close_image_views, gui_image
+from viz.viewer.sources import open_source
+
+__all__ = ["AppState", "has_display", "runner_params", "handle_keys", "toggle_fullscreen", "show", "NO_DISPLAY"]
+
+#: Window size at start (logical pixels).
+WINDOW_SIZE = (1280, 800)
+#: Font scale in presenter (fullscreen) mode.
+PRESENTER_FONT_SCALE = 1.6
+
+
+def handle_keys(state: AppState) -> None:
+    """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
+    B blank, F fullscreen, H help, C compare mode, Esc closes help and blank.  Ignored while a text
+    field has focus.  In compare mode the timeline keys step every pane (:mod:`viz.viewer.compare`)."""
+    io = imgui.get_io()
+    if io.want_text_input:
+        return
+    key = imgui.Key
+    pressed = imgui.is_key_pressed
+    if state.window.blank:   # any key (or a click) brings the screen back; the key does nothing else
+        if any(pressed(k, False) for k in (key.b, key.escape, key.space, key.right_arrow, key.left_arrow,
+                                            key.page_down, key.page_up, key.period)):
+            state.window.blank = False
+        return
+    player = compare.timeline(state)
+    if pressed(key.right_arrow) or pressed(key.page_down):
+        player.next()
+    if pressed(key.left_arrow) or pressed(key.page_up):
+        player.back()
+    if pressed(key.space, False):
+        player.toggle()
+    if pressed(key.home, False):
+        player.first()
+    if pressed(key.end, False):
+        player.last()
+    if pressed(key.b, False) or pressed(key.period, False):   # clickers send "." or "b" for a black screen
+        state.window.blank = True
+    if pressed(key.h, False):
+        state.window.show_help = not state.window.show_help
+    if pressed(key.c, False):
+        compare.toggle(state)
+    if pressed(key.escape, False):
+        state.window.show_help = False
+    if pressed(key.f, False) or pressed(key.f5, False):
+        toggle_fullscreen(state)
+
+
+def toggle_fullscreen(state: AppState) -> None:
+    """The window on the whole primary monitor with large fonts, or back as it was."""
+    try:
+        import glfw
+        from imgui_bundle.glfw_utils import glfw_window_hello_imgui
+
+        window = glfw_window_hello_imgui()
+        if not state.window.fullscreen:
+            monitor = glfw.get_primary_monitor()
+            mode = glfw.get_video_mode(monitor)
+            state.window.shown["windowed"] = (*glfw.get_window_pos(window), *glfw.get_window_size(window))
+            glfw.set_window_monitor(window, monitor, 0, 0, mode.size.width, mode.size.height, mode.refresh_rate)
+        else:
+            x, y, w, h = state.window.shown.get("windowed", (40, 40, *WINDOW_SIZE))
+            glfw.set_window_monitor(window, None, x, y, w, h, 0)
+    except Exception as error:  # no glfw, no monitor: say so, keep running
+        state.view.status = f"rayviz: cannot switch to fullscreen: {error}"
+        return
+    state.window.fullscreen = not state.window.fullscreen
+    imgui.get_style().font_scale_main = PRESENTER_FONT_SCALE if state.window.fullscreen else 1.0
+
+
+def see_through_panels(params: hello_imgui.RunnerParams) -> None:
+    """Docked windows draw no background of their own: the window is cleared to the colour they showed.
+
+    A software renderer (llvmpipe) pays for every pixel imgui fills; a docked
+    window's background is a blended quad over its whole area, drawn over the
+    dock space's own, so the backgrounds alone cost about 10 ms a frame at
+    1280x800.  The clear colour becomes what those two translucent layers gave
+    (the same picture), the windows' background fully transparent (imgui then
+    skips the quad).  Floating windows ask for their background back
+    (``imgui.set_next_window_bg_alpha(1.0)``; :func:`_panel` for an undocked panel).
+    """
+    style = imgui.get_style()
+    bg, under = style.color_(imgui.Col_.window_bg), params.imgui_window_params.background_color
+    if bg.w == 0.0:   # done already (a theme change calls this again)
+        return
+    through = (1.0 - bg.w) ** 2   # the share of the clear colour left under two layers
+    shown = [c * (1.0 - through) + u * through for c, u in zip((bg.x, bg.y, bg.z), (under.x, under.y, under.z))]
+    params.imgui_window_params.background_color = imgui.ImVec4(*shown, 1.0)
+    style.set_color_(imgui.Col_.window_bg, imgui.ImVec4(*shown, 0.0))
+
+
+def _panel(gui: Callable[[AppState], None], state: AppState) -> Callable[[], None]:
+    """A panel's window function: its background drawn by hand while it floats (see :func:`see_through_panels`)."""
+    def function() -> None:
+        if not imgui.is_window_docked():
+            pos, size = imgui.get_window_pos(), imgui.get_window_size()
+            colour = imgui.get_style().color_(imgui.Col_.window_bg)
+            imgui.get_window_draw_list().add_rect_filled(
+                pos, imgui.ImVec2(pos.x + size.x, pos.y + size.y),
+                imgui.color_convert_float4_to_u32(imgui.ImVec4(colour.x, colour.y, colour.z, 1.0)))
+        gui(state)
+    return function
+
+
+def _dock_layout() -> tuple[list[hello_imgui.DockingSplit], list[tuple[str, str]]]:
+    """The splits of the main dock space, and which window goes where."""
+    def split(initial: str, new: str, direction: imgui.Dir, ratio: float) -> hello_imgui.DockingSplit:
+        s = hello_imgui.DockingSplit()
+        s.initial_dock, s.new_dock, s.direction, s.ratio = initial, new, direction, ratio
+        return s
+
+    splits = [split("MainDockSpace", "LeftSpace", imgui.Dir.left, 0.24),
+              split("MainDockSpace", "RightSpace", imgui.Dir.right, 0.30),
+              split("MainDockSpace", "BottomSpace", imgui.Dir.down, 0.17),
+              split("LeftSpace", "LeftMiddle", imgui.Dir.down, 0.62),
+              split("LeftMiddle", "LeftBottom", imgui.Dir.down, 0.5),
+              split("RightSpace", "RightBottom", imgui.Dir.down, 0.45)]
+    where = [("Canvas", "MainDockSpace"), ("Timeline", "BottomSpace"), ("Build", "LeftSpace"),
+             ("Ray", "LeftMiddle"), ("Counters", "LeftBottom"), ("Narration", "RightSpace"),
+             ("Structure", "RightBottom")]
+    return splits, where
+
+
+def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None = None) -> hello_imgui.RunnerParams:
+    """The app for :func:`imgui_bundle.immapp.run` (or its test engine), not yet running.
+
+    Parameters
+    ----------
+    state : AppState
+        What the windows show; ``state.window.canvas`` is set once the window's GL context exists.
+    on_frame : callable, optional
+        Called once a frame after the keys are handled (tests, benchmarks).
+    """
+    params = hello_imgui.RunnerParams()
+    params.app_window_params.window_title = f"rayviz — {state.query.title}"
+    params.app_window_params.window_geometry.size = WINDOW_SIZE
+    params.app_window_params.restore_previous_geometry = False
+    params.ini_disable = True
+    params.fps_idling.fps_idle = 15.0
+    # No MSAA for the window itself: imgui anti-aliases its own shapes and text, the canvas
+    # is a texture rendered with its own MSAA, and a multisampled window costs a software
+    # renderer (llvmpipe) more than everything else in the frame.
+    gl_options = hello_imgui.OpenGlOptions()
+    gl_options.anti_aliasing_samples = 0
+    params.renderer_backend_options.open_gl_options = gl_options
+    params.imgui_window_params.default_imgui_window_type = \
+        hello_imgui.DefaultImGuiWindowType.provide_full_screen_dock_space
+    params.imgui_window_params.show_status_bar = True
+    params.imgui_window_params.show_status_fps = False
+    params.imgui_window_params.remember_status_bar_settings = False
+    splits, where = _dock_layout()
+    guis = {"Canvas": gui_canvas, "Timeline": gui_timeline, "Build": gui_build, "Ray": gui_ray,
+            "Counters": gui_counters, "Narration": gui_narration, "Structure": gui_structure}
+    windows = []
+    for label, space in where:
+        window = hello_imgui.DockableWindow()
+        window.label, window.dock_space_name = label, space
+        window.gui_function = _panel(guis[label], state)
+        window.can_be_closed = False
+        if label == "Canvas":
+            window.imgui_window_flags = imgui.WindowFlags_.no_scrollbar | imgui.WindowFlags_.no_scroll_with_mouse
+        windows.append(window)
+    params.docking_params.docking_splits = splits
+    params.docking_params.dockable_windows = windows
+    params.docking_params.layout_condition = hello_imgui.DockingLayoutCondition.application_start
+
+    def post_init() -> None:
+        import moderngl
+
+        from viz.viewer.canvas import Canvas, window_has_depth
+
+        io = imgui.get_io()   # arrows and Space are the presenter's keys, not widget navigation
+        io.config_flags &= ~imgui.ConfigFlags_.nav_enable_keyboard
+        ctx = moderngl.create_context()
+        state.window.canvas = Canvas(ctx, direct=window_has_depth(ctx))
+
+    def before_imgui_render() -> None:   # the window is cleared: a live 3D frame goes in under the panels
+        if state.window.canvas is not None:
+            state.window.canvas.draw_into_window(int(imgui.get_io().display_size.y))
+
+    def before_exit() -> None:
+        if state.window.canvas is not None:
+            close_compare_views(state)
+            close_image_views(state)
+            state.window.canvas.close()
+            state.window.canvas = None
+
+    def show_gui() -> None:
+        handle_keys(state)
+        compare.timeline(state).tick(imgui.get_io().delta_time)
+        poll_dialog(state)
+        if on_frame is not None:
+            on_frame(state)
+        gui_compare(state)
+        gui_image(state)
+        gui_help(state)
+        gui_blank(state)
+
+    theme_style = params.callbacks.setup_imgui_style
+
+    def setup_style() -> None:
+        if theme_style is not None:
+            theme_style()
+        see_through_panels(params)
+
+    params.callbacks.setup_imgui_style = setup_style
+    params.callbacks.theme_changed = lambda: see_through_panels(params)
+    params.callbacks.post_init = post_init
+    params.callbacks.before_imgui_render = before_imgui_render
+    params.callbacks.before_exit = before_exit
+    params.callbacks.show_gui = show_gui
+    params.callbacks.show_status = lambda: gui_status(state)
+    return params
+
+
+def show(source: str | None = None) -> int:
+    """Open the viewer on a lesson id, a lesson file or a mesh file; returns the exit status.
+
+    Without a display this prints :data:`NO_DISPLAY` and returns 1.
+    """
+    import sys
+
+    if not has_display():
+        print(NO_DISPLAY, file=sys.stderr)
+        return 1
+    problem = window_error()
+    if problem is not None:
+        print(problem, file=sys.stderr)
+        return 1
+    state = open_source(source)
+    immapp.run(runner_params(state))
+    return 0
