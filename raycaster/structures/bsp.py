@@ -87,7 +87,10 @@ class BSP(Structure):
         super().__init__(scene, **params)
         self.max_prims = check_int("bsp", "max_prims", self.params["max_prims"], 1)
         self.max_depth = check_int("bsp", "max_depth", self.params["max_depth"], 0)
-        self._pad = thickness(scene)
+        # The slide's thickness, and the rounding of Phi(p) = <p, n> - d far from the
+        # origin (a few ulps of the coordinates): a shape that close to a plane is on both sides.
+        magnitude = float(np.max(np.abs([scene.bounds.lo, scene.bounds.hi]))) if len(scene) else 1.0
+        self._pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
         items = [(i, shape_points(scene[i])) for i in range(len(scene))]
         self._nodes: list[BSPNode] = [BSPNode(depth=0)]
         if self.params["planes"] is not None:
