@@ -143,7 +143,10 @@ class BSP(Structure):
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
         self.max_prims, self.max_depth = int(self.params["max_prims"]), int(self.params["max_depth"])
-        self._pad = thickness(scene)
+        # The slide's thickness, and the rounding of Phi(p) = <p, n> - d far from the
+        # origin (a few ulps of the coordinates): a shape that close to a plane is on both sides.
+        magnitude = float(np.max(np.abs([scene.bounds.lo, scene.bounds.hi]))) if len(scene) else 1.0
+        self._pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
         items = [(i, shape_points(scene[i])) for i in range(len(scene))]
         self._nodes: list[BSPNode] = [BSPNode(depth=0)]
         if self.params["planes"] is not None:
