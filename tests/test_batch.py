@@ -10,6 +10,7 @@ reference; the very same ``t``, primitive and counters as
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import numpy as np
@@ -376,3 +377,15 @@ def test_octree_identical_triangles_and_empty_scene() -> None:
     rays_ = as_rays(np.column_stack([rng.uniform(-0.5, 3, (40, 2)), np.full(40, -1.0)]), np.tile([0.0, 0.0, 1.0], (40, 1)))
     assert set(trace(tree, rays_).primitive.tolist()) >= {0, -1}
     assert trace(build("octree", Scene([])), rays_).box_tests.sum() == 0
+
+
+def test_a_copy_with_another_ordering_is_not_stale() -> None:
+    """``rayviz bench`` traces one BVH both ways: a copy, its ``ordering`` changed after the pack."""
+    scene = Scene.from_trimesh(meshes.torus(1.0, 12))
+    bvh = build("bvh", scene, ordering=True)
+    rays_ = as_rays(*primary_rays(Camera.fit(scene.bounds), 12, 9))
+    trace(bvh, rays_)
+    other = copy.copy(bvh)
+    other.params = {**bvh.params, "ordering": False}
+    assert other.packed is bvh.packed
+    assert not trace(other, rays_).early_exits.any()

@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,7 +75,7 @@ class PackedBSP(Packed):
         """The tuple the kernel takes: ``(info, planes, triangles, shapes)``."""
         return (self.info, self.planes, self.triangles, self.shapes)
 
-    def trace(self, rays: Rays, answers: Answers) -> None:
+    def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
         """:func:`trace_many` of the rays."""
         trace_many(self.arrays(), *rays, *triangle_constants(), self.depth, *answers)
 

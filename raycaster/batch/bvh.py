@@ -16,7 +16,7 @@ followed by ``if( t < min_t )`` does.  The counters are the reference's:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -57,8 +57,6 @@ class PackedBVH(Packed):
         The deepest node's depth (sizes the explicit stack).
     max_children : int
         The most children of one node.
-    ordering : bool
-        Front to back with early exit (the slide's second FindIntersection), or trivial rejection.
     """
 
     info: NDArray[np.int64]
@@ -69,16 +67,15 @@ class PackedBVH(Packed):
     shapes: NDArray[np.int64]
     depth: int
     max_children: int
-    ordering: bool
 
     def arrays(self) -> tuple[np.ndarray, ...]:
         """The tuple the kernels take: ``(info, lo, hi, children, triangles, shapes)``."""
         return (self.info, self.lo, self.hi, self.children, self.triangles, self.shapes)
 
-    def trace(self, rays: Rays, answers: Answers) -> None:
-        """:func:`trace_many` of the rays."""
-        trace_many(self.arrays(), *rays, *triangle_constants(), self.ordering, self.depth, self.max_children,
-                   *answers)
+    def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
+        """:func:`trace_many` of the rays, with the ``ordering`` of ``params`` (either traversal, one tree)."""
+        trace_many(self.arrays(), *rays, *triangle_constants(), bool(params["ordering"]), self.depth,
+                   self.max_children, *answers)
 
 
 def layout(nodes: list[NodeView]) -> list[int]:
@@ -115,8 +112,7 @@ def pack(bvh: BVH) -> PackedBVH:
     return PackedBVH(info, np.array([n.bounds.lo for n in laid], dtype=np.float64).reshape(len(laid), dim),
                      np.array([n.bounds.hi for n in laid], dtype=np.float64).reshape(len(laid), dim), children,
                      rows_of(bvh.scene, shapes), shapes, depth=max((n.depth for n in nodes), default=0),
-                     max_children=max(int(np.diff(child_start).max(initial=0)), 1),
-                     ordering=bool(bvh.params["ordering"]))
+                     max_children=max(int(np.diff(child_start).max(initial=0)), 1))
 
 
 @njit(inline="always")

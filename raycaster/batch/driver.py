@@ -67,7 +67,7 @@ def intersect_many(structure: Structure, origins: ArrayLike, directions: ArrayLi
     answers = Answers(np.full(count, np.inf), np.full(count, -1, dtype=np.int64),
                       np.zeros((count, len(COUNTERS)), dtype=np.int64))
     if count:
-        structure.packed.trace(Rays(o, d, inverses_of(d), lo, hi), answers)
+        structure.packed.trace(Rays(o, d, inverses_of(d), lo, hi), answers, structure.params)
     return BatchResult.of_counts(*answers, method="compiled")
 
 

@@ -25,7 +25,7 @@ The grid box test is no counted box test (the reference records none).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -78,7 +78,7 @@ class PackedGrid(Packed):
         """The tuple the kernel takes: ``(lo, hi, cell_size, resolution, starts, triangles, shapes)``."""
         return (self.lo, self.hi, self.cell_size, self.resolution, self.starts, self.triangles, self.shapes)
 
-    def trace(self, rays: Rays, answers: Answers) -> None:
+    def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
         """:func:`trace_many` of the rays (an empty scene: every ray misses, counting nothing)."""
         if self.primitives:
             trace_many(self.arrays(), *rays, *triangle_constants(), self.primitives, *answers)

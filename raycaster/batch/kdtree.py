@@ -30,7 +30,7 @@ skips is one ``early_exit`` of the reference's count.  The counters:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -80,7 +80,7 @@ class PackedKdTree(Packed):
         """The tuple the kernel takes: ``(info, position, triangles, shapes)`` (``region`` goes beside)."""
         return (self.info, self.position, self.triangles, self.shapes)
 
-    def trace(self, rays: Rays, answers: Answers) -> None:
+    def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
         """:func:`trace_many` of the rays."""
         trace_many(self.arrays(), *rays, *triangle_constants(), self.region, self.depth, *answers)
 

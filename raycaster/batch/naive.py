@@ -10,7 +10,7 @@ structures are measured against.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -41,7 +41,7 @@ class PackedNaive(Packed):
         """``(triangles,)``."""
         return (self.triangles,)
 
-    def trace(self, rays: Rays, answers: Answers) -> None:
+    def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
         """:func:`trace_many` of the rays."""
         trace_many(self.triangles, *rays, *triangle_constants(), *answers)
 

@@ -24,7 +24,7 @@ The counters are the reference's:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Mapping
 
 import numpy as np
 from numpy.typing import NDArray
@@ -78,7 +78,7 @@ class PackedOctree(Packed):
         """The tuple the kernel takes: ``(info, lo, hi, children, triangles, shapes)``."""
         return (self.info, self.lo, self.hi, self.children, self.triangles, self.shapes)
 
-    def trace(self, rays: Rays, answers: Answers) -> None:
+    def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
         """:func:`trace_many` of the rays (an empty scene has no root: every ray misses, counting nothing)."""
         if len(self.info):
             trace_many(self.arrays(), *rays, *triangle_constants(), self.stack, self.max_children, *answers)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable, NamedTuple, TypeVar
+from typing import TYPE_CHECKING, Any, Callable, Mapping, NamedTuple, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -66,8 +66,12 @@ class Packed(ABC):
         return int(sum(a.nbytes for a in self.arrays()))
 
     @abstractmethod
-    def trace(self, rays: Rays, answers: Answers) -> None:
-        """Trace ``rays`` with the compiled kernel, writing into ``answers`` (at least one ray)."""
+    def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
+        """Trace ``rays`` with the compiled kernel, writing into ``answers`` (at least one ray).
+
+        ``params`` are the structure's, read at each call: a traversal option
+        (the BVH's ``ordering``) is never packed, so a copy of a structure with
+        another option (as ``rayviz bench`` makes) cannot run a stale one."""
 
 
 P = TypeVar("P", bound=Packed)

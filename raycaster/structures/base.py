@@ -177,8 +177,9 @@ class Structure(ABC):
         """The flat arrays the compiled kernel reads, packed on first use by the packer
         registered for ``kind`` (:mod:`raycaster.batch.packing`), then kept.
 
-        Keeping them is safe: a structure does not change once built (moving a
-        shape builds a new scene and a new structure, and so a new pack).
+        Keeping them is safe: a built tree does not change (moving a shape builds a
+        new scene and a new structure, and so a new pack), and traversal options
+        such as the BVH's ``ordering`` are read from ``params`` at each call, never packed.
 
         Raises
         ------
