@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import time
 from functools import lru_cache
 from pathlib import Path
 
@@ -238,14 +237,11 @@ def test_3d_lesson_frame_draws_the_mesh_in_the_middle(renderer):
     assert near(middle, style.look(State.TESTING).color, 120).any()
 
 
-def test_3d_mesh_of_80k_triangles_renders_fast(renderer):
+def test_3d_mesh_of_80k_triangles_renders(renderer):
     dl = big_mesh_frame()
     assert len(dl.triangles) > 50_000
     renderer.render(dl, (960, 540))   # first frame: uploads the mesh
-    start = time.perf_counter()
-    image = renderer.render(dl, (960, 540))
-    elapsed = time.perf_counter() - start
-    assert elapsed < 5.0, f"{elapsed:.1f} s for one 960x540 frame of {len(dl.triangles)} triangles"
+    image = renderer.render(dl, (960, 540))   # its speed: benchmarks/export_fps.py, not a unit test
     scene = draw_box(image, dl)
     h, w = scene.shape[:2]
     middle = scene[h // 3: 2 * h // 3, w // 3: 2 * w // 3]
