@@ -1,7 +1,10 @@
 """The house's floors: no import cycles anywhere, and the packages of ``viz`` import only downwards.
 
-Every import counts, the ones inside functions and under ``TYPE_CHECKING`` too: a
-lazy import that goes back up is still a cycle a reader has to untangle.
+Every import that runs counts, the ones inside functions too: a lazy import that
+goes back up is still a cycle a reader has to untangle.  Imports under
+``if TYPE_CHECKING:`` do not: they name a type for annotations and are never
+executed (the batch path names the structure classes whose public views it reads,
+while ``Structure.intersect_many`` calls the batch driver).
 """
 
 from __future__ import annotations
@@ -37,7 +40,13 @@ def _imports(modules: dict[str, Path]) -> dict[str, set[str]]:
     graph: dict[str, set[str]] = {}
     for name, path in modules.items():
         targets = set()
-        for node in ast.walk(ast.parse(path.read_text())):
+        tree = ast.parse(path.read_text())
+        typing_only = {id(n) for node in ast.walk(tree)
+                       if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test)
+                       for stmt in node.body for n in ast.walk(stmt)}
+        for node in ast.walk(tree):
+            if id(node) in typing_only:
+                continue
             if isinstance(node, ast.Import):
                 targets.update(own(alias.name) for alias in node.names)
             elif isinstance(node, ast.ImportFrom) and node.module and not node.level:

@@ -7,6 +7,8 @@ live frames while the camera moves and the exporter's frame once it rests.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -71,18 +73,18 @@ def test_a_big_tree_shows_only_the_boxes_the_ray_touched(gl_context):
 
     state = _state()
     live = LivePainter(gl_context)
-    for stop in (8, state.player.position[1]):   # part way down the tree; the end (with prunes and misses)
-        state.player.seek(stop)
+    for stop in (8, state.query.player.position[1]):   # part way down the tree; the end (with prunes and misses)
+        state.query.player.seek(stop)
         dl = state.drawlist()
         assert shown_volumes(dl) is dl.volumes   # a small tree: every box
         # What the ray touched, from the trace itself: the root and every node its events name so far.
-        events = state.player.trace.events[: state.player.step + 1]
+        events = state.query.player.trace.events[: state.query.player.step + 1]
         touched = {0} | {e.node for e in events if e.node is not None}
         assert len(touched) > 3
         by_node = {v.node: v for v in dl.volumes}
         quiet = [v for v in dl.volumes if v.node not in touched]   # untested or skipped: never near the ray
         assert quiet and touched <= set(by_node)
-        dl.volumes = dl.volumes + quiet * (style.MAX_3D_QUIET_BOXES // len(quiet) + 1)   # now a big tree
+        dl = replace(dl, volumes=dl.volumes + quiet * (style.MAX_3D_QUIET_BOXES // len(quiet) + 1))   # a big tree
         shown = shown_volumes(dl)
         assert sorted(v.node for v in shown) == sorted(touched), stop   # each touched box once, nothing else
         instances, _ = box_instances(shown, 1.0)
