@@ -125,10 +125,8 @@ def _check_camera(lesson: Lesson) -> None:
     camera = lesson.spec.camera
     if camera is None:
         return
-    from raycaster.camera import Camera
-
     try:
-        Camera(camera.eye, camera.target, camera.up, camera.fov)
+        camera.to_camera()
     except ValueError as error:
         field_name = "camera.target" if "coincide" in str(error) else "camera"
         raise lesson.error(field_name, str(error)) from None

@@ -11,6 +11,7 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
+from raycaster.camera import Camera
 from raycaster.structures import kinds, structure_class
 from raycaster.structures.params import validate
 
@@ -190,6 +191,10 @@ class CameraSpec(Strict):
     target: Point3 = Field(default_factory=lambda: [0.0, 0.0, 0.0])
     up: Point3 = Field(default_factory=lambda: [0.0, 1.0, 0.0])
     fov: Annotated[float, Field(gt=0, lt=180)] = 45.0
+
+    def to_camera(self) -> Camera:
+        """This ``[camera]`` as a :class:`raycaster.camera.Camera` (ValueError when it sees nothing)."""
+        return Camera(self.eye, self.target, self.up, self.fov)
 
 
 class MoveSpec(Strict):

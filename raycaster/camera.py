@@ -41,7 +41,11 @@ COUNTER_NAMES: tuple[str, ...] = tuple(Counters().to_dict())
 
 @dataclass(frozen=True, eq=False)
 class Camera:
-    """A pinhole camera.
+    """A pinhole camera: the one camera type of rayviz (the viewer's 3D view,
+    a lesson's ``[camera]``, the exporter's, the renderer's and the bench's).
+
+    It is a value: frozen, compared and hashed by its fields; a camera
+    "moved" (:mod:`viz.viewer.orbit`) is a new one.
 
     Parameters
     ----------
@@ -84,6 +88,16 @@ class Camera:
         object.__setattr__(self, "target", target)
         object.__setattr__(self, "up", up)
         object.__setattr__(self, "fov", fov)
+
+    def __eq__(self, other: object) -> bool:
+        """The same eye, target, up and field of view (a camera is a value)."""
+        if not isinstance(other, Camera):
+            return NotImplemented
+        return all(np.array_equal(getattr(self, name), getattr(other, name)) for name in ("eye", "target", "up")) \
+            and self.fov == other.fov
+
+    def __hash__(self) -> int:
+        return hash((tuple(self.eye.tolist()), tuple(self.target.tolist()), tuple(self.up.tolist()), self.fov))
 
     @property
     def dim(self) -> int:

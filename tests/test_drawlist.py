@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 from lessons.loader import find_lesson
@@ -63,9 +64,9 @@ def test_bsp_planes_have_arrows_on_the_right_side() -> None:
 def test_3d_draw_list_carries_triangles_and_camera() -> None:
     run = run_lesson(find_lesson("ray-triangle"))
     dl = draw_list(run.scene, run.structure, run.queries[0].trace, 0,
-                   camera=run.lesson.spec.camera.model_dump())
+                   camera=run.lesson.spec.camera.to_camera())
     assert dl.triangles is not None and dl.triangles.shape == (1, 3, 3)
-    assert dl.camera["eye"] == [2.5, 1.5, 4.0]
+    assert np.array_equal(dl.camera.eye, [2.5, 1.5, 4.0])
 
 
 def test_step_counter_counts_the_slides_steps() -> None:

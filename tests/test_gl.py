@@ -19,6 +19,7 @@ from PIL import Image
 from lessons.loader import find_lesson
 from lessons.runner import run_lesson
 from raycaster import meshes
+from raycaster.camera import Camera
 from raycaster.geometry import AABB
 from viz.drawlist import style
 from viz.drawlist.items import STATE_CODES, DrawList, RayItem, ShapeItem, State, VolumeItem, draw_list
@@ -55,7 +56,7 @@ def lesson_frame(lesson_id: str, step: int, query: int = 0) -> DrawList:
     camera = run.lesson.spec.camera
     return draw_list(run.scene, run.structure, trace, step, title=run.lesson.spec.title,
                      caption=sections[-1].caption if sections else "",
-                     camera=camera.model_dump() if camera is not None else None)
+                     camera=camera.to_camera() if camera is not None else None)
 
 
 def near(pixels: np.ndarray, color: tuple[float, float, float], tolerance: int = 12) -> np.ndarray:
@@ -90,7 +91,7 @@ def big_mesh_frame() -> DrawList:
     view = AABB(np.full(3, -1.2), np.array([1.2, 1.2, 2.6]))
     box = VolumeItem(0, "1", (-1.05,) * 3, (1.05,) * 3, 0, State.HIT, True)
     ray = RayItem((0.7, 0.3, 2.5), (0.4, 0.2, -1.2), None, (0.62, 0.27, 0.75))
-    camera = {"eye": (3.0, 2.0, 4.5), "target": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0), "fov": 40.0}
+    camera = Camera((3.0, 2.0, 4.5), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 40.0)
     return DrawList(3, view, [], [box], [], ray, "A displaced icosphere", "", "", 0, 1,
                     triangles=triangles, triangle_states=states, camera=camera)
 
@@ -258,7 +259,7 @@ def test_3d_sphere_shapes_and_empty_frames(renderer):
     sphere = ShapeItem(0, "S", {"kind": "sphere", "center": [0.0, 0.0, 0.0], "radius": 1.0}, State.HIT,
                        label_at=(0.0, 0.0, 0.0))
     dl = DrawList(3, view, [sphere], [], [], None, "", "", "", 0, 1,
-                  camera={"eye": (0.0, 0.0, 6.0), "target": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0), "fov": 40})
+                  camera=Camera((0.0, 0.0, 6.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), 40))
     scene = draw_box(renderer.render(dl, SIZE), dl)
     assert near(scene, style.look(State.HIT).color, 60).sum() > 1000
     empty = DrawList(2, AABB(np.zeros(2), np.ones(2)), [], [], [], None, "", "", "", 0, 0)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -15,21 +16,21 @@ from viz.gl.camera import camera_3d
 from viz.drawlist.layout import layout
 from viz.viewer.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, view_camera, zoom_view
 
-CAMERA = {"eye": (3.3, 2.2, 4.3), "target": (0.5, -0.2, 0.1), "up": (0.0, 1.0, 0.0), "fov": 40.0}
+CAMERA = Camera((3.3, 2.2, 4.3), (0.5, -0.2, 0.1), (0.0, 1.0, 0.0), 40.0)
 
 
-def _eye(camera: dict) -> np.ndarray:
-    return np.asarray(camera["eye"], float)
+def _eye(camera: Camera) -> np.ndarray:
+    return camera.eye
 
 
-def _target(camera: dict) -> np.ndarray:
-    return np.asarray(camera["target"], float)
+def _target(camera: Camera) -> np.ndarray:
+    return camera.target
 
 
-def _polar(camera: dict) -> float:
+def _polar(camera: Camera) -> float:
     """Degrees between the eye's offset from the target and up."""
     offset = _eye(camera) - _target(camera)
-    up = np.asarray(camera["up"], float)
+    up = camera.up
     return math.degrees(math.acos(np.dot(offset, up) / np.linalg.norm(offset) / np.linalg.norm(up)))
 
 
@@ -40,8 +41,9 @@ def test_orbit_keeps_target_distance_up_and_fov():
     assert not np.allclose(_eye(moved), _eye(CAMERA))
     assert np.allclose(_target(moved), _target(CAMERA))
     assert orbit.distance(moved) == pytest.approx(orbit.distance(CAMERA), rel=1e-12)
-    assert moved["up"] == CAMERA["up"] and moved["fov"] == CAMERA["fov"]
-    assert CAMERA["eye"] == (3.3, 2.2, 4.3)   # the argument is left as it was
+    assert isinstance(moved, Camera) and moved is not CAMERA
+    assert np.array_equal(moved.up, CAMERA.up) and moved.fov == CAMERA.fov
+    assert np.array_equal(CAMERA.eye, (3.3, 2.2, 4.3))   # the argument is left as it was
 
 
 def test_orbit_by_nothing_and_all_the_way_round_changes_nothing():
@@ -68,7 +70,7 @@ def test_pitch_stops_short_of_the_poles():
     assert _polar(top) == pytest.approx(orbit.POLE_MARGIN, abs=1e-6)
     assert _polar(bottom) == pytest.approx(180.0 - orbit.POLE_MARGIN, abs=1e-6)
     for camera in (top, bottom):   # still a valid camera: up is not the view direction
-        Camera(camera["eye"], camera["target"], camera["up"], camera["fov"])
+        Camera(camera.eye, camera.target, camera.up, camera.fov)
 
 
 def test_orbit_pixels_follows_the_mouse():
@@ -98,7 +100,7 @@ def test_pan_keeps_the_target_depth_under_the_mouse():
     rect = before.rect
     dl.camera = orbit.pan(dl.camera, 30.0, 20.0, rect[3] - rect[1])
     after = camera_3d(dl, lay)
-    target = np.asarray(state.view.camera["target"], float)[None]
+    target = state.view.camera.target[None]
     (p0,), _ = before.project(target)
     (p1,), _ = after.project(target)
     assert np.allclose(p1 - p0, (30.0, 20.0), atol=1e-6)
@@ -115,12 +117,13 @@ def test_dolly_moves_the_eye_along_the_view_towards_the_target():
 
 
 @pytest.mark.parametrize("call,message", [
-    (lambda: orbit.orbit({**CAMERA, "eye": CAMERA["target"]}, 1, 1), "coincide"),
-    (lambda: orbit.orbit({**CAMERA, "eye": (1.0, math.nan, 0.0)}, 1, 1), "finite"),
+    (lambda: orbit.orbit(dataclasses.replace(CAMERA, eye=CAMERA.target), 1, 1), "coincide"),
+    (lambda: orbit.orbit(dataclasses.replace(CAMERA, eye=(1.0, math.nan, 0.0)), 1, 1), "finite"),
     (lambda: orbit.orbit(CAMERA, math.inf, 0), "finite"),
     (lambda: orbit.pan(CAMERA, 1, 1, 0), "view height"),
     (lambda: orbit.dolly(CAMERA, math.nan), "finite"),
-    (lambda: orbit.dolly({**CAMERA, "up": (0, 0, 0)}, 1), "up"),
+    (lambda: orbit.dolly(dataclasses.replace(CAMERA, up=(0, 0, 0)), 1), "up"),
+    (lambda: orbit.orbit(Camera((0.0, 0.0), (1.0, 1.0)), 1, 1), "3D camera"),
     (lambda: orbit.pixel_ray(CAMERA, (5000.0, 10.0), (0, 0, 100, 100)), "outside"),
 ])
 def test_bad_input_is_one_line_value_error(call, message):
@@ -134,7 +137,7 @@ def test_bad_input_is_one_line_value_error(call, message):
 def test_pixel_ray_is_construct_ray_through_pixel_of_the_view_rectangle():
     rect = (20, 60, 620, 460)
     origin, direction = orbit.pixel_ray(CAMERA, (20 + 123.7, 60 + 45.2), rect)
-    ray = construct_ray_through_pixel(Camera(CAMERA["eye"], CAMERA["target"], CAMERA["up"], 40.0), 123, 45, 600, 400)
+    ray = construct_ray_through_pixel(CAMERA, 123, 45, 600, 400)
     assert np.array_equal(origin, ray.origin) and np.allclose(direction, ray.direction, atol=1e-15)
 
 
@@ -155,14 +158,15 @@ def test_pixel_ray_lands_on_the_pixel_it_was_cast_through(size):
 
 def test_moving_the_view_keeps_the_camera_it_opened_with_and_reset_restores_it():
     state = from_lesson(find_lesson("bvh-3d"))
-    lesson_camera = dict(state.view.camera)
+    lesson_camera = state.view.camera
+    assert lesson_camera == find_lesson("bvh-3d").spec.camera.to_camera()
     assert reset_view(state) is False   # nothing moved yet
     orbit_view(state, 80.0, 10.0)
     pan_view(state, 5.0, 5.0, 400.0)
     zoom_view(state, 1.0)
     assert state.view.camera != lesson_camera and state.view.home_camera == lesson_camera
     assert reset_view(state) is True
-    assert all(np.allclose(state.view.camera[k], lesson_camera[k]) for k in ("eye", "target", "up", "fov"))
+    assert state.view.camera == lesson_camera
 
 
 def test_a_scene_without_a_camera_gets_the_one_it_is_drawn_with():
@@ -180,8 +184,7 @@ def test_cast_through_pixel_retraces_from_the_first_step():
     assert cast_through_pixel(state, (320.5, 200.5), rect)
     assert state.query.trace is not before and state.query.player.step == 0
     assert state.query.trace.hit is not None and "hits" in state.view.status
-    expected = construct_ray_through_pixel(Camera(state.view.camera["eye"], state.view.camera["target"],
-                                                  state.view.camera["up"], state.view.camera["fov"]), 320, 200, 640, 400)
+    expected = construct_ray_through_pixel(state.view.camera, 320, 200, 640, 400)
     assert np.allclose(state.query.ray[1], expected.direction) and np.allclose(state.query.ray[0], expected.origin)
 
 

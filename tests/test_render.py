@@ -45,6 +45,17 @@ def test_bad_cameras(kwargs: dict, message: str) -> None:
         Camera(**kwargs)
 
 
+def test_a_camera_is_a_value() -> None:
+    camera = Camera((1.0, 2.0, 3.0), (0.0, 0.0, 0.0), fov=40.0)
+    same = Camera([1, 2, 3], np.zeros(3), (0, 1, 0), 40)
+    assert camera == same and hash(camera) == hash(same) and len({camera, same}) == 1
+    assert camera != Camera((1.0, 2.0, 3.0), (0.0, 0.0, 0.0), fov=41.0)
+    assert camera != Camera((1.0, 2.0, 3.5), (0.0, 0.0, 0.0), fov=40.0)
+    assert camera != (1.0, 2.0, 3.0) and camera is not None
+    with pytest.raises(AttributeError):
+        camera.fov = 30.0  # type: ignore[misc]
+
+
 def test_ray_cast_is_the_reference_per_pixel(sphere: Scene) -> None:
     bvh = build("bvh", sphere)
     camera = Camera.fit(sphere.bounds)

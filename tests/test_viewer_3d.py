@@ -142,7 +142,8 @@ def drive(out: Path) -> None:
     results: dict = {}
 
     def camera() -> dict:
-        return {k: (list(map(float, v)) if k != "fov" else float(v)) for k, v in state.view.camera.items()}
+        cam = state.view.camera
+        return {"eye": cam.eye.tolist(), "target": cam.target.tolist(), "up": cam.up.tolist(), "fov": cam.fov}
 
     def settle(ctx) -> None:   # until the exporter's frame is back (the camera rested SETTLE_S)
         for _ in range(3000):

@@ -234,7 +234,7 @@ def test_load_mesh_into_reports_in_one_line_and_keeps_the_scene(tmp_path):
 def test_a_pixel_ray_replaces_a_build_query():
     from lessons.loader import find_lesson
     from raycaster.structures import build
-    from viz.viewer import heatmap_view as hv
+    from raycaster.camera import construct_ray_through_pixel
     from viz.viewer.actions import image as image_actions
     from viz.viewer.actions.query import from_lesson, select_query
 
@@ -246,7 +246,8 @@ def test_a_pixel_ray_replaces_a_build_query():
     j, i = np.argwhere(view.result.primitive >= 0)[0]
     assert image_actions.cast_pixel(state, int(i), int(j))
     assert not state.query.build_query and state.query.trace.hit.primitive == view.result.primitive[j, i]
-    naive = build("naive", state.query.scene).intersect(hv.pixel_ray(view, int(i), int(j)))
+    ray = construct_ray_through_pixel(view.camera, int(i), int(j), *view.rendered_size)
+    naive = build("naive", state.query.scene).intersect(ray)
     assert naive.primitive == view.result.primitive[j, i]
     assert not image_actions.cast_pixel(state, 160, 0) and "outside" in state.view.status
     select_query(state, 1)

@@ -16,6 +16,7 @@ from functools import cached_property
 
 import numpy as np
 
+from raycaster.camera import Camera
 from raycaster.geometry import AABB
 from raycaster.scene import Scene
 from raycaster.structures import Structure
@@ -115,8 +116,8 @@ class DrawList:
     #: (index into ``STATE_CODES``); triangles are not listed in ``shapes``.
     triangles: np.ndarray | None = None
     triangle_states: np.ndarray | None = None
-    #: 3D only: ``{"eye", "target", "up", "fov"}`` (a lesson's camera, or a default view).
-    camera: dict | None = None
+    #: 3D only: the view's camera (a lesson's camera, or a default view).
+    camera: Camera | None = None
     #: No title, legend, narration or caption: the drawing fills the frame
     #: (the viewer's compare panes, which show those as text beside it).
     compact: bool = False
@@ -144,12 +145,12 @@ class DrawList:
         return [v for v in self.volumes if v.depth == 0 or (v.state is not untested and v.state is not skipped)]
 
 
-def default_camera(view: AABB) -> dict:
+def default_camera(view: AABB) -> Camera:
     """A camera looking at the middle of ``view`` from the front, above and right."""
     center = view.center
     radius = float(np.linalg.norm(view.extent)) / 2 or 1.0
     eye = center + radius * np.array([1.2, 0.9, 2.2])
-    return {"eye": _t(eye), "target": _t(center), "up": (0.0, 1.0, 0.0), "fov": 40.0}
+    return Camera(_t(eye), _t(center), (0.0, 1.0, 0.0), 40.0)
 
 
 def _t(values: object) -> tuple[float, ...]:
@@ -206,7 +207,7 @@ def _planes(structure: Structure, view: AABB, codes: np.ndarray) -> list[PlaneIt
 
 
 def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title: str = "",
-              caption: str = "", camera: dict | None = None, max_depth: int | None = None) -> DrawList:
+              caption: str = "", camera: Camera | None = None, max_depth: int | None = None) -> DrawList:
     """The frame of ``trace`` at event ``step`` (0-based; clamped to the trace).
 
     ``max_depth`` leaves out the boxes, cells and planes deeper than that (the

@@ -66,7 +66,7 @@ def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = Fa
     its key steps (the slide's), or every event."""
     lesson = run.lesson
     frames: list[Frame] = []
-    camera = lesson.spec.camera.model_dump() if lesson.spec.camera else None
+    camera = lesson.spec.camera.to_camera() if lesson.spec.camera else None
     if query is not None and not 1 <= query <= len(run.queries):
         raise ExportError(f"--query: lesson {lesson.id} has queries 1 to {len(run.queries)}")
     for query_run in run.queries:

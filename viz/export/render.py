@@ -67,7 +67,7 @@ def load_source(name: str, mesh_dirs: tuple[Path, ...] = ()) -> Source:
     spec = lesson.spec
     camera = None
     if spec.camera is not None and scene.dim == 3:
-        camera = Camera(spec.camera.eye, spec.camera.target, spec.camera.up, spec.camera.fov)
+        camera = spec.camera.to_camera()
     elif scene.dim == 2:
         rays = [q.ray for q in spec.queries if q.ray is not None]
         if rays:  # the lesson's first ray is the centre of the fan

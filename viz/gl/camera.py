@@ -1,4 +1,9 @@
-"""The perspective camera of a 3D frame: world to clip space, and to the frame's pixels."""
+"""The projection of a 3D frame: world to clip space, and to the frame's pixels.
+
+The camera itself is a :class:`raycaster.camera.Camera` (``DrawList.camera``);
+:func:`camera_3d` derives from it, for one frame, the :class:`Projection` the
+GL painters draw with.
+"""
 
 from __future__ import annotations
 
@@ -7,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from raycaster.camera import Camera
 from raycaster.primitives.base import cross3
 from viz.drawlist.items import DrawList
 from viz.drawlist.layout import Layout
@@ -38,8 +44,9 @@ def perspective(fov: float, aspect: float, near: float, far: float) -> np.ndarra
 
 
 @dataclass
-class Camera3D:
-    """A 3D frame's camera: its matrix, its axes in the world, and where it draws."""
+class Projection:
+    """A :class:`~raycaster.camera.Camera` as one 3D frame draws it: its matrix, its axes in the world,
+    and where it draws (derived by :func:`camera_3d`, not a camera of its own)."""
 
     mvp: np.ndarray
     eye: np.ndarray
@@ -66,17 +73,16 @@ class Camera3D:
         return (self.rect[3] - self.rect[1]) / (2 * depth * math.tan(math.radians(self.fov) / 2))
 
 
-def camera_3d(dl: DrawList, lay: Layout) -> Camera3D:
-    """The camera of the 3D ``dl`` (its own, or one looking down -z at the view), drawing into ``lay.draw``.
+def camera_3d(dl: DrawList, lay: Layout) -> Projection:
+    """The projection of the 3D ``dl``'s camera (its own, or one looking down -z at the view), drawing into ``lay.draw``.
 
     Near and far planes are fitted to the view box and the mesh.
     """
-    cam = dl.camera or {}
     lo, hi = np.asarray(dl.view.lo, float), np.asarray(dl.view.hi, float)
     center = (lo + hi) / 2
-    eye = np.asarray(cam.get("eye", center + np.array([0.0, 0.0, 3.0 * float(np.max(hi - lo)) + 1.0])), float)
-    target = np.asarray(cam.get("target", center), float)
-    up = np.asarray(cam.get("up", (0.0, 1.0, 0.0)), float)
+    cam = dl.camera or Camera(center + np.array([0.0, 0.0, 3.0 * float(np.max(hi - lo)) + 1.0]), center,
+                              (0.0, 1.0, 0.0), 40.0)
+    eye, target, up = cam.eye, cam.target, cam.up
     view = look_at(eye, target, up)
     corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
     points = corners if dl.triangle_extremes is None else np.vstack([corners, dl.triangle_extremes])
@@ -85,7 +91,7 @@ def camera_3d(dl: DrawList, lay: Layout) -> Camera3D:
     near = max(float(depth.min()) * 0.5, far * 1e-4)
     x0, y0, x1, y1 = lay.draw
     vx0, vy0, vx1, vy1 = round(x0), round(y0), round(x1), round(y1)
-    fov = float(cam.get("fov", 40.0))
+    fov = cam.fov
     proj = perspective(fov, (vx1 - vx0) / max(vy1 - vy0, 1), near, far)
-    return Camera3D(proj @ view, eye, -view[2, :3], view[0, :3], view[1, :3],
+    return Projection(proj @ view, eye, -view[2, :3], view[0, :3], view[1, :3],
                     (vx0, lay.height - vy1, vx1 - vx0, vy1 - vy0), (vx0, vy0, vx1, vy1), fov)

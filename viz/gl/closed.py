@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from viz.gl.camera import Camera3D
+from viz.gl.camera import Projection
 
 #: How far outside the mesh's bounding box the eye must be, in box diagonals.
 MARGIN = 0.01
@@ -46,7 +46,7 @@ def winding(triangles: np.ndarray) -> int:
     return 0 if volume == 0.0 else (1 if volume > 0 else -1)
 
 
-def outside(cam: Camera3D, extremes: np.ndarray) -> bool:
+def outside(cam: Projection, extremes: np.ndarray) -> bool:
     """Whether the eye of ``cam`` is outside the box of ``extremes`` ``(2, 3)`` by ``MARGIN`` diagonals
     and the whole box lies beyond the camera's near plane (no front face is clipped away)."""
     lo, hi = np.asarray(extremes, float).reshape(2, 3)

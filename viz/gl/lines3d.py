@@ -16,7 +16,7 @@ import numpy as np
 from raycaster.primitives.base import cross3
 from viz.drawlist import style
 from viz.drawlist.items import DrawList
-from viz.gl.camera import Camera3D
+from viz.gl.camera import Projection
 from viz.gl.instanced import box_instances, row_bias, shown_volumes
 from viz.gl.tessellate import RGBA, rgba
 from viz.gl.text import Text
@@ -71,7 +71,7 @@ def edge_lines(dl: DrawList, unit: float) -> np.ndarray:
     return rows.data()
 
 
-def ray_lines(dl: DrawList, cam: Camera3D, unit: float, first_row: int) -> np.ndarray:
+def ray_lines(dl: DrawList, cam: Projection, unit: float, first_row: int) -> np.ndarray:
     """The ray (thin, around the thick part under test), its arrowhead facing the camera, and the part."""
     rows = _Rows(first_row)
     ray = dl.ray
@@ -97,7 +97,7 @@ def ray_lines(dl: DrawList, cam: Camera3D, unit: float, first_row: int) -> np.nd
     return rows.data()
 
 
-def lines(dl: DrawList, cam: Camera3D, lay: Layout) -> FrameLines:
+def lines(dl: DrawList, cam: Projection, lay: Layout) -> FrameLines:
     """The wide lines of a 3D frame: small meshes' edges, the boxes shown, the ray."""
     edges = edge_lines(dl, lay.unit)
     first = 1 if len(edges) else 0
@@ -105,7 +105,7 @@ def lines(dl: DrawList, cam: Camera3D, lay: Layout) -> FrameLines:
     return FrameLines(edges, boxes, ray_lines(dl, cam, lay.unit, first + batches))
 
 
-def box_names(dl: DrawList, cam: Camera3D, lay: Layout, texts: list[Text]) -> None:
+def box_names(dl: DrawList, cam: Projection, lay: Layout, texts: list[Text]) -> None:
     """The boxes' names at a top corner of each, into ``texts``, when there are at most ``MAX_BOX_NAMES`` boxes."""
     if len(dl.volumes) > MAX_BOX_NAMES:
         return

@@ -26,7 +26,7 @@ import numpy as np
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList
-from viz.gl.camera import Camera3D, camera_3d
+from viz.gl.camera import Projection, camera_3d
 from viz.gl.closed import outside
 from viz.gl.instanced import BoxBatch, box_instances, shown_volumes
 from viz.gl.lines3d import edge_lines, ray_lines
@@ -140,7 +140,7 @@ class LivePainter:
         return self._boxes[2], self._boxes[3]
 
     def render(self, dl: DrawList, size: tuple[int, int], into: tuple[Any, tuple[int, int]] | None = None,
-               cam: Camera3D | None = None) -> tuple[Any, Camera3D]:
+               cam: Projection | None = None) -> tuple[Any, Projection]:
         """Draw the 3D scene of ``dl`` at ``size`` (width, height) into :attr:`texture`.
 
         With ``into = (framebuffer, (x, y))`` the frame goes instead straight
@@ -194,12 +194,12 @@ class LivePainter:
             caller.use()
         return (self.texture if into is None else None), cam
 
-    def camera(self, dl: DrawList, size: tuple[int, int]) -> Camera3D:
+    def camera(self, dl: DrawList, size: tuple[int, int]) -> Projection:
         """The camera :meth:`render` draws ``dl`` at ``size`` with, without drawing (clicks map through it)."""
         return self._frame(dl, int(size[0]), int(size[1]))[2]
 
     def _frame(self, dl: DrawList, width: int, height: int,
-               cam: Camera3D | None = None) -> tuple[Any, LiveMesh | None, Camera3D]:
+               cam: Projection | None = None) -> tuple[Any, LiveMesh | None, Projection]:
         """The frame's layout, the mesh on the GPU, and the camera (``cam`` if given)."""
         lay = layout(dl, width, height)
         mesh = self._live_mesh(dl)
@@ -208,7 +208,7 @@ class LivePainter:
         # The camera's near and far planes are fitted to the mesh's extreme corners, not to all 3m of them.
         return lay, mesh, camera_3d(dl if mesh is None else dataclasses.replace(dl, triangles=mesh.extremes), lay)
 
-    def _markers(self, dl: DrawList, cam: Camera3D, lay: Any, frame: tuple[int, int, int, int]) -> None:
+    def _markers(self, dl: DrawList, cam: Projection, lay: Any, frame: tuple[int, int, int, int]) -> None:
         """The ray's origin and the closest hit, flat on top (as the exporter draws them; no labels)."""
         batch = Batch()
         overlay(dl, cam, lay, batch, [])

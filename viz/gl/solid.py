@@ -21,7 +21,7 @@ import numpy as np
 
 from viz.drawlist import style
 from viz.drawlist.items import STATE_CODES, DrawList
-from viz.gl.camera import Camera3D
+from viz.gl.camera import Projection
 from viz.gl.instanced import BoxBatch, BoxPainter
 from viz.gl.lines3d import box_names, lines
 from viz.gl.scratch import Scratch
@@ -72,7 +72,7 @@ def state_colors(dl: DrawList) -> np.ndarray:
     return np.repeat(triangle_colors(dl), 3, axis=0)
 
 
-def overlay(dl: DrawList, cam: Camera3D, lay: Layout, batch: Batch, texts: list[Text]) -> None:
+def overlay(dl: DrawList, cam: Projection, lay: Layout, batch: Batch, texts: list[Text]) -> None:
     """Markers (ray origin, closest hit or query point) and shape labels, drawn flat on top of the 3D view."""
     u = lay.unit
     ray = dl.ray
@@ -141,7 +141,7 @@ class SolidPainter:
                 made += [self.mesh_vao(vbo, cbo), vbo, cbo]
         return made
 
-    def draw(self, dl: DrawList, cam: Camera3D, lay: Layout, texts: list[Text]) -> list:
+    def draw(self, dl: DrawList, cam: Projection, lay: Layout, texts: list[Text]) -> list:
         """Draw the mesh, spheres, boxes and ray of ``dl`` inside ``cam.viewport``, into the bound framebuffer.
 
         Box names are appended to ``texts``.  Returns the GL objects to release
@@ -164,7 +164,7 @@ class SolidPainter:
         boxes.release()
         return released
 
-    def draw_scene(self, cam: Camera3D, meshes: list[tuple[Any, str | None, float]], edges: np.ndarray,
+    def draw_scene(self, cam: Projection, meshes: list[tuple[Any, str | None, float]], edges: np.ndarray,
                    boxes: BoxBatch, ray: np.ndarray) -> None:
         """The GL passes of a 3D frame, into the bound framebuffer inside ``cam.viewport``.
 

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 from PIL import Image, ImageDraw
 
+from raycaster.camera import Camera
 from viz.viewer.state import AppState
 from viz.drawlist.items import DrawList, node_views
 from viz.drawlist.layout import Layout, layout
@@ -41,13 +42,6 @@ LIVE_BUDGET = 10_000
 #: Texture coordinates (top-left, bottom-right) of an uploaded image, and of a frame GL drew (rows bottom-up).
 IMAGE_UV = ((0.0, 0.0), (1.0, 1.0))
 GL_UV = ((0.0, 1.0), (1.0, 0.0))
-
-
-def _frozen(camera: dict | None) -> tuple | None:
-    """A camera dict as a hashable key."""
-    if camera is None:
-        return None
-    return tuple((k, tuple(map(float, np.ravel(v))) if np.ndim(v) else float(v)) for k, v in sorted(camera.items()))
 
 
 def upload(ctx: Any, texture: Any, image: Image.Image) -> Any:
@@ -86,7 +80,7 @@ class Canvas:
         Which frame the last :meth:`update` returned.
     uv : ((float, float), (float, float))
         The texture coordinates to show that frame with (the live one is drawn bottom-up).
-    camera3d : Camera3D or None
+    camera3d : Projection or None
         The projection of the 3D frame shown (its ``rect``: where the view lies in the canvas).
     renders, live_frames, window_frames : int
         How many still and live frames were drawn, and how many of the live ones straight into the window.
@@ -120,7 +114,7 @@ class Canvas:
         self.camera3d: Any = None
         self._live_key: tuple | None = None
         self._drawlist: tuple | None = None     # (scene key, draw list)
-        self._camera_seen: tuple | None = None
+        self._camera_seen: Camera | None = None
         self._scene_seen: tuple | None = None
         self._moved_at = -math.inf
         self._drag_moved = False
@@ -163,14 +157,14 @@ class Canvas:
         drawlist = self._drawlist[1]
         if state.view.camera is None or state.view.camera == drawlist.camera:
             return drawlist
-        return dataclasses.replace(drawlist, camera=dict(state.view.camera))
+        return dataclasses.replace(drawlist, camera=state.view.camera)
 
     def _update_3d(self, state: AppState, width: int, height: int, into_window: bool = False) -> Any:
         """The live frame while the camera moves, else the exporter's frame (see the module's notes)."""
         from viz.gl.camera import camera_3d
 
         now = time.monotonic()
-        camera = _frozen(state.view.camera)
+        camera = state.view.camera   # a Camera is a value: hashable, compared by its fields
         scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth)
         dragging = state.view.dragging in ("orbit", "pan")
         if camera != self._camera_seen:

@@ -21,8 +21,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from raycaster.camera import Camera, RenderResult, construct_ray_through_pixel
-from raycaster.geometry import Ray
+from raycaster.camera import Camera, RenderResult
 from raycaster.structures import Structure
 
 #: Image sizes offered (small: the reference loop is pure Python).
@@ -112,10 +111,3 @@ def heat_colours(values: NDArray[np.integer], top: int | None = None) -> NDArray
     top = max(int(values.max()) if top is None else int(top), 1)
     rgba = colormaps[COLORMAP](np.clip(values / top, 0.0, 1.0))
     return (rgba[..., :3] * 255.0 + 0.5).astype(np.uint8)
-
-
-def pixel_ray(view: ImageView, i: int, j: int) -> Ray:
-    """The ray through pixel ``(i, j)`` of the rendered image (its camera and size)."""
-    assert view.camera is not None
-    width, height = view.rendered_size
-    return construct_ray_through_pixel(view.camera, i, j, width, height)

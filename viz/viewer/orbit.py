@@ -1,8 +1,8 @@
 """The 3D view's camera moves: orbit, pan and dolly, and the ray through a pixel.
 
-A camera is the viewer's dict ``{"eye", "target", "up", "fov"}`` (the one in
+A camera is a :class:`raycaster.camera.Camera` (the one in
 ``AppState.view.camera``, a lesson's ``[camera]``); every function here takes one
-and returns a new one, leaving the argument as it was.  No imgui and no GL:
+and returns a new one (a camera is frozen).  No imgui and no GL:
 the canvas turns mouse motion into calls of these functions.
 
 - :func:`orbit` turns the eye around the target like a turntable: ``yaw``
@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+import dataclasses
+
 from raycaster.camera import Camera, construct_ray_through_pixel
 from raycaster.primitives.base import cross3
 
@@ -34,41 +36,20 @@ DOLLY_FACTOR = 0.85
 MIN_DISTANCE = 1e-6
 
 
-def _vector(camera: dict, name: str) -> np.ndarray:
-    try:
-        value = np.asarray(camera[name], dtype=float).reshape(-1)
-    except (KeyError, TypeError, ValueError):
-        raise ValueError(f"camera {name} must be three numbers, got {camera.get(name)!r}") from None
-    if value.shape != (3,) or not np.all(np.isfinite(value)):
-        raise ValueError(f"camera {name} must be three finite numbers, got {camera.get(name)!r}")
-    return value
+def parts(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """``(eye, target, unit up, fov)`` of the 3D ``camera``; a one-line ValueError for a 2D one."""
+    if not isinstance(camera, Camera) or camera.dim != 3:
+        raise ValueError(f"the 3D view needs a 3D camera, got {camera!r}")
+    return camera.eye, camera.target, camera.up / np.linalg.norm(camera.up), camera.fov
 
 
-def parts(camera: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """``(eye, target, unit up, fov)`` of ``camera``; a one-line ValueError when it is not a camera."""
-    eye, target, up = _vector(camera, "eye"), _vector(camera, "target"), _vector(camera, "up")
-    fov = float(camera.get("fov", 40.0))
-    if not np.any(eye != target):
-        raise ValueError("camera eye and target coincide")
-    if not np.any(up != 0.0):
-        raise ValueError("camera up must not be zero")
-    if not 0.0 < fov < 180.0:
-        raise ValueError(f"camera fov must be between 0 and 180 degrees, got {fov}")
-    return eye, target, up / np.linalg.norm(up), fov
-
-
-def _camera(eye: np.ndarray, target: np.ndarray, up: np.ndarray, fov: float) -> dict:
-    return {"eye": tuple(map(float, eye)), "target": tuple(map(float, target)), "up": tuple(map(float, up)),
-            "fov": float(fov)}
-
-
-def distance(camera: dict) -> float:
+def distance(camera: Camera) -> float:
     """How far the eye is from the target."""
     eye, target, _, _ = parts(camera)
     return float(np.linalg.norm(eye - target))
 
 
-def frame(camera: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def frame(camera: Camera) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The unit ``(forward, right, up)`` of the image plane (as :meth:`raycaster.camera.Camera.frame`)."""
     eye, target, up, _ = parts(camera)
     forward = (target - eye) / np.linalg.norm(target - eye)
@@ -79,7 +60,7 @@ def frame(camera: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return forward, right, cross3(right, forward)
 
 
-def orbit(camera: dict, yaw: float, pitch: float) -> dict:
+def orbit(camera: Camera, yaw: float, pitch: float) -> Camera:
     """The camera turned around its target by ``yaw`` degrees about ``up`` and ``pitch`` degrees towards it.
 
     The eye moves on the sphere around the target: the target, the distance,
@@ -102,10 +83,10 @@ def orbit(camera: dict, yaw: float, pitch: float) -> dict:
     azimuth += math.radians(yaw)
     around = math.cos(azimuth) * a + math.sin(azimuth) * b
     new_eye = target + radius * (math.sin(polar) * around + math.cos(polar) * up)
-    return _camera(new_eye, target, _vector(camera, "up"), fov)
+    return dataclasses.replace(camera, eye=new_eye)
 
 
-def orbit_pixels(camera: dict, dx: float, dy: float, degrees_per_pixel: float = DEGREES_PER_PIXEL) -> dict:
+def orbit_pixels(camera: Camera, dx: float, dy: float, degrees_per_pixel: float = DEGREES_PER_PIXEL) -> Camera:
     """:func:`orbit` for a mouse drag of ``(dx, dy)`` pixels (y down): the scene follows the mouse.
 
     Dragging right turns the front of the scene to the right (the eye goes
@@ -114,7 +95,7 @@ def orbit_pixels(camera: dict, dx: float, dy: float, degrees_per_pixel: float = 
     return orbit(camera, -dx * degrees_per_pixel, dy * degrees_per_pixel)
 
 
-def pan(camera: dict, dx: float, dy: float, view_height: float) -> dict:
+def pan(camera: Camera, dx: float, dy: float, view_height: float) -> Camera:
     """Eye and target moved across the view, so that the target's depth follows a drag of ``(dx, dy)`` pixels.
 
     ``view_height`` is the height in pixels of the drawn view (its vertical
@@ -126,10 +107,10 @@ def pan(camera: dict, dx: float, dy: float, view_height: float) -> dict:
     _, right, up = frame(camera)
     per_pixel = 2.0 * float(np.linalg.norm(eye - target)) * math.tan(math.radians(fov) / 2) / view_height
     shift = (-dx * right + dy * up) * per_pixel
-    return _camera(eye + shift, target + shift, _vector(camera, "up"), fov)
+    return dataclasses.replace(camera, eye=eye + shift, target=target + shift)
 
 
-def dolly(camera: dict, steps: float, factor: float = DOLLY_FACTOR) -> dict:
+def dolly(camera: Camera, steps: float, factor: float = DOLLY_FACTOR) -> Camera:
     """The eye moved towards the target (``steps > 0``, wheel up) or away from it, by ``factor ** steps``.
 
     The eye never reaches the target: the distance stays at least
@@ -139,21 +120,21 @@ def dolly(camera: dict, steps: float, factor: float = DOLLY_FACTOR) -> dict:
     if not math.isfinite(steps) or not 0.0 < factor < 1.0:
         raise ValueError(f"dolly needs finite steps and a factor in (0, 1), got {steps}, {factor}")
     scale = max(factor ** steps, MIN_DISTANCE)
-    return _camera(target + (eye - target) * scale, target, _vector(camera, "up"), fov)
+    return dataclasses.replace(camera, eye=target + (eye - target) * scale)
 
 
-def pixel_ray(camera: dict, pixel: tuple[float, float],
+def pixel_ray(camera: Camera, pixel: tuple[float, float],
               rect: tuple[float, float, float, float]) -> tuple[np.ndarray, np.ndarray]:
     """The camera ray through the pixel under ``pixel`` of a view drawn into ``rect``.
 
     Parameters
     ----------
-    camera : dict
-        ``{"eye", "target", "up", "fov"}``.
+    camera : Camera
+        A 3D camera.
     pixel : (x, y) float
         A point of the canvas, in pixels from its top-left (y down).
     rect : (x0, y0, x1, y1) float
-        The pixel rectangle the 3D view is drawn into (``Camera3D.rect``):
+        The pixel rectangle the 3D view is drawn into (``Projection.rect``):
         its vertical field of view is ``fov`` and its aspect is the rectangle's.
 
     Returns
@@ -167,11 +148,11 @@ def pixel_ray(camera: dict, pixel: tuple[float, float],
     ValueError
         When ``pixel`` is outside ``rect``, or the camera is not one.
     """
-    eye, target, _, fov = parts(camera)
+    parts(camera)
     x0, y0, x1, y1 = (int(round(v)) for v in rect)
     i, j = math.floor(pixel[0] - x0), math.floor(pixel[1] - y0)
     width, height = x1 - x0, y1 - y0
     if not (0 <= i < width and 0 <= j < height):
         raise ValueError(f"pixel ({pixel[0]:.0f}, {pixel[1]:.0f}) is outside the 3D view")
-    ray = construct_ray_through_pixel(Camera(eye, target, _vector(camera, "up"), fov), i, j, width, height)
+    ray = construct_ray_through_pixel(camera, i, j, width, height)
     return np.asarray(ray.origin, float), np.asarray(ray.direction, float)

@@ -156,7 +156,7 @@ def _frame(state: AppState, index: int, pane: model.Pane, size: tuple[int, int])
     slots: dict[int, dict[str, Any]] = views.setdefault("panes", {})
     slot = slots.setdefault(index, {})
     width, height = max(16, min(3840, size[0])), max(16, min(2160, size[1]))
-    key = (id(pane.trace), pane.player.step, width, height, repr(state.view.camera))
+    key = (id(pane.trace), pane.player.step, width, height, state.view.camera)
     if slot.get("key") != key:
         dl = dataclasses.replace(draw_list(state.query.scene, pane.structure, pane.trace, pane.player.step,
                                            title=pane.kind, camera=state.view.camera), compact=True)

@@ -58,7 +58,7 @@ def canvas_mouse_3d(state: AppState, top_left: imgui.ImVec2, size: tuple[int, in
     if imgui.is_item_hovered() and io.mouse_wheel:
         zoom_view(state, io.mouse_wheel)
     _ring_cast_hit(state, top_left)
-    state.window.shown["camera"] = dict(state.view.camera) if state.view.camera is not None else None
+    state.window.shown["camera"] = state.view.camera
 
 
 def _ring_cast_hit(state: AppState, top_left: imgui.ImVec2) -> None:

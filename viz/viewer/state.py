@@ -16,6 +16,7 @@ from functools import cached_property
 from typing import Any
 
 from lessons.loader import Lesson
+from raycaster.camera import Camera
 from raycaster.events import Counters, EventKind
 from raycaster.scene import Scene
 from raycaster.structures import Structure, build
@@ -85,9 +86,9 @@ class View:
 
     Attributes
     ----------
-    camera : dict or None
+    camera : Camera or None
         The 3D view (a lesson's camera, or a default one); the canvas orbits, pans and zooms it.
-    home_camera : dict or None
+    home_camera : Camera or None
         The camera before the view was first moved ("Reset view" restores it).
     selected : int or None
         The node picked in the tree or on the canvas; highlighted in both.
@@ -101,8 +102,8 @@ class View:
         Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
     """
 
-    camera: dict | None = None
-    home_camera: dict | None = None
+    camera: Camera | None = None
+    home_camera: Camera | None = None
     selected: int | None = None
     max_depth: int = 64
     status: str = ""

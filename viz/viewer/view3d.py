@@ -2,7 +2,7 @@
 
 No imgui and no GL here: the canvas's mouse handling
 (:mod:`viz.viewer.panels_view`) calls these, and so can a test.  The camera lives in
-``state.view.camera`` (the dict the draw list, the exporter and every other window
+``state.view.camera`` (the :class:`~raycaster.camera.Camera` the draw list, the exporter and every other window
 read), so whatever moves it moves every view of it.  Before the first move,
 the camera the scene opened with is kept in ``state.view.home_camera``:
 :func:`reset_view` puts it back.
@@ -10,21 +10,24 @@ the camera the scene opened with is kept in ``state.view.home_camera``:
 
 from __future__ import annotations
 
+from raycaster.camera import Camera
 from viz.viewer import orbit
 from viz.viewer.state import AppState
 from viz.viewer.actions.query import set_ray
 
 
-def view_camera(state: AppState) -> dict:
+def view_camera(state: AppState) -> Camera:
     """``state.view.camera``; a scene without one gets the default camera it is drawn with, from now on."""
     if state.view.camera is None:
-        state.view.camera = dict(state.drawlist().camera or {})
+        state.view.camera = state.drawlist().camera
+    if state.view.camera is None:
+        raise ValueError("a 2D view has no camera")
     return state.view.camera
 
 
-def _move(state: AppState, camera: dict) -> None:
+def _move(state: AppState, camera: Camera) -> None:
     if state.view.home_camera is None:
-        state.view.home_camera = dict(view_camera(state))
+        state.view.home_camera = view_camera(state)
     state.view.camera = camera
 
 
@@ -47,7 +50,7 @@ def reset_view(state: AppState) -> bool:
     """Put back the camera the scene opened with; False when the view was never moved."""
     if state.view.home_camera is None:
         return False
-    state.view.camera = dict(state.view.home_camera)
+    state.view.camera = state.view.home_camera
     return True
 
 

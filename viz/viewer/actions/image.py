@@ -5,19 +5,16 @@ The model is :mod:`viz.viewer.heatmap_view`; the window is :mod:`viz.viewer.pane
 
 from __future__ import annotations
 
-import numpy as np
-
-from raycaster.camera import Camera
+from raycaster.camera import Camera, construct_ray_through_pixel
 from viz.drawlist.items import default_camera
 from viz.viewer.actions.query import retrace, set_ray
-from viz.viewer.heatmap_view import RenderJob, pixel_ray
+from viz.viewer.heatmap_view import RenderJob
 from viz.viewer.state import AppState
 
 
 def camera_of(state: AppState) -> Camera:
     """The viewer's 3D camera (``state.view.camera``; a default view when there is none) as a :class:`Camera`."""
-    spec = state.view.camera or default_camera(state.query.scene.bounds)
-    return Camera(spec["eye"], spec["target"], spec.get("up", (0.0, 1.0, 0.0)), float(spec.get("fov", 40.0)))
+    return state.view.camera or default_camera(state.query.scene.bounds)
 
 
 def start_render(state: AppState) -> bool:
@@ -74,9 +71,7 @@ def out_of_date(state: AppState) -> bool:
         now = camera_of(state)
     except (ValueError, KeyError, TypeError):
         return True
-    same_camera = all(np.array_equal(getattr(now, a), getattr(view.camera, a)) for a in ("eye", "target", "up")) \
-        and now.fov == view.camera.fov
-    return view.structure is not state.query.structure or not same_camera
+    return view.structure is not state.query.structure or now != view.camera
 
 
 def cast_pixel(state: AppState, i: int, j: int) -> bool:
@@ -86,7 +81,7 @@ def cast_pixel(state: AppState, i: int, j: int) -> bool:
         state.view.status = "rayviz: render the image first"
         return False
     try:
-        ray = pixel_ray(view, i, j)
+        ray = construct_ray_through_pixel(view.camera, i, j, *view.rendered_size)
     except ValueError as error:
         state.view.status = f"rayviz: {error}"
         return False

@@ -30,7 +30,7 @@ from viz.viewer.timeline import Player
 def from_lesson(lesson: Lesson, query: int = 1, run: LessonRun | None = None) -> AppState:
     """The viewer on ``lesson``, at the first step of query ``query`` (1-based)."""
     run = run or run_lesson(lesson)
-    camera = lesson.spec.camera.model_dump() if lesson.spec.camera else None
+    camera = lesson.spec.camera.to_camera() if lesson.spec.camera else None
     first = run.queries[0].trace if run.queries else run.structure.trace(fallback_ray(run.scene))
     state = AppState(Query(run.scene, run.structure, first, Player(first), title=lesson.spec.title, lesson=lesson),
                      View(camera=camera))
@@ -53,8 +53,7 @@ def fallback_ray(scene: Scene) -> Ray:
         box = scene.bounds
         return Ray(box.lo - 0.1 * box.extent, box.extent + 1e-9)
     camera = default_camera(scene.bounds)
-    eye, target = np.array(camera["eye"]), np.array(camera["target"])
-    return Ray(eye, target - eye)
+    return Ray(camera.eye, camera.target - camera.eye)
 
 
 def select_query(state: AppState, number: int) -> None:
