@@ -12,8 +12,6 @@ from __future__ import annotations
 import math
 from typing import Any
 
-import numpy as np
-
 from lessons.loader import Lesson
 from lessons.runner import LessonRun, run_lesson
 from raycaster.build_trace import build_trace
