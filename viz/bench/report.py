@@ -12,6 +12,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from viz.bench.options import add_arguments
+from viz.export.options import check_new_file
 from viz.bench.raybench import TARGET, bench_mesh, cpu_info, file_mesh, procedural_meshes
 
 #: The issue's reference figures, measured on the target mesh with a well-known C++ library.
@@ -171,10 +172,7 @@ def check_plot(path: Path, force: bool) -> None:
     """Before any work: ``--plot`` is a new file (or ``--force``) in a format matplotlib writes."""
     from matplotlib.backend_bases import FigureCanvasBase
 
-    if path.is_symlink() or (path.exists() and not path.is_file()):
-        raise ValueError(f"--plot: {path} exists and is not a regular file")
-    if path.exists() and not force:
-        raise ValueError(f"--plot: {path} exists (use --force to overwrite it)")
+    check_new_file(path, force, "--plot")
     if path.suffix.lower().lstrip(".") not in FigureCanvasBase.get_supported_filetypes():
         raise ValueError(f"--plot: cannot write a plot named {path.name!r} (use .png, .pdf or .svg)")
 

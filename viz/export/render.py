@@ -183,10 +183,7 @@ def check_out(path: Path, force: bool, option: str) -> None:
     """Refuse to overwrite ``path`` without ``force``; the folder must exist, and the
     file's ending must name a format that can be written (an image; for
     ``--heatmap`` also PDF, SVG...)."""
-    if path.is_symlink() or (path.exists() and not path.is_file()):
-        raise RenderError(f"{option}: {path} exists and is not a regular file")
-    if path.exists() and not force:
-        raise RenderError(f"{option}: {path} exists (use --force to overwrite it)")
+    options.check_new_file(path, force, option, RenderError)
     if not path.parent.is_dir():
         raise RenderError(f"{option}: no such folder {str(path.parent)!r}")
     suffix = path.suffix.lower()
