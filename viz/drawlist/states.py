@@ -23,7 +23,7 @@ import numpy as np
 
 from raycaster.events import Event, EventKind
 from raycaster.structures import Structure
-from raycaster.structures.base import Preorder
+from raycaster.structures.preorder import Preorder
 
 
 class State(str, Enum):
