@@ -25,6 +25,19 @@ class Result:
     stderr: str
 
 
+#: A lesson over one mesh file (format it with ``mesh=``), for the file and path cases.
+LESSON = """id = "mesh-lesson"
+title = "A lesson over a mesh file"
+slides = ["x"]
+
+[scene]
+mesh = "{mesh}"
+
+[structure]
+kind = "bvh"
+"""
+
+
 def _limits() -> None:  # pragma: no cover - runs in the child
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
 

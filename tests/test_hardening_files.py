@@ -12,21 +12,11 @@ from pathlib import Path
 
 import pytest
 
-from hardening import assert_one_line_error, rayviz, snapshot
+from hardening import LESSON, assert_one_line_error, rayviz, snapshot
 from lessons.loader import MAX_LESSON_BYTES, MAX_LESSON_DEPTH, LessonError, load_lesson
 from raycaster import meshes
 from raycaster.files import read_bytes
 
-LESSON = """id = "mesh-lesson"
-title = "A lesson over a mesh file"
-slides = ["x"]
-
-[scene]
-mesh = "{mesh}"
-
-[structure]
-kind = "bvh"
-"""
 
 TRIANGLE_OBJ = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 

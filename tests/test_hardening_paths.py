@@ -8,20 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from hardening import assert_one_line_error, rayviz
+from hardening import LESSON, assert_one_line_error, rayviz
 from lessons.loader import LessonError, load_lesson
 from lessons.runner import make_scene
 
-LESSON = """id = "mesh-lesson"
-title = "A lesson over a mesh file"
-slides = ["x"]
-
-[scene]
-mesh = "{mesh}"
-
-[structure]
-kind = "bvh"
-"""
 
 TRIANGLE_OBJ = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
 
