@@ -27,14 +27,20 @@ from raycaster.structures.preorder import Preorder
 
 
 class State(str, Enum):
-    """How an element stands at this step."""
+    """How an element stands at this step: one vocabulary for shapes, boxes, cells,
+    regions, planes and tree nodes, spelled as the SVG's ``data-state`` values."""
 
-    UNTESTED = "untested"
+    UNTESTED = "untested"      # not reached yet
     TESTING = "testing"        # being tested at this very step
-    MISSED = "missed"          # tested, and the ray missed it
-    HIT = "hit"                # tested, and the ray hit it (or the box was entered)
+    CURRENT = "current"        # the node the step is at
+    PATH = "path"              # on the way from the root to the current node
+    VISITED = "visited"        # walked through, done, nothing hit there (a trail)
+    PENDING = "pending"        # deferred: waiting on the stack, to be visited
     PRUNED = "pruned"          # skipped by early exit
-    SKIPPED = "skipped"        # never needed: inside a box the ray missed
+    SKIPPED = "skipped"        # never needed: inside a box the ray missed, or on a side not taken
+    MISSED = "missed"          # tested, and the ray missed it
+    HIT = "hit"                # tested, and the ray hit it
+    CLOSEST = "closest"        # the closest hit so far
 
 
 #: The states in code order: a state array holds ``STATE_CODES.index(state)``.

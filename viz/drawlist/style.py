@@ -40,6 +40,11 @@ class Look:
 LOOKS: dict[State, Look] = {
     State.UNTESTED: Look(GREY, 2.0, "solid", 0.0),
     State.TESTING: Look(ORANGE, 4.5, "solid", 0.25),
+    State.CURRENT: Look(ORANGE, 4.5, "solid", 0.25),      # provisional: the states helper settles these looks
+    State.PATH: Look(BLUE, 3.0, "solid", 0.0),
+    State.VISITED: Look(BLUE, 2.0, "solid", 0.06),
+    State.PENDING: Look(ORANGE, 2.5, "dashed", 0.0),
+    State.CLOSEST: Look(VERMILLION, 4.0, "solid", 0.2),
     State.MISSED: Look(SKY_BLUE, 2.5, "solid", 0.08),
     State.HIT: Look(GREEN, 3.5, "solid", 0.15),
     State.PRUNED: Look(PURPLE, 2.5, "dashed", 0.10),

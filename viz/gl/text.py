@@ -10,12 +10,10 @@ any line.  A pending node's name also gets a dashed box, drawn with the scene
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import lru_cache
-from pathlib import Path
-
 from PIL import Image, ImageDraw, ImageFont
 
 from viz.drawlist import style
+from viz.drawlist.glyphs import font as glyph_font
 from viz.drawlist.layout import wrap_words
 from viz.gl.tessellate import Batch, rgba, rounded_rect, stroke
 
@@ -32,15 +30,12 @@ class Text:
     bold: bool = False
     halo: bool = True
     pending: bool = False   # a node waiting on the stack: boxed (see pending_boxes)
+    mono: bool = False      # DejaVu Sans Mono (pseudocode)
 
 
-@lru_cache(maxsize=64)
-def font(size: int, bold: bool = False) -> ImageFont.FreeTypeFont:
-    """The style's face (DejaVu Sans) at ``size`` pixels, bold where the bold face is installed."""
-    path = Path(style.font_path())
-    if bold and path.with_name(path.stem + "-Bold.ttf").is_file():
-        path = path.with_name(path.stem + "-Bold.ttf")
-    return ImageFont.truetype(str(path), max(int(size), 4))
+def font(size: int, bold: bool = False, mono: bool = False) -> ImageFont.FreeTypeFont:
+    """The style's face (DejaVu Sans, or Sans Mono) at ``size`` pixels, bold where the bold face is installed."""
+    return glyph_font(size, bold, mono)
 
 
 def text_width(text: str, size: float, bold: bool = False) -> float:
@@ -72,7 +67,7 @@ def wrap(text: str, size: float, width: float, bold: bool = False) -> list[str]:
 
 def text_box(t: Text) -> tuple[float, float, float, float]:
     """The pixel rectangle ``(x0, y0, x1, y1)`` that ``t`` covers."""
-    x0, y0, x1, y1 = font(round(t.size), t.bold).getbbox(t.text, anchor=t.anchor)
+    x0, y0, x1, y1 = font(round(t.size), t.bold, t.mono).getbbox(t.text, anchor=t.anchor)
     return (x0 + t.xy[0], y0 + t.xy[1], x1 + t.xy[0], y1 + t.xy[1])
 
 
@@ -100,7 +95,7 @@ def draw_texts(image: Image.Image, texts: list[Text]) -> Image.Image:
     for t in texts:
         if not t.text:
             continue
-        face = font(round(t.size), t.bold)
+        face = font(round(t.size), t.bold, t.mono)
         fill = tuple(round(255 * c) for c in t.color) + (255,)
         width = max(1, round(t.size * style.LABEL_HALO)) if t.halo else 0
         draw.text(t.xy, t.text, font=face, fill=fill, anchor=t.anchor, stroke_width=width,

@@ -31,6 +31,7 @@ from viz.drawlist import style
 from viz.drawlist.items import DrawList
 from viz.drawlist.layout import layout
 from viz.vector.canvas import Canvas
+from viz.vector.glyphs import add_group_attributes
 from viz.vector.legend import paint_legend, paint_words
 from viz.vector.painter import paint_scene
 from viz.vector.text import DPI, FONT, text_width, wrap
@@ -46,7 +47,14 @@ def render_svg(drawlist: DrawList, path: str | os.PathLike, size: tuple[int, int
     _check_2d([drawlist])
     with rc_context(RC):
         fig = figure_for(drawlist, size)
-        return _atomic(path, lambda tmp: fig.savefig(tmp, format="svg", dpi=DPI, metadata={"Date": None}))
+
+        def write(tmp: Path) -> None:
+            fig.savefig(tmp, format="svg", dpi=DPI, metadata={"Date": None})
+            attributes = getattr(fig, "rayviz_attributes", {})
+            if attributes:
+                tmp.write_text(add_group_attributes(tmp.read_text(encoding="utf-8"), attributes), encoding="utf-8")
+
+        return _atomic(path, write)
 
 
 def render_pdf(drawlists: Iterable[DrawList], path: str | os.PathLike,
@@ -82,6 +90,7 @@ def figure_for(drawlist: DrawList, size: tuple[int, int] = (1920, 1080)) -> Figu
     paint_scene(canvas)
     paint_legend(canvas)
     paint_words(canvas)
+    fig.rayviz_attributes = canvas.attributes   # type: ignore[attr-defined]
     return fig
 
 

@@ -50,6 +50,8 @@ class Canvas:
         self.taken: list[tuple[float, float, float, float]] = []   # label boxes already placed
         self.pending = {v.node for v in drawlist.volumes if v.pending}   # on the stack, to visit later
         self.gids: set[str] = set()
+        #: SVG attributes (``data-state``...) of the groups painted, by their ids: written in after saving.
+        self.attributes: dict[str, dict[str, str]] = {}
 
     def pt(self, style_size: float) -> float:
         """A style size (pixels at 1080p) as matplotlib points in this frame."""
