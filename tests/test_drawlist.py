@@ -22,8 +22,9 @@ def test_bvh_ordering_states_follow_the_trace() -> None:
     assert set(shapes.values()) == {State.UNTESTED}
     assert volumes["1"] is State.TESTING
     last, shapes, volumes = _states(run, len(trace.events) - 1)
-    assert shapes["C"] is State.HIT and shapes["A"] is State.SKIPPED and shapes["D"] is State.PRUNED
-    assert volumes["3"] is State.PRUNED and volumes["4"] is State.MISSED and volumes["2"] is State.HIT
+    assert shapes["C"] is State.CLOSEST and shapes["A"] is State.SKIPPED and shapes["D"] is State.PRUNED
+    # a box the ray entered is visited (the trail), never hit
+    assert volumes["3"] is State.PRUNED and volumes["4"] is State.MISSED and volumes["2"] is State.VISITED
     assert [s.label for s in last.shapes if s.best] == ["C"]
     assert last.ray is not None and last.ray.hit == pytest.approx((2.0, 2.0))
     assert last.narration == trace.events[-1].narration
@@ -40,7 +41,8 @@ def test_every_step_matches_its_event(lesson_id: str) -> None:
         assert dl.narration == event.narration and dl.step == k and dl.steps == len(trace.events)
         for i in event.tested:
             if event.primitive != i or event.kind.value != "prim_test":
-                assert shapes[labels[i]] in (State.HIT, State.MISSED)
+                assert shapes[labels[i]] in (State.HIT, State.MISSED, State.CLOSEST)
+                assert (shapes[labels[i]] is State.CLOSEST) == (event.best is not None and event.best[1] == i)
         untested = set(range(len(labels))) - set(event.tested)
         for i in untested:
             assert shapes[labels[i]] in (State.UNTESTED, State.SKIPPED, State.PRUNED, State.TESTING)

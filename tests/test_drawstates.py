@@ -2,11 +2,13 @@
 
 ``viz.drawlist.states`` computes them with numpy over a preorder numbering of the
 tree.  The oracle below is the direct reading of the rules, one node at a
-time (it was the draw list's own code before): the inside of a missed or
-pruned box is skipped, then the boxes entered are hit, the missed ones
-missed, the pruned ones pruned, the node under test is being tested; in a
-BVH the shapes under a missed box are skipped and under a pruned box
-pruned, then the tested shapes are hit or missed.  Every step of every
+time: the inside of a missed, pruned or not-needed box is skipped, then the
+nodes walked are visited, the missed ones missed, the pruned ones pruned, the
+waiting ones pending (skipped at DONE), the current node's ancestors path,
+the current node current and the node under test testing; in a BVH the
+shapes under a missed box are skipped and under a pruned box pruned, then the
+tested shapes are hit or missed, the closest hit so far closest, the shape
+under test testing, and at DONE the shapes never tested skipped.  Every step of every
 lesson, of build traces, and of rays through meshes in every structure must
 agree, and so must the draw list's volumes (order, state, pending, depth
 filter).
@@ -26,7 +28,8 @@ from raycaster.build_trace import build_trace
 from raycaster.events import EventKind
 from raycaster.scene import Scene
 from viz.drawlist.items import draw_list
-from viz.drawlist.states import STATE_CODES, State, node_views, shape_codes, tree_order, volume_codes
+from viz.drawlist.states import (STATE_CODES, State, _not_taken, ancestors, entered, focus, node_views, shape_codes,
+                                 tree_order, volume_codes)
 
 
 def _below(nodes: list, node_id: int) -> set[int]:
@@ -38,29 +41,55 @@ def _below(nodes: list, node_id: int) -> set[int]:
     return found
 
 
+def _subtree(nodes: list, node_id: int) -> list[int]:
+    found, stack = [], list(nodes[node_id].children)
+    while stack:
+        child = stack.pop()
+        found.append(child)
+        stack += nodes[child].children
+    return found
+
+
 def oracle_volume_states(structure, event) -> dict[int, State]:
+    """The node states read off the rules one node at a time (``focus`` and the sides not taken
+    come from the module: they are what the traversal decided; the composition is checked here)."""
     nodes = node_views(structure)
     states = {n.id: State.UNTESTED for n in nodes}
-    for node_id in list(event.rejected) + list(event.pruned):
-        stack = list(nodes[node_id].children)
-        while stack:
-            child = stack.pop()
+    if event.kind == "setup":
+        return states
+    done = event.kind is EventKind.DONE
+    current, testing = focus(structure, event)
+    path = ancestors(structure, current if current is not None else testing)
+    walked = entered(structure, event)
+    not_taken = _not_taken(structure, event, walked, current, testing, path)
+    for node_id in list(event.rejected) + list(event.pruned) + not_taken:
+        for child in _subtree(nodes, node_id):
             states[child] = State.SKIPPED
-            stack += nodes[child].children
-    for node_id in list(event.box_hits) + list(event.visited):
-        states[node_id] = State.HIT
+    for node_id in not_taken:
+        states[node_id] = State.SKIPPED
+    for node_id in walked:
+        states[node_id] = State.VISITED
+    for node_id in list(event.box_hits) + list(event.pending):
+        if node_id not in walked:
+            states[node_id] = State.SKIPPED if done else State.PENDING
     for node_id in event.rejected:
         states[node_id] = State.MISSED
     for node_id in event.pruned:
         states[node_id] = State.PRUNED
-    if event.node is not None and event.kind not in (EventKind.DONE, EventKind.PRUNE) and event.node in states:
-        states[event.node] = State.TESTING
+    for node_id in path:
+        states[node_id] = State.PATH
+    if current is not None:
+        states[current] = State.CURRENT
+    if testing is not None:
+        states[testing] = State.TESTING
     return states
 
 
 def oracle_shape_states(structure, event) -> dict[int, State]:
     nodes = node_views(structure)
     states = {i: State.UNTESTED for i in range(len(structure.scene))}
+    if event.kind == "setup":
+        return states
     if structure.kind == "bvh":
         for node_id in event.rejected:
             for i in _below(nodes, node_id):
@@ -71,8 +100,12 @@ def oracle_shape_states(structure, event) -> dict[int, State]:
     hits = set(event.hit_primitives)
     for i in event.tested:
         states[i] = State.HIT if i in hits else State.MISSED
+    if event.best is not None:
+        states[event.best[1]] = State.CLOSEST
     if event.kind is EventKind.PRIM_TEST and event.primitive is not None:
         states[event.primitive] = State.TESTING
+    if event.kind is EventKind.DONE:
+        states = {i: State.SKIPPED if s is State.UNTESTED else s for i, s in states.items()}
     return states
 
 
@@ -95,7 +128,7 @@ def check_trace(scene: Scene, structure, trace, max_depth: int | None = None) ->
             volumes = {n.id: State.UNTESTED for n in nodes}
             if event.node is not None:
                 volumes[event.node] = State.TESTING
-        pending = set(event.pending)
+        pending = set() if event.kind is EventKind.DONE else set(event.pending)
         expected = [(n.id, volumes[n.id], n.id in pending) for n in nodes
                     if n.bounds is not None and not n.bounds.is_empty and (built is None or n.id in built)
                     and (max_depth is None or n.depth <= max_depth)]

@@ -17,6 +17,7 @@ from functools import cached_property
 import numpy as np
 
 from raycaster.camera import Camera
+from raycaster.events import EventKind
 from raycaster.geometry import AABB
 from raycaster.scene import Scene
 from raycaster.structures import Structure
@@ -29,8 +30,12 @@ __all__ = ["State", "STATE_CODES", "LEGEND", "ShapeItem", "VolumeItem", "PlaneIt
            "draw_list", "node_views", "default_camera", "step_counter"]
 
 
-LEGEND = [(State.UNTESTED, "untested"), (State.TESTING, "being tested"), (State.MISSED, "tested, missed"),
-          (State.HIT, "hit"), (State.PRUNED, "pruned (early exit)"), (State.SKIPPED, "skipped")]
+#: A label for every state, in :class:`State` order; a lesson's legend lists those it uses
+#: (:func:`viz.drawlist.states.states_used`).
+LEGEND = [(State.UNTESTED, "untested"), (State.TESTING, "being tested"), (State.CURRENT, "current node"),
+          (State.PATH, "path to it"), (State.VISITED, "visited (trail)"), (State.PENDING, "pending (to visit)"),
+          (State.PRUNED, "pruned (early exit)"), (State.SKIPPED, "skipped"), (State.MISSED, "tested, missed"),
+          (State.HIT, "hit"), (State.CLOSEST, "closest hit")]
 
 
 @dataclass
@@ -121,6 +126,8 @@ class DrawList:
     #: No title, legend, narration or caption: the drawing fills the frame
     #: (the viewer's compare panes, which show those as text beside it).
     compact: bool = False
+    #: 3D: how the boxes off the ray's way (untested, skipped) are drawn: ``"faint"`` or ``"hidden"``.
+    quiet_boxes: str = "faint"
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 
@@ -133,13 +140,25 @@ class DrawList:
         return np.stack([corners.min(axis=0), corners.max(axis=0)])
 
     @cached_property
+    def fills(self) -> frozenset[int]:
+        """2D: the nodes whose fill is painted, no two overlapping (:func:`viz.drawlist.fills.filled_nodes`)."""
+        from viz.drawlist.fills import filled_nodes
+
+        return filled_nodes(self.volumes) if self.dim == 2 else frozenset()
+
+    def filled(self, volume: VolumeItem) -> bool:
+        """True when ``volume``'s fill is painted (its look has one and no overlapping volume's wins)."""
+        return volume.node in self.fills
+
+    @cached_property
     def shown_volumes(self) -> list[VolumeItem]:
-        """3D: the boxes a frame draws: all of ``volumes``, or, for a big tree, those the ray touched and the root.
+        """3D: the boxes a frame draws: all of ``volumes`` (the quiet ones faint), or, when
+        ``quiet_boxes`` is ``"hidden"`` or the tree is big, those the ray touched and the root.
 
         ``volumes`` already holds only the boxes within the structure tree's depth
         filter (``AppState.drawlist``).
         """
-        if len(self.volumes) <= style.MAX_3D_QUIET_BOXES:
+        if len(self.volumes) <= style.MAX_3D_QUIET_BOXES and self.quiet_boxes != "hidden":
             return self.volumes
         untested, skipped = State.UNTESTED, State.SKIPPED   # (identity: an enum's == is slow over 200k boxes)
         return [v for v in self.volumes if v.depth == 0 or (v.state is not untested and v.state is not skipped)]
@@ -249,7 +268,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         node, (lo, hi, polygon) = nodes[node_id], boxes[node_id]
         return VolumeItem(node_id, node.name, lo, hi, node.depth, state, node.is_leaf, pending, polygon)
 
-    volumes = volume_items(structure, volume_states, keep, set(event.pending), item)
+    done = event.kind is EventKind.DONE   # what still waited was not needed: no pending mark at "Done"
+    volumes = volume_items(structure, volume_states, keep, set() if done else set(event.pending), item)
     ray_item = None
     if trace.ray is not None:
         ray = trace.ray
@@ -257,12 +277,12 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         t_end = far[1] if far is not None and math.isfinite(far[1]) else ray.t_min + float(np.max(view.extent))
         t_end = min(t_end, ray.t_max)
         part = None
-        if event.t_range is not None:
+        if event.t_range is not None and event.kind != "setup":
             t0, t1 = event.t_range
             t1 = min(t1, t_end)
             if t1 >= t0:
                 part = (_t(ray.at(max(t0, ray.t_min))), _t(ray.at(t1)))
-        hit = _t(ray.at(event.best[0])) if event.best is not None else None
+        hit = _t(ray.at(event.best[0])) if event.best is not None and event.kind != "setup" else None
         ray_item = RayItem(_t(ray.at(ray.t_min)), _t(ray.at(t_end)), part, hit)
     elif trace.point is not None:
         p = tuple(float(x) for x in trace.point)

@@ -23,6 +23,8 @@ VERMILLION = (0.835, 0.369, 0.0)    # D55E00
 PURPLE = (0.800, 0.475, 0.655)      # CC79A7
 GREY = (0.45, 0.45, 0.45)
 LIGHT_GREY = (0.78, 0.78, 0.78)
+FAINT_GREY = (0.88, 0.88, 0.88)
+BLUE_GREY = (0.40, 0.50, 0.60)     # the trail: a neutral blue-grey, never a hit colour
 BACKGROUND = (1.0, 1.0, 1.0)
 TEXT = (0.1, 0.1, 0.1)
 
@@ -37,19 +39,28 @@ class Look:
     fill_alpha: float   # fill opacity for boxes/shapes
 
 
+#: One look per state.  Only four fill: the box/cell/side under test (orange), the current node
+#: (blue), the trail (a very light blue-grey) and a pruned box (purple); shapes fill when tested.
+#: Nesting shows by outline weight — current 6, path 4, the rest 2 to 3 — and a frame fills at
+#: most one volume over any point (:mod:`viz.drawlist.fills`), so every colour is a legend swatch.
+#: Dashed = waiting (pending) or cut off (pruned), dotted = never needed (skipped).
 LOOKS: dict[State, Look] = {
-    State.UNTESTED: Look(GREY, 2.0, "solid", 0.0),
-    State.TESTING: Look(ORANGE, 4.5, "solid", 0.25),
-    State.CURRENT: Look(ORANGE, 4.5, "solid", 0.25),      # provisional: the states helper settles these looks
-    State.PATH: Look(BLUE, 3.0, "solid", 0.0),
-    State.VISITED: Look(BLUE, 2.0, "solid", 0.06),
-    State.PENDING: Look(ORANGE, 2.5, "dashed", 0.0),
-    State.CLOSEST: Look(VERMILLION, 4.0, "solid", 0.2),
-    State.MISSED: Look(SKY_BLUE, 2.5, "solid", 0.08),
-    State.HIT: Look(GREEN, 3.5, "solid", 0.15),
-    State.PRUNED: Look(PURPLE, 2.5, "dashed", 0.10),
+    State.UNTESTED: Look(GREY, 1.5, "solid", 0.0),
+    State.TESTING: Look(ORANGE, 4.5, "solid", 0.28),
+    State.CURRENT: Look(BLUE, 6.0, "solid", 0.12),
+    State.PATH: Look(BLUE, 4.0, "solid", 0.0),
+    State.VISITED: Look(BLUE_GREY, 2.5, "solid", 0.10),
+    State.PENDING: Look(ORANGE, 3.0, "dashed", 0.0),
+    State.PRUNED: Look(PURPLE, 3.0, "dashed", 0.12),
     State.SKIPPED: Look(LIGHT_GREY, 2.0, "dotted", 0.0),
+    State.MISSED: Look(SKY_BLUE, 3.0, "solid", 0.0),
+    State.HIT: Look(GREEN, 3.5, "solid", 0.18),
+    State.CLOSEST: Look(VERMILLION, 4.5, "solid", 0.25),
 }
+
+#: 3D: how a box off the ray's way (untested, skipped) is drawn when ``DrawList.quiet_boxes`` is "faint".
+FAINT_BOX = Look(FAINT_GREY, 1.0, "solid", 0.0)
+QUIET_STATES = (State.UNTESTED, State.SKIPPED)
 
 RAY_COLOR = BLACK
 RAY_PART_COLOR = VERMILLION    # the part of the ray under test
@@ -98,6 +109,16 @@ COUNTER_NAMES = {"node_visits": "nodes visited", "box_tests": "box tests", "cell
 def look(state: State) -> Look:
     """The look of ``state``."""
     return LOOKS[state]
+
+
+def fill_color(lk: Look, background: tuple[float, float, float] = BACKGROUND) -> tuple[float, float, float]:
+    """``lk``'s fill as one opaque colour: its colour at ``fill_alpha`` over ``background``.
+
+    A shape's fill is painted so, not translucent: over a filled box it shows
+    its own legend colour rather than a blend of the two.
+    """
+    a = lk.fill_alpha
+    return tuple(a * c + (1 - a) * b for c, b in zip(lk.color, background))  # type: ignore[return-value]
 
 
 def mesh_color(state: State) -> tuple[float, float, float]:

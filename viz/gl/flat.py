@@ -52,12 +52,12 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
             x0, y0, x1, y1 = x0 - grow, y0 - grow, x1 + grow, y1 + grow
             corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
             outlines.append((v, corners))
-        if lk.fill_alpha > 0 and (not tiles or v.leaf or v.state is State.TESTING):
+        if dl.filled(v):   # at most one fill over any point: nesting shows by outline weight
             batch.add(fill_triangles(corners), rgba(lk.color, lk.fill_alpha))
     for s in dl.shapes:
         lk = style.look(s.state)
         if lk.fill_alpha > 0 and s.geometry["kind"] in ("circle", "polygon"):
-            batch.add(fill_triangles(_shape_outline(s.geometry, lay)), rgba(lk.color, lk.fill_alpha))
+            batch.add(fill_triangles(_shape_outline(s.geometry, lay)), rgba(style.fill_color(lk)))   # opaque
     pending = {v.node for v in dl.volumes if v.pending}   # on the stack, to visit later
     labels = [_shape_label(s, lay) for s in dl.shapes if s.label] + \
         [_plane_label(p, lay, p.node in pending) for p in dl.planes]

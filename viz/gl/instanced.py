@@ -79,7 +79,7 @@ def box_instances(volumes: list[VolumeItem], unit: float, first_row: int = 0) ->
         group = [v for v in volumes if v.state is state]
         if not group:
             continue
-        look = style.look(state)
+        look = style.FAINT_BOX if state in style.QUIET_STATES else style.look(state)   # off the ray's way: faint
         rows = np.zeros((len(group), INSTANCE_FLOATS), dtype=np.float64)
         rows[:, 0:3] = [v.lo for v in group]
         rows[:, 3:6] = [v.hi for v in group]

@@ -15,7 +15,7 @@ import numpy as np
 
 from raycaster.primitives.base import cross3
 from viz.drawlist import style
-from viz.drawlist.items import DrawList
+from viz.drawlist.items import DrawList, State
 from viz.gl.camera import Projection
 from viz.gl.instanced import box_instances, row_bias, shown_volumes
 from viz.gl.tessellate import RGBA, rgba
@@ -23,7 +23,8 @@ from viz.gl.text import Text
 from viz.drawlist.layout import Layout
 
 MAX_EDGE_TRIANGLES = 200   # meshes up to this size get their edges drawn
-MAX_BOX_NAMES = 32         # frames with at most this many boxes name them
+MAX_BOX_NAMES = 32         # frames with at most this many boxes name them all; bigger ones name these:
+NAMED_STATES = (State.CURRENT, State.PATH, State.TESTING)
 
 
 class _Rows:
@@ -107,11 +108,10 @@ def lines(dl: DrawList, cam: Projection, lay: Layout) -> FrameLines:
 
 def box_names(dl: DrawList, cam: Projection, lay: Layout, texts: list[Text]) -> None:
     """The boxes' names at a top corner of each, into ``texts``, when there are at most ``MAX_BOX_NAMES`` boxes."""
-    if len(dl.volumes) > MAX_BOX_NAMES:
-        return
     u = lay.unit
-    for v in dl.volumes:
-        if not v.name:
+    many = len(dl.volumes) > MAX_BOX_NAMES   # then only the boxes on the ray's way so far are named
+    for v in shown_volumes(dl) if many else dl.volumes:
+        if not v.name or (many and v.state not in NAMED_STATES):
             continue
         lo, hi = np.asarray(v.lo, float), np.asarray(v.hi, float)
         at, front = cam.project(np.array([[lo[0], hi[1], hi[2]]]))

@@ -37,7 +37,7 @@ def paint_volumes(c: Canvas) -> None:
     outlines = [v for v in c.d.volumes if not v.polygon]
     for v in sorted(c.d.volumes, key=lambda v: v.depth):
         lk = style.look(v.state)
-        filled = lk.fill_alpha > 0 and (not tiles or v.leaf or v.state is State.TESTING)
+        filled = c.d.filled(v)   # at most one fill over any point: nesting shows by outline weight
         if v.polygon:   # a BSP region: a fill only; its lines are the planes
             if filled and len(v.polygon) >= 3:
                 c.add(Polygon(c.frame.to_pixels(np.array(v.polygon)), closed=True, lw=0,
@@ -90,11 +90,11 @@ def paint_shapes(c: Canvas) -> None:
                    solid_capstyle="round")
         elif kind in ("circle", "sphere"):
             c.add(Circle(tuple(c.px(g["center"])), float(g["radius"]) * c.frame.scale,
-                         facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
+                         facecolor=_shape_fill(lk), edgecolor=lk.color, lw=lw,
                          linestyle=DASHES[lk.dash]), gid("shape", s.label), z=3)
         elif kind == "polygon":
             c.add(Polygon(c.frame.to_pixels(np.array(g["points"])), closed=True,
-                          facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
+                          facecolor=_shape_fill(lk), edgecolor=lk.color, lw=lw,
                           linestyle=DASHES[lk.dash], joinstyle="round"), gid("shape", s.label), z=3)
         else:
             continue
@@ -102,6 +102,11 @@ def paint_shapes(c: Canvas) -> None:
             x, y = shape_label_at(s, c.frame, style.LABEL_SIZE * c.u)
             c.label(x, y, s.label, style.LABEL_SIZE, gid("shape-label", s.label), ha="center",
                     va="center", bold=True)
+
+
+def _shape_fill(lk: style.Look) -> tuple[float, float, float, float]:
+    """A shape's fill, opaque (its legend colour even over a filled box), or none."""
+    return (*style.fill_color(lk), 1.0) if lk.fill_alpha > 0 else (0.0, 0.0, 0.0, 0.0)
 
 
 def paint_ray(c: Canvas) -> None:
