@@ -4,8 +4,8 @@ Nested boxes and regions (a BVH box and its children, a BSP region and the
 regions inside it) would stack their translucent fills into colours no
 legend shows.  So a frame fills a volume only where no volume it overlaps is
 filled already, choosing in order of importance: the volume under test
-first, then the current one, then the deepest (a trail of visited leaves
-covers its visited parent).  The others keep their outline, whose colour,
+first, then the deepest (a trail of visited leaves covers its visited
+parent, a skipped side shows inside the current node).  The others keep their outline, whose colour,
 weight and dash say their state.
 """
 
@@ -57,8 +57,7 @@ def overlap(a: np.ndarray, b: np.ndarray) -> bool:
 
 
 def _rank(v: "VolumeItem") -> tuple[int, int, int]:
-    first = 0 if v.state is State.TESTING else 1 if v.state is State.CURRENT else 2
-    return first, -v.depth, v.node
+    return (0 if v.state is State.TESTING else 1), -v.depth, v.node
 
 
 def filled_nodes(volumes: Sequence["VolumeItem"]) -> frozenset[int]:

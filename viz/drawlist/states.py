@@ -139,8 +139,9 @@ def entered(structure: Structure, event: Event) -> set[int]:
 
 def _not_taken(structure: Structure, event: Event, walked: set[int], current: int | None,
                testing: int | None, path: list[int]) -> list[int]:
-    """Children the traversal decided it does not need: sides not taken (BSP, k-d) and, once a
-    node is finished (or the query is done), its children never reached; pending ones at DONE."""
+    """Children the traversal decided it does not need: sides not taken (BSP, k-d: said by the
+    split or side test, and kept while the traversal is below that node) and, once a node is
+    finished (or the query is done), its children never reached; pending ones at DONE."""
     nodes, done = node_views(structure), event.kind is EventKind.DONE
     reached = walked | set(event.box_hits) | set(event.rejected) | set(event.pruned) | set(event.pending)
     if testing is not None:
@@ -149,9 +150,12 @@ def _not_taken(structure: Structure, event: Event, walked: set[int], current: in
     waiting = set(event.data.get("visit", ()))           # k-d: the sides this split will visit
     if event.kind is EventKind.SPLIT and event.data.get("part") == "back" and event.data.get("child") is None:
         waiting = {"left", "right"} - {event.data.get("side")}   # BSP "No back": the front comes next
+    deciding = event.kind in (EventKind.SPLIT, EventKind.SIDE_TEST) and structure.kind in SIDE_KINDS
     skipped = []
     for node in walked:
-        if node in open_nodes and not (structure.kind in SIDE_KINDS):
+        if node == current and not deciding:
+            continue   # the step is at this node: which of its sides it needs is not said yet
+        if node in open_nodes and structure.kind not in SIDE_KINDS:
             continue
         for child in nodes[node].children:
             if child in reached:

@@ -39,8 +39,9 @@ class Look:
     fill_alpha: float   # fill opacity for boxes/shapes
 
 
-#: One look per state.  Only four fill: the box/cell/side under test (orange), the current node
-#: (blue), the trail (a very light blue-grey) and a pruned box (purple); shapes fill when tested.
+#: One look per state.  Five fill: the box/cell/side under test (orange), the current node
+#: (blue), the trail (a very light blue-grey), a pruned box (purple) and a skipped one (light
+#: grey); shapes fill when tested or skipped.
 #: Nesting shows by outline weight — current 6, path 4, the rest 2 to 3 — and a frame fills at
 #: most one volume over any point (:mod:`viz.drawlist.fills`), so every colour is a legend swatch.
 #: Dashed = waiting (pending) or cut off (pruned), dotted = never needed (skipped).
@@ -49,10 +50,10 @@ LOOKS: dict[State, Look] = {
     State.TESTING: Look(ORANGE, 4.5, "solid", 0.28),
     State.CURRENT: Look(BLUE, 6.0, "solid", 0.12),
     State.PATH: Look(BLUE, 4.0, "solid", 0.0),
-    State.VISITED: Look(BLUE_GREY, 2.5, "solid", 0.10),
+    State.VISITED: Look(BLUE_GREY, 2.5, "solid", 0.16),
     State.PENDING: Look(ORANGE, 3.0, "dashed", 0.0),
     State.PRUNED: Look(PURPLE, 3.0, "dashed", 0.12),
-    State.SKIPPED: Look(LIGHT_GREY, 2.0, "dotted", 0.0),
+    State.SKIPPED: Look(LIGHT_GREY, 2.0, "dotted", 0.12),
     State.MISSED: Look(SKY_BLUE, 3.0, "solid", 0.0),
     State.HIT: Look(GREEN, 3.5, "solid", 0.18),
     State.CLOSEST: Look(VERMILLION, 4.5, "solid", 0.25),
