@@ -276,6 +276,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         far = view.intersect(ray)
         t_end = far[1] if far is not None and math.isfinite(far[1]) else ray.t_min + float(np.max(view.extent))
         t_end = min(t_end, ray.t_max)
+        if done and event.best is not None:   # the answer: the ray ends at its closest hit
+            t_end = min(t_end, max(event.best[0], ray.t_min))
         part = None
         if event.t_range is not None and event.kind != "setup":
             t0, t1 = event.t_range
