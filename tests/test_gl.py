@@ -179,9 +179,10 @@ def test_transparent_frame_over_white_matches_the_opaque_frame(renderer):
 
 def test_hit_shape_and_best_hit_have_their_colours(renderer):
     dl = lesson_frame("bvh-ordering", -1)   # C is hit: the ray's closest hit
-    assert any(s.state is State.HIT for s in dl.shapes) and dl.ray.hit is not None
+    assert any(s.state is State.CLOSEST for s in dl.shapes) and dl.ray.hit is not None
     scene = draw_box(renderer.render(dl, SIZE), dl)
-    assert near(scene, style.look(State.HIT).color).sum() > 100
+    closest = style.look(State.CLOSEST)
+    assert near(scene, closest.color).sum() > 40 and near(scene, style.fill_color(closest)).sum() > 100
     assert near(scene, style.HIT_COLOR).sum() > 8   # the marker: a 3-pixel dot at this size
 
 

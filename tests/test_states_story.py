@@ -104,7 +104,8 @@ def test_filled_volumes_never_overlap(lesson) -> None:  # type: ignore[no-untype
         return
     for query in run.queries:
         for k, dl in enumerate(_frames(run, query.trace)):
-            filled = [v for v in dl.volumes if dl.filled(v)]
+            fills = dl.fills
+            filled = [v for v in dl.volumes if v.node in fills]
             assert all(style.look(v.state).fill_alpha > 0 for v in filled)
             for i, a in enumerate(filled):
                 for b in filled[i + 1:]:

@@ -139,16 +139,16 @@ class DrawList:
         corners = np.asarray(self.triangles, dtype=np.float64).reshape(-1, 3)
         return np.stack([corners.min(axis=0), corners.max(axis=0)])
 
-    @cached_property
+    @property
     def fills(self) -> frozenset[int]:
-        """2D: the nodes whose fill is painted, no two overlapping (:func:`viz.drawlist.fills.filled_nodes`)."""
+        """2D: the nodes whose fill is painted, no two overlapping (:func:`viz.drawlist.fills.filled_nodes`).
+
+        Computed on each call (a painter asks once per frame): a copy of the draw
+        list with other volumes gets its own.
+        """
         from viz.drawlist.fills import filled_nodes
 
         return filled_nodes(self.volumes) if self.dim == 2 else frozenset()
-
-    def filled(self, volume: VolumeItem) -> bool:
-        """True when ``volume``'s fill is painted (its look has one and no overlapping volume's wins)."""
-        return volume.node in self.fills
 
     @cached_property
     def shown_volumes(self) -> list[VolumeItem]:

@@ -42,6 +42,7 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
     tiles = volume_tiles(dl)
     max_depth = max((v.depth for v in dl.volumes), default=0)
     outlines = []
+    fills = dl.fills   # at most one fill over any point: nesting shows by outline weight
     for v in sorted(dl.volumes, key=lambda v: v.depth):
         lk = style.look(v.state)
         if v.polygon:
@@ -52,7 +53,7 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
             x0, y0, x1, y1 = x0 - grow, y0 - grow, x1 + grow, y1 + grow
             corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1]])
             outlines.append((v, corners))
-        if dl.filled(v):   # at most one fill over any point: nesting shows by outline weight
+        if v.node in fills:
             batch.add(fill_triangles(corners), rgba(lk.color, lk.fill_alpha))
     for s in dl.shapes:
         lk = style.look(s.state)

@@ -35,9 +35,10 @@ def paint_volumes(c: Canvas) -> None:
     tiles = volume_tiles(c.d)
     max_depth = max((v.depth for v in c.d.volumes), default=0)
     outlines = [v for v in c.d.volumes if not v.polygon]
+    fills = c.d.fills   # at most one fill over any point: nesting shows by outline weight
     for v in sorted(c.d.volumes, key=lambda v: v.depth):
         lk = style.look(v.state)
-        filled = c.d.filled(v)   # at most one fill over any point: nesting shows by outline weight
+        filled = v.node in fills
         if v.polygon:   # a BSP region: a fill only; its lines are the planes
             if filled and len(v.polygon) >= 3:
                 c.add(Polygon(c.frame.to_pixels(np.array(v.polygon)), closed=True, lw=0,
