@@ -33,9 +33,9 @@ __all__ = ["State", "STATE_CODES", "LEGEND", "ShapeItem", "VolumeItem", "PlaneIt
 #: A label for every state, in :class:`State` order; a lesson's legend lists those it uses
 #: (:func:`viz.drawlist.states.states_used`).
 LEGEND = [(State.UNTESTED, "untested"), (State.TESTING, "being tested"), (State.CURRENT, "current node"),
-          (State.PATH, "path to it"), (State.VISITED, "visited (trail)"), (State.PENDING, "pending (to visit)"),
+          (State.PATH, "path to it"), (State.VISITED, "visited (trail)"), (State.PENDING, "pending (deferred)"),
           (State.PRUNED, "pruned (early exit)"), (State.SKIPPED, "skipped"), (State.MISSED, "tested, missed"),
-          (State.HIT, "hit"), (State.CLOSEST, "closest hit")]
+          (State.HIT, "hit"), (State.CLOSEST, "closest shape so far")]
 
 
 @dataclass
