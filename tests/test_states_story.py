@@ -135,6 +135,25 @@ def test_states_used_lists_the_states_in_order() -> None:
     assert State.HIT not in used     # C is the only hit, and it is the closest
 
 
+@pytest.mark.parametrize("lesson_id", ["bsp-example-3", "bvh-ordering", "uniform-grid"])
+def test_the_svg_says_the_draw_lists_states(lesson_id: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    import re
+
+    from viz import vector
+    from viz.vector.canvas import gid
+
+    run = _run(lesson_id)
+    trace = _ray_queries(run)[0].trace
+    for k in [k for k, e in enumerate(trace.events) if e.key]:
+        dl = draw_list(run.scene, run.structure, trace, k)
+        svg = vector.render_svg(dl, tmp_path / f"{k}.svg", size=(960, 540)).read_text(encoding="utf-8")
+        said = dict(re.findall(r'<g id="([^"]+)" data-state="([a-z]+)"', svg))
+        expected = {gid("shape", s.label): s.state.value for s in dl.shapes if s.label}
+        expected |= {gid("plane", p.name): p.state.value for p in dl.planes}
+        expected |= {gid("region" if v.polygon else "volume", v.name): v.state.value for v in dl.volumes}
+        assert {key: said.get(key) for key in expected} == expected, f"{lesson_id} step {k}"
+
+
 # Rendered pixels: every area of the frame is a colour the legend shows ---------------------------
 
 #: Frames that stacked translucent fills into an olive no legend shows (issue 14).
