@@ -79,3 +79,24 @@ def test_step_counter_counts_the_slides_steps() -> None:
     assert keys == [f"step {k} / 11" for k in range(1, 12)]
     assert counters[0] == "step 0.1 / 11"          # "Enter node 1" comes before the first key step
     assert all(c.count(".") == 1 for c, e in zip(counters, trace.events) if not e.key)
+
+
+def test_3d_quiet_boxes_are_faint_or_hidden() -> None:
+    """bvh-3d: the boxes off the ray's way are drawn faint, or not at all; those on its way strongly."""
+    import dataclasses
+
+    from viz.drawlist import style
+    from viz.gl.instanced import box_instances
+
+    run = run_lesson(find_lesson("bvh-3d"))
+    trace = run.queries[0].trace
+    dl = draw_list(run.scene, run.structure, trace, 20)
+    quiet = [v for v in dl.volumes if v.state in style.QUIET_STATES]
+    loud = [v for v in dl.volumes if v.state not in style.QUIET_STATES]
+    assert quiet and any(v.state is State.CURRENT for v in loud) and any(v.state is State.PATH for v in loud)
+    faint, _ = box_instances(quiet, 1.0)
+    assert np.allclose(faint[:, 10], style.FAINT_BOX.width) and np.allclose(faint[:, 6:9], style.FAINT_BOX.color)
+    strong, _ = box_instances(loud, 1.0)
+    assert sorted(strong[:, 10]) == pytest.approx(sorted(style.look(v.state).width for v in loud))
+    hidden = dataclasses.replace(dl, quiet_boxes="hidden")
+    assert {v.node for v in hidden.shown_volumes} == {v.node for v in loud} | {v.node for v in quiet if v.depth == 0}
