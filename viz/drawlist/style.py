@@ -2,7 +2,9 @@
 
 Colours are the Okabe-Ito palette, chosen to stay distinct for colour-blind
 viewers and on a washed-out projector; states are also told apart by line
-style (dashed = pruned, dotted = skipped) and weight, never by colour alone.
+style (dashed = pending or pruned, dotted = skipped) and weight (current 6,
+path 4, under test 4.5, the rest 1.5 to 3), never by colour alone.  A box or
+region the ray walks through is *visited* (blue-grey), never the hit green.
 """
 
 from __future__ import annotations
