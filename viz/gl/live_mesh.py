@@ -25,7 +25,7 @@ from viz.gl.proxy import Proxy, simplify
 from viz.gl.solid import SolidPainter, mesh_data, triangle_colors
 
 #: The states whose triangles are drawn exactly over a simplified mesh.
-EXACT_STATES = (State.TESTING, State.MISSED, State.HIT)
+EXACT_STATES = (State.TESTING, State.MISSED, State.HIT, State.CLOSEST)
 #: Depth bias (clip z per w) of the exact triangles over a simplified mesh.
 EXACT_BIAS = 1.5e-3
 _EXACT_CODES = np.array([STATE_CODES.index(s) for s in EXACT_STATES], dtype=np.int64)
