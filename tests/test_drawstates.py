@@ -135,6 +135,8 @@ def check_trace(scene: Scene, structure, trace, max_depth: int | None = None) ->
         dl = draw_list(scene, structure, trace, step, max_depth=max_depth)
         assert [(v.node, v.state, v.pending) for v in dl.volumes] == expected, step
         if scene.dim == 3:
+            if is_build:
+                shapes = {i: State.UNTESTED for i in shapes}
             if is_build and event.node is not None:
                 for i in _below(nodes, event.node):
                     shapes[i] = State.TESTING

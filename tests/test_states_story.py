@@ -112,6 +112,16 @@ def test_filled_volumes_never_overlap(lesson) -> None:  # type: ignore[no-untype
                     assert not overlap(corners(a), corners(b)), f"{lesson.id} step {k}: {a.name} and {b.name}"
 
 
+@pytest.mark.parametrize("lesson", [l for l in LESSONS if any(q.spec.build for q in _run(l.id).queries)],
+                         ids=lambda lesson: lesson.id)
+def test_a_build_tests_nothing(lesson) -> None:  # type: ignore[no-untyped-def]
+    """A build shows the node being made (and its shapes) as testing; nothing hit, skipped or walked."""
+    run = _run(lesson.id)
+    for query in run.queries:
+        if query.spec.build:
+            assert set(states_used(_frames(run, query.trace))) <= {State.UNTESTED, State.TESTING}, lesson.id
+
+
 def test_the_setup_step_shows_everything_untested() -> None:
     run = _run("bsp-example-3")
     trace = run.queries[0].trace

@@ -246,6 +246,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         shown[as_ids(built)] = True
         keep &= shown
         volume_states[:] = CODE[State.UNTESTED]
+        shape_states[:] = CODE[State.UNTESTED]   # nothing is tested by a build, nor skipped at its end
         if event.node is not None:
             volume_states[event.node] = CODE[State.TESTING]
             shape_states[tree_order(structure).subtree_prims(event.node)] = CODE[State.TESTING]
