@@ -28,7 +28,7 @@ from raycaster.build_trace import build_trace
 from raycaster.events import EventKind
 from raycaster.scene import Scene
 from viz.drawlist.items import draw_list
-from viz.drawlist.states import (STATE_CODES, State, _not_taken, ancestors, entered, focus, node_views, shape_codes,
+from viz.drawlist.states import (STATE_CODES, State, ancestors, entered, focus, node_views, not_needed, shape_codes,
                                  tree_order, volume_codes)
 
 
@@ -61,7 +61,7 @@ def oracle_volume_states(structure, event) -> dict[int, State]:
     current, testing = focus(structure, event)
     path = ancestors(structure, current if current is not None else testing)
     walked = entered(structure, event)
-    not_taken = _not_taken(structure, event, walked, current, testing, path)
+    not_taken = not_needed(structure, event, walked, current, testing, path)
     for node_id in list(event.rejected) + list(event.pruned) + not_taken:
         for child in _subtree(nodes, node_id):
             states[child] = State.SKIPPED

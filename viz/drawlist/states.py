@@ -137,7 +137,7 @@ def entered(structure: Structure, event: Event) -> set[int]:
     return walked
 
 
-def _not_taken(structure: Structure, event: Event, walked: set[int], current: int | None,
+def not_needed(structure: Structure, event: Event, walked: set[int], current: int | None,
                testing: int | None, path: list[int]) -> list[int]:
     """Children the traversal decided it does not need: sides not taken (BSP, k-d: said by the
     split or side test, and kept while the traversal is below that node) and, once a node is
@@ -190,7 +190,7 @@ def volume_codes(structure: Structure, event: Event) -> np.ndarray:
     path = ancestors(structure, current if current is not None else testing)
     walked = entered(structure, event)
     rejected, pruned = as_ids(event.rejected), as_ids(event.pruned)
-    not_taken = as_ids(_not_taken(structure, event, walked, current, testing, path))
+    not_taken = as_ids(not_needed(structure, event, walked, current, testing, path))
     order = tree_order(structure)
     codes[_below_mark(order, np.concatenate([rejected, pruned, not_taken]), count, itself=False)] = \
         CODE[State.SKIPPED]
