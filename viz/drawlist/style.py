@@ -55,7 +55,7 @@ LOOKS: dict[State, Look] = {
     State.VISITED: Look(BLUE_GREY, 2.5, "solid", 0.16),
     State.PENDING: Look(ORANGE, 3.0, "dashed", 0.0),
     State.PRUNED: Look(PURPLE, 3.0, "dashed", 0.12),
-    State.SKIPPED: Look(LIGHT_GREY, 2.0, "dotted", 0.12),
+    State.SKIPPED: Look(LIGHT_GREY, 2.0, "dotted", 0.2),
     State.MISSED: Look(SKY_BLUE, 3.0, "solid", 0.0),
     State.HIT: Look(GREEN, 3.5, "solid", 0.18),
     State.CLOSEST: Look(VERMILLION, 4.5, "solid", 0.25),
