@@ -24,6 +24,7 @@ from raycaster.trace import Trace
 from viz.drawlist import style
 from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
     volume_items
+from viz.drawlist.tree import TreeModel, tree_model
 
 __all__ = ["State", "STATE_CODES", "LEGEND", "ShapeItem", "VolumeItem", "PlaneItem", "RayItem", "DrawList",
            "draw_list", "node_views", "default_camera", "step_counter"]
@@ -121,6 +122,8 @@ class DrawList:
     #: No title, legend, narration or caption: the drawing fills the frame
     #: (the viewer's compare panes, which show those as text beside it).
     compact: bool = False
+    #: The structure's tree at this step (:mod:`viz.drawlist.tree`); ``None`` for the naive loop.
+    tree: "TreeModel | None" = None
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 
@@ -273,7 +276,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                     title, event.narration, caption, step, len(trace.events), step_counter(trace, step),
                     counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
                     triangles=triangles, triangle_states=triangle_states,
-                    camera=(camera or default_camera(view)) if scene.dim == 3 else None)
+                    camera=(camera or default_camera(view)) if scene.dim == 3 else None,
+                    tree=tree_model(structure, event, volume_states, built))
 
 
 def step_counter(trace: Trace, step: int) -> str:
