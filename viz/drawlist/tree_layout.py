@@ -46,7 +46,7 @@ class Metrics:
 
     @property
     def box_h(self) -> float:
-        return 1.4 * self.name
+        return 1.35 * self.name
 
     @property
     def pad(self) -> float:
@@ -55,7 +55,7 @@ class Metrics:
     @property
     def band(self) -> float:
         """The gap between two levels: room for a leaf's shapes under it."""
-        return 1.3 * self.small + 0.5 * self.name
+        return 1.2 * self.small + 0.35 * self.name
 
     @property
     def gap(self) -> float:
@@ -220,7 +220,7 @@ def _draw(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics, bo
                         stroke=look.color, width=look.width * m.unit, dash=look.dash, radius=0.3 * m.name, group=gid))
         glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.name, style.TEXT, "mm", bold=True, group=gid))
         if entry.shapes_text:
-            glyphs.add(Label(entry.shapes_text, cx, top + m.box_h + 0.25 * m.name, m.small, style.TEXT, "ma",
+            glyphs.add(Label(entry.shapes_text, cx, top + m.box_h + 0.2 * m.name, m.small, style.TEXT, "ma",
                              group=gid))
     return glyphs
 
@@ -277,7 +277,7 @@ def _row_try(model: TreeModel, entries: list[TreeNode], m: Metrics, box: BoxPx, 
                             stroke=look.color, width=look.width * m.unit, dash=look.dash, radius=0.3 * m.name,
                             group=gid))
             glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.name, style.TEXT, "mm", bold=True, group=gid))
-            glyphs.add(Label(entry.shapes_text, cx, top + m.box_h + 0.25 * m.name, m.small, style.TEXT, "ma",
+            glyphs.add(Label(entry.shapes_text, cx, top + m.box_h + 0.2 * m.name, m.small, style.TEXT, "ma",
                              group=gid))
         x, previous = start + width, (start + width, top)
     return glyphs
