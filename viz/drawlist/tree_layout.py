@@ -25,12 +25,14 @@ from typing import Iterator
 
 from viz.drawlist import style
 from viz.drawlist.glyphs import BoxPx, Glyphs, Label, Polyline, Rect, measure
-from viz.drawlist.tree import TreeModel, TreeNode, collapse, count_entry, elide, focus_keys
+from viz.drawlist.tree_collapse import TreeModel, TreeNode, collapse, count_entry, elide, focus_keys
 
-__all__ = ["NAME_SIZES", "SMALL_BELOW", "tree_glyphs"]
+__all__ = ["NAME_SIZES", "SMALL_BELOW", "SPREADS", "tree_glyphs"]
 
 #: Node-name sizes tried, largest first, in pixels at 1080p (the last is the least allowed).
-NAME_SIZES = (32, 30, 28)
+NAME_SIZES = (40, 36, 32, 30, 28)
+#: How far apart siblings are tried, in node-name sizes, widest first.
+SPREADS = (1.6, 1.1, 0.7)
 #: Other text (shapes under leaves, counts, the row's heading) is this much smaller (24 px at the least).
 SMALL_BELOW = 4
 Contour = dict[int, tuple[float, float]]   # row -> (left, right) relative to a subtree's root
@@ -43,6 +45,7 @@ class Metrics:
     name: float     # node names
     small: float    # shapes, counts, headings
     unit: float
+    spread: float = SPREADS[-1]
 
     @property
     def box_h(self) -> float:
@@ -59,7 +62,8 @@ class Metrics:
 
     @property
     def gap(self) -> float:
-        return 0.5 * self.name
+        """The least gap between two siblings (and between their shapes' labels)."""
+        return self.spread * self.name
 
     @property
     def step(self) -> float:
@@ -86,12 +90,13 @@ def tree_glyphs(model: TreeModel | None, box: BoxPx, unit: float) -> Glyphs:
     last = None
     for candidate in _candidates(model):
         for size in NAME_SIZES:
-            m = Metrics(size * unit, (size - SMALL_BELOW) * unit, unit)
-            placed = _place(candidate, m)
-            last = (candidate, placed, m)
-            width, height = _extent(candidate, placed, m)
-            if width <= box[2] - box[0] and height <= box[3] - box[1]:
-                return _draw(candidate, placed, m, box)
+            for spread in SPREADS:
+                m = Metrics(size * unit, (size - SMALL_BELOW) * unit, unit, spread)
+                placed = _place(candidate, m)
+                last = (candidate, placed, m)
+                width, height = _extent(candidate, placed, m)
+                if width <= box[2] - box[0] and height <= box[3] - box[1]:
+                    return _draw(candidate, placed, m, box)
     assert last is not None
     return _draw(*last, box)   # nothing fits: the most collapsed, at the least sizes
 

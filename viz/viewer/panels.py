@@ -12,6 +12,8 @@ from __future__ import annotations
 from imgui_bundle import imgui
 
 from raycaster.events import Counters
+from raycaster.scene import Scene
+from raycaster.structures.base import NodeView
 from viz.viewer.state import JUMP_KINDS, AppState
 from viz.viewer.actions.query import node_at, select_query, set_ray, structure_stats
 from viz.drawlist.items import node_views
@@ -223,6 +225,15 @@ def _ancestors(nodes: list, node_id: int | None) -> set[int]:
     return found
 
 
+def node_outline(scene: Scene, node: NodeView) -> str:
+    """A node's line in the outline: a leaf with its shapes' labels ("right of 2: D", "4: empty"), else its name."""
+    if node.children:
+        return node.name
+    labels = [scene[i].name() for i in node.primitives]
+    shown = ", ".join(labels[:8]) + (f" +{len(labels) - 8}" if len(labels) > 8 else "")
+    return f"{node.name}: {shown or 'empty'}"
+
+
 def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reveal: set[int]) -> None:
     node = nodes[node_id]
     children = [c for c in node.children if nodes[c].depth <= state.view.max_depth]
@@ -235,9 +246,8 @@ def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reve
         flags |= imgui.TreeNodeFlags_.selected
     if node_id in reveal:
         imgui.set_next_item_open(True)
-    shapes = f", {len(node.primitives)} shape{'s' if len(node.primitives) != 1 else ''}" if node.primitives else ""
     mark = "   <- now" if node_id == now else ""
-    opened = imgui.tree_node_ex(f"{node.name}{shapes}{mark}###node{node_id}", flags)
+    opened = imgui.tree_node_ex(f"{node_outline(state.query.scene, node)}{mark}###node{node_id}", flags)
     if imgui.is_item_clicked() and not imgui.is_item_toggled_open():
         state.view.selected = None if state.view.selected == node_id else node_id
     if opened and children:

@@ -1,0 +1,181 @@
+"""The tree diagram (viz.drawlist.tree, viz.drawlist.tree_layout) on every step of every lesson.
+
+The model: a node per tree node, or counts that add up to the tree's size; the
+event's node in it, on the path from the root; states as the draw list has
+them; leaves with their shapes' labels; names as on the picture.  The glyphs,
+in the boxes the slide gives the tree at 1920 x 1080 (about 900 x 480, and a
+smaller 600 x 400): no two labels overlap, node names at least 28 px and all
+text at least 24 px, every ``node-<id>`` group with a ``data-state`` from the
+vocabulary, everything inside the box, and the drawn nodes plus the counts
+still adding up to the tree.
+"""
+
+from __future__ import annotations
+
+import re
+from functools import lru_cache
+
+import pytest
+
+from lessons.loader import builtin_lessons, find_lesson
+from lessons.runner import run_lesson
+from viz.drawlist.glyphs import Label, label_box, overlaps
+from viz.drawlist.items import draw_list
+from viz.drawlist.states import State
+from viz.drawlist.tree import MAX_NODES, TreeModel, tree_model
+from viz.drawlist.tree_layout import tree_glyphs
+from viz.viewer.panels import node_outline
+
+LESSONS = [lesson.id for lesson in builtin_lessons()]
+#: The tree panel's boxes at 1920 x 1080: the slide's, and a smaller one.
+BOXES = [(1000.0, 120.0, 1900.0, 600.0), (40.0, 60.0, 640.0, 460.0)]
+VOCABULARY = {state.value for state in State}
+
+
+@lru_cache(maxsize=None)
+def _run(lesson_id: str):
+    return run_lesson(find_lesson(lesson_id))
+
+
+def _frames(lesson_id: str):
+    """Every step of every query of the lesson: ``(run, trace, step, draw list)``."""
+    run = _run(lesson_id)
+    for query in run.queries:
+        for step in range(len(query.trace.events)):
+            yield run, query.trace, step, draw_list(run.scene, run.structure, query.trace, step)
+
+
+def _built(trace, step: int) -> set[int] | None:
+    if trace.ray is not None or trace.point is not None:
+        return None
+    return {e.node for e in trace.events[: step + 1] if e.node is not None}
+
+
+@pytest.mark.parametrize("lesson_id", LESSONS)
+def test_model_of_every_step(lesson_id: str) -> None:
+    for run, trace, step, dl in _frames(lesson_id):
+        structure, event = run.structure, trace.events[step]
+        nodes = structure.node_list
+        model = dl.tree
+        where = f"{lesson_id} step {step}"
+        if not nodes:
+            assert model is None, where   # the naive loop: no tree
+            continue
+        assert isinstance(model, TreeModel), where
+        assert model.size == len(nodes) and model.structure == structure.kind, where
+        keys = [n.key for n in model.nodes]
+        assert len(keys) == len(set(keys)), where
+        drawn_states = {v.node: v.state for v in dl.volumes}
+        for entry in model.nodes:
+            if entry.is_count:
+                assert entry.count > 0 and entry.state is None and entry.key.startswith("more-"), where
+                continue
+            node = nodes[entry.node]
+            assert entry.key == f"node-{node.id}" and entry.name == node.name and entry.count == 1, where
+            if entry.node in drawn_states:   # the state the picture draws the node in
+                assert entry.state is drawn_states[entry.node], where
+            labels = tuple(structure.scene[i].name() for i in node.primitives)
+            assert entry.shapes == (labels if node.is_leaf else None), where
+        built = _built(trace, step)
+        if model.kind == "row":
+            assert structure.kind == "grid", where
+            if event.node is not None:
+                assert model.entry(event.node) is not None and model.nodes[-1].node == event.node, where
+            continue
+        assert model.shown == (len(nodes) if built is None else len(built)), where   # the counts add up
+        assert len([n for n in model.nodes if not n.is_count]) <= max(MAX_NODES, 0), where
+        by_key = {n.key: n for n in model.nodes}
+        for entry in model.nodes:   # parents first, each parent the structure's
+            if entry.parent is not None:
+                assert keys.index(entry.parent) < keys.index(entry.key), where
+                if not entry.is_count and not by_key[entry.parent].is_count:
+                    assert by_key[entry.parent].node == nodes[entry.node].parent, where
+        if event.node is not None:
+            current = model.entry(event.node)
+            assert current is not None and current.path, where
+            key, path = current.key, []
+            while key is not None:
+                path.append(key)
+                key = by_key[key].parent
+            assert {n.key for n in model.nodes if n.path} == set(path), where
+            assert len(path) == nodes[event.node].depth + 1 or built is not None, where
+
+
+def _check_glyphs(model: TreeModel, box: tuple[float, float, float, float], where: str) -> list[str]:
+    """The glyphs' checks; returns the ids of the nodes drawn."""
+    glyphs = tree_glyphs(model, box, 1.0)
+    labels = glyphs.labels()
+    assert labels, where
+    boxes = [label_box(label) for label in labels]
+    for k, (a, label) in enumerate(zip(boxes, labels)):
+        assert label.size >= 24, (where, label.text)
+        assert box[0] - 1 <= a[0] and a[2] <= box[2] + 1 and box[1] - 1 <= a[1] and a[3] <= box[3] + 1, \
+            (where, label.text, a)
+        for b, other in zip(boxes[k + 1:], labels[k + 1:]):
+            assert not overlaps(a, b), (where, label.text, other.text)
+    names = {n.key: n.name for n in model.nodes if not n.is_count}
+    drawn = []
+    for gid, attrs in glyphs.groups.items():
+        if re.fullmatch(r"node-\d+", gid):
+            assert attrs.get("data-state") in VOCABULARY, (where, gid, attrs)
+            drawn.append(gid)
+            name = [g for g in labels if g.group == gid and g.text == names[gid]]
+            assert name and all(g.size >= 28 for g in name), (where, gid)
+    counted = sum(int(m.group(1)) for g in labels if (m := re.fullmatch(r"\+ (\d+) (?:node|cell)s?", g.text)))
+    if model.kind == "tree":   # what is drawn, and the counts, still add up to the tree (or what is built)
+        assert len(drawn) + counted == model.shown, where
+    return drawn
+
+
+@pytest.mark.parametrize("lesson_id", LESSONS)
+def test_glyphs_of_every_step(lesson_id: str) -> None:
+    for run, trace, step, dl in _frames(lesson_id):
+        if dl.tree is None:
+            assert not tree_glyphs(None, BOXES[0], 1.0).items
+            continue
+        for box in BOXES:
+            drawn = _check_glyphs(dl.tree, box, f"{lesson_id} step {step} in {box}")
+            event = trace.events[step]
+            if event.node is not None:
+                assert f"node-{event.node}" in drawn, (lesson_id, step, box)
+
+
+def test_big_bvh_collapses_around_the_path() -> None:
+    run = _run("bvh-3d")
+    nodes = run.structure.node_list
+    assert len(nodes) > 4 * MAX_NODES
+    trace = run.queries[0].trace
+    for step, event in enumerate(trace.events):
+        model = draw_list(run.scene, run.structure, trace, step).tree
+        real = [n for n in model.nodes if not n.is_count]
+        assert len(real) <= MAX_NODES and model.shown == len(nodes)
+        focus = event.node if event.node is not None else event.visited[-1]
+        chain, node = [], focus
+        while node is not None:
+            chain.append(node)
+            node = nodes[node].parent
+        assert {n.node for n in real if n.path} == set(chain)   # the whole path, root to the current node
+        for node_id in chain[1:]:   # each path node's siblings
+            assert all(model.entry(c) is not None for c in nodes[node_id].children)
+        assert any(n.is_count and n.count > 50 for n in model.nodes)
+        for box in BOXES:
+            drawn = _check_glyphs(model, box, f"bvh-3d step {step} in {box}")
+            assert len(drawn) <= MAX_NODES and f"node-{focus}" in drawn and f"node-{chain[-1]}" in drawn
+
+
+def test_build_shows_only_the_nodes_built() -> None:
+    run = _run("bsp-build")
+    trace = run.queries[0].trace
+    for step in range(len(trace.events)):
+        model = draw_list(run.scene, run.structure, trace, step).tree
+        assert {n.node for n in model.nodes} == _built(trace, step)
+    empty = tree_model(run.structure, trace.events[0], [0] * len(run.structure.node_list), built=())
+    assert empty is not None and not empty.nodes
+
+
+def test_structure_panel_names_the_shapes_of_leaves() -> None:
+    run = _run("bsp-example-3")
+    lines = [node_outline(run.scene, n) for n in run.structure.node_list]
+    assert "right of 2: C" in lines and "2" in lines and not any("shape" in line for line in lines)
+    grid = _run("uniform-grid")
+    assert "(0, 0): empty" in [node_outline(grid.scene, n) for n in grid.structure.node_list]
