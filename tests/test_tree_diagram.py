@@ -15,10 +15,14 @@ from __future__ import annotations
 import re
 from functools import lru_cache
 
+import numpy as np
 import pytest
 
 from lessons.loader import builtin_lessons, find_lesson
 from lessons.runner import run_lesson
+from raycaster import Ray, build, meshes
+from raycaster.build_trace import build_trace
+from raycaster.scene import Scene
 from viz.drawlist.glyphs import Label, label_box, overlaps
 from viz.drawlist.items import draw_list
 from viz.drawlist.states import State
@@ -51,54 +55,58 @@ def _built(trace, step: int) -> set[int] | None:
     return {e.node for e in trace.events[: step + 1] if e.node is not None}
 
 
+def _check_model(structure, trace, step: int, dl, where: str) -> None:
+    """The model of one step against the structure, the trace and the draw list."""
+    event = trace.events[step]
+    nodes = structure.node_list
+    model = dl.tree
+    if not nodes:
+        assert model is None, where   # the naive loop: no tree
+        return
+    assert isinstance(model, TreeModel), where
+    assert model.size == len(nodes) and model.structure == structure.kind, where
+    keys = [n.key for n in model.nodes]
+    assert len(keys) == len(set(keys)), where
+    drawn_states = {v.node: v.state for v in dl.volumes}
+    for entry in model.nodes:
+        if entry.is_count:
+            assert entry.count > 0 and entry.state is None and entry.key.startswith("more-"), where
+            continue
+        node = nodes[entry.node]
+        assert entry.key == f"node-{node.id}" and entry.name == node.name and entry.count == 1, where
+        if entry.node in drawn_states:   # the state the picture draws the node in
+            assert entry.state is drawn_states[entry.node], where
+        labels = tuple(structure.scene[i].name() for i in node.primitives)
+        assert entry.shapes == (labels if node.is_leaf else None), where
+    built = _built(trace, step)
+    if model.kind == "row":
+        assert structure.kind == "grid", where
+        if event.node is not None:
+            assert model.entry(event.node) is not None and model.nodes[-1].node == event.node, where
+        return
+    assert model.shown == (len(nodes) if built is None else len(built)), where   # the counts add up
+    assert len([n for n in model.nodes if not n.is_count]) <= MAX_NODES, where
+    by_key = {n.key: n for n in model.nodes}
+    for entry in model.nodes:   # parents first, each parent the structure's
+        if entry.parent is not None:
+            assert keys.index(entry.parent) < keys.index(entry.key), where
+            if not entry.is_count and not by_key[entry.parent].is_count:
+                assert by_key[entry.parent].node == nodes[entry.node].parent, where
+    if event.node is not None:
+        current = model.entry(event.node)
+        assert current is not None and current.path, where
+        key, path = current.key, []
+        while key is not None:
+            path.append(key)
+            key = by_key[key].parent
+        assert {n.key for n in model.nodes if n.path} == set(path), where
+        assert len(path) == nodes[event.node].depth + 1 or built is not None, where
+
+
 @pytest.mark.parametrize("lesson_id", LESSONS)
 def test_model_of_every_step(lesson_id: str) -> None:
     for run, trace, step, dl in _frames(lesson_id):
-        structure, event = run.structure, trace.events[step]
-        nodes = structure.node_list
-        model = dl.tree
-        where = f"{lesson_id} step {step}"
-        if not nodes:
-            assert model is None, where   # the naive loop: no tree
-            continue
-        assert isinstance(model, TreeModel), where
-        assert model.size == len(nodes) and model.structure == structure.kind, where
-        keys = [n.key for n in model.nodes]
-        assert len(keys) == len(set(keys)), where
-        drawn_states = {v.node: v.state for v in dl.volumes}
-        for entry in model.nodes:
-            if entry.is_count:
-                assert entry.count > 0 and entry.state is None and entry.key.startswith("more-"), where
-                continue
-            node = nodes[entry.node]
-            assert entry.key == f"node-{node.id}" and entry.name == node.name and entry.count == 1, where
-            if entry.node in drawn_states:   # the state the picture draws the node in
-                assert entry.state is drawn_states[entry.node], where
-            labels = tuple(structure.scene[i].name() for i in node.primitives)
-            assert entry.shapes == (labels if node.is_leaf else None), where
-        built = _built(trace, step)
-        if model.kind == "row":
-            assert structure.kind == "grid", where
-            if event.node is not None:
-                assert model.entry(event.node) is not None and model.nodes[-1].node == event.node, where
-            continue
-        assert model.shown == (len(nodes) if built is None else len(built)), where   # the counts add up
-        assert len([n for n in model.nodes if not n.is_count]) <= max(MAX_NODES, 0), where
-        by_key = {n.key: n for n in model.nodes}
-        for entry in model.nodes:   # parents first, each parent the structure's
-            if entry.parent is not None:
-                assert keys.index(entry.parent) < keys.index(entry.key), where
-                if not entry.is_count and not by_key[entry.parent].is_count:
-                    assert by_key[entry.parent].node == nodes[entry.node].parent, where
-        if event.node is not None:
-            current = model.entry(event.node)
-            assert current is not None and current.path, where
-            key, path = current.key, []
-            while key is not None:
-                path.append(key)
-                key = by_key[key].parent
-            assert {n.key for n in model.nodes if n.path} == set(path), where
-            assert len(path) == nodes[event.node].depth + 1 or built is not None, where
+        _check_model(run.structure, trace, step, dl, f"{lesson_id} step {step}")
 
 
 def _check_glyphs(model: TreeModel, box: tuple[float, float, float, float], where: str) -> list[str]:
@@ -161,6 +169,24 @@ def test_big_bvh_collapses_around_the_path() -> None:
         for box in BOXES:
             drawn = _check_glyphs(model, box, f"bvh-3d step {step} in {box}")
             assert len(drawn) <= MAX_NODES and f"node-{focus}" in drawn and f"node-{chain[-1]}" in drawn
+
+
+@pytest.mark.parametrize("kind", ["bvh", "kdtree", "octree", "grid", "bsp"])
+def test_big_trees_of_every_structure(kind: str) -> None:
+    scene = Scene.from_trimesh(meshes.soup(60, 0.25, seed=3))
+    structure = build(kind, scene, max_depth=4) if kind == "octree" else build(kind, scene)
+    rng = np.random.default_rng(7)
+    traces = [build_trace(structure)] + [structure.trace(Ray(o, rng.uniform(0.0, 1.0, 3) - o))
+                                         for o in rng.uniform(-0.5, 1.5, (2, 3))]
+    for k, trace in enumerate(traces):
+        for step in range(0, len(trace.events), max(1, len(trace.events) // 40)):
+            dl = draw_list(scene, structure, trace, step)
+            where = f"{kind} trace {k} step {step}"
+            _check_model(structure, trace, step, dl, where)
+            event = trace.events[step]
+            drawn = _check_glyphs(dl.tree, BOXES[1], where)
+            if event.node is not None:
+                assert f"node-{event.node}" in drawn, where
 
 
 def test_build_shows_only_the_nodes_built() -> None:

@@ -28,8 +28,8 @@ import numpy as np
 
 from raycaster.events import Event
 from raycaster.structures import Structure
-from viz.drawlist.states import STATE_CODES, State
-from viz.drawlist.tree_collapse import TreeModel, TreeNode, collapse, count_entry, focus_keys, parents_first
+from viz.drawlist.states import STATE_CODES
+from viz.drawlist.tree_collapse import TreeModel, TreeNode, count_entry, parents_first
 
 __all__ = ["MAX_NODES", "MAX_CELLS", "TreeNode", "TreeModel", "tree_model"]
 
@@ -62,25 +62,60 @@ def tree_model(structure: Structure, event: Event, node_states: np.ndarray,
     if not nodes:
         return None
     current = event.node if event.node is not None and 0 <= event.node < len(nodes) else None
-    states = [STATE_CODES[int(c)] for c in node_states]
-    if structure.kind == "grid":
-        return _row(structure, event, states, built, current)
     made = set(built) if built is not None else None
-    entries = []
-    for node in nodes:   # node ids are numbered parents first in every tree structure; sorted below anyway
-        if made is not None and node.id not in made:
-            continue
-        parent = node.parent if node.parent is not None and (made is None or node.parent in made) else None
-        entries.append(TreeNode(f"node-{node.id}", node.id, node.name, None if parent is None else f"node-{parent}",
-                                _side(structure, node.id), states[node.id],
-                                _labels(structure, node.primitives) if node.is_leaf else None))
-    entries = parents_first(entries)
+    if structure.kind == "grid":
+        return _row(structure, event, node_states, made, current)
     focus = current if current is not None else (event.visited[-1] if event.visited else None)
-    model = TreeModel("tree", structure.kind, tuple(entries), len(nodes), current, made is not None)
-    model = _mark_path(model, focus)
-    if len(entries) > MAX_NODES:
-        model = collapse(model, focus_keys(model, MAX_NODES))
-    return model
+    if made is not None and focus not in made:
+        focus = None
+    listed = len(nodes) if made is None else len(made)
+    ids = (range(len(nodes)) if made is None else sorted(made)) if listed <= MAX_NODES \
+        else _focus_ids(structure, focus, made)
+    kept = set(ids)
+    weights = _subtree_weights(structure, made)
+    entries = []
+    for node_id in ids:
+        node = nodes[node_id]
+        parent = node.parent if node.parent in kept else None
+        entries.append(TreeNode(f"node-{node_id}", node_id, node.name, None if parent is None else f"node-{parent}",
+                                _side(structure, node_id), STATE_CODES[int(node_states[node_id])],
+                                _labels(structure, node.primitives) if node.is_leaf else None))
+        hidden = sum(int(weights[c]) for c in node.children if c not in kept)
+        if hidden:
+            entries.append(count_entry(f"more-{node_id}", f"node-{node_id}", hidden))
+    model = TreeModel("tree", structure.kind, tuple(parents_first(entries)), len(nodes), current, made is not None)
+    return _mark_path(model, focus)
+
+
+def _focus_ids(structure: Structure, focus: int | None, made: set[int] | None) -> list[int]:
+    """The nodes a big tree lists: the path from the root to ``focus``, the children of ``focus``, then
+    (deepest first) each path node's children, while at most :data:`MAX_NODES` are listed."""
+    nodes = structure.node_list
+    path: list[int] = []
+    node = focus
+    while node is not None:
+        path.append(node)
+        node = nodes[node].parent
+    path.reverse()
+    roots = [r for r in structure.root_ids if made is None or r in made]
+    keep = dict.fromkeys(roots + path)
+    for upper in [focus] + path[-2::-1] if focus is not None else []:
+        below = [c for c in nodes[upper].children if made is None or c in made]
+        if len(keep) + len(below) > MAX_NODES:
+            break
+        keep.update(dict.fromkeys(below))
+    return list(keep)
+
+
+def _subtree_weights(structure: Structure, made: set[int] | None) -> np.ndarray:
+    """How many nodes (built nodes, for a build) each node's subtree holds, itself included, by node id."""
+    order = structure.preorder
+    if made is None:
+        return order.size
+    mark = np.zeros(len(order.size) + 1, dtype=np.int64)
+    mark[order.position[np.fromiter(made, dtype=np.int64, count=len(made))] + 1] = 1
+    sums = np.cumsum(mark)
+    return sums[order.position + order.size] - sums[order.position]
 
 
 def _labels(structure: Structure, primitives: Iterable[int]) -> tuple[str, ...]:
@@ -115,21 +150,20 @@ def _mark_path(model: TreeModel, focus: int | None) -> TreeModel:
     return replace(model, nodes=nodes)
 
 
-def _row(structure: Structure, event: Event, states: list[State], built: Iterable[int] | None,
+def _row(structure: Structure, event: Event, node_states: np.ndarray, made: set[int] | None,
          current: int | None) -> TreeModel:
     """A grid's row: the cells walked so far (a build: the cells listed so far), the latest last."""
     nodes = structure.node_list
-    if built is not None:
-        walked = sorted(set(built))
+    if made is not None:
+        walked = sorted(made)
     else:
         walked = [int(structure.node_id(cell)) for cell in event.cells]   # type: ignore[attr-defined]
         if current is not None and (not walked or walked[-1] != current):
             walked.append(current)
-    entries = []
-    for node in dict.fromkeys(walked):
-        entries.append(TreeNode(f"node-{node}", node, nodes[node].name, None, "", states[node],
+    walked = list(dict.fromkeys(walked))
+    left_out = max(0, len(walked) - MAX_CELLS)
+    entries = [count_entry("more-cells", None, left_out, "cell")] if left_out else []
+    for node in walked[left_out:]:
+        entries.append(TreeNode(f"node-{node}", node, nodes[node].name, None, "", STATE_CODES[int(node_states[node])],
                                 _labels(structure, nodes[node].primitives), path=node == current))
-    if len(entries) > MAX_CELLS:
-        left_out = len(entries) - MAX_CELLS
-        entries = [count_entry("more-cells", None, left_out, "cell")] + entries[left_out:]
-    return TreeModel("row", structure.kind, tuple(entries), len(nodes), current, built is not None)
+    return TreeModel("row", structure.kind, tuple(entries), len(nodes), current, made is not None)

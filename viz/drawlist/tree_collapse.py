@@ -207,25 +207,14 @@ def elide(model: TreeModel, levels: int) -> TreeModel:
         return model
     children = model.children()
     root, resume = path[0], path[levels + 1]
-    kept: set[str] = set()
-    stack = [resume.key]
-    while stack:
-        key = stack.pop()
-        kept.add(key)
-        stack += [c.key for c in children.get(key, [])]
-    hidden = [n for n in model.nodes if n.key not in kept and n.key != root.key and _under(model, n, root.key)]
-    marker = count_entry("more-path", root.key, sum(n.count for n in hidden))
-    out = [n for n in model.nodes if n not in hidden]
-    out = [replace(n, parent=marker.key, side="") if n.key == resume.key else n for n in out]
-    out.insert(1, marker)
-    return replace(model, nodes=tuple(parents_first(out)))
-
-
-def _under(model: TreeModel, entry: TreeNode, root: str) -> bool:
-    by_key = {n.key: n for n in model.nodes}
-    key = entry.parent
-    while key is not None:
-        if key == root:
-            return True
-        key = by_key[key].parent if key in by_key else None
-    return False
+    hidden: dict[str, TreeNode] = {}
+    stack = list(children.get(root.key, []))
+    while stack:   # everything under the root but the rest of the path's subtree
+        entry = stack.pop()
+        if entry.key != resume.key:
+            hidden[entry.key] = entry
+            stack += children.get(entry.key, [])
+    marker = count_entry("more-path", root.key, sum(n.count for n in hidden.values()))
+    out = [replace(n, parent=marker.key, side="") if n.key == resume.key else n
+           for n in model.nodes if n.key not in hidden]
+    return replace(model, nodes=tuple(parents_first(out + [marker])))

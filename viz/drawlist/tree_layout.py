@@ -88,31 +88,46 @@ def tree_glyphs(model: TreeModel | None, box: BoxPx, unit: float) -> Glyphs:
     if model.kind == "row":
         return _row_glyphs(model, box, unit)
     last = None
+    least = Metrics(NAME_SIZES[-1] * unit, (NAME_SIZES[-1] - SMALL_BELOW) * unit, unit, SPREADS[-1])
     for candidate in _candidates(model):
+        last = (candidate, _place(candidate, least), least)
+        if not _fits(*last, box):   # not even at the least sizes: collapse more
+            continue
         for size in NAME_SIZES:
             for spread in SPREADS:
                 m = Metrics(size * unit, (size - SMALL_BELOW) * unit, unit, spread)
-                placed = _place(candidate, m)
-                last = (candidate, placed, m)
-                width, height = _extent(candidate, placed, m)
-                if width <= box[2] - box[0] and height <= box[3] - box[1]:
+                placed = _place(candidate, m) if m != least else last[1]
+                if _fits(candidate, placed, m, box):
                     return _draw(candidate, placed, m, box)
     assert last is not None
     return _draw(*last, box)   # nothing fits: the most collapsed, at the least sizes
 
 
+def _fits(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics, box: BoxPx) -> bool:
+    width, height = _extent(model, placed, m)
+    return width <= box[2] - box[0] and height <= box[3] - box[1]
+
+
 def _candidates(model: TreeModel) -> Iterator[TreeModel]:
-    """``model``, then ever more collapsed versions of it (each different from those before)."""
+    """``model``, then ever more collapsed versions of it (each different from those before), made as asked."""
     seen: set[tuple[str, ...]] = set()
     big = len(model.nodes)
-    trimmed = [model,
-               collapse(model, focus_keys(model, big)),
-               collapse(model, focus_keys(model, big, current_children=False)),
-               collapse(model, focus_keys(model, big, siblings_levels=2, current_children=False)),
-               collapse(model, focus_keys(model, big, siblings_levels=0, current_children=False))]
     depth = sum(1 for n in model.nodes if n.path)
-    tries = trimmed + [elide(t, j) for j in range(1, depth) for t in (trimmed[2], trimmed[4])]
-    for candidate in tries:
+    trims = [lambda: model,
+             lambda: collapse(model, focus_keys(model, big)),
+             lambda: collapse(model, focus_keys(model, big, current_children=False)),
+             lambda: collapse(model, focus_keys(model, big, siblings_levels=2, current_children=False)),
+             lambda: collapse(model, focus_keys(model, big, siblings_levels=0, current_children=False))]
+    made: dict[int, TreeModel] = {}
+
+    def trimmed(k: int) -> TreeModel:
+        if k not in made:
+            made[k] = trims[k]()
+        return made[k]
+
+    tries = [(k, 0) for k in range(len(trims))] + [(k, j) for j in range(2, depth) for k in (2, 4)]
+    for k, j in tries:
+        candidate = elide(trimmed(k), j) if j else trimmed(k)
         keys = tuple(n.key for n in candidate.nodes)
         if keys not in seen:
             seen.add(keys)
@@ -128,10 +143,11 @@ def _box_width(entry: TreeNode, m: Metrics) -> float:
 def _place(model: TreeModel, m: Metrics) -> dict[str, tuple[float, int]]:
     """Each entry's centre x (relative) and level, laid out tidily."""
     children = model.children()
+    by_key = {n.key: n for n in model.nodes}
     placed: dict[str, tuple[float, int]] = {}
 
     def subtree(key: str | None, level: int) -> tuple[Contour, dict[str, float]]:
-        entry = next(n for n in model.nodes if n.key == key) if key is not None else None
+        entry = by_key[key] if key is not None else None
         kids = children.get(key, [])
         half = _box_width(entry, m) / 2 if entry is not None else 0.0
         own: Contour = {0: (-half, half)} if entry is not None else {}
