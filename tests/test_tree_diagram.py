@@ -92,6 +92,11 @@ def _check_model(structure, trace, step: int, dl, where: str) -> None:
             assert keys.index(entry.parent) < keys.index(entry.key), where
             if not entry.is_count and not by_key[entry.parent].is_count:
                 assert by_key[entry.parent].node == nodes[entry.node].parent, where
+    for parent, kids in model.children().items():   # siblings in the structure's order
+        ids = [k.node for k in kids if not k.is_count]
+        if parent is not None and not by_key[parent].is_count:
+            order = nodes[by_key[parent].node].children
+            assert ids == sorted(ids, key=order.index), where
     if event.node is not None:
         current = model.entry(event.node)
         assert current is not None and current.path, where

@@ -71,6 +71,8 @@ def tree_model(structure: Structure, event: Event, node_states: np.ndarray,
     listed = len(nodes) if made is None else len(made)
     ids = (range(len(nodes)) if made is None else sorted(made)) if listed <= MAX_NODES \
         else _focus_ids(structure, focus, made)
+    position = structure.preorder.position
+    ids = sorted(ids, key=lambda i: int(position[i]))   # siblings in the structure's order (left before right)
     kept = set(ids)
     weights = _subtree_weights(structure, made)
     entries = []
