@@ -114,14 +114,15 @@ def test_model_of_every_step(lesson_id: str) -> None:
         _check_model(run.structure, trace, step, dl, f"{lesson_id} step {step}")
 
 
-def _check_glyphs(model: TreeModel, box: tuple[float, float, float, float], where: str) -> list[str]:
-    """The glyphs' checks; returns the ids of the nodes drawn."""
-    glyphs = tree_glyphs(model, box, 1.0)
+def _check_glyphs(model: TreeModel, box: tuple[float, float, float, float], where: str,
+                  unit: float = 1.0) -> list[str]:
+    """The glyphs' checks (sizes in 1080p pixels times ``unit``); returns the ids of the nodes drawn."""
+    glyphs = tree_glyphs(model, box, unit)
     labels = glyphs.labels()
     assert labels, where
     boxes = [label_box(label) for label in labels]
     for k, (a, label) in enumerate(zip(boxes, labels)):
-        assert label.size >= 24, (where, label.text)
+        assert label.size >= 24 * unit - 1e-9, (where, label.text)
         assert box[0] - 1 <= a[0] and a[2] <= box[2] + 1 and box[1] - 1 <= a[1] and a[3] <= box[3] + 1, \
             (where, label.text, a)
         for b, other in zip(boxes[k + 1:], labels[k + 1:]):
@@ -133,7 +134,7 @@ def _check_glyphs(model: TreeModel, box: tuple[float, float, float, float], wher
             assert attrs.get("data-state") in VOCABULARY, (where, gid, attrs)
             drawn.append(gid)
             name = [g for g in labels if g.group == gid and g.text == names[gid]]
-            assert name and all(g.size >= 28 for g in name), (where, gid)
+            assert name and all(g.size >= 28 * unit - 1e-9 for g in name), (where, gid)
     counted = sum(int(m.group(1)) for g in labels if (m := re.fullmatch(r"\+ (\d+) (?:node|cell)s?", g.text)))
     if model.kind == "tree":   # what is drawn, and the counts, still add up to the tree (or what is built)
         assert len(drawn) + counted == model.shown, where
@@ -151,6 +152,8 @@ def test_glyphs_of_every_step(lesson_id: str) -> None:
             event = trace.events[step]
             if event.node is not None:
                 assert f"node-{event.node}" in drawn, (lesson_id, step, box)
+        small = tuple(v * 2 / 3 for v in BOXES[0])   # the same box in a 1280 x 720 frame
+        _check_glyphs(dl.tree, small, f"{lesson_id} step {step} at 720p", unit=2 / 3)
 
 
 def test_big_bvh_collapses_around_the_path() -> None:
@@ -172,8 +175,12 @@ def test_big_bvh_collapses_around_the_path() -> None:
             assert all(model.entry(c) is not None for c in nodes[node_id].children)
         assert any(n.is_count and n.count > 50 for n in model.nodes)
         for box in BOXES:
+            glyphs = tree_glyphs(model, box, 1.0)
             drawn = _check_glyphs(model, box, f"bvh-3d step {step} in {box}")
             assert len(drawn) <= MAX_NODES and f"node-{focus}" in drawn and f"node-{chain[-1]}" in drawn
+            sides = [glyphs.groups[f"edge-{gid[5:]}"].get("data-side") for gid in drawn
+                     if f"edge-{gid[5:]}" in glyphs.groups]   # an edge from a count has no side
+            assert set(sides) <= {"0", "1", None} and {"0", "1"} & set(sides)
 
 
 @pytest.mark.parametrize("kind", ["bvh", "kdtree", "octree", "grid", "bsp"])

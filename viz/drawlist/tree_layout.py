@@ -80,8 +80,8 @@ def tree_glyphs(model: TreeModel | None, box: BoxPx, unit: float) -> Glyphs:
 
     ``unit`` is pixels per 1080p style pixel (a frame's height / 1080).  Each
     node is one group ``node-<id>`` with ``data-state``; each edge one group
-    ``edge-<id>`` (the child's id) with the child's state; a count one group
-    ``more-<id>``.  ``None`` (no tree) gives no glyphs.
+    ``edge-<id>`` (the child's id) with the child's state and ``data-side``; a
+    count one group ``more-<id>``.  ``None`` (no tree) gives no glyphs.
     """
     if model is None or not model.nodes:
         return Glyphs()
@@ -216,8 +216,10 @@ def _draw(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics, bo
         if entry.parent is None:
             continue
         (px, py), (cx, cy) = centre(entry.parent), centre(entry.key)
-        gid = glyphs.group(f"edge-{entry.key.split('-', 1)[1]}",
-                           **({"data_state": entry.state.value} if entry.state is not None else {}))
+        attrs = {"data_state": entry.state.value} if entry.state is not None else {}
+        if entry.side:
+            attrs["data_side"] = entry.side   # "left"/"right", or the child's index
+        gid = glyphs.group(f"edge-{entry.key.split('-', 1)[1]}", **attrs)
         if entry.is_count:
             color, width, dash = style.LIGHT_GREY, 2.0 * m.unit, "dotted"
         else:
