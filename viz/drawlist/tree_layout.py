@@ -85,6 +85,8 @@ def tree_glyphs(model: TreeModel | None, box: BoxPx, unit: float) -> Glyphs:
     """
     if model is None or not model.nodes:
         return Glyphs()
+    inset = 3.0 * unit   # the widest outline stays inside the box
+    box = (box[0] + inset, box[1] + inset, box[2] - inset, box[3] - inset)
     if model.kind == "row":
         return _row_glyphs(model, box, unit)
     last = None
@@ -227,25 +229,29 @@ def _draw(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics, bo
             color, width, dash = look.color, look.width * m.unit, look.dash
         glyphs.add(Polyline(((px, py + m.box_h), (cx, cy)), color, width, dash, group=gid))
     for entry in model.nodes:
-        cx, top = centre(entry.key)
-        half = _box_width(entry, m) / 2
-        if entry.is_count:
-            gid = glyphs.group(entry.key)
-            glyphs.add(Rect(cx - half, top + 0.1 * m.box_h, cx + half, top + 0.9 * m.box_h, stroke=style.LIGHT_GREY,
-                            width=1.5 * m.unit, dash="dotted", radius=0.3 * m.name, group=gid))
-            glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.small, style.GREY, "mm", group=gid))
-            continue
-        assert entry.state is not None
-        look = style.look(entry.state)
-        gid = glyphs.group(entry.key, data_state=entry.state.value)
-        glyphs.add(Rect(cx - half, top, cx + half, top + m.box_h, fill=style.BACKGROUND, group=gid))
-        glyphs.add(Rect(cx - half, top, cx + half, top + m.box_h, fill=look.color, fill_alpha=look.fill_alpha,
-                        stroke=look.color, width=look.width * m.unit, dash=look.dash, radius=0.3 * m.name, group=gid))
-        glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.name, style.TEXT, "mm", bold=True, group=gid))
-        if entry.shapes_text:
-            glyphs.add(Label(entry.shapes_text, cx, top + m.box_h + 0.2 * m.name, m.small, style.TEXT, "ma",
-                             group=gid))
+        _node_box(glyphs, entry, *centre(entry.key), m)
     return glyphs
+
+
+def _node_box(glyphs: Glyphs, entry: TreeNode, cx: float, top: float, m: Metrics) -> None:
+    """``entry`` centred at ``cx`` from ``top``: a rounded box in its state's look, its name, its shapes under it;
+    a count: grey words in a dotted box."""
+    half = _box_width(entry, m) / 2
+    if entry.is_count:
+        gid = glyphs.group(entry.key)
+        glyphs.add(Rect(cx - half, top + 0.1 * m.box_h, cx + half, top + 0.9 * m.box_h, stroke=style.LIGHT_GREY,
+                        width=1.5 * m.unit, dash="dotted", radius=0.3 * m.name, group=gid))
+        glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.small, style.GREY, "mm", group=gid))
+        return
+    assert entry.state is not None
+    look = style.look(entry.state)
+    gid = glyphs.group(entry.key, data_state=entry.state.value)
+    glyphs.add(Rect(cx - half, top, cx + half, top + m.box_h, fill=style.BACKGROUND, group=gid))
+    glyphs.add(Rect(cx - half, top, cx + half, top + m.box_h, fill=look.color, fill_alpha=look.fill_alpha,
+                    stroke=look.color, width=look.width * m.unit, dash=look.dash, radius=0.3 * m.name, group=gid))
+    glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.name, style.TEXT, "mm", bold=True, group=gid))
+    if entry.shapes_text:
+        glyphs.add(Label(entry.shapes_text, cx, top + m.box_h + 0.2 * m.name, m.small, style.TEXT, "ma", group=gid))
 
 
 def _row_glyphs(model: TreeModel, box: BoxPx, unit: float) -> Glyphs:
@@ -281,27 +287,12 @@ def _row_try(model: TreeModel, entries: list[TreeNode], m: Metrics, box: BoxPx, 
             x, top, start = box[0], top + m.step, box[0] + arrow
         if top + m.box_h + m.band > box[3] and not force:
             return None
-        cx = start + width / 2
-        key = entry.key.split("-", 1)[1]
         if previous is not None:
+            key = entry.key.split("-", 1)[1]
             gid = glyphs.group(f"edge-{key}", **({"data_state": entry.state.value} if entry.state else {}))
-            ax, ay = (previous[0], previous[1]) if abs(previous[1] - top) < 1 else (box[0] + 0.1 * arrow, top)
-            _arrow(glyphs, (ax + 0.15 * arrow, top + m.box_h / 2), (start - 0.15 * arrow, top + m.box_h / 2), m, gid)
-        half = _box_width(entry, m) / 2
-        if entry.is_count:
-            gid = glyphs.group(entry.key)
-            glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.small, style.GREY, "mm", group=gid))
-        else:
-            assert entry.state is not None
-            look = style.look(entry.state)
-            gid = glyphs.group(entry.key, data_state=entry.state.value)
-            glyphs.add(Rect(cx - half, top, cx + half, top + m.box_h, fill=style.BACKGROUND, group=gid))
-            glyphs.add(Rect(cx - half, top, cx + half, top + m.box_h, fill=look.color, fill_alpha=look.fill_alpha,
-                            stroke=look.color, width=look.width * m.unit, dash=look.dash, radius=0.3 * m.name,
-                            group=gid))
-            glyphs.add(Label(entry.name, cx, top + m.box_h / 2, m.name, style.TEXT, "mm", bold=True, group=gid))
-            glyphs.add(Label(entry.shapes_text, cx, top + m.box_h + 0.2 * m.name, m.small, style.TEXT, "ma",
-                             group=gid))
+            tail = previous[0] if abs(previous[1] - top) < 1 else box[0] + 0.1 * arrow   # from a line's start
+            _arrow(glyphs, (tail + 0.15 * arrow, top + m.box_h / 2), (start - 0.15 * arrow, top + m.box_h / 2), m, gid)
+        _node_box(glyphs, entry, start + width / 2, top, m)
         x, previous = start + width, (start + width, top)
     return glyphs
 
