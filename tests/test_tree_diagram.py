@@ -26,8 +26,7 @@ from raycaster.scene import Scene
 from viz.drawlist.glyphs import Label, label_box, overlaps
 from viz.drawlist.items import draw_list
 from viz.drawlist.states import State
-from viz.drawlist.tree import MAX_NODES, TreeModel, tree_model
-from viz.drawlist.tree_layout import tree_glyphs
+from viz.drawlist.tree import MAX_NODES, TreeModel, tree_glyphs, tree_model
 from viz.viewer.panels import node_outline
 
 LESSONS = [lesson.id for lesson in builtin_lessons()]
@@ -217,3 +216,34 @@ def test_structure_panel_names_the_shapes_of_leaves() -> None:
     assert "right of 2: C" in lines and "2" in lines and not any("shape" in line for line in lines)
     grid = _run("uniform-grid")
     assert "(0, 0): empty" in [node_outline(grid.scene, n) for n in grid.structure.node_list]
+
+
+def test_svg_groups_of_the_diagram() -> None:
+    """Painted by the SVG painter: one ``<g>`` per node with its ``data-state``, text as ``<text>``."""
+    from io import StringIO
+
+    from matplotlib import rc_context
+    from matplotlib.figure import Figure
+
+    from viz.drawlist.layout import layout
+    from viz.vector import RC
+    from viz.vector.canvas import Canvas
+    from viz.vector.glyphs import add_group_attributes, paint_glyphs
+
+    run = _run("bsp-example-3")
+    trace = run.queries[0].trace
+    dl = draw_list(run.scene, run.structure, trace, 5)
+    fig = Figure(figsize=(19.2, 10.8), dpi=100)
+    ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+    ax.set_xlim(0, 1920)
+    ax.set_ylim(1080, 0)
+    canvas = Canvas(ax, layout(dl, 1920, 1080), dl)
+    paint_glyphs(canvas, tree_glyphs(dl.tree, BOXES[0], 1.0))
+    out = StringIO()
+    with rc_context(RC):
+        fig.savefig(out, format="svg")
+    svg = add_group_attributes(out.getvalue(), canvas.attributes)
+    for entry in dl.tree.nodes:
+        assert f'<g id="{entry.key}" data-state="{entry.state.value}"' in svg
+    assert re.search(r'<g id="edge-4" data-state="\w+" data-side="right"', svg)
+    assert re.search(r"<text[^>]*>right of 2</text>", svg) and re.search(r"<text[^>]*>C</text>", svg)

@@ -2,8 +2,8 @@
 
 :func:`tree_model` reads a structure, the step's event and the draw list's node
 states (``viz.drawlist.states.volume_codes``) and returns a :class:`TreeModel`,
-independent of any size in pixels: :func:`viz.drawlist.tree_layout.tree_glyphs`
-lays it out in a panel.
+independent of any size in pixels; :func:`tree_glyphs` (from
+:mod:`viz.drawlist.tree_layout`, given here too) lays it out in a panel's pixel box.
 
 - BVH, octree (quadtree), k-d tree and BSP: a *tree*, one entry per node, each
   with its parent, the side of its parent it hangs on, its state and, for a
@@ -30,8 +30,9 @@ from raycaster.events import Event
 from raycaster.structures import Structure
 from viz.drawlist.states import STATE_CODES
 from viz.drawlist.tree_collapse import TreeModel, TreeNode, count_entry, parents_first
+from viz.drawlist.tree_layout import tree_glyphs
 
-__all__ = ["MAX_NODES", "MAX_CELLS", "TreeNode", "TreeModel", "tree_model"]
+__all__ = ["MAX_NODES", "MAX_CELLS", "TreeNode", "TreeModel", "tree_model", "tree_glyphs"]
 
 #: The most structure nodes a model lists by name; a bigger tree is collapsed around the current node.
 MAX_NODES = 25
