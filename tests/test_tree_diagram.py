@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from lessons.loader import builtin_lessons, find_lesson
-from lessons.runner import run_lesson
+from lessons.runner import make_structure, run_lesson
 from raycaster import Ray, build, meshes
 from raycaster.build_trace import build_trace
 from raycaster.scene import Scene
@@ -40,12 +40,26 @@ def _run(lesson_id: str):
     return run_lesson(find_lesson(lesson_id))
 
 
+class _Shown:
+    """A scene and a structure, as a lesson run has them."""
+
+    def __init__(self, scene, structure) -> None:
+        self.scene, self.structure = scene, structure
+
+
 def _frames(lesson_id: str):
-    """Every step of every query of the lesson: ``(run, trace, step, draw list)``."""
+    """Every step of every query of the lesson, of its comparisons (every structure) and after its moves:
+    ``(run, trace, step, draw list)``."""
     run = _run(lesson_id)
-    for query in run.queries:
-        for step in range(len(query.trace.events)):
-            yield run, query.trace, step, draw_list(run.scene, run.structure, query.trace, step)
+    shown = [(run, [q.trace for q in run.queries])]
+    for kind, traces in run.comparisons.items():
+        shown.append((_Shown(run.scene, make_structure(run.lesson, run.scene, kind)), traces))
+    if run.after_moves is not None:
+        shown.append((run.after_moves, [q.trace for q in run.after_moves.queries]))
+    for where, traces in shown:
+        for trace in traces:
+            for step in range(len(trace.events)):
+                yield where, trace, step, draw_list(where.scene, where.structure, trace, step)
 
 
 def _built(trace, step: int) -> set[int] | None:
