@@ -27,6 +27,7 @@ from viz.drawlist.glyphs import Label, label_box, overlaps
 from viz.drawlist.items import draw_list
 from viz.drawlist.states import State
 from viz.drawlist.tree import MAX_NODES, TreeModel, tree_glyphs, tree_model
+from viz.drawlist.tree_collapse import collapse, elide, focus_keys
 from viz.viewer.panels import node_outline
 
 LESSONS = [lesson.id for lesson in builtin_lessons()]
@@ -212,6 +213,23 @@ def test_big_trees_of_every_structure(kind: str) -> None:
             drawn = _check_glyphs(dl.tree, BOXES[1], where)
             if event.node is not None:
                 assert f"node-{event.node}" in drawn, where
+
+
+def test_collapsing_keeps_one_count_per_node() -> None:
+    """Collapsed again and again (as the layout does when a tree does not fit), every entry's key stays
+    unique and the counts still add up."""
+    run = _run("bvh-3d")
+    trace = run.queries[0].trace
+    for step in range(0, len(trace.events), 3):
+        model = draw_list(run.scene, run.structure, trace, step).tree
+        for levels in (None, 2, 1, 0):
+            for current_children in (True, False):
+                smaller = collapse(model, focus_keys(model, len(model.nodes), levels, current_children))
+                for j in range(4):
+                    shown = elide(smaller, j)
+                    keys = [n.key for n in shown.nodes]
+                    assert len(keys) == len(set(keys)) and shown.shown == model.shown == len(run.structure.node_list)
+                    assert sum(1 for n in shown.nodes if n.is_count and n.parent == "node-0") <= 1
 
 
 def test_build_shows_only_the_nodes_built() -> None:

@@ -170,7 +170,8 @@ def focus_keys(model: TreeModel, budget: int, siblings_levels: int | None = None
 
 def collapse(model: TreeModel, keep: set[str]) -> TreeModel:
     """``model`` with only the entries in ``keep`` (and their ancestors); under each kept entry the
-    children left out become one count (``"more-<node>"``) of all the nodes they stood for."""
+    children left out, and the counts it had, become one count (``"more-<node>"``) of all the nodes they
+    stood for."""
     children = model.children()
     by_key = {n.key: n for n in model.nodes}
     wanted = set()
@@ -182,12 +183,15 @@ def collapse(model: TreeModel, keep: set[str]) -> TreeModel:
     def weight(entry: TreeNode) -> int:
         return entry.count + sum(weight(c) for c in children.get(entry.key, []))
 
+    def folded(entry: TreeNode) -> bool:   # left out, or a count without children (made again below)
+        return entry.key not in wanted or (entry.is_count and entry.key not in children)
+
     out: list[TreeNode] = []
     for entry in model.nodes:
-        if entry.key not in wanted:
+        if folded(entry):
             continue
         out.append(entry)
-        hidden = sum(weight(c) for c in children.get(entry.key, []) if c.key not in wanted)
+        hidden = sum(weight(c) for c in children.get(entry.key, []) if folded(c))
         if hidden:
             out.append(count_entry(f"more-{entry.key.removeprefix('node-')}", entry.key, hidden))
     return replace(model, nodes=tuple(parents_first(out)))
