@@ -45,6 +45,11 @@ class Metrics:
         return 1.2 * self.small + 0.35 * self.name
 
     @property
+    def link(self) -> float:
+        """The gap between two levels with no shapes under the upper one: room for the edges."""
+        return 0.8 * self.name
+
+    @property
     def gap(self) -> float:
         """The least gap between two siblings (and between their shapes' labels)."""
         return self.spread * self.name

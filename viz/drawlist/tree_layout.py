@@ -65,7 +65,7 @@ class _Shape:
 
 
 @lru_cache(maxsize=512)
-def _layout(shape: _Shape, box: BoxPx, unit: float) -> tuple[int, dict[str, tuple[float, int]], Metrics]:
+def _layout(shape: _Shape, box: BoxPx, unit: float) -> tuple[int, dict[str, tuple[float, float]], Metrics]:
     """Which of the model's candidates is drawn, where, at which sizes: the least collapsed that fits the
     box, at the largest sizes.  Kept per shape, so the steps of a lesson that show the same tree (in
     other states) lay it out once."""
@@ -86,7 +86,7 @@ def _layout(shape: _Shape, box: BoxPx, unit: float) -> tuple[int, dict[str, tupl
     return last   # nothing fits: the most collapsed, at the least sizes
 
 
-def _fits(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics, box: BoxPx) -> bool:
+def _fits(model: TreeModel, placed: dict[str, tuple[float, float]], m: Metrics, box: BoxPx) -> bool:
     width, height = _extent(model, placed, m)
     return width <= box[2] - box[0] and height <= box[3] - box[1]
 
@@ -117,11 +117,11 @@ def _candidates(model: TreeModel) -> Iterator[TreeModel]:
             yield candidate
 
 
-def _place(model: TreeModel, m: Metrics) -> dict[str, tuple[float, int]]:
-    """Each entry's centre x (relative) and level, laid out tidily."""
+def _place(model: TreeModel, m: Metrics) -> dict[str, tuple[float, float]]:
+    """Each entry's centre x and top y (relative to the diagram's left and top), laid out tidily."""
     children = model.children()
     by_key = {n.key: n for n in model.nodes}
-    placed: dict[str, tuple[float, int]] = {}
+    placed: dict[str, tuple[float, float]] = {}
 
     def subtree(key: str | None, level: int) -> tuple[Contour, dict[str, float]]:
         entry = by_key[key] if key is not None else None
@@ -163,22 +163,29 @@ def _place(model: TreeModel, m: Metrics) -> dict[str, tuple[float, int]]:
     contour, xs = subtree(None, -1)
     levels(None, 0)
     left = min(lo for lo, _ in contour.values())
-    return {k: (x - left, level) for k, (x, level) in placed.items()}
+    deepest = max(level for _, level in placed.values())
+    under = [False] * (deepest + 1)   # a level with shapes under a leaf needs room below it
+    for entry in model.nodes:
+        under[placed[entry.key][1]] |= bool(entry.shapes_text)
+    tops = [0.0]
+    for level in range(deepest):
+        tops.append(tops[-1] + m.box_h + (m.band if under[level] else m.link))
+    return {k: (x - left, tops[level]) for k, (x, level) in placed.items()}
 
 
-def _extent(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics) -> tuple[float, float]:
+def _extent(model: TreeModel, placed: dict[str, tuple[float, float]], m: Metrics) -> tuple[float, float]:
     """The width and height the laid-out diagram needs."""
     right = bottom = 0.0
     for entry in model.nodes:
-        x, level = placed[entry.key]
+        x, top = placed[entry.key]
         half = max(box_width(entry, m), text_width(entry.shapes_text, m.small) if entry.shapes_text else 0.0) / 2
         right = max(right, x + half)
-        low = level * m.step + m.box_h + (m.band if entry.shapes_text else 0.0)
+        low = top + m.box_h + (m.band if entry.shapes_text else 0.0)
         bottom = max(bottom, low)
     return right, bottom
 
 
-def _draw(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics, box: BoxPx) -> Glyphs:
+def _draw(model: TreeModel, placed: dict[str, tuple[float, float]], m: Metrics, box: BoxPx) -> Glyphs:
     """The glyphs of the laid-out diagram, centred across ``box`` and from its top."""
     glyphs = Glyphs()
     width, _ = _extent(model, placed, m)
@@ -186,8 +193,8 @@ def _draw(model: TreeModel, placed: dict[str, tuple[float, int]], m: Metrics, bo
     y0 = box[1]
 
     def centre(key: str) -> tuple[float, float]:
-        x, level = placed[key]
-        return x0 + x, y0 + level * m.step
+        x, top = placed[key]
+        return x0 + x, y0 + top
 
     for entry in model.nodes:   # edges first, under the boxes
         if entry.parent is None:
