@@ -28,7 +28,16 @@ def observed(structure: Structure, trace: Trace) -> dict[str, object]:
                                   if e.kind is EventKind.PRUNE and e.node is not None}, key=_natural),
         "visited_cells": [names[e.node] for e in events if e.node is not None and (
             e.kind is EventKind.CELL_VISIT or (e.kind is EventKind.NODE_ENTER and e.node in leaves))],
+        "image": _image_rows(trace),
     }
+
+
+def _image_rows(trace: Trace) -> list[str]:
+    """An image query's pixels, row by row: the label each one's ray hit, "." for a miss."""
+    done = [e.data for e in trace.events if e.kind is EventKind.PIXEL and e.data.get("stage") == "color"]
+    width = int(done[0]["size"][0]) if done else 1
+    letters = "".join(d["label"] or "." for d in done)
+    return [letters[k:k + width] for k in range(0, len(letters), width)]
 
 
 def _natural(name: str) -> tuple:
@@ -53,6 +62,8 @@ def check_expect(structure: Structure, trace: Trace, expect: ExpectSpec, where: 
         wanted = getattr(expect, name)
         if wanted is not None and seen[name] != sorted(wanted, key=_natural):
             problems.append(f"{where}: {name.replace('_', ' ')} {seen[name]} != expected {sorted(wanted, key=_natural)}")
+    if expect.image is not None and seen["image"] != expect.image:
+        problems.append(f"{where}: image {seen['image']} != expected {expect.image}")
     if expect.visited_cells is not None and seen["visited_cells"] != expect.visited_cells:
         problems.append(f"{where}: visited cells {seen['visited_cells']} != expected {expect.visited_cells}")
     return problems

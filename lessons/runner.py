@@ -12,6 +12,7 @@ from lessons.loader import Lesson
 from lessons.schema import QuerySpec
 from raycaster import Circle, Polygon, Ray, Scene, Segment, Sphere, Triangle, build, meshes
 from raycaster.build_trace import build_trace
+from raycaster.ray_cast_trace import trace_ray_cast
 from raycaster.structures import Structure, kinds
 from raycaster.structures.params import ParamError
 from raycaster.trace import Trace
@@ -137,6 +138,8 @@ def run_query(lesson: Lesson, structure: Structure, spec: QuerySpec, number: int
     where = f"queries[{number - 1}]"
     if spec.build:
         return build_trace(structure)
+    if spec.image is not None:
+        return _run_image(lesson, structure, spec, where)
     if spec.point is not None:
         if structure.kind != "bsp":
             raise lesson.error(f"{where}.point", "point queries need the bsp structure")
@@ -150,6 +153,20 @@ def run_query(lesson: Lesson, structure: Structure, spec: QuerySpec, number: int
     except ValueError as error:
         raise lesson.error(f"{where}.ray", str(error)) from None
     return structure.trace(ray)
+
+
+def _run_image(lesson: Lesson, structure: Structure, spec: QuerySpec, where: str) -> Trace:
+    """The first slide's RayCast over the query's small image, step by step."""
+    assert spec.image is not None
+    camera = spec.image.camera or lesson.spec.camera
+    if camera is None:
+        raise lesson.error(f"{where}.image.camera", "an image query needs a camera (here or the lesson's [camera])")
+    if structure.scene.dim != 3:
+        raise lesson.error(f"{where}.image", "an image query needs a 3D scene")
+    try:
+        return trace_ray_cast(camera.to_camera(), structure, spec.image.width, spec.image.height)
+    except ValueError as error:
+        raise lesson.error(f"{where}.image.camera", str(error)) from None
 
 
 def run_lesson(lesson: Lesson) -> LessonRun:

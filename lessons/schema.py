@@ -156,24 +156,34 @@ class ExpectSpec(Strict):
     hit_volumes: list[str] | None = None      # exactly these boxes are hit: their contents need testing
     pruned_volumes: list[str] | None = None   # exactly these are pruned by early exit
     visited_cells: list[str] | None = None    # exactly these cells/leaves, in this order
+    image: list[str] | None = None            # an image query: per row, the label hit by each pixel ("." a miss)
+
+
+class ImageSpec(Strict):
+    """The first slide's RayCast: a small image, one ray per pixel, cast from ``camera`` (default: the lesson's)."""
+
+    width: Annotated[int, Field(ge=1, le=16)]
+    height: Annotated[int, Field(ge=1, le=16)]
+    camera: "CameraSpec | None" = None
 
 
 class QuerySpec(Strict):
-    """A ray, a point (BSP point query), or the build itself, step by step."""
+    """A ray, a point (BSP point query), an image (RayCast), or the build itself, step by step."""
 
     name: str | None = None
     ray: RaySpec | None = None
     point: Vector | None = None
+    image: ImageSpec | None = None
     build: bool = False
     expect: ExpectSpec | None = None
     expect_after_moves: ExpectSpec | None = None
 
     @model_validator(mode="after")
     def _one_kind(self) -> "QuerySpec":
-        given = [n for n, v in (("ray", self.ray), ("point", self.point), ("build", self.build or None))
-                 if v is not None]
+        given = [n for n, v in (("ray", self.ray), ("point", self.point), ("image", self.image),
+                                ("build", self.build or None)) if v is not None]
         if len(given) != 1:
-            raise ValueError("give exactly one of 'ray', 'point' or 'build = true'")
+            raise ValueError("give exactly one of 'ray', 'point', 'image' or 'build = true'")
         return self
 
 

@@ -23,6 +23,7 @@ class EventKind(str, Enum):
     SIDE_TEST = "side_test"     #: a point query asks which side of a plane
     PRUNE = "prune"             #: a child is skipped by early exit
     HIT = "hit"                 #: a new closest hit is found
+    PIXEL = "pixel"             #: RayCast: a pixel's ray is made, cast, or its colour set (``data["stage"]``)
     DONE = "done"               #: the query is finished
 
 

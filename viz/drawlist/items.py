@@ -17,11 +17,12 @@ from functools import cached_property
 import numpy as np
 
 from raycaster.camera import Camera
-from raycaster.geometry import AABB
+from raycaster.geometry import AABB, Ray
 from raycaster.scene import Scene
 from raycaster.structures import Structure
 from raycaster.trace import Trace
 from viz.drawlist import style
+from viz.drawlist.marks import Mark, marks_for
 from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
     volume_items
 
@@ -121,6 +122,9 @@ class DrawList:
     #: No title, legend, narration or caption: the drawing fills the frame
     #: (the viewer's compare panes, which show those as text beside it).
     compact: bool = False
+    #: The picture's annotations in world space (n, d, p0, v, t; v1..v3 and α, β, γ; bv_t; ε; the image):
+    #: :func:`viz.drawlist.marks.marks_for`, placed in pixels by :func:`viz.drawlist.marks.mark_glyphs`.
+    marks: list[Mark] = field(default_factory=list)
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 
@@ -252,7 +256,7 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     volumes = volume_items(structure, volume_states, keep, set(event.pending), item)
     ray_item = None
     if trace.ray is not None:
-        ray = trace.ray
+        ray = Ray.from_dict(event.data["ray"]) if "ray" in event.data else trace.ray   # an image: each pixel's own ray
         far = view.intersect(ray)
         t_end = far[1] if far is not None and math.isfinite(far[1]) else ray.t_min + float(np.max(view.extent))
         t_end = min(t_end, ray.t_max)
@@ -273,7 +277,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                     title, event.narration, caption, step, len(trace.events), step_counter(trace, step),
                     counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
                     triangles=triangles, triangle_states=triangle_states,
-                    camera=(camera or default_camera(view)) if scene.dim == 3 else None)
+                    camera=(camera or default_camera(view)) if scene.dim == 3 else None,
+                    marks=marks_for(scene, structure, trace, step))
 
 
 def step_counter(trace: Trace, step: int) -> str:

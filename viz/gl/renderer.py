@@ -17,7 +17,9 @@ from PIL import Image
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList
+from viz.drawlist.marks import mark_glyphs
 from viz.gl.camera import camera_3d
+from viz.gl.glyphs import paint_glyphs
 from viz.gl.flat import paint_scene
 from viz.gl.legend import paint_captions, paint_legend
 from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
@@ -161,6 +163,7 @@ class FrameRenderer:
         pad = 8 * lay.unit   # strokes on the view's edge stay whole
         clip = (int(x0 - pad), int(height - y1 - pad), int(x1 - x0 + 2 * pad + 1), int(y1 - y0 + 2 * pad + 1))
         texts = [t for t in texts if x0 - pad <= t.xy[0] <= x1 + pad and y0 - pad <= t.xy[1] <= y1 + pad]
+        paint_glyphs(mark_glyphs(drawlist, lay), batch, texts)   # the picture's marks: n, d, t, α...
         pending_boxes(scene, texts, lay.unit)   # on top of the scene, under the names
         if not drawlist.compact:
             legend_texts: list[Text] = []

@@ -31,7 +31,8 @@ from viz.drawlist import style
 from viz.drawlist.items import DrawList
 from viz.drawlist.layout import layout
 from viz.vector.canvas import Canvas
-from viz.vector.glyphs import add_group_attributes
+from viz.drawlist.marks import mark_glyphs
+from viz.vector.glyphs import add_group_attributes, paint_glyphs
 from viz.vector.legend import paint_legend, paint_words
 from viz.vector.painter import paint_scene
 from viz.vector.text import DPI, FONT, text_width, wrap
@@ -88,6 +89,7 @@ def figure_for(drawlist: DrawList, size: tuple[int, int] = (1920, 1080)) -> Figu
     ax.set_axis_off()
     canvas = Canvas(ax, frame, drawlist)
     paint_scene(canvas)
+    paint_glyphs(canvas, mark_glyphs(drawlist, frame))   # the picture's marks: n, d, t, bv_t...
     paint_legend(canvas)
     paint_words(canvas)
     fig.rayviz_attributes = canvas.attributes   # type: ignore[attr-defined]
