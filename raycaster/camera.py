@@ -4,17 +4,19 @@
 
     Image RayCast( Camera camera , Scene scene , int width , int height )
     {
-        Image image = new Image( width , height );
-        for( int i=0 ; i<width ; i++ ) for( int j=0 ; j<height ; j++ )
+        Image image( width , height );
+        for( int j=0 ; j<height ; j++ ) for( int i=0 ; i<width ; i++ )
         {
-            Ray ray = ConstructRayThroughPixel( camera , i , j );
+            Ray< 3 > ray = ConstructRayThroughPixel( camera , i , j );
             Intersection hit = FindIntersection( ray , scene );
             image[i][j] = GetColor( hit );
         }
         return image;
     }
 
-This is the readable reference, one :class:`Ray` and one
+(the slide's code: rows ``j`` outer, columns ``i`` inner, as :func:`ray_cast` loops;
+:mod:`raycaster.ray_cast_trace` records the same loop step by step for the
+``ray-cast`` lesson).  This is the readable reference, one :class:`Ray` and one
 ``structure.intersect`` per pixel, for small images.  The same rays, as
 arrays, feed the vectorised traversal (:mod:`raycaster.batch`) for whole
 images.  In 2D a camera is a point with a fan of ``width`` rays: every row of
