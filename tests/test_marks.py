@@ -14,11 +14,18 @@ from viz.drawlist.glyphs import Label, label_box, overlaps
 from viz.drawlist.items import draw_list
 from viz.drawlist.labels import shape_label_at
 from viz.drawlist.layout import layout
+from viz.gl.camera import camera_3d
 from viz.drawlist.marks import AreaMark, BandMark, TickMark, mark_glyphs, marks_for
 from viz.drawlist.marks.build import bv_t, line_plane
 from viz.drawlist import style
 
 SIZE = (1920, 1080)
+
+
+def glyphs_of(dl, lay):
+    """The marks' glyphs as the PNG renderer makes them (3D: through the frame's own projection)."""
+    project = (lambda points: camera_3d(dl, lay).project(points)[0]) if dl.dim == 3 else None
+    return mark_glyphs(dl, lay, project)
 ANNOTATED = ["ray-plane", "ray-triangle", "bvh-ordering", "bvh-singular-box"]
 
 
@@ -129,7 +136,7 @@ def test_flat_boxes_are_drawn_thick_and_labelled() -> None:
     bands = [m for m in marks_for(run.scene, run.structure, trace, 0) if isinstance(m, BandMark)]
     assert len(bands) == 3 and sum(b.labelled for b in bands) == 1
     dl = draw_list(run.scene, run.structure, trace, 0)
-    glyphs = mark_glyphs(dl, layout(dl, *SIZE))
+    glyphs = glyphs_of(dl, layout(dl, *SIZE))
     texts = [g.text for g in glyphs.labels() if g.group and g.group.startswith("mark-flat")]
     assert len(texts) == 1 and "thickened by ε" in texts[0] and "drawn ×10" in texts[0]
     for band in bands:
@@ -157,7 +164,7 @@ def test_mark_labels_are_big_and_apart(lesson_id: str) -> None:
     nor a shape's label."""
     for query, step, dl in frames(lesson_id):
         lay = layout(dl, *SIZE)
-        labels = [g for g in mark_glyphs(dl, lay).labels() if g.group and not g.group.startswith("mark-image")]
+        labels = [g for g in glyphs_of(dl, lay).labels() if g.group and not g.group.startswith("mark-image")]
         boxes = [label_box(g) for g in labels]
         where = f"{lesson_id} query {query.number} step {step}"
         assert all(g.size >= 28 for g in labels), where

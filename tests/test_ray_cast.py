@@ -13,10 +13,17 @@ from raycaster.ray_cast_trace import PSEUDOCODE
 from viz.drawlist.glyphs import Rect
 from viz.drawlist.items import draw_list
 from viz.drawlist.layout import layout
+from viz.gl.camera import camera_3d
 from viz.drawlist.marks import GridMark, ImageMark, mark_glyphs
 from viz.drawlist.marks.image import pixel_rect
 
 SIZE = (1920, 1080)
+
+
+def glyphs_of(dl, lay):
+    """The marks' glyphs as the PNG renderer makes them (3D: through the frame's own projection)."""
+    project = (lambda points: camera_3d(dl, lay).project(points)[0]) if dl.dim == 3 else None
+    return mark_glyphs(dl, lay, project)
 
 
 @pytest.fixture(scope="module")
@@ -96,7 +103,7 @@ def test_image_panel_shows_exactly_the_pixels_done(run) -> None:
         image = next(m for m in dl.marks if isinstance(m, ImageMark))
         done = [e for e in trace.events[: step + 1] if e.data.get("stage") == "color"]
         assert len(image.colors) == len(done)
-        glyphs = mark_glyphs(dl, lay)
+        glyphs = glyphs_of(dl, lay)
         filled = {(round(g.x0), round(g.y0)): g.fill for g in glyphs.items
                   if isinstance(g, Rect) and g.group == "mark-image" and g.fill is not None
                   and g.fill_alpha == 1.0}
@@ -117,6 +124,6 @@ def test_image_panel_inside_the_picture(run) -> None:
     dl = draw_list(run.scene, run.structure, trace, 3)
     lay = layout(dl, *SIZE)
     x0, y0, x1, y1 = lay.draw
-    for g in mark_glyphs(dl, lay).items:
+    for g in glyphs_of(dl, lay).items:
         if isinstance(g, Rect) and g.group and g.group.startswith("mark-image"):
             assert x0 <= g.x0 and g.x1 <= x1 + 1 and y0 <= g.y0 and g.y1 <= y1, g

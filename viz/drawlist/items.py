@@ -22,7 +22,8 @@ from raycaster.scene import Scene
 from raycaster.structures import Structure
 from raycaster.trace import Trace
 from viz.drawlist import style
-from viz.drawlist.marks import Mark, marks_for
+from viz.drawlist.marks.build import marks_for
+from viz.drawlist.marks.kinds import Mark
 from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
     volume_items
 

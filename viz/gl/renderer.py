@@ -153,8 +153,10 @@ class FrameRenderer:
         ctx.blend_func = (gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA, gl.ONE, gl.ONE_MINUS_SRC_ALPHA)
         ctx.disable(gl.CULL_FACE)
         released = []
+        project = None   # world to pixels, for the marks: the 3D frame's own projection
         if drawlist.dim == 3:
             cam = camera_3d(drawlist, lay)
+            project = lambda points: cam.project(points)[0]  # noqa: E731
             released += self._solid.draw(drawlist, cam, lay, texts)
             overlay(drawlist, cam, lay, scene, texts)
         else:
@@ -163,7 +165,7 @@ class FrameRenderer:
         pad = 8 * lay.unit   # strokes on the view's edge stay whole
         clip = (int(x0 - pad), int(height - y1 - pad), int(x1 - x0 + 2 * pad + 1), int(y1 - y0 + 2 * pad + 1))
         texts = [t for t in texts if x0 - pad <= t.xy[0] <= x1 + pad and y0 - pad <= t.xy[1] <= y1 + pad]
-        paint_glyphs(mark_glyphs(drawlist, lay), batch, texts)   # the picture's marks: n, d, t, α...
+        paint_glyphs(mark_glyphs(drawlist, lay, project), batch, texts)   # the picture's marks: n, d, t, α...
         pending_boxes(scene, texts, lay.unit)   # on top of the scene, under the names
         if not drawlist.compact:
             legend_texts: list[Text] = []

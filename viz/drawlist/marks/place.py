@@ -46,14 +46,14 @@ def _tint(color: tuple[float, float, float]) -> tuple[float, float, float]:
 Project = Callable[[object], np.ndarray]
 
 
-def projector(dl: "DrawList", lay: "Layout") -> Project:
-    """World ``(n, dim)`` points to pixel ``(n, 2)`` points, as the frame draws them."""
-    if dl.dim == 2:
-        return lambda points: lay.to_pixels(np.asarray(points, dtype=float).reshape(-1, 2))
-    from viz.gl.camera import camera_3d   # the 3D frame's own projection (pure numpy)
-
-    cam = camera_3d(dl, lay)
-    return lambda points: cam.project(np.asarray(points, dtype=float).reshape(-1, 3))[0]
+def projector(dl: "DrawList", lay: "Layout", project: Project | None = None) -> Project:
+    """World ``(n, dim)`` points to pixel ``(n, 2)`` points, as the frame draws them: ``lay.to_pixels`` in 2D;
+    in 3D the frame's own projection, which the 3D renderer passes (``viz.gl.camera.Projection``)."""
+    if project is not None:
+        return project
+    if dl.dim != 2:
+        raise ValueError("3D marks need the frame's projection (mark_glyphs(drawlist, layout, project))")
+    return lambda points: lay.to_pixels(np.asarray(points, dtype=float).reshape(-1, 2))
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -130,12 +130,22 @@ def occupied(dl: "DrawList", lay: "Layout", project: Project) -> list[BoxPx]:
     return boxes
 
 
-def mark_glyphs(dl: "DrawList", lay: "Layout") -> Glyphs:
-    """Every mark of ``dl`` as glyphs in ``lay``'s pixels."""
+def mark_glyphs(dl: "DrawList", lay: "Layout", project: Project | None = None) -> Glyphs:
+    """Every mark of ``dl`` as glyphs in ``lay``'s pixels.
+
+    Parameters
+    ----------
+    dl : DrawList
+    lay : Layout
+        The picture's layout (its ``draw`` rectangle, ``unit`` and, in 2D, ``to_pixels``).
+    project : callable, optional
+        3D only: world ``(n, 3)`` points to pixels ``(n, 2)``, the frame's projection
+        (``lambda p: camera_3d(dl, lay).project(p)[0]``).
+    """
     glyphs = Glyphs()
     if not dl.marks:
         return glyphs
-    project = projector(dl, lay)
+    project = projector(dl, lay, project)
     u = lay.unit
     placer = Placer(occupied(dl, lay, project), lay.draw, LABEL_SIZE * u)
     labels: list[Label] = []
