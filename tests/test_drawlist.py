@@ -66,7 +66,7 @@ def test_3d_draw_list_carries_triangles_and_camera() -> None:
     dl = draw_list(run.scene, run.structure, run.queries[0].trace, 0,
                    camera=run.lesson.spec.camera.to_camera())
     assert dl.triangles is not None and dl.triangles.shape == (1, 3, 3)
-    assert np.array_equal(dl.camera.eye, [2.5, 1.5, 4.0])
+    assert np.array_equal(dl.camera.eye, [1.6, 1.2, 4.2])   # ray-triangle.toml's [camera]
 
 
 def test_step_counter_counts_the_slides_steps() -> None:
