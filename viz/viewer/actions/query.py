@@ -13,7 +13,7 @@ import math
 from typing import Any
 
 from lessons.loader import Lesson
-from lessons.runner import LessonRun, run_lesson
+from lessons.runner import LessonRun, run_lesson, run_query
 from raycaster.build_trace import build_trace
 from raycaster.events import Counters, CountingRecorder
 from raycaster.geometry import Ray
@@ -62,6 +62,12 @@ def select_query(state: AppState, number: int) -> None:
     state.query.build_query = bool(spec.build)
     state.query.point = list(spec.point) if spec.point is not None else None
     state.query.ray = (list(spec.ray.origin), list(spec.ray.direction)) if spec.ray is not None else None
+    if spec.image is not None:   # RayCast over a small image: the lesson's own trace, pixel by pixel
+        state.query.trace = run_query(state.query.lesson, state.query.structure, spec, number)
+        state.query.player = Player(state.query.trace, key_only=state.query.player.key_only)
+        state.query.naive = None
+        state.version += 1
+        return
     retrace(state)
 
 
