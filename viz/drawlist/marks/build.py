@@ -59,10 +59,10 @@ def marks_for(scene: Scene, structure: Structure, trace: Trace, step: int) -> li
             elif isinstance(primitive, Triangle):
                 now = event.kind is EventKind.PRIM_TEST and event.primitive == index
                 marks += triangle_marks(primitive, trace.ray, tested, now)
-    if structure.kind == "bvh" and scene.dim == 2:
-        marks += flat_box_marks(structure, events)
+    if structure.kind == "bvh" and scene.dim == 2:   # the ticks' labels first: they go nearest the ray
         if structure.params.get("ordering"):
             marks += bv_t_marks(structure, trace.ray, events)
+        marks += flat_box_marks(structure, events)
     return marks
 
 
@@ -111,7 +111,8 @@ def plane_marks(segment: Segment, ray: Ray, tested: bool) -> list[Mark]:
     if ray.t_min <= t <= ray.t_max:
         p = ray.at(t)
         marks.append(TickMark(f"t-{name}", f"t = {fmt(t)}", _t(p), _t(ray.direction), role="t"))
-        marks.append(PointMark(f"p-{name}", "p(t) = p0 + t v", _t(p), dot=False, toward=_t(n)))
+        below = n - 0.8 * ray.direction / float(np.linalg.norm(ray.direction))   # beside the plane, off the ray
+        marks.append(PointMark(f"p-{name}", "p(t) = p0 + t v", _t(p), dot=False, toward=_t(below)))
     return marks
 
 

@@ -81,25 +81,28 @@ class Placer:
             p = _unit(np.asarray(prefer, float))
             directions.sort(key=lambda d: -float(np.dot(_unit(d), p)))
         spots = [np.asarray(anchor, float)] if centred else []
-        for ring in (1.0, 2.0, 3.5):
+        for ring in (1.0, 2.0, 3.5, 5.5, 8.0):
             spots += [anchor + d * (np.array([w / 2, h / 2]) + gap * ring) for d in directions]
-        first = None
+        best: tuple[float, Label, BoxPx] | None = None
         for spot in spots:
             label = Label(text, float(spot[0]), float(spot[1]), self.size, color, "mm", halo=True, group=group)
             box = label_box(label)
-            first = first or (label, box)
-            fits = (box[0] >= self.inside[0] and box[2] <= self.inside[2] and box[1] >= self.inside[1]
-                    and box[3] <= self.inside[3])
-            if fits and not any(overlaps(box, other) for other in self.placed):
+            outside = max(self.inside[0] - box[0], box[2] - self.inside[2], self.inside[1] - box[1],
+                          box[3] - self.inside[3], 0.0)
+            hits = sum(overlaps(box, other) for other in self.placed)
+            if not outside and not hits:
                 self.placed.append(box)
                 return label
-        assert first is not None
-        self.placed.append(first[1])
-        return first[0]
+            score = 1000.0 * outside + hits   # else the spot that leaves the picture least, then overlaps least
+            if best is None or score < best[0]:
+                best = (score, label, box)
+        assert best is not None
+        self.placed.append(best[2])
+        return best[1]
 
 
 def occupied(dl: "DrawList", lay: "Layout", project: Project) -> list[BoxPx]:
-    """The pixel boxes marks' labels keep clear of: the shapes' labels and the hit marker."""
+    """The pixel boxes marks' labels keep clear of: the shapes' and volumes' labels, the ray and the hit marker."""
     from viz.drawlist.labels import shape_label_at
 
     u = lay.unit
@@ -124,6 +127,11 @@ def occupied(dl: "DrawList", lay: "Layout", project: Project) -> list[BoxPx]:
             grow = 0.0 if dl.tiles_space else (deepest - v.depth) * style.NEST_GAP * u
             x, y = lay.to_pixels(np.array([[v.lo[0], v.hi[1]]]))[0] - grow + 0.35 * name_size
             boxes.append((x, y, x + measure(v.name, name_size, bold=True), y + 1.05 * name_size))
+    if dl.ray is not None and not dl.ray.point_query:   # the ray's line, as a row of small boxes
+        a, b = project([dl.ray.origin, dl.ray.end])
+        steps = max(2, int(np.hypot(*(b - a)) / (8 * u)))
+        half = 2.0 * u
+        boxes += [(x - half, y - half, x + half, y + half) for x, y in np.linspace(a, b, steps)]
     if dl.ray is not None and dl.ray.hit is not None:
         (x, y), r = project([dl.ray.hit])[0], (style.HIT_RADIUS + style.MARKER_EDGE + 2) * u
         boxes.append((x - r, y - r, x + r, y + r))
@@ -148,13 +156,11 @@ def mark_glyphs(dl: "DrawList", lay: "Layout", project: Project | None = None) -
     project = projector(dl, lay, project)
     u = lay.unit
     placer = Placer(occupied(dl, lay, project), lay.draw, LABEL_SIZE * u)
-    labels: list[Label] = []
-    for mark in dl.marks:
+    for mark in dl.marks:   # each mark's lines, then its labels: one SVG group each
         gid = glyphs.group(f"mark-{mark.name}", **({"data_state": mark.state.value}
                                                    if getattr(mark, "state", None) is not None else {}))
-        labels += _draw(mark, gid, glyphs, placer, project, lay)
-    for label in labels:   # over every mark's lines
-        glyphs.add(label)
+        for label in _draw(mark, gid, glyphs, placer, project, lay):
+            glyphs.add(label)
     return glyphs
 
 
@@ -248,16 +254,16 @@ def _band(mark: BandMark, gid: str, g: Glyphs, placer: Placer, project: Project,
     if not mark.labelled:
         return []
     end = np.array([x1 + 12 * u, y0]) if mark.axis == 1 else np.array([x0, y0 - 12 * u])
-    if mark.axis == 1:   # the bar across the band (vertical), just past its right end
+    if mark.axis == 1:   # the bar across the band (vertical), just past its right end; the label below the band
         g.add(Polyline(((end[0], y0), (end[0], y1)), color, 2.0 * u, group=gid))
         for y in (y0, y1):
             g.add(Polyline(((end[0] - 6 * u, y), (end[0] + 6 * u, y)), color, 2.0 * u, group=gid))
-        anchor, prefer = np.array([end[0], mid[1]]), np.array([1.0, 0.0])
-    else:
+        anchor, prefer = np.array([mid[0], y1]), np.array([0.0, 1.0])
+    else:   # the bar across it (horizontal), just above its top; the label to its right
         g.add(Polyline(((x0, end[1]), (x1, end[1])), color, 2.0 * u, group=gid))
         for x in (x0, x1):
             g.add(Polyline(((x, end[1] - 6 * u), (x, end[1] + 6 * u)), color, 2.0 * u, group=gid))
-        anchor, prefer = np.array([mid[0], end[1]]), np.array([0.0, -1.0])
+        anchor, prefer = np.array([x1, mid[1]]), np.array([1.0, 0.0])
     text = mark.label.replace("{times}", _times(2 * half / max(real, 1e-30)))
     return [placer.place(text, anchor, prefer, gid, color)]
 
