@@ -108,8 +108,9 @@ def trace_ray_cast(camera: Camera, structure: object, width: int, height: int) -
                 {**at, "stage": "color", "hit": hit_data, "color": list(color),
                  "label": scene[hit.primitive].label if hit is not None else None},
                 best=best, tested=everything, hit_primitives=(hit.primitive,) if hit is not None else ())
+    last = construct_ray_through_pixel(camera, width - 1, height - 1, width, height)
     events.append(Event(EventKind.DONE, len(events), f"All {width * height} pixels cast: return the image",
                         LINES["return"], data={**seen, "image": [list(c) for c in colors], "stage": "return",
-                                               "hit": None}))
+                                               "ray": last.to_dict(), "hit": None}))
     params = dict(getattr(structure, "params", {}))
     return Trace(str(getattr(structure, "kind", "")), params, events, None, Counters(), first, None, PSEUDOCODE)

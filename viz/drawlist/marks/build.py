@@ -221,8 +221,8 @@ def flat_box_marks(structure: Structure, events: list) -> list[Mark]:
 
 def triangle_names(scene: Scene) -> list[Mark]:
     """The names of a 3D scene's triangles (the picture names balls, not the triangles of a mesh)."""
-    return [PointMark(f"label-{p.label}", p.label, _t(p.centroid()), dot=False)
-            for p in scene.primitives if isinstance(p, Triangle) and p.label]
+    return [PointMark(f"label-{p.label}", p.label, _t((p.centroid() + p.vertices[2]) / 2), dot=False)
+            for p in scene.primitives if isinstance(p, Triangle) and p.label]   # towards v3, off its middle
 
 
 def image_marks(data: dict) -> list[Mark]:

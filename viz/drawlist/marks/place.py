@@ -287,5 +287,5 @@ def _grid(mark: GridMark, gid: str, g: Glyphs, placer: Placer, project: Project,
     for k in range(mark.rows + 1):
         a, b = project([at(0.0, k / mark.rows), at(1.0, k / mark.rows)])
         g.add(Polyline((_pt(a), _pt(b)), style.GREY, 1.5 * u, group=gid))
-    top = project([at(0.5, 0.0)])[0]
-    return [placer.place(mark.label, top, np.array([0.0, -1.0]), gid)]
+    corner = project([at(0.0, 0.0)])[0]
+    return [placer.place(mark.label, corner, np.array([-1.0, -0.3]), gid)]
