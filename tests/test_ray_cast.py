@@ -127,3 +127,56 @@ def test_image_panel_inside_the_picture(run) -> None:
     for g in glyphs_of(dl, lay).items:
         if isinstance(g, Rect) and g.group and g.group.startswith("mark-image"):
             assert x0 <= g.x0 and g.x1 <= x1 + 1 and y0 <= g.y0 and g.y1 <= y1, g
+
+
+LESSON_2D = """id = "bad-image"
+title = "x"
+slides = ["Ray Casting"]
+
+[[scene.shapes]]
+kind = "segment"
+label = "A"
+a = [1.0, -1.0]
+b = [1.0, 1.0]
+
+[structure]
+kind = "naive"
+
+[[queries]]
+image = { width = 4, height = 3, camera = { eye = [0.0, 0.0, 5.0] } }
+"""
+
+LESSON_NO_CAMERA = """id = "bad-image"
+title = "x"
+slides = ["Ray Casting"]
+
+[[scene.shapes]]
+kind = "sphere"
+label = "A"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+
+[structure]
+kind = "naive"
+
+[[queries]]
+image = { width = 4, height = 3 }
+"""
+
+
+@pytest.mark.parametrize("text, message", [
+    (LESSON_2D, "queries[0].image: an image query needs a 3D scene"),
+    (LESSON_NO_CAMERA, "queries[0].image.camera: an image query needs a camera"),
+    (LESSON_NO_CAMERA.replace("width = 4", "width = 400"), "queries[0].image.width: input should be less than or equal to 16"),
+    (LESSON_NO_CAMERA.replace("image = {", "ray = { origin = [0.0, 0.0, 3.0], direction = [0.0, 0.0, -1.0] }\n"
+                              "image = {"), "exactly one of 'ray', 'point', 'image' or 'build = true'"),
+])
+def test_a_bad_image_query_is_one_line(tmp_path, capsys, text: str, message: str) -> None:
+    from viz.cli import main
+
+    path = tmp_path / "bad-image.toml"
+    path.write_text(text, encoding="utf-8")
+    assert main(["trace", str(path)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and str(path) in err[0], err
+    assert message in err[0], err[0]
