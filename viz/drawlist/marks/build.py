@@ -7,9 +7,9 @@ only, so nothing is marked before the step that computes it:
   and the ray's ``p0``, ``v`` from the start; the hit's ``t`` (or ``<v, n> = 0``)
   from the step that tests the line; a triangle's ``v1, v2, v3`` from the start,
   its point ``p`` and the sub-triangles of ``α, β, γ`` from the step that tests it;
-- a BVH that orders its children: each child's ``bv_t`` on the ray once its box
-  is tested (or once the sort step stores ``data["bv_t"]``), and ``min_t`` once
-  there is a hit;
+- a BVH that orders its children: the ``bv_t`` of each child of the node being
+  processed, on the ray, once its box is tested (or once the sort step stores
+  ``data["bv_t"]``), and ``min_t`` once there is a hit;
 - a BVH with flat boxes: each flat box drawn thick, labelled with its thickening;
 - an image query (RayCast): the eye, the image plane with the current pixel, and
   the image so far.
@@ -173,13 +173,29 @@ def bv_t(events: list) -> dict[int, float]:
     return found
 
 
-def bv_t_marks(structure: Structure, ray: Ray, events: list) -> list[Mark]:
-    """BVH ordering: a tick on the ray at each child's ``bv_t`` ("bv_t[3] = 4.2"), and ``min_t`` once hit."""
+def bv_t_array(structure: Structure, events: list) -> int | None:
+    """The node whose ``bv_t[]`` the step is about: the parent of the node pruned at a prune step, else the
+    parent of the box tested (or sorted) last; ``None`` before any child box is tested."""
     nodes = node_views(structure)
-    roots = set(structure.root_ids)
+    event = events[-1]
+    if event.kind is EventKind.PRUNE and event.node is not None:
+        return nodes[event.node].parent
+    for e in reversed(events):
+        if "bv_t" in e.data and e.data["bv_t"]:
+            return nodes[int(e.data["bv_t"][0][0])].parent
+        if e.kind is EventKind.BOX_TEST and e.node is not None and nodes[e.node].parent is not None:
+            return nodes[e.node].parent
+    return None
+
+
+def bv_t_marks(structure: Structure, ray: Ray, events: list) -> list[Mark]:
+    """BVH ordering: a tick on the ray at the ``bv_t`` of each child of the node being processed
+    ("bv_t[3] = 4.2": the slide's array is a node's own), and ``min_t`` once there is a hit."""
+    nodes = node_views(structure)
+    parent = bv_t_array(structure, events)
     marks: list[Mark] = []
     for node, t in sorted(bv_t(events).items(), key=lambda item: item[1]):
-        if node in roots or not math.isfinite(t):
+        if parent is None or nodes[node].parent != parent or not math.isfinite(t):
             continue
         at = ray.at(max(t, ray.t_min))
         marks.append(TickMark(f"bv_t-{nodes[node].name}", f"bv_t[{nodes[node].name}] = {fmt(t)}", _t(at),
