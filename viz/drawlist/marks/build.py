@@ -21,6 +21,7 @@ import math
 
 import numpy as np
 
+from raycaster.camera import Camera
 from raycaster.events import EventKind
 from raycaster.geometry import Ray
 from raycaster.narration import fmt
@@ -35,6 +36,7 @@ from viz.drawlist.states import node_views
 
 
 def _t(values: object) -> tuple[float, ...]:
+    """A point as a tuple of Python floats."""
     return tuple(float(x) for x in values)  # type: ignore[union-attr]
 
 
@@ -243,8 +245,6 @@ def triangle_names(scene: Scene) -> list[Mark]:
 
 def image_marks(data: dict) -> list[Mark]:
     """RayCast: the eye, the image plane (pixels, the current one filled) and the image beside the scene."""
-    from raycaster.camera import Camera
-
     cam = data["camera"]
     camera = Camera(cam["eye"], cam["target"], cam["up"], cam["fov"])
     width, height = (int(v) for v in data["size"])
@@ -253,7 +253,8 @@ def image_marks(data: dict) -> list[Mark]:
     half_h = distance * math.tan(math.radians(camera.fov) / 2)
     half_w = half_h * width / height
     middle = camera.eye + distance * forward
-    corners = tuple(_t(middle + sx * half_w * right + sy * half_h * up) for sx, sy in ((-1, 1), (1, 1), (1, -1), (-1, -1)))
+    corners = tuple(_t(middle + sx * half_w * right + sy * half_h * up)        # top-left, clockwise
+                    for sx, sy in ((-1, 1), (1, 1), (1, -1), (-1, -1)))
     pixel = tuple(int(v) for v in data["pixel"]) if "pixel" in data else None
     colors = tuple(tuple(int(c) for c in rgb) for rgb in data.get("image", ()))
     return [PointMark("eye", "eye", _t(camera.eye)),

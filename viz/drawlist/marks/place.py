@@ -70,7 +70,7 @@ class Placer:
 
     def place(self, text: str, anchor: np.ndarray, prefer: np.ndarray | None, group: str,
               color: tuple[float, float, float] = style.TEXT, centred: bool = False) -> Label:
-        """The label ``text`` near pixel ``anchor``, first tried towards ``prefer`` (or on ``anchor`` if ``centred``)."""
+        """The label ``text`` near pixel ``anchor``: tried towards ``prefer`` first (on ``anchor`` if ``centred``)."""
         probe = Label(text, 0.0, 0.0, self.size, color, "mm", halo=True, group=group)
         x0, y0, x1, y1 = label_box(probe)
         w, h = x1 - x0, y1 - y0
@@ -234,7 +234,9 @@ def _arrow(g: Glyphs, a: np.ndarray, b: np.ndarray, color: tuple, u: float, gid:
 def _times(factor: float) -> str:
     """An exaggeration factor as a power of ten (``10⁹``)."""
     power = int(math.floor(math.log10(max(factor, 1.0))))
-    return "10" + str(power).translate(str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹")) if power > 2 else f"{factor:.0f}"
+    if power <= 2:
+        return f"{factor:.0f}"
+    return "10" + str(power).translate(str.maketrans("-0123456789", "⁻⁰¹²³⁴⁵⁶⁷⁸⁹"))
 
 
 def _band(mark: BandMark, gid: str, g: Glyphs, placer: Placer, project: Project, u: float) -> list[Label]:
