@@ -175,6 +175,10 @@ def test_mark_labels_are_big_and_apart(lesson_id: str) -> None:
                 assert not overlaps(box, boxes[j]), (where, labels[k].text, labels[j].text)
             for other in _shape_label_boxes(dl, lay):
                 assert not overlaps(box, other), (where, labels[k].text)
+            if dl.ray is not None and dl.ray.hit is not None:   # T's label (and every other) clear of the marker
+                project = (lambda p: camera_3d(dl, lay).project(p)[0]) if dl.dim == 3 else lay.to_pixels
+                (x, y), r = project(np.array([dl.ray.hit]))[0], (style.HIT_RADIUS + style.MARKER_EDGE) * lay.unit
+                assert not overlaps(box, (x - r, y - r, x + r, y + r)), (where, labels[k].text)
 
 
 def test_mark_groups_in_svg(tmp_path) -> None:
