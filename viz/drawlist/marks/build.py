@@ -258,5 +258,5 @@ def image_marks(data: dict) -> list[Mark]:
     pixel = tuple(int(v) for v in data["pixel"]) if "pixel" in data else None
     colors = tuple(tuple(int(c) for c in rgb) for rgb in data.get("image", ()))
     return [PointMark("eye", "eye", _t(camera.eye)),
-            GridMark("image-plane", "image plane", corners, width, height, pixel, len(colors)),  # type: ignore[arg-type]
+            GridMark("image-plane", "image plane", corners, width, height, pixel, colors),  # type: ignore[arg-type]
             ImageMark("image", "image", width, height, colors, pixel)]  # type: ignore[arg-type]

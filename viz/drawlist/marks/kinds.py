@@ -95,7 +95,8 @@ class BandMark:
 @dataclass(frozen=True)
 class GridMark:
     """The image plane in the world: ``corners`` top-left, top-right, bottom-right, bottom-left, split into
-    ``columns`` x ``rows`` pixels; ``current`` ``(i, j)`` is filled, ``done`` pixels faintly."""
+    ``columns`` x ``rows`` pixels; the pixels done so far (``colors``, in loop order) filled with their
+    colour, the ``current`` one ``(i, j)`` highlighted."""
 
     name: str
     label: str
@@ -103,7 +104,7 @@ class GridMark:
     columns: int
     rows: int
     current: tuple[int, int] | None = None
-    done: int = 0
+    colors: tuple[RGB8, ...] = ()
 
 
 @dataclass(frozen=True)

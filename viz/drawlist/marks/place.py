@@ -277,12 +277,16 @@ def _grid(mark: GridMark, gid: str, g: Glyphs, placer: Placer, project: Project,
     def at(s: float, r: float) -> np.ndarray:   # s across (0 left .. 1 right), r down (0 top .. 1 bottom)
         return (1 - r) * ((1 - s) * tl + s * tr) + r * ((1 - s) * bl + s * br)
 
+    def cell(i: int, j: int) -> tuple[tuple[float, float], ...]:
+        corners = [at(i / mark.columns, j / mark.rows), at((i + 1) / mark.columns, j / mark.rows),
+                   at((i + 1) / mark.columns, (j + 1) / mark.rows), at(i / mark.columns, (j + 1) / mark.rows)]
+        return tuple(_pt(p) for p in project(corners))
+
+    for k, rgb in enumerate(mark.colors):   # the pixels cast so far, in their colours
+        j, i = divmod(k, mark.columns)
+        g.add(Polyline(cell(i, j), None, 0.0, closed=True, fill=tuple(c / 255 for c in rgb), group=gid))  # type: ignore[arg-type]
     if mark.current is not None:
-        i, j = mark.current
-        cell = [at(i / mark.columns, j / mark.rows), at((i + 1) / mark.columns, j / mark.rows),
-                at((i + 1) / mark.columns, (j + 1) / mark.rows), at(i / mark.columns, (j + 1) / mark.rows)]
-        g.add(Polyline(tuple(_pt(p) for p in project(cell)), style.ORANGE, 2.0 * u, closed=True, fill=style.ORANGE,
-                       fill_alpha=0.75, group=gid))
+        g.add(Polyline(cell(*mark.current), style.ORANGE, 4.0 * u, closed=True, group=gid))
     for k in range(mark.columns + 1):
         a, b = project([at(k / mark.columns, 0.0), at(k / mark.columns, 1.0)])
         g.add(Polyline((_pt(a), _pt(b)), style.GREY, 1.5 * u, group=gid))
