@@ -117,6 +117,7 @@ def test_image_panel_shows_exactly_the_pixels_done(run) -> None:
         assert (len(outlined) == 1) == (current is not None)
         grid = next(m for m in dl.marks if isinstance(m, GridMark))
         assert (grid.columns, grid.rows) == (width, height) and grid.current == (tuple(current) if current else None)
+        assert grid.colors == image.colors   # the image plane in the scene fills as the panel does
 
 
 def test_image_panel_inside_the_picture(run) -> None:
