@@ -12,7 +12,8 @@
 Each pixel takes three steps, one per line of the loop's body, in the
 slide's order (rows ``j`` outer, columns ``i`` inner).  Every event carries
 what its frame needs without its neighbours (``data``): the pixel
-``[i, j]``, its ray (``{"origin", "direction"}``), the camera and image size,
+``[i, j]``, its ray (``{"origin", "direction"}``; ``None`` on the setup step,
+before any ray is made), the camera and image size,
 and the colours of the pixels done so far (``image``, in loop order); the
 FindIntersection step also carries its hit (``best``, the shapes ``tested``
 and ``hit_primitives``), and the GetColor step the pixel's colour.
@@ -88,7 +89,7 @@ def trace_ray_cast(camera: Camera, structure: object, width: int, height: int) -
                             data={**seen, "image": [list(c) for c in colors], **data}, **fields))  # type: ignore[arg-type]
 
     first = construct_ray_through_pixel(camera, 0, 0, width, height)
-    add(f"An image of {width} x {height} pixels, nothing cast yet", "image", {"stage": "setup"})
+    add(f"An image of {width} x {height} pixels, nothing cast yet", "image", {"stage": "setup", "ray": None})
     for j in range(height):                                   # for( int j=0 ; j<height ; j++ )
         for i in range(width):                                # for( int i=0 ; i<width ; i++ )
             ray = construct_ray_through_pixel(camera, i, j, width, height)

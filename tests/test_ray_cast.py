@@ -83,6 +83,7 @@ def test_colors_equal_a_direct_cast(run) -> None:
 def test_draw_list_uses_each_events_ray(run) -> None:
     trace = run.queries[0].trace
     camera, width, height = camera_and_size(run)
+    assert draw_list(run.scene, run.structure, trace, 0).ray is None   # the setup: no ray made yet
     for step in (1, 2, 50, len(trace.events) - 2):
         e = trace.events[step]
         dl = draw_list(run.scene, run.structure, trace, step)

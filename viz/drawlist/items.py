@@ -256,8 +256,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
 
     volumes = volume_items(structure, volume_states, keep, set(event.pending), item)
     ray_item = None
-    if trace.ray is not None:
-        ray = Ray.from_dict(event.data["ray"]) if "ray" in event.data else trace.ray   # an image: each pixel's own ray
+    if trace.ray is not None and event.data.get("ray", trace.ray) is not None:   # an image: no ray before the first
+        ray = Ray.from_dict(event.data["ray"]) if event.data.get("ray") else trace.ray   # ...then each pixel's own
         far = view.intersect(ray)
         t_end = far[1] if far is not None and math.isfinite(far[1]) else ray.t_min + float(np.max(view.extent))
         t_end = min(t_end, ray.t_max)

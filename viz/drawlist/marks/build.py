@@ -99,6 +99,8 @@ def plane_marks(segment: Segment, ray: Ray, tested: bool) -> list[Mark]:
     foot = d * n                                  # the plane's point nearest the origin: <foot, n> = d
     length = 0.12 * float(np.linalg.norm(segment.b - segment.a))
     marks: list[Mark] = [VectorMark(f"n-{name}", "n", _t(foot), _t(foot + length * n), role="normal")]
+    if np.any(ray.origin != 0.0):   # d is measured from the origin: mark it where p0 is elsewhere
+        marks.append(PointMark("origin", "0", (0.0, 0.0), toward=_t(-n)))
     if abs(d) > 1e-12:
         marks.append(DimensionMark(f"d-{name}", f"d = {fmt(d)}", _t(np.zeros(2)), _t(foot)))
     if not tested:
