@@ -190,3 +190,18 @@ def test_mark_groups_in_svg(tmp_path) -> None:
     for gid in ("mark-p0", "mark-v", "mark-n-P", "mark-d-P", "mark-t-P"):
         assert f'<g id="{gid}"' in svg, gid
     assert "t = 2" in svg and "d = 4" in svg
+
+
+def test_a_moved_ray_marks_the_origin_d_is_measured_from() -> None:
+    """A student who moves the ray still sees where d starts (the origin) and where t lands."""
+    scene = Scene([Segment([4.0, -2.0], [4.0, 4.5], "P")])
+    structure = build("naive", scene, explain=True)
+    trace = structure.trace(Ray([1.0, 1.0], [1.0, 0.5]))
+    last = len(trace.events) - 1
+    marks = {m.name: m for m in marks_for(scene, structure, trace, last)}
+    assert marks["origin"].at == (0.0, 0.0) and marks["p0"].at == (1.0, 1.0)
+    assert marks["t-P"].label == "t = 3" and np.allclose(marks["t-P"].at, [4.0, 2.5])
+    dl = draw_list(scene, structure, trace, last)
+    labels = glyphs_of(dl, layout(dl, *SIZE)).labels()
+    boxes = [label_box(g) for g in labels]
+    assert not any(overlaps(a, b) for k, a in enumerate(boxes) for b in boxes[:k])
