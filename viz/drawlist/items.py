@@ -18,11 +18,13 @@ import numpy as np
 
 from raycaster.camera import Camera
 from raycaster.events import EventKind
-from raycaster.geometry import AABB
+from raycaster.geometry import AABB, Ray
 from raycaster.scene import Scene
 from raycaster.structures import Structure
 from raycaster.trace import Trace
 from viz.drawlist import style
+from viz.drawlist.marks.build import marks_for
+from viz.drawlist.marks.kinds import Mark
 from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
     volume_items
 from viz.drawlist.tree import TreeModel, tree_model
@@ -131,6 +133,9 @@ class DrawList:
     quiet_boxes: str = "faint"
     #: The structure's tree at this step (:mod:`viz.drawlist.tree`); ``None`` for the naive loop.
     tree: "TreeModel | None" = None
+    #: The picture's annotations in world space (n, d, p0, v, t; v1..v3 and α, β, γ; bv_t; ε; the image):
+    #: :func:`viz.drawlist.marks.marks_for`, placed in pixels by :func:`viz.drawlist.marks.mark_glyphs`.
+    marks: list[Mark] = field(default_factory=list)
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 
@@ -275,8 +280,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
     done = event.kind is EventKind.DONE   # what still waited was not needed: no pending mark at "Done"
     volumes = volume_items(structure, volume_states, keep, set() if done else set(event.pending), item)
     ray_item = None
-    if trace.ray is not None:
-        ray = trace.ray
+    if trace.ray is not None and event.data.get("ray", trace.ray) is not None:   # an image: no ray before the first
+        ray = Ray.from_dict(event.data["ray"]) if event.data.get("ray") else trace.ray   # ...then each pixel's own
         far = view.intersect(ray)
         t_end = far[1] if far is not None and math.isfinite(far[1]) else ray.t_min + float(np.max(view.extent))
         t_end = min(t_end, ray.t_max)
@@ -300,7 +305,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                     counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
                     triangles=triangles, triangle_states=triangle_states,
                     camera=(camera or default_camera(view)) if scene.dim == 3 else None,
-                    tree=tree_model(structure, event, volume_states, built))
+                    tree=tree_model(structure, event, volume_states, built),
+                    marks=marks_for(scene, structure, trace, step))
 
 
 def step_counter(trace: Trace, step: int) -> str:
