@@ -21,24 +21,24 @@ from viz.viewer.actions import compare
 from viz.viewer.state import AppState
 from viz.viewer.display import NO_DISPLAY, has_display, window_error
 from viz.viewer.actions.mesh import poll_dialog
-from viz.viewer.panels import gui_blank, gui_canvas, gui_counters, gui_help, gui_narration, gui_status, gui_structure, \
-    gui_timeline
+from viz.viewer.panels import gui_blank, gui_canvas, gui_narration, gui_status, gui_structure, gui_timeline
+from viz.viewer.panels_counters import gui_counters
+from viz.viewer.panels_lesson import gui_help
 from viz.viewer.panels_compare import close_compare_views, gui_compare
 from viz.viewer.panels_edit import gui_build, gui_ray
 from viz.viewer.panels_image import close_image_views, gui_image
+from viz.viewer.presenter import gui_presenter, set_presenter, toggle_presenter
 from viz.viewer.sources import open_source
 
 __all__ = ["AppState", "has_display", "runner_params", "handle_keys", "toggle_fullscreen", "show", "NO_DISPLAY"]
 
 #: Window size at start (logical pixels).
 WINDOW_SIZE = (1280, 800)
-#: Font scale in presenter (fullscreen) mode.
-PRESENTER_FONT_SCALE = 1.6
 
 
 def handle_keys(state: AppState) -> None:
     """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
-    B blank, F fullscreen, H help, C compare mode, Esc closes help and blank.  Ignored while a text
+    B blank, F presenter mode, H help, C compare mode, Esc closes help, blank and presenter mode.  Ignored while a text
     field has focus.  In compare mode the timeline keys step every pane (:mod:`viz.viewer.compare`)."""
     io = imgui.get_io()
     if io.want_text_input:
@@ -68,31 +68,16 @@ def handle_keys(state: AppState) -> None:
     if pressed(key.c, False):
         compare.toggle(state)
     if pressed(key.escape, False):
+        if not state.window.show_help and state.window.presenter:
+            set_presenter(state, False)
         state.window.show_help = False
     if pressed(key.f, False) or pressed(key.f5, False):
         toggle_fullscreen(state)
 
 
 def toggle_fullscreen(state: AppState) -> None:
-    """The window on the whole primary monitor with large fonts, or back as it was."""
-    try:
-        import glfw
-        from imgui_bundle.glfw_utils import glfw_window_hello_imgui
-
-        window = glfw_window_hello_imgui()
-        if not state.window.fullscreen:
-            monitor = glfw.get_primary_monitor()
-            mode = glfw.get_video_mode(monitor)
-            state.window.shown["windowed"] = (*glfw.get_window_pos(window), *glfw.get_window_size(window))
-            glfw.set_window_monitor(window, monitor, 0, 0, mode.size.width, mode.size.height, mode.refresh_rate)
-        else:
-            x, y, w, h = state.window.shown.get("windowed", (40, 40, *WINDOW_SIZE))
-            glfw.set_window_monitor(window, None, x, y, w, h, 0)
-    except Exception as error:  # no glfw, no monitor: say so, keep running
-        state.view.status = f"rayviz: cannot switch to fullscreen: {error}"
-        return
-    state.window.fullscreen = not state.window.fullscreen
-    imgui.get_style().font_scale_main = PRESENTER_FONT_SCALE if state.window.fullscreen else 1.0
+    """Presenter mode (F): the slide full screen and nothing else, or back to the panels (:mod:`viz.viewer.presenter`)."""
+    toggle_presenter(state)
 
 
 def see_through_panels(params: hello_imgui.RunnerParams) -> None:
@@ -218,6 +203,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         poll_dialog(state)
         if on_frame is not None:
             on_frame(state)
+        gui_presenter(state)
         gui_compare(state)
         gui_image(state)
         gui_help(state)

@@ -137,11 +137,11 @@ class Canvas:
             return self._update_3d(state, width, height, into_window)
         self.mode, self.uv = "still", IMAGE_UV
         key = (state.version, id(state.query.trace), state.query.player.step, width, height, state.view.selected,
-               state.view.max_depth)
+               state.view.max_depth, state.window.presenter)
         if key != self.key or self.texture is None:
             drawlist = state.drawlist()
             image = self.renderer.render(drawlist, (width, height))
-            self.layout = layout(drawlist, width, height)
+            self.layout = picture_layout(drawlist, width, height)
             if state.view.selected is not None:
                 outline_node(image, self.layout, state)
             self._upload(image)
@@ -151,7 +151,8 @@ class Canvas:
 
     def drawlist(self, state: AppState) -> DrawList:
         """``state.drawlist()`` with the current camera; made again only when the step or the scene changes."""
-        scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth)
+        scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth,
+                 state.window.presenter, state.view.quiet_boxes)
         if self._drawlist is None or self._drawlist[0] != scene:
             self._drawlist = (scene, state.drawlist())
         drawlist = self._drawlist[1]
@@ -165,7 +166,8 @@ class Canvas:
 
         now = time.monotonic()
         camera = state.view.camera   # a Camera is a value: hashable, compared by its fields
-        scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth)
+        scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth,
+                 state.window.presenter, state.view.quiet_boxes)
         dragging = state.view.dragging in ("orbit", "pan")
         if camera != self._camera_seen:
             if self._camera_seen is not None and scene == self._scene_seen:   # the view moved, nothing else
@@ -192,7 +194,7 @@ class Canvas:
         key = (scene, camera, width, height)
         if key != self.key or self.texture is None:
             image = self.renderer.render(drawlist, (width, height))
-            self.layout = layout(drawlist, width, height)
+            self.layout = picture_layout(drawlist, width, height)
             self.camera3d = camera_3d(drawlist, self.layout)   # the live frame of this camera has the same one
             self._upload(image)
             self.image, self.key = image, key
@@ -245,6 +247,22 @@ class Canvas:
             self.texture = None
         self.live.close()
         self.renderer.close()
+
+
+def picture_layout(drawlist: DrawList, width: int, height: int) -> Layout:
+    """Where the picture lies in a ``width`` x ``height`` frame of ``drawlist``, to map clicks back to the world.
+
+    A draw list with a slide layout (``DrawList.layout``: the picture beside the
+    tree and the pseudocode) has its picture where the slide composition puts it
+    (:func:`viz.slide.compose.compose`), else the picture is laid out over the frame.
+    """
+    if getattr(drawlist, "layout", None) is not None:
+        try:
+            from viz.slide.compose import compose  # type: ignore[import-not-found,unused-ignore]
+        except ImportError:   # no slide composition yet: the frame is the picture's
+            return layout(drawlist, width, height)
+        return compose(drawlist, width, height, layout=drawlist.layout).picture  # type: ignore[attr-defined]
+    return layout(drawlist, width, height)
 
 
 def window_has_depth(ctx: Any) -> bool:

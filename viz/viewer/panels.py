@@ -11,10 +11,9 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from raycaster.events import Counters
 from viz.viewer.state import JUMP_KINDS, AppState
 from viz.viewer.actions.query import node_at, select_query, set_ray, structure_stats
-from viz.drawlist.items import node_views
+from viz.drawlist.items import node_views, step_counter
 
 #: Colour of the current pseudocode line and of the selected node's text.
 CURRENT = imgui.ImVec4(1.0, 0.78, 0.2, 1.0)
@@ -119,7 +118,8 @@ def gui_timeline(state: AppState) -> None:
         player.key_only = key_only
         player.seek(player.position[0])
     imgui.set_next_item_width(-1)
-    changed, number = imgui.slider_int("##step", k, 1, max(n, 1), f"step %d of {n}")
+    counter = step_counter(state.query.trace, player.step).replace("%", "%%")   # "setup", "step k / n"
+    changed, number = imgui.slider_int("##step", k, 1, max(n, 1), counter)
     if changed:
         player.seek(number)
     imgui.text("Jump to the next:")
@@ -155,8 +155,8 @@ def gui_narration(state: AppState) -> None:
     if caption:
         imgui.text_wrapped(caption)
         imgui.separator()
-    k, n = state.query.player.position
-    imgui.text(f"Step {k} of {n}")
+    counter = step_counter(state.query.trace, state.query.player.step)
+    imgui.text(counter)
     imgui.text_wrapped(event.narration)
     imgui.separator()
     lines = state.query.trace.pseudocode
@@ -174,7 +174,8 @@ def gui_narration(state: AppState) -> None:
                 if state.window.shown.get("line") != number:
                     imgui.set_scroll_here_y(0.5)
         imgui.end_child()
-    state.window.shown.update(narration=event.narration, caption=caption, section=section, line=event.line)
+    state.window.shown.update(narration=event.narration, caption=caption, section=section, line=event.line,
+                              step_counter=counter)
 
 
 def _section_title(state: AppState) -> str:
@@ -246,59 +247,6 @@ def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reve
         if len(children) > 500:
             imgui.text(f"... {len(children) - 500} more")
         imgui.tree_pop()
-
-
-def gui_counters(state: AppState) -> None:
-    """Node visits, box tests, cell visits, primitive tests and early exits: so far, in all, and naive's."""
-    total = state.query.trace.counters
-    so_far = Counters.of_events(state.query.trace.events[: state.query.player.step + 1])
-    naive = state.query.naive
-    shown: dict[str, tuple[int, int, int | None]] = {}
-    flags = imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.row_bg
-    if imgui.begin_table("counters", 4, flags):
-        imgui.table_setup_column("", imgui.TableColumnFlags_.width_stretch, 2.2)
-        for heading in ("so far", state.kind, "naive"):
-            imgui.table_setup_column(heading, imgui.TableColumnFlags_.width_stretch, 1.0)
-        imgui.table_headers_row()
-        for name, label in COUNTER_NAMES:
-            values = (getattr(so_far, name), getattr(total, name), getattr(naive, name) if naive else None)
-            shown[name] = values
-            imgui.table_next_row()
-            for text in (label, str(values[0]), str(values[1]), "-" if values[2] is None else str(values[2])):
-                imgui.table_next_column()
-                imgui.text(text)
-        imgui.end_table()
-    hit = state.query.trace.hit
-    imgui.text(f"hit: {hit.label} at t = {hit.t:.4g}" if hit is not None else "hit: none")
-    state.window.shown["counters"] = shown
-
-
-HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step"), ("Space", "play / pause"),
-             ("Home / End", "first / last step"), ("B", "blank screen (any key to come back)"),
-             ("F", "fullscreen, large fonts"), ("C", "compare mode: 2 to 4 structures in step"), ("H", "this help"),
-             ("Esc", "close help, leave blank screen"))
-
-
-def gui_help(state: AppState) -> None:
-    """The presenter keys, in a window over the middle of the screen (H toggles it)."""
-    if not state.window.show_help:
-        return
-    viewport = imgui.get_main_viewport()
-    imgui.set_next_window_pos(viewport.get_center(), imgui.Cond_.always, imgui.ImVec2(0.5, 0.5))
-    flags = imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_collapse | imgui.WindowFlags_.no_docking
-    imgui.set_next_window_bg_alpha(0.97)
-    opened, state.window.show_help = imgui.begin("Keys", state.window.show_help, flags)
-    if opened:
-        if imgui.begin_table("keys", 2):
-            for key, what in HELP_KEYS:
-                imgui.table_next_row()
-                imgui.table_next_column()
-                imgui.text_colored(CURRENT, key)
-                imgui.table_next_column()
-                imgui.text(what)
-            imgui.end_table()
-    imgui.end()
-    state.window.shown["help"] = [key for key, _ in HELP_KEYS]
 
 
 def gui_blank(state: AppState) -> None:

@@ -24,7 +24,8 @@ from viz.viewer.actions import compare as cmp
 from viz.viewer.state import AppState
 from viz.viewer.actions.query import set_ray
 from viz.viewer.canvas import upload
-from viz.drawlist.items import draw_list
+from viz.viewer.outcome import hit_line, revealed
+from viz.drawlist.items import draw_list, step_counter
 from viz.drawlist.layout import Layout, layout
 from viz.viewer.panels import COUNTER_NAMES, CURRENT, GRAB_RADIUS
 
@@ -91,6 +92,9 @@ def _controls(state: AppState) -> None:
     imgui.text(f"step {state.window.compare.number} of {cmp.length(state)}")
     imgui.set_item_tooltip("Every pane shows its own step of this number; a shorter trace stays on its "
                            "final hit, marked done.")
+    imgui.same_line()
+    _, state.window.show_answer = imgui.checkbox("show answer##compare", state.window.show_answer)
+    imgui.set_item_tooltip("Reveal each pane's final hit and totals now (off: they appear on its last step).")
 
 
 def _panes(state: AppState) -> None:
@@ -122,12 +126,13 @@ def _pane(state: AppState, index: int, pane: model.Pane, frame_h: int) -> dict[s
     k, n = pane.player.position
     imgui.text_colored(CURRENT, pane.kind)
     imgui.same_line()
-    imgui.text(f"step {k} of {n}")
+    imgui.text(step_counter(pane.trace, pane.player.step))
     if pane.done:
         imgui.same_line()
         imgui.text_colored(DONE, "done")
     imgui.text_wrapped(pane.player.event.narration)
-    so_far, total = pane.so_far(), pane.trace.counters
+    so_far = pane.so_far()   # no spoilers: the total only on the pane's last step or with the answer shown
+    total = pane.trace.counters if revealed(pane.trace, pane.player.step, state.window.show_answer) else None
     if imgui.begin_table(f"counters{index}", 3, imgui.TableFlags_.borders_inner_h | imgui.TableFlags_.row_bg):
         imgui.table_setup_column("", imgui.TableColumnFlags_.width_stretch, 2.0)
         imgui.table_setup_column("so far", imgui.TableColumnFlags_.width_stretch, 1.0)
@@ -135,14 +140,15 @@ def _pane(state: AppState, index: int, pane: model.Pane, frame_h: int) -> dict[s
         imgui.table_headers_row()
         for name, label in COUNTER_NAMES:
             imgui.table_next_row()
-            for text in (label, str(getattr(so_far, name)), str(getattr(total, name))):
+            for text in (label, str(getattr(so_far, name)), str(getattr(total, name)) if total else "?"):
                 imgui.table_next_column()
                 imgui.text(text)
         imgui.end_table()
-    hit = pane.trace.hit
-    imgui.text(f"hit: {hit.label} at t = {hit.t:.4g}" if hit is not None else "hit: none")
+    hit = hit_line(pane.trace, pane.player.step, state.query.scene, state.window.show_answer)
+    imgui.text(hit)
     return {"kind": pane.kind, "position": [k, n], "step": pane.player.step, "done": pane.done,
-            "narration": pane.player.event.narration, "so_far": so_far.to_dict(), "total": total.to_dict(),
+            "narration": pane.player.event.narration, "so_far": so_far.to_dict(),
+            "total": total.to_dict() if total else None, "hit_line": hit,
             "frame": [float(top_left.x), float(top_left.y), width, frame_h]}
 
 

@@ -89,7 +89,18 @@ def gui_view_buttons(state: AppState) -> None:
     imgui.text_disabled("(?)")
     imgui.set_item_tooltip("On the canvas: drag to orbit, right-drag (or shift+drag) to pan, "
                            "wheel to zoom, click to cast the ray through that pixel.")
+    gui_quiet_boxes(state)
     gui_simpler_while_moving(state)
+
+
+def gui_quiet_boxes(state: AppState) -> None:
+    """The "hide untouched boxes" switch: the boxes the ray has not touched faint (off) or hidden (on)."""
+    changed, hidden = imgui.checkbox("hide untouched boxes", state.view.quiet_boxes == "hidden")
+    if changed:
+        state.view.quiet_boxes = "hidden" if hidden else "faint"
+    imgui.set_item_tooltip("Boxes off the ray's path so far are drawn faint; hide them to see only the path, "
+                           "the current box and the tested ones.")
+    state.window.shown["quiet_boxes"] = state.view.quiet_boxes
 
 
 def gui_simpler_while_moving(state: AppState) -> None:

@@ -11,7 +11,7 @@ of the viewer but its parts' data).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
 from typing import Any
 
@@ -32,6 +32,14 @@ from viz.viewer.timeline import Player
 JUMP_KINDS = ((EventKind.BOX_TEST, "box test"), (EventKind.CELL_VISIT, "cell visit"),
               (EventKind.PRIM_TEST, "primitive test"), (EventKind.PRUNE, "early exit"),
               (EventKind.HIT, "hit"))
+
+
+def with_fields(drawlist: DrawList, **values: Any) -> DrawList:
+    """``drawlist`` with those of ``values`` that are fields of :class:`DrawList` replaced
+    (the others ignored: ``layout`` and ``quiet_boxes`` are newer than some draw lists)."""
+    names = {f.name for f in fields(drawlist)}
+    known = {name: value for name, value in values.items() if name in names and getattr(drawlist, name) != value}
+    return replace(drawlist, **known) if known else drawlist
 
 
 @dataclass
@@ -100,6 +108,8 @@ class View:
         ``"origin"`` or ``"aim"`` while the mouse drags the 2D ray; ``"orbit"`` or ``"pan"`` the 3D view.
     reveal : bool
         Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
+    quiet_boxes : {"faint", "hidden"}
+        3D: how the boxes the ray has not touched are drawn ("hide untouched boxes" in the view panel).
     """
 
     camera: Camera | None = None
@@ -109,6 +119,7 @@ class View:
     status: str = ""
     dragging: str | None = None
     reveal: bool = False
+    quiet_boxes: str = "faint"
 
 
 @dataclass
@@ -118,7 +129,11 @@ class Window:
     Attributes
     ----------
     blank, show_help, fullscreen : bool
-        Presenter mode: a black screen, the key help, the window on a whole monitor.
+        A black screen, the key help, the window on a whole monitor.
+    presenter : bool
+        Presenter mode (F): the slide composition fills the window, no panels (:mod:`viz.viewer.presenter`).
+    show_answer : bool
+        Show the final hit and the total counts from the first step (off: no spoilers, :mod:`viz.viewer.outcome`).
     compare : Compare
         Compare mode: two to four structures on the same query, stepping in lockstep (:mod:`viz.viewer.compare`).
     image : ImageView
@@ -136,6 +151,8 @@ class Window:
     blank: bool = False
     show_help: bool = False
     fullscreen: bool = False
+    presenter: bool = False
+    show_answer: bool = False
     compare: Compare = field(default_factory=Compare)
     image: ImageView = field(default_factory=ImageView)
     mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
@@ -168,10 +185,16 @@ class AppState:
 
     def drawlist(self) -> DrawList:
         """The frame of the current step, as the exporter would draw it, with the
-        structure tree's depth filter applied to the boxes, cells and planes."""
+        structure tree's depth filter applied to the boxes, cells and planes; in
+        presenter mode the whole slide (picture, tree, pseudocode); in 3D the
+        untouched boxes faint or hidden as the view panel says."""
         query = self.query
-        return draw_list(query.scene, query.structure, query.trace, query.player.step, title=query.title,
-                         caption=self.caption(), camera=self.view.camera, max_depth=self.view.max_depth)
+        drawlist = draw_list(query.scene, query.structure, query.trace, query.player.step, title=query.title,
+                             caption=self.caption(), camera=self.view.camera, max_depth=self.view.max_depth)
+        wanted = {"quiet_boxes": self.view.quiet_boxes}
+        if self.window.presenter:
+            wanted["layout"] = "slide"
+        return with_fields(drawlist, **wanted)
 
     def caption(self) -> str:
         """The lesson section's caption at the current step ("" without a lesson)."""
