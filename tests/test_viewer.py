@@ -130,6 +130,46 @@ def test_presenter_keys(session):
     assert keys["page_down_up"] == [2, 1]
 
 
+def test_presenter_mode_shows_the_frame_alone_on_the_whole_window(session):
+    presenter = session["presenter"]
+    on, off, esc = presenter["on"], presenter["off"], presenter["esc"]
+    assert on["presenter"] and not any(on["panels"].values()) and not on["status_bar"]
+    x, y, w, h = on["canvas"]
+    assert (x, y) == (0.0, 0.0) and [w, h] == on["display"]            # the canvas fills the window
+    assert on["shot_size"] == on["display"] and on["shot_difference"] < 2.0   # the screenshot is the frame
+    assert on["drawlist_layout"] in (None, "slide")                     # "slide" once DrawList has a layout
+    assert on["keys_position"] == [2, 1]                                # Right and Left still step
+    for back in (off, esc):   # F again, and Esc: the panels and the status bar come back
+        assert not back["presenter"] and all(back["panels"].values()) and back["status_bar"]
+        assert back["canvas"][2] < back["display"][0] and back["canvas"][3] < back["display"][1]
+
+
+def test_no_spoilers_before_the_hit(session):
+    spoil = session["spoilers"]
+    assert "D" not in spoil["first"]["hit_line"] and "9" not in spoil["first"]["hit_line"]
+    assert all(v[1] is None for v in spoil["first"]["counters"].values())    # no totals at step 1
+    assert spoil["first"]["title"] == spoil["title"] and "hit" not in spoil["title"]
+    assert "D" not in spoil["before_hit"]["hit_line"] and spoil["before_hit"]["counters"]["node_visits"][1] is None
+    assert spoil["at_hit"]["hit_line"] == "closest so far: D at t = 9"   # found: shown from this step on
+    assert spoil["end"]["hit_line"] == "hit: D at t = 9"
+    assert spoil["end"]["counters"]["primitive_tests"][1] == spoil["end"]["counters"]["primitive_tests"][0]
+    assert spoil["answer"]["hit_line"] == "hit: D at t = 9" and spoil["answer"]["position"] == 1
+    assert spoil["answer"]["counters"]["primitive_tests"][1] == spoil["total_primitive_tests"]
+
+
+def test_slides_and_summary_are_shown_with_the_title(session):
+    lesson = session["lesson"]
+    assert lesson["panel"]["title"] == lesson["spec"]["title"]
+    assert lesson["panel"]["slides"] == lesson["spec"]["slides"] and lesson["spec"]["slides"]
+    assert lesson["panel"]["summary"] == lesson["spec"]["summary"] and lesson["spec"]["summary"]
+    assert lesson["help"] == lesson["panel"]
+
+
+def test_the_step_display_is_the_draw_lists_step_counter(session):
+    assert session["start"]["step_counter"] == session["start"]["expected_counter"]
+    assert session["next"]["step_counter"] == session["next"]["expected_counter"]
+
+
 def test_switching_structure_and_parameter_changes_counters(session):
     build = session["build"]
     assert build["kinds"] == ["bsp", "bvh", "bvh"]
@@ -208,6 +248,7 @@ def drive(out: Path) -> None:
     from imgui_bundle import imgui
     from imgui_bundle.immapp import testing
 
+    from raycaster.events import EventKind
     from viz.viewer.app import runner_params
     from viz.viewer.sources import open_source
 
@@ -215,8 +256,12 @@ def drive(out: Path) -> None:
     results: dict = {}
 
     def seen() -> dict:
+        from viz.drawlist.items import step_counter
+
         return {"position": list(state.query.player.position), "narration": state.window.shown.get("narration"),
-                "hit": state.query.trace.hit.label if state.query.trace.hit is not None else None}
+                "hit": state.query.trace.hit.label if state.query.trace.hit is not None else None,
+                "step_counter": state.window.shown.get("step_counter"),
+                "expected_counter": step_counter(state.query.trace, state.query.player.step)}
 
     def press(ctx, key, frames: int = 2) -> None:
         ctx.key_press(key)
@@ -272,6 +317,9 @@ def drive(out: Path) -> None:
         press(ctx, imgui.Key.f, 4)
         keys["fullscreen"] = [full, state.window.fullscreen]
         results["keys"] = keys
+        results["spoilers"] = spoilers(ctx)
+        results["presenter"] = presenter(ctx)
+        results["lesson"] = lesson_shown()
 
         build: dict = {"kinds": [], "counters": [], "leaf_size": [], "positions": []}
 
@@ -282,6 +330,7 @@ def drive(out: Path) -> None:
             build["positions"].append(state.query.player.position[0])
 
         press(ctx, imgui.Key.right_arrow)
+        ctx.item_click("//Counters/show answer")   # the totals compared below are the answer
         note()
         ctx.set_ref("//Build")
         ctx.combo_click("structure/bvh")   # a combo's ref is relative: "combo/item"
@@ -320,7 +369,80 @@ def drive(out: Path) -> None:
         results["pick"] = {"selected": state.view.selected, "highlight_pixels": int(magenta)}
         testing.capture(ctx, str(out / "final.png"))
 
-    testing.run(test_function=test, runner_params=runner_params(state))
+    def spoilers(ctx) -> dict:
+        """Step 1, the last step, and step 1 with "show answer": the counters and the hit line."""
+        def shown() -> dict:
+            return {"hit_line": state.window.shown.get("hit_line"), "counters": counters(),
+                    "position": state.query.player.position[0], "title": params.app_window_params.window_title}
+
+        found: dict = {"title": params.app_window_params.window_title,
+                       "total_primitive_tests": state.query.trace.counters.primitive_tests}
+        press(ctx, imgui.Key.home)
+        found["first"] = shown()
+        state.query.player.next_of(EventKind.HIT)   # the step that finds D (a bookkeeping step), and the one before
+        ctx.yield_(2)
+        found["at_hit"] = shown()
+        state.query.player.step -= 1
+        ctx.yield_(2)
+        found["before_hit"] = shown()
+        press(ctx, imgui.Key.end)
+        found["end"] = shown()
+        press(ctx, imgui.Key.home)
+        ctx.item_click("//Counters/show answer")
+        ctx.yield_(2)
+        found["answer"] = shown()
+        ctx.item_click("//Counters/show answer")
+        ctx.yield_(2)
+        found["answer_off"] = shown()
+        return found
+
+    def presenter(ctx) -> dict:
+        """F, then F again, then F and Esc: what was on the screen each time."""
+        from viz.viewer.presenter import WINDOW_NAME
+
+        def panels() -> dict:
+            return {name: bool(params.docking_params.dockable_window_of_name(name).is_visible)
+                    for name in ("Canvas", "Timeline", "Build", "Ray", "Counters", "Narration", "Structure")}
+
+        def shown(shot: str | None = None) -> dict:
+            io = imgui.get_io()
+            found = {"presenter": state.window.presenter, "panels": panels(), "canvas": state.window.shown["canvas"],
+                     "display": [io.display_size.x, io.display_size.y],
+                     "status_bar": params.imgui_window_params.show_status_bar,
+                     "drawlist_layout": getattr(state.drawlist(), "layout", None)}
+            if shot is not None:
+                testing.capture(ctx, str(out / shot))
+                picture = np.asarray(Image.open(out / shot).convert("RGB"), dtype=np.float32)
+                frame = np.asarray(state.window.canvas.image.convert("RGB"), dtype=np.float32)
+                found["shot_size"] = [picture.shape[1], picture.shape[0]]
+                found["shot_difference"] = (float(np.abs(picture - frame).mean()) if picture.shape == frame.shape
+                                            else 255.0)
+            return found
+
+        result: dict = {}
+        press(ctx, imgui.Key.home)
+        press(ctx, imgui.Key.f, 6)
+        result["on"] = shown("presenter.png")
+        result["on"]["window"] = bool(ctx.item_exists(f"//{WINDOW_NAME}"))
+        press(ctx, imgui.Key.right_arrow)
+        k = state.query.player.position[0]
+        press(ctx, imgui.Key.left_arrow)
+        result["on"]["keys_position"] = [k, state.query.player.position[0]]
+        press(ctx, imgui.Key.f, 6)
+        result["off"] = shown("presenter_off.png")
+        press(ctx, imgui.Key.f, 6)
+        press(ctx, imgui.Key.escape, 6)
+        result["esc"] = shown()
+        return result
+
+    def lesson_shown() -> dict:
+        """The lesson's title, slides and summary: as its file says, in the Build panel, in the help."""
+        spec = state.query.lesson.spec
+        return {"spec": {"title": spec.title, "slides": list(spec.slides), "summary": spec.summary},
+                "panel": state.window.shown.get("lesson"), "help": state.window.shown.get("help_lesson")}
+
+    params = runner_params(state)
+    testing.run(test_function=test, runner_params=params)
     (out / "results.json").write_text(json.dumps(results, indent=1))
 
 
