@@ -126,6 +126,21 @@ def test_the_hit_of_a_click_is_ringed_on_the_canvas_and_follows_the_view(session
     assert ring_pixels("click_orbit.png", moved["ring"]) > 40
 
 
+def test_hide_untouched_boxes_switches_the_quiet_boxes(session):
+    quiet = session["quiet"]
+    assert quiet["on"] == "hidden" and quiet["off"] == "faint" and quiet["rendered"]
+    assert quiet["drawlist_on"] in (None, "hidden")   # "hidden" once DrawList has quiet_boxes
+
+
+def test_presenter_mode_fills_the_window_and_a_click_still_casts_through_its_pixel(session):
+    presenter = session["presenter"]
+    x, y, w, h = presenter["canvas"]
+    assert (x, y) == (0.0, 0.0) and [w, h] == presenter["display"]
+    assert presenter["hit_pixel"] is not None
+    assert np.allclose(presenter["hit_pixel"], np.floor(presenter["local"]) + 0.5, atol=0.01)
+    assert presenter["back"] is False
+
+
 # --- the driver (runs in the child, in the window) ---------------------------------------------
 
 def drive(out: Path) -> None:
@@ -134,6 +149,7 @@ def drive(out: Path) -> None:
     from imgui_bundle.immapp import testing
 
     from viz.viewer.app import runner_params
+    from viz.viewer.canvas import picture_layout
     from viz.gl.camera import camera_3d
     from viz.drawlist.layout import layout
     from viz.viewer.sources import open_source
@@ -226,6 +242,42 @@ def drive(out: Path) -> None:
         hit_pixel = [float(v) for v in cam.project(point[None])[0][0]] if hit is not None else None
         results["click_orbit"] = {"ring": state.window.shown.get("cast_hit"), "hit_pixel": hit_pixel}
         testing.capture(ctx, str(out / "click_orbit.png"))
+
+        renders = canvas.renders
+        ctx.item_click("//Ray/hide untouched boxes")
+        settle(ctx)
+        quiet = {"on": state.view.quiet_boxes, "drawlist_on": getattr(state.drawlist(), "quiet_boxes", None),
+                 "rendered": canvas.renders > renders}
+        testing.capture(ctx, str(out / "quiet_hidden.png"))
+        ctx.item_click("//Ray/hide untouched boxes")
+        settle(ctx)
+        quiet["off"] = state.view.quiet_boxes
+        results["quiet"] = quiet
+
+        ctx.key_press(imgui.Key.f)   # presenter mode: the frame on the whole window; a click still casts
+        ctx.yield_(6)
+        settle(ctx)
+        io = imgui.get_io()
+        px, py, pw, ph = state.window.shown["canvas"]
+        r0, s0, r1, s1 = canvas.camera3d.rect
+        at = imgui.ImVec2(px + (r0 + r1) / 2 + 0.5, py + (s0 + s1) / 2 + 0.5)
+        ctx.mouse_move_to_pos(at)
+        ctx.mouse_click(0)
+        ctx.yield_(3)
+        settle(ctx)
+        dl = state.drawlist()
+        cam = camera_3d(dl, picture_layout(dl, int(pw), int(ph)))
+        hit = state.query.trace.hit
+        presenter = {"canvas": [px, py, pw, ph], "display": [io.display_size.x, io.display_size.y],
+                     "local": [at.x - px, at.y - py], "hit_pixel": None}
+        if hit is not None:
+            point = np.asarray(state.query.ray[0]) + hit.t * np.asarray(state.query.ray[1])
+            presenter["hit_pixel"] = [float(v) for v in cam.project(point[None])[0][0]]
+        testing.capture(ctx, str(out / "presenter_3d.png"))
+        ctx.key_press(imgui.Key.f)
+        ctx.yield_(6)
+        presenter["back"] = state.window.presenter
+        results["presenter"] = presenter
 
     testing.run(test_function=test, runner_params=runner_params(state))
     (out / "results.json").write_text(json.dumps(results, indent=1))

@@ -109,16 +109,33 @@ def test_next_steps_every_pane_by_one_of_its_own_steps(session):
 
 
 def test_each_pane_counts_as_its_own_trace(session):
+    from raycaster.events import Counters
+
     ray = session["start"]["ray"]
     totals = {}
-    for pane in session["next"]:
+    for pane, answered in zip(session["next"], session["next_answer"]):
         trace = _reference(pane["kind"], ray)
-        assert pane["total"] == trace.counters.to_dict()
-        from raycaster.events import Counters
-
         assert pane["so_far"] == Counters.of_events(trace.events[: pane["step"] + 1]).to_dict()
-        totals[pane["kind"]] = tuple(pane["total"].values())
+        # no spoilers: a pane's total only on its last step, or with "show answer"
+        assert pane["total"] == (trace.counters.to_dict() if pane["done"] else None)
+        assert answered["total"] == trace.counters.to_dict() and answered["step"] == pane["step"]
+        totals[pane["kind"]] = tuple(answered["total"].values())
     assert len(set(totals.values())) == len(KINDS)   # the structures differ in what they cost
+
+
+def test_a_pane_tells_its_hit_only_once_found(session):
+    ray = session["start"]["ray"]
+    for pane, answered, end in zip(session["next"], session["next_answer"], session["end"]):
+        trace = _reference(pane["kind"], ray)
+        final = f"hit: {trace.hit.label} at t = {trace.hit.t:.4g}"
+        assert answered["hit_line"] == end["hit_line"] == final
+        best = trace.events[pane["step"]].best
+        if pane["done"]:
+            assert pane["hit_line"] == final
+        elif best is None:
+            assert pane["hit_line"] == "hit: none yet"
+        else:
+            assert pane["hit_line"].startswith("closest so far: ")
 
 
 def test_end_back_and_home_keep_the_panes_aligned(session):
@@ -131,13 +148,17 @@ def test_end_back_and_home_keep_the_panes_aligned(session):
 
 
 def test_changing_the_ray_retraces_every_pane_at_step_one(session):
+    from raycaster.events import Counters
+
     for case in ("ray_panel", "drag"):
         changed = session[case]
         assert changed["ray"] != session["start"]["ray"]
         for pane in changed["shown"]:
             trace = _reference(pane["kind"], changed["ray"])
             assert pane["position"] == [1, sum(e.key for e in trace.events)]
-            assert pane["total"] == trace.counters.to_dict()
+            assert pane["so_far"] == Counters.of_events(trace.events[: pane["step"] + 1]).to_dict()
+            # not the answer at step one, unless step one is the pane's last
+            assert pane["total"] == (trace.counters.to_dict() if pane["done"] else None)
         assert changed["main_position"] == 1
     assert session["drag"]["ray"] != session["ray_panel"]["ray"]
 
@@ -320,6 +341,11 @@ def drive(out: Path) -> None:
         ctx.yield_(2)
         results["next"] = panes()
         testing.capture(ctx, str(out / "compare.png"))
+        ctx.item_click("//Compare/show answer##compare")
+        ctx.yield_(2)
+        results["next_answer"] = panes()
+        ctx.item_click("//Compare/show answer##compare")
+        ctx.yield_(2)
         press(ctx, imgui.Key.end)
         results["end"] = panes()
         press(ctx, imgui.Key.left_arrow)

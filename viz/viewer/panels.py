@@ -146,7 +146,11 @@ def _query_name(state: AppState, number: int) -> str:
 
 
 def gui_narration(state: AppState) -> None:
-    """The section's caption, the step's narration and the pseudocode, its current line highlighted."""
+    """The lesson's title, slides and summary; the section's caption, the step's narration and
+    the pseudocode, its current line highlighted."""
+    from viz.viewer.panels_lesson import gui_lesson_info
+
+    gui_lesson_info(state)
     event = state.query.player.event
     section = _section_title(state)
     caption = state.caption()

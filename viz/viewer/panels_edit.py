@@ -15,7 +15,6 @@ from lessons.loader import builtin_lessons
 from viz.viewer.actions import compare
 from viz.viewer.state import AppState
 from viz.viewer.actions.mesh import load_mesh_into, open_dialog
-from viz.viewer.panels_lesson import gui_lesson_info
 from viz.viewer.actions.query import from_lesson, rebuild, ray_angle, replace_with, set_ray, set_ray_angle, \
     structure_stats
 
@@ -32,7 +31,6 @@ def gui_build(state: AppState) -> None:
                     state.view.status = f"rayviz: {error}"
             imgui.set_item_tooltip(lesson.spec.title)
         imgui.end_combo()
-    gui_lesson_info(state)   # the title, the slides it reproduces, its summary
     imgui.set_next_item_width(-90)
     if imgui.begin_combo("structure", state.kind):
         for kind in kinds():

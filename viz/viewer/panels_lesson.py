@@ -1,6 +1,6 @@
 """The lesson's own words beside its title: the slides it reproduces and its summary; and the key help.
 
-:func:`gui_lesson_info` is drawn under the lesson chooser of the Build window,
+:func:`gui_lesson_info` is drawn at the top of the Narration window,
 :func:`gui_help` (H) shows the presenter keys with the same lesson text, so a
 teacher who projects the help also shows which slide the lesson is.
 """
@@ -30,13 +30,19 @@ def lesson_text(state: AppState) -> dict[str, object]:
 
 
 def gui_lesson_info(state: AppState) -> None:
-    """The lesson's title, then "Slide: ..." for each slide it reproduces, then its summary, wrapped."""
+    """"About the lesson", open at first (a click folds it away, to give the pseudocode room):
+    the lesson's title, "Slide: ..." for each slide it reproduces, then its summary, wrapped."""
     text = lesson_text(state)
     if state.query.lesson is None:
         return
-    imgui.text_colored(CURRENT, str(text["title"]))
-    _slides_and_summary(text)
-    state.window.shown["lesson"] = text
+    opened = imgui.collapsing_header("About the lesson###lesson-info", imgui.TreeNodeFlags_.default_open)
+    if opened:
+        imgui.push_style_color(imgui.Col_.text, CURRENT)
+        imgui.text_wrapped(str(text["title"]))
+        imgui.pop_style_color()
+        _slides_and_summary(text)
+        imgui.separator()
+    state.window.shown["lesson"] = text if opened else {}
 
 
 def _slides_and_summary(text: dict[str, object]) -> None:
