@@ -110,6 +110,7 @@ def test_a_click_casts_the_camera_ray_through_that_pixel(session):
 
 def test_the_hit_of_a_click_is_ringed_on_the_canvas_and_follows_the_view(session):
     click = session["click"]
+    assert click["ring_hidden"] is None          # no spoiler: not ringed at step 1 before "show answer"
     assert np.allclose(click["ring"], click["hit_pixel"], atol=0.01)
     x, y, _, _ = session["start"]["canvas"]
 
@@ -229,7 +230,10 @@ def drive(out: Path) -> None:
                             "rect": list(canvas.camera3d.rect), "local": list(local),
                             "ray": [list(map(float, v)) for v in state.query.ray],
                             "hit": hit.label if hit is not None else None, "hit_pixel": hit_pixel,
-                            "ring": state.window.shown.get("cast_hit"), "status": state.view.status}
+                            "ring_hidden": state.window.shown.get("cast_hit"), "status": state.view.status}
+        ctx.item_click("//Counters/show answer")
+        ctx.yield_(2)
+        results["click"]["ring"] = state.window.shown.get("cast_hit")
         testing.capture(ctx, str(out / "click.png"))
 
         ctx.mouse_move_to_pos(middle)   # orbit: the ray cast from the old eye now shows, and its hit
@@ -243,6 +247,7 @@ def drive(out: Path) -> None:
         results["click_orbit"] = {"ring": state.window.shown.get("cast_hit"), "hit_pixel": hit_pixel}
         testing.capture(ctx, str(out / "click_orbit.png"))
 
+        ctx.item_click("//Counters/show answer")   # off again
         renders = canvas.renders
         ctx.item_click("//Ray/hide untouched boxes")
         settle(ctx)

@@ -5,7 +5,8 @@
 - the wheel dollies towards the target (up) or away (down);
 - a left click without a drag casts the ray through the pixel clicked; the
   hit it finds is ringed on the canvas (where it is, from any view) while
-  that trace is shown, even at the steps before the traversal reaches it.
+  that trace is shown: from the step that finds it, or from the first step
+  with "show answer" on (no spoilers, :mod:`viz.viewer.outcome`).
 
 An invisible button over the canvas image takes the mouse, so a drag never
 moves or undocks the window.  What a gesture does to the camera is in
@@ -18,6 +19,7 @@ import numpy as np
 from imgui_bundle import imgui
 
 from viz.drawlist import style
+from viz.viewer.outcome import revealed
 from viz.viewer.state import AppState
 from viz.viewer.view3d import cast_through_pixel, orbit_view, pan_view, reset_view, zoom_view
 
@@ -65,7 +67,7 @@ def _ring_cast_hit(state: AppState, top_left: imgui.ImVec2) -> None:
     """A ring round the hit of the ray cast by a click, while its trace is shown."""
     canvas = state.window.canvas
     cast = canvas.cast
-    if cast is None or cast[0] is not state.query.trace or canvas.camera3d is None:
+    if cast is None or cast[0] is not state.query.trace or canvas.camera3d is None or not _hit_known(state):
         state.window.shown["cast_hit"] = None
         return
     (pixel,), front = canvas.camera3d.project(cast[1][None])
@@ -77,6 +79,15 @@ def _ring_cast_hit(state: AppState, top_left: imgui.ImVec2) -> None:
     draw.add_circle(at, 11.0, imgui.IM_COL32(255, 255, 255, 255), 0, 5.0)
     draw.add_circle(at, 11.0, imgui.IM_COL32(r, g, b, 255), 0, 2.5)
     state.window.shown["cast_hit"] = (float(pixel[0]), float(pixel[1]))
+
+
+def _hit_known(state: AppState) -> bool:
+    """Whether the current step may show the trace's hit: it is found by now, or the answer is shown."""
+    trace, step = state.query.trace, state.query.player.step
+    if revealed(trace, step, state.window.show_answer):
+        return True
+    best, hit = trace.events[step].best, trace.hit
+    return best is not None and hit is not None and best[1] == hit.primitive
 
 
 def gui_view_buttons(state: AppState) -> None:
