@@ -150,7 +150,6 @@ def drive(out: Path) -> None:
     from imgui_bundle.immapp import testing
 
     from viz.viewer.app import runner_params
-    from viz.viewer.canvas import picture_layout
     from viz.gl.camera import camera_3d
     from viz.drawlist.layout import layout
     from viz.viewer.sources import open_source
@@ -271,7 +270,7 @@ def drive(out: Path) -> None:
         ctx.yield_(3)
         settle(ctx)
         dl = state.drawlist()
-        cam = camera_3d(dl, picture_layout(dl, int(pw), int(ph)))
+        cam = camera_3d(dl, layout(dl, int(pw), int(ph)))   # the slide's picture area
         hit = state.query.trace.hit
         presenter = {"canvas": [px, py, pw, ph], "display": [io.display_size.x, io.display_size.y],
                      "local": [at.x - px, at.y - py], "hit_pixel": None}

@@ -141,7 +141,7 @@ class Canvas:
         if key != self.key or self.texture is None:
             drawlist = state.drawlist()
             image = self.renderer.render(drawlist, (width, height))
-            self.layout = picture_layout(drawlist, width, height)
+            self.layout = layout(drawlist, width, height)
             if state.view.selected is not None:
                 outline_node(image, self.layout, state)
             self._upload(image)
@@ -194,7 +194,7 @@ class Canvas:
         key = (scene, camera, width, height)
         if key != self.key or self.texture is None:
             image = self.renderer.render(drawlist, (width, height))
-            self.layout = picture_layout(drawlist, width, height)
+            self.layout = layout(drawlist, width, height)
             self.camera3d = camera_3d(drawlist, self.layout)   # the live frame of this camera has the same one
             self._upload(image)
             self.image, self.key = image, key
@@ -247,22 +247,6 @@ class Canvas:
             self.texture = None
         self.live.close()
         self.renderer.close()
-
-
-def picture_layout(drawlist: DrawList, width: int, height: int) -> Layout:
-    """Where the picture lies in a ``width`` x ``height`` frame of ``drawlist``, to map clicks back to the world.
-
-    A draw list with a slide layout (``DrawList.layout``: the picture beside the
-    tree and the pseudocode) has its picture where the slide composition puts it
-    (:func:`viz.slide.compose.compose`), else the picture is laid out over the frame.
-    """
-    if getattr(drawlist, "layout", None) is not None:
-        try:
-            from viz.slide.compose import compose  # type: ignore[import-not-found,unused-ignore]
-        except ImportError:   # no slide composition yet: the frame is the picture's
-            return layout(drawlist, width, height)
-        return compose(drawlist, width, height, layout=drawlist.layout).picture  # type: ignore[attr-defined]
-    return layout(drawlist, width, height)
 
 
 def window_has_depth(ctx: Any) -> bool:

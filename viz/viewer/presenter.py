@@ -9,7 +9,8 @@ size.  F or Esc brings the panels back where the dock layout puts them.
 
 The presenter keys keep working (they are read once a frame by
 :func:`viz.viewer.app.handle_keys`), and the canvas's mouse too: a click maps
-through the slide's picture area (:func:`viz.viewer.canvas.picture_layout`).
+through the picture's layout in the frame (:func:`viz.drawlist.layout.layout`,
+which places the picture where the draw list's layout puts it).
 """
 
 from __future__ import annotations
