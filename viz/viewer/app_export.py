@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from viz.viewer.state import AppState
+from viz.viewer.state import SLIDE_LAYOUT, AppState
 
 #: Where the viewer writes, relative to the working folder.
 EXPORT_ROOT = Path("out")
@@ -30,7 +30,8 @@ def export_frame(state: AppState, root: Path = EXPORT_ROOT, size: tuple[int, int
         copy += 1
         path = folder / f"{base}-{copy}.png"
     renderer = _renderer(state)
-    image = (renderer or FrameRenderer()).render(state.drawlist(), size=size)  # type: ignore[attr-defined]
+    drawlist = state.drawlist(layout=SLIDE_LAYOUT)   # the whole slide, as `rayviz export` draws it
+    image = (renderer or FrameRenderer()).render(drawlist, size=size)  # type: ignore[attr-defined]
     image.save(path, dpi=(144, 144))
     return path
 

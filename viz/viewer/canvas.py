@@ -137,7 +137,7 @@ class Canvas:
             return self._update_3d(state, width, height, into_window)
         self.mode, self.uv = "still", IMAGE_UV
         key = (state.version, id(state.query.trace), state.query.player.step, width, height, state.view.selected,
-               state.view.max_depth, state.window.presenter)
+               state.view.max_depth, state.window.presenter, state.view.canvas_layout)
         if key != self.key or self.texture is None:
             drawlist = state.drawlist()
             image = self.renderer.render(drawlist, (width, height))
@@ -152,7 +152,7 @@ class Canvas:
     def drawlist(self, state: AppState) -> DrawList:
         """``state.drawlist()`` with the current camera; made again only when the step or the scene changes."""
         scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth,
-                 state.window.presenter, state.view.quiet_boxes)
+                 state.window.presenter, state.view.quiet_boxes, state.view.canvas_layout)
         if self._drawlist is None or self._drawlist[0] != scene:
             self._drawlist = (scene, state.drawlist())
         drawlist = self._drawlist[1]
@@ -167,7 +167,7 @@ class Canvas:
         now = time.monotonic()
         camera = state.view.camera   # a Camera is a value: hashable, compared by its fields
         scene = (state.version, id(state.query.trace), state.query.player.step, state.view.max_depth,
-                 state.window.presenter, state.view.quiet_boxes)
+                 state.window.presenter, state.view.quiet_boxes, state.view.canvas_layout)
         dragging = state.view.dragging in ("orbit", "pan")
         if camera != self._camera_seen:
             if self._camera_seen is not None and scene == self._scene_seen:   # the view moved, nothing else

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from viz.viewer.state import JUMP_KINDS, AppState
+from viz.viewer.state import CANVAS_LAYOUTS, JUMP_KINDS, AppState
 from viz.viewer.actions.query import node_at, select_query, set_ray, structure_stats
 from viz.drawlist.items import node_views, step_counter
 
@@ -136,6 +136,15 @@ def gui_timeline(state: AppState) -> None:
                 if imgui.selectable(f"{number}. {_query_name(state, number)}", number == state.query.number)[0]:
                     select_query(state, number)
             imgui.end_combo()
+    imgui.same_line()
+    imgui.set_next_item_width(140)
+    if imgui.begin_combo("canvas", state.view.canvas_layout):
+        for name in CANVAS_LAYOUTS:
+            if imgui.selectable(name, name == state.view.canvas_layout)[0]:
+                state.view.canvas_layout = name
+        imgui.end_combo()
+    imgui.set_item_tooltip("What the canvas shows beside the panels: the picture alone, or with the tree, "
+                           "the pseudocode, or the whole slide (F: the whole slide on the whole screen).")
     state.window.shown["position"] = player.position
 
 

@@ -28,6 +28,11 @@ from viz.viewer.heatmap_view import ImageView
 from viz.viewer.mesh_dialog import MeshDialog
 from viz.viewer.timeline import Player
 
+#: The layouts the canvas can show beside the panels (``viz.drawlist.layout.LAYOUTS``, once it has them).
+CANVAS_LAYOUTS = ("picture", "picture+tree", "picture+code", "slide")
+#: The layout of presenter mode and of the viewer's exports: the whole slide.
+SLIDE_LAYOUT = "slide"
+
 #: Event kinds the timeline can jump to, with their button labels.
 JUMP_KINDS = ((EventKind.BOX_TEST, "box test"), (EventKind.CELL_VISIT, "cell visit"),
               (EventKind.PRIM_TEST, "primitive test"), (EventKind.PRUNE, "early exit"),
@@ -110,6 +115,11 @@ class View:
         Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
     quiet_boxes : {"faint", "hidden"}
         3D: how the boxes the ray has not touched are drawn ("hide untouched boxes" in the view panel).
+    canvas_layout : str
+        The slide layout of the canvas beside the panels (one of :data:`CANVAS_LAYOUTS`; the
+        "canvas" chooser of the Timeline window): by default the picture alone, since the
+        panels show the narration, the pseudocode, the tree and the counters.  Presenter
+        mode and the exports use the whole slide.
     """
 
     camera: Camera | None = None
@@ -120,6 +130,7 @@ class View:
     dragging: str | None = None
     reveal: bool = False
     quiet_boxes: str = "faint"
+    canvas_layout: str = "picture"
 
 
 @dataclass
@@ -183,18 +194,23 @@ class AppState:
         """The structure's kind ("bvh", "grid"...)."""
         return self.query.structure.kind
 
-    def drawlist(self) -> DrawList:
+    def drawlist(self, layout: str | None = None) -> DrawList:
         """The frame of the current step, as the exporter would draw it, with the
-        structure tree's depth filter applied to the boxes, cells and planes; in
-        presenter mode the whole slide (picture, tree, pseudocode); in 3D the
-        untouched boxes faint or hidden as the view panel says."""
+        structure tree's depth filter applied to the boxes, cells and planes, and in 3D
+        the untouched boxes faint or hidden as the view panel says.
+
+        Parameters
+        ----------
+        layout : str, optional
+            The slide layout (``DrawList.layout``); by default the canvas's: the whole
+            slide in presenter mode, else ``view.canvas_layout``.
+        """
         query = self.query
         drawlist = draw_list(query.scene, query.structure, query.trace, query.player.step, title=query.title,
                              caption=self.caption(), camera=self.view.camera, max_depth=self.view.max_depth)
-        wanted = {"quiet_boxes": self.view.quiet_boxes}
-        if self.window.presenter:
-            wanted["layout"] = "slide"
-        return with_fields(drawlist, **wanted)
+        if layout is None:
+            layout = SLIDE_LAYOUT if self.window.presenter else self.view.canvas_layout
+        return with_fields(drawlist, quiet_boxes=self.view.quiet_boxes, layout=layout)
 
     def caption(self) -> str:
         """The lesson section's caption at the current step ("" without a lesson)."""
