@@ -139,6 +139,7 @@ def test_presenter_mode_shows_the_frame_alone_on_the_whole_window(session):
     assert on["shot_size"] == on["display"] and on["shot_difference"] < 2.0   # the screenshot is the frame
     assert on["drawlist_layout"] in (None, "slide")                     # "slide" once DrawList has a layout
     assert on["keys_position"] == [2, 1]                                # Right and Left still step
+    assert on["origin_darkest"] < 60 and off["origin_darkest"] < 60     # the mouse maps onto the picture drawn
     for back in (off, esc):   # F again, and Esc: the panels and the status bar come back
         assert not back["presenter"] and all(back["panels"].values()) and back["status_bar"]
         assert back["canvas"][2] < back["display"][0] and back["canvas"][3] < back["display"][1]
@@ -415,6 +416,11 @@ def drive(out: Path) -> None:
                 picture = np.asarray(Image.open(out / shot).convert("RGB"), dtype=np.float32)
                 frame = np.asarray(state.window.canvas.image.convert("RGB"), dtype=np.float32)
                 found["shot_size"] = [picture.shape[1], picture.shape[0]]
+                # clicks map through the picture as drawn: the ray's origin (a black dot) is where to_pixel says
+                cx, cy = state.window.shown["canvas"][:2]
+                ox, oy = state.window.canvas.to_pixel(tuple(state.query.ray[0]))
+                px, py = int(round(cx + ox)), int(round(cy + oy))
+                found["origin_darkest"] = float(picture[py - 2:py + 3, px - 2:px + 3].mean(axis=2).min())
                 found["shot_difference"] = (float(np.abs(picture - frame).mean()) if picture.shape == frame.shape
                                             else 255.0)
             return found
