@@ -10,18 +10,36 @@ def _player(key_only: bool = True) -> Player:
     return Player(run_lesson(find_lesson("bsp-example-3")).queries[0].trace, key_only=key_only)
 
 
+def _first_key(trace) -> int:
+    """The event the player opens on: the setup frame, or the first key step where there is none."""
+    return next(k for k, e in enumerate(trace.events) if e.key)
+
+
 def test_steps_follow_the_key_narration() -> None:
     player = _player()
-    trace = player.trace
+    trace, base = player.trace, player.base
+    assert base == (0 if trace.events[0].kind.value == "setup" else 1)   # the setup frame is step 0
     seen = [player.event.narration]
     while player.next():
         seen.append(player.event.narration)
-    assert seen == trace.key_narration
+    assert seen[1 - base:] == trace.key_narration
     assert player.position == (11, 11) and not player.next()
     player.back()
     assert player.event.narration == trace.key_narration[-2]
     player.first()
-    assert player.position == (1, 11) and not player.back()
+    assert player.position == (base, 11) and not player.back() and player.step == _first_key(trace)
+
+
+def test_stops_are_numbered_as_rayviz_trace_numbers_them() -> None:
+    from viz.drawlist.items import step_counter
+
+    player = _player()
+    player.seek(1)
+    assert step_counter(player.trace, player.step) == "step 1 / 11"
+    player.seek(5)
+    assert player.position == (5, 11) and step_counter(player.trace, player.step) == "step 5 / 11"
+    player.seek(-3)
+    assert player.position == (player.base, 11) and player.step == _first_key(player.trace)
 
 
 def test_all_steps_mode_visits_every_event() -> None:
@@ -37,9 +55,9 @@ def test_seek_clamps_and_play_advances() -> None:
     player.seek(99)
     assert player.position == (11, 11)
     player.toggle()  # at the end: starts over
-    assert player.playing and player.position == (1, 11)
+    assert player.playing and player.position == (player.base, 11)
     player.speed = 2.0
-    assert player.tick(1.0) and player.position == (3, 11)
+    assert player.tick(1.0) and player.position == (player.base + 2, 11)
     player.tick(100.0)
     assert not player.playing and player.position == (11, 11)
 

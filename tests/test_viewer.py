@@ -93,22 +93,28 @@ def session(display_env, tmp_path_factory) -> dict:
 
 # --- the tests ---------------------------------------------------------------------------------
 
+# Steps are numbered as `rayviz trace` numbers them: from 1, and the setup frame (where the
+# query opens with one) as step 0; ``base`` is the number of the first stop, ``stop_narration``
+# the narration of each stop (the setup frame's, then the key steps').
+
 def test_opens_on_the_first_step(session):
     start = session["start"]
-    assert start["position"] == [1, start["stops"]]
-    assert start["narration"] == start["key_narration"][0]
+    base = start["base"]
+    assert start["position"] == [base, len(start["stop_narration"]) - 1 + base]
+    assert start["narration"] == start["stop_narration"][0]
+    assert start["stop_narration"][1 - base:] == start["key_narration"]
 
 
 def test_next_shows_the_traces_step_n(session):
-    after = session["next"]
-    assert after["position"][0] == 1 + STEPS
-    assert after["narration"] == session["start"]["key_narration"][STEPS]
+    after, start = session["next"], session["start"]
+    assert after["position"][0] == start["base"] + STEPS
+    assert after["narration"] == start["stop_narration"][STEPS]
 
 
 def test_back_returns_to_the_step_before(session):
-    back = session["back"]
-    assert back["position"][0] == STEPS
-    assert back["narration"] == session["start"]["key_narration"][STEPS - 1]
+    back, start = session["back"], session["start"]
+    assert back["position"][0] == start["base"] + STEPS - 1
+    assert back["narration"] == start["stop_narration"][STEPS - 1]
 
 
 def test_end_shows_the_final_hit(session):
@@ -116,7 +122,7 @@ def test_end_shows_the_final_hit(session):
     assert end["position"][0] == end["position"][1]
     assert end["narration"] == session["start"]["key_narration"][-1]
     assert end["hit"] == "D" and "D" in end["narration"]
-    assert session["home"]["position"][0] == 1
+    assert session["home"]["position"][0] == session["start"]["base"]
 
 
 def test_presenter_keys(session):
@@ -127,7 +133,7 @@ def test_presenter_keys(session):
     assert keys["help"] == [True, False]
     assert keys["help_window"] is True
     assert keys["fullscreen"] == [True, False]
-    assert keys["page_down_up"] == [2, 1]
+    assert keys["page_down_up"] == [session["start"]["base"] + 1, session["start"]["base"]]
 
 
 def test_presenter_mode_shows_the_frame_alone_on_the_whole_window(session):
@@ -138,7 +144,8 @@ def test_presenter_mode_shows_the_frame_alone_on_the_whole_window(session):
     assert (x, y) == (0.0, 0.0) and [w, h] == on["display"]            # the canvas fills the window
     assert on["shot_size"] == on["display"] and on["shot_difference"] < 2.0   # the screenshot is the frame
     assert on["drawlist_layout"] in (None, "slide")                     # "slide" once DrawList has a layout
-    assert on["keys_position"] == [2, 1]                                # Right and Left still step
+    base = session["start"]["base"]
+    assert on["keys_position"] == [base + 1, base]                      # Right and Left still step
     assert on["origin_darkest"] < 60 and off["origin_darkest"] < 60     # the mouse maps onto the picture drawn
     for back in (off, esc):   # F again, and Esc: the panels and the status bar come back
         assert not back["presenter"] and all(back["panels"].values()) and back["status_bar"]
@@ -154,7 +161,7 @@ def test_no_spoilers_before_the_hit(session):
     assert spoil["at_hit"]["hit_line"] == "closest so far: D at t = 9"   # found: shown from this step on
     assert spoil["end"]["hit_line"] == "hit: D at t = 9"
     assert spoil["end"]["counters"]["primitive_tests"][1] == spoil["end"]["counters"]["primitive_tests"][0]
-    assert spoil["answer"]["hit_line"] == "hit: D at t = 9" and spoil["answer"]["position"] == 1
+    assert spoil["answer"]["hit_line"] == "hit: D at t = 9" and spoil["answer"]["position"] == session["start"]["base"]
     assert spoil["answer"]["counters"]["primitive_tests"][1] == spoil["total_primitive_tests"]
 
 
@@ -178,15 +185,17 @@ def test_switching_structure_and_parameter_changes_counters(session):
     bsp, bvh, bvh3 = build["counters"]
     assert bsp != bvh and bvh != bvh3
     assert bvh["box_tests"][1] > 0 and bsp["box_tests"][1] == 0
-    assert build["positions"][0] == 2 and build["positions"][1:] == [1, 1]   # each rebuild restarts
+    base = session["start"]["base"]
+    assert build["positions"] == [base + 1, base, base]   # each rebuild restarts
     assert all(c["primitive_tests"][2] == 5 for c in build["counters"])   # naive tests all five shapes
 
 
 def test_changing_the_ray_retraces_and_restarts(session):
     ray = session["ray"]
-    assert ray["angle_trace_changed"] and ray["angle_position"] == 1
+    base = session["start"]["base"]
+    assert ray["angle_trace_changed"] and ray["angle_position"] == base
     assert abs(ray["angle"] - 10.0) < 0.06
-    assert ray["drag_origin_moved"] and ray["drag_position"] == 1
+    assert ray["drag_origin_moved"] and ray["drag_position"] == base
     assert ray["drag_trace_changed"]
 
 
@@ -273,7 +282,8 @@ def drive(out: Path) -> None:
 
     def test(ctx) -> None:
         ctx.yield_(3)
-        results["start"] = {**seen(), "stops": state.query.player.position[1],
+        results["start"] = {**seen(), "base": state.query.player.base,
+                            "stop_narration": [e.narration for e in state.query.trace.events if e.key],
                             "key_narration": state.query.trace.key_narration}
         for k in range(STEPS):   # half clicks on the button, half the Right key
             if k % 2 == 0:

@@ -95,7 +95,7 @@ def test_a_click_casts_the_camera_ray_through_that_pixel(session):
     from raycaster.camera import Camera, construct_ray_through_pixel
 
     click = session["click"]
-    assert click["trace_changed"] and click["step"] == 0 and click["position"][0] == 1
+    assert click["trace_changed"] and click["step"] == 0 and click["position"][0] == click["base"]
     assert click["hit"] is not None
     camera = click["camera"]
     x0, y0, x1, y1 = click["rect"]
@@ -226,6 +226,7 @@ def drive(out: Path) -> None:
             hit_pixel = [float(v) for v in cam.project(point[None])[0][0]]
         results["click"] = {"trace_changed": state.query.trace is not trace, "step": state.query.player.step,
                             "position": list(state.query.player.position), "camera": camera(),
+                            "base": state.query.player.base,
                             "rect": list(canvas.camera3d.rect), "local": list(local),
                             "ray": [list(map(float, v)) for v in state.query.ray],
                             "hit": hit.label if hit is not None else None, "hit_pixel": hit_pixel,

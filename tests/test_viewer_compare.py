@@ -12,6 +12,7 @@ from __future__ import annotations
 import json
 import os
 import sys
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -81,12 +82,17 @@ def _reference(kind: str, ray: list) -> object:
     return build(kind, run.scene, **params).trace(Ray(*ray))
 
 
+def _base(kind: str, ray) -> int:
+    """The number of a trace's first step: 0 where it opens with a setup frame (step 0), else 1."""
+    return 0 if _reference(kind, ray).events[0].kind.value == "setup" else 1
+
+
 # --- compare mode ------------------------------------------------------------------------------
 
 def test_c_opens_compare_mode_with_a_pane_per_structure(session):
     start = session["start"]
     assert start["on"] is True and [p["kind"] for p in start["shown"]] == KINDS
-    assert all(p["position"][0] == 1 for p in start["shown"])
+    assert all(p["position"][0] == _base(p["kind"], start["ray"]) for p in start["shown"])
     assert session["picked"] == KINDS + ["octree"] and session["unpicked"] == KINDS
 
 
@@ -96,11 +102,12 @@ def test_next_steps_every_pane_by_one_of_its_own_steps(session):
     for pane in after:
         trace = _reference(pane["kind"], ray)
         stops = [k for k, e in enumerate(trace.events) if e.key]
-        expected = min(1 + PRESSES, len(stops))
-        assert pane["position"] == [expected, len(stops)]
-        assert pane["step"] == stops[expected - 1]
-        assert pane["narration"] == trace.events[stops[expected - 1]].narration
-        assert pane["done"] == (expected == len(stops))
+        base = _base(pane["kind"], ray)   # 0: the trace opens with a setup frame, step 0
+        expected = min(base + PRESSES, len(stops) - 1 + base)
+        assert pane["position"] == [expected, len(stops) - 1 + base]
+        assert pane["step"] == stops[expected - base]
+        assert pane["narration"] == trace.events[stops[expected - base]].narration
+        assert pane["done"] == (expected == len(stops) - 1 + base)
     grid = next(p for p in after if p["kind"] == "grid")
     final = _reference("grid", ray)
     assert grid["done"] and grid["narration"] == final.key_narration[-1]   # finished: stays on its final hit
@@ -144,7 +151,7 @@ def test_end_back_and_home_keep_the_panes_aligned(session):
     longest = max(p["position"][1] for p in end)
     assert all(p["position"][0] == p["position"][1] and p["done"] for p in end)
     assert all(p["position"][0] == min(longest - 1, p["position"][1]) for p in back)
-    assert all(p["position"][0] == 1 for p in home)
+    assert all(p["position"][0] == _base(p["kind"], session["start"]["ray"]) for p in home)
 
 
 def test_changing_the_ray_retraces_every_pane_at_step_one(session):
@@ -155,11 +162,12 @@ def test_changing_the_ray_retraces_every_pane_at_step_one(session):
         assert changed["ray"] != session["start"]["ray"]
         for pane in changed["shown"]:
             trace = _reference(pane["kind"], changed["ray"])
-            assert pane["position"] == [1, sum(e.key for e in trace.events)]
+            base = _base(pane["kind"], changed["ray"])
+            assert pane["position"] == [base, sum(e.key for e in trace.events) - 1 + base]
             assert pane["so_far"] == Counters.of_events(trace.events[: pane["step"] + 1]).to_dict()
             # not the answer at step one, unless step one is the pane's last
             assert pane["total"] == (trace.counters.to_dict() if pane["done"] else None)
-        assert changed["main_position"] == 1
+        assert changed["main_position"] == _base(changed["shown"][0]["kind"], changed["ray"])
     assert session["drag"]["ray"] != session["ray_panel"]["ray"]
 
 
@@ -424,7 +432,8 @@ def drive(out: Path) -> None:
         ctx.item_click("//Build/Image...")
         ctx.yield_(3)
         ctx.item_click("//Image/Render")
-        for _ in range(600):
+        deadline = time.monotonic() + 120   # a render in the background: by the clock (a loaded machine is slow)
+        while time.monotonic() < deadline:
             ctx.yield_(1)
             if state.window.image.result is not None and state.window.image.job is None:
                 break

@@ -119,7 +119,7 @@ def gui_timeline(state: AppState) -> None:
         player.seek(player.position[0])
     imgui.set_next_item_width(-1)
     counter = step_counter(state.query.trace, player.step).replace("%", "%%")   # "setup", "step k / n"
-    changed, number = imgui.slider_int("##step", k, 1, max(n, 1), counter)
+    changed, number = imgui.slider_int("##step", k, player.base, max(n, 1), counter)
     if changed:
         player.seek(number)
     imgui.text("Jump to the next:")

@@ -1,5 +1,10 @@
 """A cursor over a trace: step forward and back, play, seek, jump to the next
-event of a kind.  Pure logic (no GUI), so the viewer and its tests share it."""
+event of a kind.  Pure logic (no GUI), so the viewer and its tests share it.
+
+Stops are numbered as everywhere else (``rayviz trace``, ``export``): the key
+steps from 1, and a query's setup frame (its first event, kind ``setup``: the
+scene and the structure before any test), where it has one, as step 0.
+"""
 
 from __future__ import annotations
 
@@ -47,16 +52,23 @@ class Player:
         return self.trace.events[self.step]
 
     @property
+    def base(self) -> int:
+        """The number of the first stop: 0 where the trace opens with a setup frame, else 1."""
+        events = self.trace.events
+        return 0 if events and events[0].kind.value == "setup" else 1
+
+    @property
     def position(self) -> tuple[int, int]:
-        """``(k, n)``: the current stop, 1-based, out of ``n``."""
+        """``(k, n)``: the current stop out of ``n`` key steps; ``k`` is 0 on the setup frame, else from 1."""
         stops = self._stops()
         k = max(i for i, s in enumerate(stops) if s <= self.step) if stops and self.step >= stops[0] else 0
-        return k + 1, len(stops)
+        base = self.base
+        return k + base, len(stops) - (1 - base)
 
     def seek(self, number: int) -> None:
-        """Go to stop ``number`` (1-based, clamped)."""
+        """Go to stop ``number`` (numbered as :attr:`position`, clamped)."""
         stops = self._stops()
-        self.step = stops[max(0, min(number, len(stops)) - 1)]
+        self.step = stops[max(0, min(number - self.base, len(stops) - 1))]
         self._clock = 0.0
 
     def next(self) -> bool:
@@ -77,10 +89,12 @@ class Player:
         return True
 
     def first(self) -> None:
-        self.seek(1)
+        """The first stop: the setup frame where there is one."""
+        self.seek(self.base)
 
     def last(self) -> None:
-        self.seek(len(self._stops()))
+        """The last stop (the query's ``done``)."""
+        self.seek(self.position[1])
 
     def next_of(self, kind: EventKind) -> bool:
         """Jump to the next event of ``kind`` (any event, key or not); False if none."""

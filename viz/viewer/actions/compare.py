@@ -128,12 +128,12 @@ class Lockstep:
         sync(state)
 
     def seek(self, number: int) -> None:
-        """Every pane to its step ``number`` (clamped to 1 .. the longest); the play clock restarts."""
+        """Every pane to its step ``number`` (clamped to the first .. the longest); the play clock restarts."""
         self._go(number)
         self.compare._clock = 0.0
 
     def _go(self, number: int) -> None:
-        self.compare.number = max(1, min(int(number), length(self.state)))
+        self.compare.number = max(self.state.query.player.base, min(int(number), length(self.state)))
         _apply(self.state)
 
     def next(self) -> bool:
@@ -145,14 +145,14 @@ class Lockstep:
         return True
 
     def back(self) -> bool:
-        """One step back; False at step 1."""
-        if self.compare.number <= 1:
+        """One step back; False at the first step (the setup frame where the query has one)."""
+        if self.compare.number <= self.state.query.player.base:
             return False
         self._go(self.compare.number - 1)
         return True
 
     def first(self) -> None:
-        self.seek(1)
+        self.seek(self.state.query.player.base)
 
     def last(self) -> None:
         self.seek(length(self.state))
