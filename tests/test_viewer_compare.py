@@ -238,7 +238,7 @@ def test_clicking_a_pixel_casts_its_ray(session, picture):
     assert click["primitive"] >= 0                      # a pixel whose ray hits
     assert np.allclose(click["ray"][0], click["expected"][0], atol=1e-12)
     assert np.allclose(click["ray"][1], click["expected"][1], atol=1e-12)
-    assert click["position"] == 1
+    assert click["position"] == click["base"]            # the new trace from its first step (the setup frame: 0)
     assert click["hit"] == click["primitive"]           # the trace hits what the image shows there
 
 
@@ -454,6 +454,7 @@ def drive(out: Path) -> None:
             expected = construct_ray_through_pixel(view.camera, int(i), int(j), *view.rendered_size)
             clicks[picture] = {"ray": ray(), "expected": [expected.origin.tolist(), expected.direction.tolist()],
                                "position": state.query.player.position[0], "primitive": int(view.result.primitive[j, i]),
+                               "base": state.query.player.base,
                                "hit": state.query.trace.hit.primitive if state.query.trace.hit is not None else -1}
         results["clicks"] = clicks
         testing.capture(ctx, str(out / "final.png"))
