@@ -5,7 +5,9 @@ counters on the left, the narration and the structure tree on the right, the
 timeline under the canvas.  Each window is one ``gui_*`` function of
 :mod:`viz.viewer.panels` / :mod:`viz.viewer.panels_edit`; all of them read and change one
 :class:`~viz.viewer.state.AppState`.  Presenter keys (a clicker sends
-PageDown/PageUp/B) are handled here, once a frame, before the windows.
+PageDown/PageUp/B) are handled here, once a frame, before the windows; F
+(presenter mode, :mod:`viz.viewer.presenter`) hides every panel and shows the
+whole slide on the whole screen.
 
 :func:`runner_params` sets the app up without running it, so a test can run
 it under imgui's test engine (``imgui_bundle.immapp.testing.run``).

@@ -4,7 +4,9 @@ Each function draws one window's contents from :class:`~viz.viewer.state.AppStat
 and changes it only through the functions of :mod:`viz.viewer.state` (or the
 timeline's :class:`~viz.viewer.timeline.Player`).  What a panel shows is also written
 to ``state.window.shown`` so a test can read what the user read.  The editing panels
-(build, ray) are in :mod:`viz.viewer.panels_edit`.
+(build, ray) are in :mod:`viz.viewer.panels_edit`, the counters in
+:mod:`viz.viewer.panels_counters`, the lesson's text and the key help in
+:mod:`viz.viewer.panels_lesson`, presenter mode in :mod:`viz.viewer.presenter`.
 """
 
 from __future__ import annotations
