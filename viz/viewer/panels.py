@@ -13,9 +13,11 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from viz.viewer.state import CANVAS_LAYOUTS, JUMP_KINDS, AppState
+from raycaster.events import Counters
+from viz.viewer.state import JUMP_KINDS, AppState
 from viz.viewer.actions.query import node_at, select_query, set_ray, structure_stats
 from viz.drawlist.items import node_views, step_counter
+from viz.viewer.state import CANVAS_LAYOUTS
 
 #: Colour of the current pseudocode line and of the selected node's text.
 CURRENT = imgui.ImVec4(1.0, 0.78, 0.2, 1.0)
