@@ -266,12 +266,13 @@ def drive(out: Path) -> None:
         px, py, pw, ph = state.window.shown["canvas"]
         r0, s0, r1, s1 = canvas.camera3d.rect
         at = imgui.ImVec2(px + (r0 + r1) / 2 + 0.5, py + (s0 + s1) / 2 + 0.5)
+        # the projection of the frame clicked on (a slide's picture area moves when its narration
+        # changes length, so the new trace's frame may lie a little elsewhere)
+        cam = canvas.camera3d
         ctx.mouse_move_to_pos(at)
         ctx.mouse_click(0)
         ctx.yield_(3)
         settle(ctx)
-        dl = state.drawlist()
-        cam = camera_3d(dl, layout(dl, int(pw), int(ph)))   # the slide's picture area
         hit = state.query.trace.hit
         presenter = {"canvas": [px, py, pw, ph], "display": [io.display_size.x, io.display_size.y],
                      "local": [at.x - px, at.y - py], "hit_pixel": None}
