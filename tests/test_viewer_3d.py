@@ -95,7 +95,7 @@ def test_a_click_casts_the_camera_ray_through_that_pixel(session):
     from raycaster.camera import Camera, construct_ray_through_pixel
 
     click = session["click"]
-    assert click["trace_changed"] and click["step"] == 0 and click["position"][0] == 1
+    assert click["trace_changed"] and click["step"] == 0 and click["position"][0] == click["base"]
     assert click["hit"] is not None
     camera = click["camera"]
     x0, y0, x1, y1 = click["rect"]
@@ -110,6 +110,7 @@ def test_a_click_casts_the_camera_ray_through_that_pixel(session):
 
 def test_the_hit_of_a_click_is_ringed_on_the_canvas_and_follows_the_view(session):
     click = session["click"]
+    assert click["ring_hidden"] is None          # no spoiler: not ringed at step 1 before "show answer"
     assert np.allclose(click["ring"], click["hit_pixel"], atol=0.01)
     x, y, _, _ = session["start"]["canvas"]
 
@@ -124,6 +125,21 @@ def test_the_hit_of_a_click_is_ringed_on_the_canvas_and_follows_the_view(session
     assert not np.allclose(moved["ring"], click["ring"])       # the hit seen from elsewhere
     assert np.allclose(moved["ring"], moved["hit_pixel"], atol=0.01)
     assert ring_pixels("click_orbit.png", moved["ring"]) > 40
+
+
+def test_hide_untouched_boxes_switches_the_quiet_boxes(session):
+    quiet = session["quiet"]
+    assert quiet["on"] == "hidden" and quiet["off"] == "faint" and quiet["rendered"]
+    assert quiet["drawlist_on"] in (None, "hidden")   # "hidden" once DrawList has quiet_boxes
+
+
+def test_presenter_mode_fills_the_window_and_a_click_still_casts_through_its_pixel(session):
+    presenter = session["presenter"]
+    x, y, w, h = presenter["canvas"]
+    assert (x, y) == (0.0, 0.0) and [w, h] == presenter["display"]
+    assert presenter["hit_pixel"] is not None
+    assert np.allclose(presenter["hit_pixel"], np.floor(presenter["local"]) + 0.5, atol=0.01)
+    assert presenter["back"] is False
 
 
 # --- the driver (runs in the child, in the window) ---------------------------------------------
@@ -210,10 +226,14 @@ def drive(out: Path) -> None:
             hit_pixel = [float(v) for v in cam.project(point[None])[0][0]]
         results["click"] = {"trace_changed": state.query.trace is not trace, "step": state.query.player.step,
                             "position": list(state.query.player.position), "camera": camera(),
+                            "base": state.query.player.base,
                             "rect": list(canvas.camera3d.rect), "local": list(local),
                             "ray": [list(map(float, v)) for v in state.query.ray],
                             "hit": hit.label if hit is not None else None, "hit_pixel": hit_pixel,
-                            "ring": state.window.shown.get("cast_hit"), "status": state.view.status}
+                            "ring_hidden": state.window.shown.get("cast_hit"), "status": state.view.status}
+        ctx.item_click("//Counters/show answer")
+        ctx.yield_(2)
+        results["click"]["ring"] = state.window.shown.get("cast_hit")
         testing.capture(ctx, str(out / "click.png"))
 
         ctx.mouse_move_to_pos(middle)   # orbit: the ray cast from the old eye now shows, and its hit
@@ -226,6 +246,44 @@ def drive(out: Path) -> None:
         hit_pixel = [float(v) for v in cam.project(point[None])[0][0]] if hit is not None else None
         results["click_orbit"] = {"ring": state.window.shown.get("cast_hit"), "hit_pixel": hit_pixel}
         testing.capture(ctx, str(out / "click_orbit.png"))
+
+        ctx.item_click("//Counters/show answer")   # off again
+        renders = canvas.renders
+        ctx.item_click("//Ray/hide untouched boxes")
+        settle(ctx)
+        quiet = {"on": state.view.quiet_boxes, "drawlist_on": getattr(state.drawlist(), "quiet_boxes", None),
+                 "rendered": canvas.renders > renders}
+        testing.capture(ctx, str(out / "quiet_hidden.png"))
+        ctx.item_click("//Ray/hide untouched boxes")
+        settle(ctx)
+        quiet["off"] = state.view.quiet_boxes
+        results["quiet"] = quiet
+
+        ctx.key_press(imgui.Key.f)   # presenter mode: the frame on the whole window; a click still casts
+        ctx.yield_(6)
+        settle(ctx)
+        io = imgui.get_io()
+        px, py, pw, ph = state.window.shown["canvas"]
+        r0, s0, r1, s1 = canvas.camera3d.rect
+        at = imgui.ImVec2(px + (r0 + r1) / 2 + 0.5, py + (s0 + s1) / 2 + 0.5)
+        # the projection of the frame clicked on (a slide's picture area moves when its narration
+        # changes length, so the new trace's frame may lie a little elsewhere)
+        cam = canvas.camera3d
+        ctx.mouse_move_to_pos(at)
+        ctx.mouse_click(0)
+        ctx.yield_(3)
+        settle(ctx)
+        hit = state.query.trace.hit
+        presenter = {"canvas": [px, py, pw, ph], "display": [io.display_size.x, io.display_size.y],
+                     "local": [at.x - px, at.y - py], "hit_pixel": None}
+        if hit is not None:
+            point = np.asarray(state.query.ray[0]) + hit.t * np.asarray(state.query.ray[1])
+            presenter["hit_pixel"] = [float(v) for v in cam.project(point[None])[0][0]]
+        testing.capture(ctx, str(out / "presenter_3d.png"))
+        ctx.key_press(imgui.Key.f)
+        ctx.yield_(6)
+        presenter["back"] = state.window.presenter
+        results["presenter"] = presenter
 
     testing.run(test_function=test, runner_params=runner_params(state))
     (out / "results.json").write_text(json.dumps(results, indent=1))

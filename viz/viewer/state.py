@@ -11,7 +11,7 @@ of the viewer but its parts' data).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
 from typing import Any
 
@@ -28,10 +28,23 @@ from viz.viewer.heatmap_view import ImageView
 from viz.viewer.mesh_dialog import MeshDialog
 from viz.viewer.timeline import Player
 
+#: The layouts the canvas can show beside the panels (``viz.drawlist.layout.LAYOUTS``, once it has them).
+CANVAS_LAYOUTS = ("picture", "picture+tree", "picture+code", "slide")
+#: The layout of presenter mode and of the viewer's exports: the whole slide.
+SLIDE_LAYOUT = "slide"
+
 #: Event kinds the timeline can jump to, with their button labels.
 JUMP_KINDS = ((EventKind.BOX_TEST, "box test"), (EventKind.CELL_VISIT, "cell visit"),
               (EventKind.PRIM_TEST, "primitive test"), (EventKind.PRUNE, "early exit"),
               (EventKind.HIT, "hit"))
+
+
+def with_fields(drawlist: DrawList, **values: Any) -> DrawList:
+    """``drawlist`` with those of ``values`` that are fields of :class:`DrawList` replaced
+    (the others ignored: ``layout`` and ``quiet_boxes`` are newer than some draw lists)."""
+    names = {f.name for f in fields(drawlist)}
+    known = {name: value for name, value in values.items() if name in names and getattr(drawlist, name) != value}
+    return replace(drawlist, **known) if known else drawlist
 
 
 @dataclass
@@ -100,6 +113,13 @@ class View:
         ``"origin"`` or ``"aim"`` while the mouse drags the 2D ray; ``"orbit"`` or ``"pan"`` the 3D view.
     reveal : bool
         Open the tree down to ``selected`` on the next frame (after a pick on the canvas).
+    quiet_boxes : {"faint", "hidden"}
+        3D: how the boxes the ray has not touched are drawn ("hide untouched boxes" in the view panel).
+    canvas_layout : str
+        The slide layout of the canvas beside the panels (one of :data:`CANVAS_LAYOUTS`; the
+        "canvas" chooser of the Timeline window): by default the picture alone, since the
+        panels show the narration, the pseudocode, the tree and the counters.  Presenter
+        mode and the exports use the whole slide.
     """
 
     camera: Camera | None = None
@@ -109,6 +129,8 @@ class View:
     status: str = ""
     dragging: str | None = None
     reveal: bool = False
+    quiet_boxes: str = "faint"
+    canvas_layout: str = "picture"
 
 
 @dataclass
@@ -118,7 +140,11 @@ class Window:
     Attributes
     ----------
     blank, show_help, fullscreen : bool
-        Presenter mode: a black screen, the key help, the window on a whole monitor.
+        A black screen, the key help, the window on a whole monitor.
+    presenter : bool
+        Presenter mode (F): the slide composition fills the window, no panels (:mod:`viz.viewer.presenter`).
+    show_answer : bool
+        Show the final hit and the total counts from the first step (off: no spoilers, :mod:`viz.viewer.outcome`).
     compare : Compare
         Compare mode: two to four structures on the same query, stepping in lockstep (:mod:`viz.viewer.compare`).
     image : ImageView
@@ -136,6 +162,8 @@ class Window:
     blank: bool = False
     show_help: bool = False
     fullscreen: bool = False
+    presenter: bool = False
+    show_answer: bool = False
     compare: Compare = field(default_factory=Compare)
     image: ImageView = field(default_factory=ImageView)
     mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
@@ -166,12 +194,23 @@ class AppState:
         """The structure's kind ("bvh", "grid"...)."""
         return self.query.structure.kind
 
-    def drawlist(self) -> DrawList:
+    def drawlist(self, layout: str | None = None) -> DrawList:
         """The frame of the current step, as the exporter would draw it, with the
-        structure tree's depth filter applied to the boxes, cells and planes."""
+        structure tree's depth filter applied to the boxes, cells and planes, and in 3D
+        the untouched boxes faint or hidden as the view panel says.
+
+        Parameters
+        ----------
+        layout : str, optional
+            The slide layout (``DrawList.layout``); by default the canvas's: the whole
+            slide in presenter mode, else ``view.canvas_layout``.
+        """
         query = self.query
-        return draw_list(query.scene, query.structure, query.trace, query.player.step, title=query.title,
-                         caption=self.caption(), camera=self.view.camera, max_depth=self.view.max_depth)
+        drawlist = draw_list(query.scene, query.structure, query.trace, query.player.step, title=query.title,
+                             caption=self.caption(), camera=self.view.camera, max_depth=self.view.max_depth)
+        if layout is None:
+            layout = SLIDE_LAYOUT if self.window.presenter else self.view.canvas_layout
+        return with_fields(drawlist, quiet_boxes=self.view.quiet_boxes, layout=layout)
 
     def caption(self) -> str:
         """The lesson section's caption at the current step ("" without a lesson)."""
