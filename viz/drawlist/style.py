@@ -86,6 +86,7 @@ CAPTION_SIZE = 26
 NARRATION_SIZE = 30
 LABEL_SIZE = 26
 LEGEND_SIZE = 20
+NODE_LABEL_SIZE = 28   # a box's, cell's or tree node's name on the picture (>= 28 px at 1080p)
 #: Fractions of the frame: the drawing area leaves room for the text.
 TOP_MARGIN = 0.10      # title
 BOTTOM_MARGIN = 0.17   # narration and caption

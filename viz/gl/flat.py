@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 
 from viz.drawlist import style
-from viz.drawlist.items import DrawList, PlaneItem, ShapeItem, State
+from viz.drawlist.items import DrawList, State
 from viz.gl.tessellate import Batch, arrow, circle_points, discs, fill_triangles, marker, rgba, stroke
-from viz.gl.text import Text, text_box, text_width
-from viz.drawlist.labels import free_spot, plane_label_at, shape_label_at
+from viz.gl.text import Text
+from viz.drawlist.labels import LEADER_COLOR, LEADER_WIDTH, place_labels
 from viz.drawlist.layout import Layout
 
 
@@ -58,19 +58,9 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
         lk = style.look(s.state)
         if lk.fill_alpha > 0 and s.geometry["kind"] in ("circle", "polygon"):
             batch.add(fill_triangles(_shape_outline(s.geometry, lay)), rgba(lk.color, lk.fill_alpha))
-    pending = {v.node for v in dl.volumes if v.pending}   # on the stack, to visit later
-    labels = [_shape_label(s, lay) for s in dl.shapes if s.label] + \
-        [_plane_label(p, lay, p.node in pending) for p in dl.planes]
-    placed = [text_box(t) for t in labels]
     for v, corners in outlines:
         lk = style.look(v.state)
         batch.add(stroke(corners, lk.width * u, lk.dash, closed=True), rgba(lk.color))
-        # Partitions name their leaves only: inner cells share corners with them (k-d ones have split lines).
-        if v.name and len(outlines) <= 64 and (v.leaf or not tiles):
-            size = style.LEGEND_SIZE * u
-            x, y = corners[0] + 0.35 * size
-            y = free_spot(placed, x, y, text_width(v.name, size, True), 1.05 * size)
-            texts.append(Text(v.name, (x, y), size, style.TEXT, "la", True, pending=v.pending))
     for p in dl.planes:
         lk = style.look(p.state)
         color = lk.color if p.state is State.TESTING else style.PLANE_COLOR
@@ -86,16 +76,12 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
         else:
             batch.add(stroke(_shape_outline(g, lay), lk.width * u, lk.dash, closed=True,
                              joints=g["kind"] != "circle"), rgba(lk.color))
-    texts += labels
+    for label in place_labels(dl, lay):   # placed so that none overlaps another (viz.drawlist.labels)
+        if label.leader is not None:
+            batch.add(stroke(np.array(label.leader), LEADER_WIDTH * u), rgba(LEADER_COLOR))
+        texts.append(Text(label.text, (label.x, label.y), label.size, label.color, "mm", True,
+                          pending=label.pending))
     _paint_ray(dl, lay, batch)
-
-
-def _plane_label(p: PlaneItem, lay: Layout, pending: bool = False) -> Text:
-    """A split line's number near its second end, on the side away from its arrow."""
-    a, b, f, t = lay.to_pixels(np.array([p.a[:2], p.b[:2], p.arrow_from[:2], p.arrow_to[:2]]))
-    size = style.LABEL_SIZE * lay.unit
-    where = plane_label_at(a, b, f, t, size)
-    return Text(p.name, (float(where[0]), float(where[1])), size, style.PLANE_COLOR, "mm", True, pending=pending)
 
 
 def _shape_outline(g: dict, lay: Layout) -> np.ndarray:
@@ -103,12 +89,6 @@ def _shape_outline(g: dict, lay: Layout) -> np.ndarray:
     if g["kind"] == "circle":
         return circle_points(lay.to_pixels(np.array(g["center"][:2]))[0], g["radius"] * lay.scale)
     return lay.to_pixels(np.asarray(g["points"]))
-
-
-def _shape_label(s: ShapeItem, lay: Layout) -> Text:
-    """A shape's letter: inside big circles/polygons, beside segments and small shapes."""
-    size = style.LABEL_SIZE * lay.unit
-    return Text(s.label, shape_label_at(s, lay, size), size, style.TEXT, "mm", True)
 
 
 def _paint_ray(dl: DrawList, lay: Layout, batch: Batch) -> None:

@@ -15,9 +15,8 @@ from matplotlib.text import Text
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList
-from viz.drawlist.labels import free_spot
 from viz.drawlist.layout import Layout
-from viz.vector.text import DPI, FONT, text_width
+from viz.vector.text import DPI, FONT
 
 Point = Sequence[float]            # a pixel position, (x, y)
 Color = tuple[float, ...]          # RGB or RGBA in 0..1
@@ -122,13 +121,8 @@ class Canvas:
         self.add(Circle(tuple(p), radius * u, facecolor=color, edgecolor="none"), None, clip, z)
 
     def label(self, x: float, y: float, s: str, size: float, gid: str, pending: bool = False, **kw: Any) -> None:
-        """A label on a faint box of the background colour (text stays text: no halo), nudged down off
-        labels already placed; a pending node's name gets a dashed orange box."""
-        w = text_width(s, size * self.u, kw.get("bold", False)) + 8 * self.u
-        h = size * self.u * 1.25
-        left = {"left": 0.0, "center": 0.5, "right": 1.0}[kw.get("ha", "left")]
-        top = {"top": 0.0, "center": 0.5, "bottom": 1.0}[kw.get("va", "top")]
-        y = free_spot(self.taken, x, y, w, h, left, top)
+        """A label on a faint box of the background colour (text stays text: no halo), where
+        :func:`viz.drawlist.labels.place_labels` put it; a pending node's name gets a dashed orange box."""
         bbox = dict(boxstyle=f"round,pad={style.LABEL_HALO}", facecolor=(*style.BACKGROUND, style.LABEL_BOX_ALPHA),
                     edgecolor="none")
         if pending:

@@ -11,7 +11,7 @@ from matplotlib.patches import Circle, Polygon, Rectangle
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.labels import plane_label_at, shape_label_at
+from viz.drawlist.labels import LEADER_COLOR, LEADER_WIDTH, place_labels
 from viz.vector.canvas import DASHES, Canvas, gid
 
 FLAT_BOX = 8.0   # the least width of a drawn box, pixels at 1080p (a flat box is drawn thickened)
@@ -22,7 +22,19 @@ def paint_scene(c: Canvas) -> None:
     paint_volumes(c)
     paint_planes(c)
     paint_shapes(c)
+    paint_labels(c)
     paint_ray(c)
+
+
+def paint_labels(c: Canvas) -> None:
+    """Every label of the picture where :func:`viz.drawlist.labels.place_labels` put it, with its leader line."""
+    names = {"shape": "shape-label", "plane": "plane-name", "volume": "volume-name"}
+    for label in place_labels(c.d, c.frame):
+        name = gid(names[label.kind], label.text)
+        if label.leader is not None:
+            c.line(label.leader[0], label.leader[1], LEADER_COLOR, LEADER_WIDTH, gid=name + "-leader", z=3.5)
+        c.label(label.x, label.y, label.text, label.size / c.u, name, ha="center", va="center",
+                bold=True, color=label.color, pending=label.pending)
 
 
 def volume_tiles(drawlist: DrawList) -> bool:
@@ -34,7 +46,6 @@ def paint_volumes(c: Canvas) -> None:
     """Boxes and cells outlined and filled by state; nested BVH boxes drawn apart; BSP regions filled."""
     tiles = volume_tiles(c.d)
     max_depth = max((v.depth for v in c.d.volumes), default=0)
-    outlines = [v for v in c.d.volumes if not v.polygon]
     for v in sorted(c.d.volumes, key=lambda v: v.depth):
         lk = style.look(v.state)
         filled = lk.fill_alpha > 0 and (not tiles or v.leaf or v.state is State.TESTING)
@@ -53,16 +64,10 @@ def paint_volumes(c: Canvas) -> None:
         c.add(Rectangle((x, y), w, h, facecolor=(*lk.color, lk.fill_alpha if filled else 0.0),
                         edgecolor=lk.color, lw=c.pt(lk.width), linestyle=DASHES[lk.dash],
                         joinstyle="miter"), gid("volume", v.name), z=1 + 0.01 * v.depth)
-        # Partitions name their leaves only: inner cells share corners with them.
-        if v.name and len(outlines) <= 64 and (v.leaf or not tiles):
-            size = style.LEGEND_SIZE
-            at = np.array([x, y]) + 0.35 * size * c.u
-            c.label(at[0], at[1], v.name, size, gid("volume-name", v.name), ha="left", va="top",
-                    bold=True, pending=v.pending)
 
 
 def paint_planes(c: Canvas) -> None:
-    """Split lines (orange while tested) with the arrow toward their right side, and their numbers."""
+    """Split lines (orange while tested) with the arrow toward their right side (numbers: :func:`paint_labels`)."""
     for p in c.d.planes:
         lk = style.look(p.state)
         color = lk.color if p.state is State.TESTING else style.PLANE_COLOR
@@ -74,14 +79,10 @@ def paint_planes(c: Canvas) -> None:
                solid_capstyle="butt")
         c.arrow(c.px(p.arrow_from), c.px(p.arrow_to), style.ARROW_COLOR, style.ARROW_WIDTH, style.ARROW_HEAD,
                 gid("plane-arrow", p.name), z=2.1)
-        if p.name:      # near the second end, on the side away from the arrow
-            at = plane_label_at(a, b, c.px(p.arrow_from), c.px(p.arrow_to), style.LABEL_SIZE * c.u)
-            c.label(at[0], at[1], p.name, style.LABEL_SIZE, gid("plane-name", p.name), ha="center",
-                    va="center", bold=True, color=style.PLANE_COLOR, pending=p.node in c.pending)
 
 
 def paint_shapes(c: Canvas) -> None:
-    """Segments, circles and polygons outlined and filled by state, with their letters."""
+    """Segments, circles and polygons outlined and filled by state (letters: :func:`paint_labels`)."""
     for s in c.d.shapes:
         lk = style.look(s.state)
         g, lw, kind = s.geometry, c.pt(lk.width), s.geometry.get("kind")
@@ -98,10 +99,6 @@ def paint_shapes(c: Canvas) -> None:
                           linestyle=DASHES[lk.dash], joinstyle="round"), gid("shape", s.label), z=3)
         else:
             continue
-        if s.label:
-            x, y = shape_label_at(s, c.frame, style.LABEL_SIZE * c.u)
-            c.label(x, y, s.label, style.LABEL_SIZE, gid("shape-label", s.label), ha="center",
-                    va="center", bold=True)
 
 
 def paint_ray(c: Canvas) -> None:
