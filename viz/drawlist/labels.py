@@ -152,6 +152,7 @@ class _Want:
     pending: bool = False
     avoid_shape: int | None = None      # its own shape's outline does not count as in the way
     must: bool = True                   # shape letters and line numbers are always drawn
+    home: Box | None = None             # a label wholly inside this box needs no leader (its own box)
 
 
 def place_labels(drawlist: DrawList, layout: Layout) -> list[PlacedLabel]:
@@ -187,7 +188,10 @@ def place_labels(drawlist: DrawList, layout: Layout) -> list[PlacedLabel]:
         gaps = _distances(box, element)
         near = element[int(np.argmin(gaps))]
         target = (float(near[0]), float(near[1]))
-        leader = _leader(box, target) if float(gaps.min()) > LEADER_AFTER * want.size else None
+        at_home = want.home is not None and want.home[0] <= box[0] and want.home[1] <= box[1] and \
+            box[2] <= want.home[2] and box[3] <= want.home[3]
+        far = float(gaps.min()) > LEADER_AFTER * want.size and not at_home
+        leader = _leader(box, target) if far else None
         placed.append(PlacedLabel(want.id, want.kind, want.text, want.size, centre[0], centre[1], box, target,
                                   leader, want.color, want.pending))
         taken = np.vstack([taken, np.array(box)[None, :]])
@@ -291,7 +295,8 @@ def _plane_wants(dl: DrawList, lay: Layout) -> list[_Want]:
 
 
 def _volume_wants(dl: DrawList, lay: Layout) -> list[_Want]:
-    """Box and cell names inside a corner of their box (partitions name their leaves only)."""
+    """Box and cell names inside a corner of their box, or else along an edge or in the middle of it
+    (partitions name their leaves only)."""
     tiles = bool(dl.volumes) and dl.tiles_space
     outlines = [v for v in dl.volumes if not v.polygon]
     if len(outlines) > MAX_VOLUME_NAMES:
@@ -307,11 +312,13 @@ def _volume_wants(dl: DrawList, lay: Layout) -> list[_Want]:
         x0, y0, x1, y1 = min(ax, bx) - grow, min(ay, by) - grow, max(ax, bx) + grow, max(ay, by) + grow
         rel = _relative_box(v.name, size, v.pending)
         hw, hh = (rel[2] - rel[0]) / 2 + 0.2 * size, (rel[3] - rel[1]) / 2 + 0.2 * size
-        spots = [np.array([x0 + hw, y0 + hh]), np.array([x1 - hw, y0 + hh]),
-                 np.array([x0 + hw, y1 - hh]), np.array([x1 - hw, y1 - hh])]
+        left, right, top, bottom = x0 + hw, max(x1 - hw, x0 + hw), y0 + hh, max(y1 - hh, y0 + hh)
+        middle, centre = (left + right) / 2, (top + bottom) / 2   # corners first, then edges, then the middle
+        spots = [np.array(p) for p in ((left, top), (right, top), (left, bottom), (right, bottom), (middle, top),
+                                       (left, centre), (middle, bottom), (right, centre), (middle, centre))]
         corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])
         wants.append(_Want(element_id("volume", v.name), "volume", v.name, size, spots, corners,
-                           pending=v.pending, must=False))
+                           pending=v.pending, must=False, home=(x0, y0, x1, y1)))
     return wants
 
 
@@ -333,8 +340,8 @@ def _marker_boxes(dl: DrawList, lay: Layout) -> list[Box]:
 
 
 def _outline_boxes(dl: DrawList, lay: Layout) -> tuple[np.ndarray, np.ndarray]:
-    """Small boxes along every shape's outline (a label over a line is hard to read), ``(n, 4)``,
-    and their shape's index, ``(n,)``."""
+    """Small boxes along every shape's outline (a label over a line is hard to read) and over the
+    inside of circles and polygons, ``(n, 4)``, and their shape's index, ``(n,)``."""
     half = 2.0 * lay.unit
     step = 0.4 * style.LABEL_SIZE * lay.unit
     points = [_dense(_outline(s, lay), step) for s in dl.shapes]
@@ -342,7 +349,12 @@ def _outline_boxes(dl: DrawList, lay: Layout) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros((0, 4)), np.zeros(0, dtype=int)
     p = np.vstack(points)
     owner = np.repeat([s.index for s in dl.shapes], [len(q) for q in points])
-    return np.column_stack([p - half, p + half]), owner
+    boxes = np.column_stack([p - half, p + half])
+    solid = [(s.index, q) for s, q in zip(dl.shapes, points) if s.geometry["kind"] != "segment"]
+    if solid:   # and the inside of circles and polygons (their bounding box)
+        inner = np.array([[*q.min(axis=0), *q.max(axis=0)] for _, q in solid])
+        boxes, owner = np.vstack([boxes, inner]), np.concatenate([owner, [k for k, _ in solid]])
+    return boxes, owner
 
 
 def _outline(s: ShapeItem, lay: Layout) -> np.ndarray:
