@@ -158,19 +158,23 @@ def run_lesson(lesson: Lesson) -> LessonRun:
     structure = make_structure(lesson, scene)
     queries = [QueryRun(n, q, run_query(lesson, structure, q, n))
                for n, q in enumerate(lesson.spec.queries, start=1)]
-    for k, section in enumerate(lesson.spec.sections):
-        if section.query > max(len(queries), 1):
-            raise lesson.error(f"sections[{k}].query", f"there is no query {section.query}")
-        if queries:
-            steps = len(queries[section.query - 1].trace.key_narration)
-            if section.step > steps:
-                raise lesson.error(f"sections[{k}].step", f"query {section.query} has only {steps} steps")
     run = LessonRun(lesson, scene, structure, queries)
     for k, kind in enumerate(lesson.spec.compare):
         if kind not in kinds():
             raise lesson.error(f"compare[{k}]", f"unknown structure {kind!r} (expected: {', '.join(kinds())})")
         other = make_structure(lesson, scene, kind)
         run.comparisons[kind] = [run_query(lesson, other, q.spec, q.number) for q in queries if not q.spec.build]
+    rays = [q.number for q in queries if not q.spec.build]
+    for k, section in enumerate(lesson.spec.sections):
+        if section.query > max(len(queries), 1):
+            raise lesson.error(f"sections[{k}].query", f"there is no query {section.query}")
+        if queries:
+            steps = len(queries[section.query - 1].trace.key_narration)
+            if section.query in rays:   # compared side by side: the longest trace's steps
+                steps = max([steps] + [len(t[rays.index(section.query)].key_narration)
+                                       for t in run.comparisons.values()])
+            if section.step > steps:
+                raise lesson.error(f"sections[{k}].step", f"query {section.query} has only {steps} steps")
     if lesson.spec.moves:
         run.after_moves = _run_moved(lesson, scene)
     return run

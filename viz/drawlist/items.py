@@ -121,6 +121,8 @@ class DrawList:
     #: No title, legend, narration or caption: the drawing fills the frame
     #: (the viewer's compare panes, which show those as text beside it).
     compact: bool = False
+    #: Labels and strokes this much larger than at 1080p (0: the layout's default; small multiples set it).
+    zoom: float = 0.0
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 

@@ -57,7 +57,7 @@ def layout(drawlist: DrawList, width: int, height: int) -> Layout:
     offset = (center_pixel[0] - scale * center_world[0], center_pixel[1] + scale * center_world[1])
     return Layout(width, height, (x0, y0, x1, y1), (x1 + margin, y0, width - margin, y1),
                   (margin, 0.025 * height), (margin, y1 + 0.02 * height), (margin, y1 + 0.09 * height),
-                  scale, offset, COMPACT_ZOOM if drawlist.compact else 1.0)
+                  scale, offset, drawlist.zoom or (COMPACT_ZOOM if drawlist.compact else 1.0))
 
 
 def legend_rows(dl: DrawList) -> list[tuple[str, object]]:

@@ -145,7 +145,13 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         raise ExportError(f"--transparent: {fmt} has no transparent background (use png, svg or gif)")
     if fmt == "mp4" and (size[0] % 2 or size[1] % 2):
         raise ExportError(f"--size: mp4 needs an even width and height, got {size[0]}x{size[1]}")
-    frames = lesson_frames(run, steps, all_steps, query)
+    if run.comparisons:   # a lesson comparing structures: small multiples, one pane per structure
+        from viz.export.multiples import MultiplesRenderer, export_frames
+
+        frames = [Frame(f, stem, k) for stem, k, f in export_frames(run, steps, query)]  # type: ignore[arg-type]
+        renderer = MultiplesRenderer(renderer)
+    else:
+        frames = lesson_frames(run, steps, all_steps, query)
     if not frames:
         raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
     files = targets(frames, fmt)
