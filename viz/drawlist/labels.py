@@ -16,7 +16,8 @@ point or the ray's origin:
    element gets a thin leader line to it.
 
 Labels are placed in order of importance: shapes, split lines, then boxes and
-cells from the root down.  A box or cell name that finds no free spot at all is
+cells from the root down (a compact picture names only the boxes and cells the
+ray has reached).  A box or cell name that finds no free spot at all is
 left out rather than drawn over another label.  :mod:`viz.gl.flat` (PNG, the
 viewer) and :mod:`viz.vector.painter` (SVG, PDF) draw exactly these labels.
 """
@@ -32,7 +33,7 @@ import numpy as np
 
 from viz.drawlist import style
 from viz.drawlist.glyphs import Label, label_box
-from viz.drawlist.items import DrawList, ShapeItem
+from viz.drawlist.items import DrawList, ShapeItem, State
 from viz.drawlist.layout import Layout
 
 Box = tuple[float, float, float, float]     # x0, y0, x1, y1 in pixels, y down
@@ -307,6 +308,8 @@ def _volume_wants(dl: DrawList, lay: Layout) -> list[_Want]:
     for v in sorted(outlines, key=lambda v: v.depth):
         if not v.name or not (v.leaf or not tiles):
             continue
+        if dl.compact and v.state in (State.UNTESTED, State.SKIPPED) and not v.pending:
+            continue    # a small picture (a compare pane) names only the boxes and cells the ray reached
         (ax, ay), (bx, by) = lay.to_pixels(np.array([v.lo[:2], v.hi[:2]]))
         grow = 0.0 if tiles else (max_depth - v.depth) * style.NEST_GAP * lay.unit
         x0, y0, x1, y1 = min(ax, bx) - grow, min(ay, by) - grow, max(ax, bx) + grow, max(ay, by) + grow

@@ -200,14 +200,14 @@ Writer = Callable[[Path, list[DrawList], Callable[[], None]], None]
 def _writer(fmt: str, size: tuple[int, int], transparent: bool, frame_ms: int, dpi: int,
             given: object | None = None) -> Writer:
     if fmt == "svg":
-        from viz.vector import render_svg
+        from viz.export.multiples_vector import render_svg   # a draw list, or small multiples
 
         def write_svg(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
             render_svg(dls[0], path, size=size)
             tick()
         return write_svg
     if fmt == "pdf":
-        from viz.vector import render_pdf
+        from viz.export.multiples_vector import render_pdf
 
         def write_pdf(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
             render_pdf(dls, path, size=size)

@@ -33,7 +33,7 @@ from lessons.runner import LessonRun
 from raycaster.trace import Trace
 from viz.drawlist import style
 from viz.drawlist.glyphs import Glyphs, Label, Rect, measure
-from viz.drawlist.items import DrawList, State, VolumeItem, draw_list
+from viz.drawlist.items import DrawList, draw_list
 from viz.drawlist.layout import wrap_words
 
 #: The counters a pane shows, short (the non-zero ones; shape tests always).
@@ -94,13 +94,6 @@ def _keys(trace: Trace) -> list[int]:
     return [k for k, e in enumerate(trace.events) if e.key] or list(range(len(trace.events)))
 
 
-def _quiet(volume: VolumeItem) -> VolumeItem:
-    """A pane names only the boxes and cells the ray has reached: a small picture holds few names."""
-    if volume.state in (State.UNTESTED, State.SKIPPED) and not volume.pending:
-        return dataclasses.replace(volume, name="")
-    return volume
-
-
 def _part(run: LessonRun, query: int, title: str, captions: list[tuple[int, str]], moved: bool) -> list[MultiFrame]:
     """The frames of ray query ``query`` (0-based among the ray queries) of ``run``, every structure in step."""
     rows = structures_of(run)
@@ -113,7 +106,7 @@ def _part(run: LessonRun, query: int, title: str, captions: list[tuple[int, str]
             trace = traces[query]
             mine = min(k, len(key))
             dl = draw_list(run.scene, structure, trace, key[mine - 1], title=kind)  # type: ignore[arg-type]
-            dl = dataclasses.replace(dl, compact=True, volumes=[_quiet(v) for v in dl.volumes])
+            dl = dataclasses.replace(dl, compact=True)
             event = trace.events[key[mine - 1]]
             done = mine == len(key)
             hit = run.scene[event.best[1]].label if done and event.best is not None else None
