@@ -15,6 +15,7 @@ from lessons.loader import builtin_lessons, find_lesson
 from lessons.runner import run_lesson
 from viz.cli import main
 from viz.export.frames import export, lesson_frames
+from viz.export.multiples import export_frames
 
 SMALL = (320, 180)
 LESSONS = [lesson.id for lesson in builtin_lessons()]
@@ -32,13 +33,17 @@ def _formats(run) -> list[str]:  # type: ignore[no-untyped-def]
 @pytest.mark.parametrize("lesson_id", LESSONS)
 def test_every_lesson_exports_in_every_format(lesson_id: str, runs: dict, tmp_path: Path) -> None:
     run = runs[lesson_id]
-    frames = lesson_frames(run)
+    # A lesson comparing structures exports small multiples (tests/test_multiples.py): one frame per shared step
+    # (its first three here: six panes a frame, in five formats, take long).
+    steps = "1-3" if run.comparisons else None
+    frames = [stem for stem, _, _ in export_frames(run, steps)] if run.comparisons else \
+        [f.stem for f in lesson_frames(run)]
     per_stem: dict[str, int] = {}
-    for frame in frames:
-        per_stem[frame.stem] = per_stem.get(frame.stem, 0) + 1
+    for stem in frames:
+        per_stem[stem] = per_stem.get(stem, 0) + 1
     for fmt in _formats(run):
         out = tmp_path / fmt
-        written = export(run, out, fmt=fmt, size=SMALL, progress=False, steps=None)
+        written = export(run, out, fmt=fmt, size=SMALL, progress=False, steps=steps)
         assert written and all(p.exists() for p in written)
         assert not list(out.glob(".rayviz-export-*")), "staging folder left behind"
         if fmt == "png":

@@ -124,3 +124,18 @@ def test_export_writes_the_multiples(tmp_path: Path) -> None:
         assert (pixels < 200).any(axis=2).mean() > 0.01       # something drawn in the panes
     with pytest.raises(ValueError):
         export(_run(), tmp_path, steps=f"{last + 1}", progress=False)
+
+
+def test_svg_frame_has_a_group_per_pane_and_unique_ids(tmp_path: Path) -> None:
+    import re
+
+    from viz.export.multiples_vector import render_svg
+
+    frame = _frames()[-1]
+    svg = render_svg(frame, tmp_path / "frame.svg").read_text(encoding="utf-8")
+    for kind in KINDS:
+        assert f'<g id="pane-{kind}" data-kind="{kind}" data-done="true"' in svg
+        assert f'id="{kind}-shape-D"' in svg
+    ids = re.findall(r' id="([^"]+)"', svg)
+    assert len(ids) == len(set(ids))
+    assert svg.count("done: hit D") == len(KINDS)
