@@ -139,3 +139,13 @@ def test_svg_frame_has_a_group_per_pane_and_unique_ids(tmp_path: Path) -> None:
     ids = re.findall(r' id="([^"]+)"', svg)
     assert len(ids) == len(set(ids))
     assert svg.count("done: hit D") == len(KINDS)
+
+
+def test_all_steps_keep_the_captions_in_step() -> None:
+    """--all-steps: every event of each pane's trace; the conclusion still waits for every pane to be done."""
+    parts = multiples_frames(_run(), all_steps=True)
+    frames = parts[0][1]
+    assert len(frames) >= len(_frames())
+    for frame in frames:
+        if "same first hit" in frame.caption:
+            assert all(p.done for p in frame.panes)

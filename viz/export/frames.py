@@ -148,7 +148,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
     if run.comparisons:   # a lesson comparing structures: small multiples, one pane per structure
         from viz.export.multiples import MultiplesRenderer, export_frames
 
-        frames = [Frame(f, stem, k) for stem, k, f in export_frames(run, steps, query)]  # type: ignore[arg-type]
+        frames = [Frame(f, stem, k) for stem, k, f in export_frames(run, steps, query, all_steps)]  # type: ignore[arg-type]
         renderer = MultiplesRenderer(renderer)
     else:
         frames = lesson_frames(run, steps, all_steps, query)

@@ -90,21 +90,24 @@ def structures_of(run: LessonRun) -> list[tuple[str, object, list[Trace]]]:
     return rows
 
 
-def _keys(trace: Trace) -> list[int]:
-    return [k for k, e in enumerate(trace.events) if e.key] or list(range(len(trace.events)))
+def _keys(trace: Trace, all_steps: bool = False) -> list[int]:
+    """The events a pane steps through: the key ones (the slide's steps), or every one."""
+    return [k for k, e in enumerate(trace.events) if e.key or all_steps] or list(range(len(trace.events)))
 
 
-def _part(run: LessonRun, query: int, title: str, captions: list[tuple[int, str]], moved: bool) -> list[MultiFrame]:
+def _part(run: LessonRun, query: int, title: str, captions: list[tuple[int, str]], moved: bool,
+          all_steps: bool = False) -> list[MultiFrame]:
     """The frames of ray query ``query`` (0-based among the ray queries) of ``run``, every structure in step."""
     rows = structures_of(run)
-    keys = [_keys(traces[query]) for _, _, traces in rows]
+    keys = [_keys(traces[query], all_steps) for _, _, traces in rows]
     steps = max(len(k) for k in keys)
     frames = []
     for k in range(1, steps + 1):
-        panes = []
+        panes, taken = [], []     # taken: the key steps each pane has taken, and whether it is done
         for (kind, structure, traces), key in zip(rows, keys):
             trace = traces[query]
             mine = min(k, len(key))
+            taken.append((sum(1 for e in key[:mine] if trace.events[e].key), mine == len(key)))
             dl = draw_list(run.scene, structure, trace, key[mine - 1], title=kind)  # type: ignore[arg-type]
             dl = dataclasses.replace(dl, compact=True)
             event = trace.events[key[mine - 1]]
@@ -112,17 +115,21 @@ def _part(run: LessonRun, query: int, title: str, captions: list[tuple[int, str]
             hit = run.scene[event.best[1]].label if done and event.best is not None else None
             name = kind + (" (this lesson's)" if kind == run.structure.kind and len(rows) > 1 else "")
             panes.append(Pane(kind, name, dl, mine, len(key), done, dict(dl.counters), hit))
+        # The sections count the key steps every pane still running has taken (all of them once all are done).
+        running = [n for n, done in taken if not done]
+        reached = min(running) if running else max(n for n, _ in taken)
         caption = ""
         for first, text in captions:
-            if first <= k:
+            if first <= reached:
                 caption = text
         frames.append(MultiFrame(title, k, steps, caption, panes, moved, run.scene.dim))
     return frames
 
 
-def multiples_frames(run: LessonRun) -> list[tuple[str, list[MultiFrame]]]:
+def multiples_frames(run: LessonRun, all_steps: bool = False) -> list[tuple[str, list[MultiFrame]]]:
     """The small-multiples frames of a lesson with a ``compare`` list: ``(file stem, frames)`` per ray query,
-    each the side-by-side part and, where the lesson moves shapes, the part after the move."""
+    each the side-by-side part and, where the lesson moves shapes, the part after the move; with
+    ``all_steps`` the panes step through every event, not only the key ones."""
     lesson = run.lesson
     sections = list(lesson.spec.sections)
     after = sections.pop() if run.after_moves is not None and len(sections) > 1 else None
@@ -131,21 +138,22 @@ def multiples_frames(run: LessonRun) -> list[tuple[str, list[MultiFrame]]]:
     for i, query in enumerate(ray_queries):
         title = lesson.spec.title if len(ray_queries) == 1 else f"{lesson.spec.title} — {query.title}"
         captions = [(s.step, s.caption) for s in sections if s.query == query.number]
-        frames = _part(run, i, title, captions, False)
+        frames = _part(run, i, title, captions, False, all_steps)
         if run.after_moves is not None:
             moved_caption = [(1, after.caption)] if after is not None else []
-            frames += _part(run.after_moves, i, title, moved_caption, True)
+            frames += _part(run.after_moves, i, title, moved_caption, True, all_steps)
         stem = lesson.id if len(ray_queries) == 1 else f"{lesson.id}-q{query.number}"
         out.append((stem, frames))
     return out
 
 
-def export_frames(run: LessonRun, steps: str | None = None, query: int | None = None) -> list[tuple[str, int, MultiFrame]]:
+def export_frames(run: LessonRun, steps: str | None = None, query: int | None = None,
+                  all_steps: bool = False) -> list[tuple[str, int, MultiFrame]]:
     """``(file stem, number, frame)`` for ``rayviz export``: every part of every ray query (or of query
     ``query``), numbered on from 1 through the part after the move; ``steps`` picks numbers as ``--steps`` does."""
     from viz.export.frames import ExportError, parse_steps
 
-    parts = multiples_frames(run)
+    parts = multiples_frames(run, all_steps)
     numbers = [q.number for q in run.queries if not q.spec.build]
     if query is not None and query not in numbers:
         raise ExportError(f"--query: lesson {run.lesson.id} has ray queries {', '.join(map(str, numbers))}")
