@@ -46,7 +46,6 @@ class Canvas:
         self.u = frame.unit
         x0, y0, x1, y1 = frame.draw
         self.clip = Rectangle((x0, y0), x1 - x0, y1 - y0, transform=ax.transData, visible=False)
-        self.taken: list[tuple[float, float, float, float]] = []   # label boxes already placed
         self.pending = {v.node for v in drawlist.volumes if v.pending}   # on the stack, to visit later
         self.gids: set[str] = set()
         #: SVG attributes (``data-state``...) of the groups painted, by their ids: written in after saving.
