@@ -151,3 +151,18 @@ def test_both_painters_draw_the_placed_labels(tmp_path) -> None:
     for p in placed:
         kind = {"shape": "shape-label", "plane": "plane-name", "volume": "volume-name"}[p.kind]
         assert f'id="{kind}-{p.text}' in svg
+
+
+def test_labels_at_points_move_apart_and_keep_off_what_they_avoid() -> None:
+    """3D views place their projected labels the same way: ten names at one point end up apart."""
+    from viz.drawlist.labels import place_at_points
+
+    marker = (490.0, 290.0, 510.0, 310.0)
+    requests = [(f"volume-{k}", str(k), 28.0, (500.0, 300.0)) for k in range(10)]
+    placed = place_at_points(requests, (0.0, 0.0, 1000.0, 600.0), avoid=[marker])
+    assert [p.text for p in placed] == [str(k) for k in range(10)]
+    for i, a in enumerate(placed):
+        assert not overlaps(a.box, marker)
+        assert not any(overlaps(a.box, b.box) for b in placed[i + 1:])
+        assert a.target == (500.0, 300.0)
+        assert a.leader is None or a.leader[1] == a.target

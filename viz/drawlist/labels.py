@@ -20,6 +20,8 @@ cells from the root down (a compact picture names only the boxes and cells the
 ray has reached).  A box or cell name that finds no free spot at all is
 left out rather than drawn over another label.  :mod:`viz.gl.flat` (PNG, the
 viewer) and :mod:`viz.vector.painter` (SVG, PDF) draw exactly these labels.
+A 3D view's labels, already projected to pixel points, are placed the same
+way by :func:`place_at_points`.
 """
 
 from __future__ import annotations
@@ -33,7 +35,7 @@ from viz.drawlist.items import DrawList
 from viz.drawlist.label_spots import Box, Want, dense, element_id, free_spot, marker_boxes, outline_boxes, \
     plane_label_at, relative_box, shape_label_at, wants
 
-__all__ = ["PlacedLabel", "place_labels", "shape_label_at", "plane_label_at", "element_id", "free_spot",
+__all__ = ["PlacedLabel", "place_labels", "place_at_points", "shape_label_at", "plane_label_at", "element_id", "free_spot",
            "LEADER_COLOR", "LEADER_WIDTH"]
 
 Point = tuple[float, float]
@@ -91,14 +93,41 @@ def place_labels(drawlist: DrawList, layout: Layout) -> list[PlacedLabel]:
     """
     if drawlist.dim != 2:
         return []
-    requests = wants(drawlist, layout)
     soft, owner = outline_boxes(drawlist, layout)
-    x0, y0, x1, y1 = layout.draw
+    return place(wants(drawlist, layout), layout.draw, marker_boxes(drawlist, layout), soft, owner)
+
+
+def place_at_points(requests: list[tuple[str, str, float, Point]], area: Box,
+                    avoid: list[Box] | None = None) -> list[PlacedLabel]:
+    """Labels of things seen at pixel points (a 3D view's boxes and shapes), placed as :func:`place_labels` does.
+
+    Parameters
+    ----------
+    requests : list of (id, text, size, (x, y))
+        Each label's element id, text, height in pixels and the pixel point it names.
+    area : (x0, y0, x1, y1)
+        The drawing area the labels stay inside.
+    avoid : list of boxes, optional
+        What no label may cover (the markers of the closest hit or the ray's origin).
+
+    Returns
+    -------
+    list of PlacedLabel
+        Those of ``requests`` that found a free spot, in order.
+    """
+    wanted = [Want(gid, "volume", text, size, [np.array(at, dtype=float)], np.array([at], dtype=float), must=False)
+              for gid, text, size, at in requests]
+    return place(wanted, area, avoid or [], np.zeros((0, 4)), np.zeros(0, dtype=int))
+
+
+def place(requests: list[Want], area: Box, avoid: list[Box], soft: np.ndarray, owner: np.ndarray) -> list[PlacedLabel]:
+    """Place ``requests`` in order inside ``area``: none over another, over ``avoid``, and where it can be,
+    none over ``soft`` (boxes along the shapes' outlines, ``(n, 4)``, of the shapes ``owner``)."""
     placed: list[PlacedLabel] = []
-    taken = np.array(marker_boxes(drawlist, layout), dtype=float).reshape(-1, 4)
+    taken = np.array(avoid, dtype=float).reshape(-1, 4)
     for want in requests:
         lines = soft[owner != want.avoid_shape] if want.avoid_shape is not None else soft
-        k, box, centre = _choose(want, taken, lines, (x0, y0, x1, y1))
+        k, box, centre = _choose(want, taken, lines, area)
         if box is None:
             continue
         element = dense(want.element, 0.25 * want.size)
