@@ -104,7 +104,7 @@ class Want:
     element: np.ndarray                 # the element as a polyline, (k, 2): a leader ends on it
     color: tuple[float, float, float] = style.TEXT
     pending: bool = False
-    avoid_shape: int | None = None      # its own shape's outline does not count as in the way
+    avoid_shape: int | None = None      # its own shape's inside does not count as in the way
     must: bool = True                   # shape letters and line numbers are always drawn
     home: Box | None = None             # a label wholly inside this box needs no leader (its own box)
 
@@ -128,7 +128,7 @@ def shape_wants(dl: DrawList, lay: Layout) -> list[Want]:
         if s.geometry["kind"] != "segment":
             points = np.vstack([points, _px(lay, s.label_at or s.geometry.get("center") or points[0])])
         out.append(Want(element_id("shape", s.label), "shape", s.label, size,
-                          [np.array(shape_label_at(s, lay, size))], points, avoid_shape=s.index))
+                          [np.array(shape_label_at(s, lay, size))], points, avoid_shape=inside(s.index)))
     return out
 
 
@@ -198,21 +198,32 @@ def marker_boxes(dl: DrawList, lay: Layout) -> list[Box]:
 
 
 def outline_boxes(dl: DrawList, lay: Layout) -> tuple[np.ndarray, np.ndarray]:
-    """Small boxes along every shape's outline (a label over a line is hard to read) and over the
-    inside of circles and polygons, ``(n, 4)``, and their shape's index, ``(n,)``."""
+    """Small boxes along every shape's outline (a label over a line is hard to read), over the
+    inside of circles and polygons and along the split lines' arrows, ``(n, 4)``, and whose each is:
+    a shape's index (its outline), :func:`inside` of it (its inside), -1 (an arrow), ``(n,)``."""
     half = 2.0 * lay.unit
     step = 0.4 * style.LABEL_SIZE * lay.unit
     points = [dense(outline(s, lay), step) for s in dl.shapes]
-    if not points:
+    if not points and not dl.planes:
         return np.zeros((0, 4)), np.zeros(0, dtype=int)
-    p = np.vstack(points)
-    owner = np.repeat([s.index for s in dl.shapes], [len(q) for q in points])
+    p = np.vstack(points + [np.zeros((0, 2))])
+    owner = np.concatenate([np.full(len(q), s.index) for s, q in zip(dl.shapes, points)] + [np.zeros(0, dtype=int)])
     boxes = np.column_stack([p - half, p + half])
     solid = [(s.index, q) for s, q in zip(dl.shapes, points) if s.geometry["kind"] != "segment"]
     if solid:   # and the inside of circles and polygons (their bounding box)
         inner = np.array([[*q.min(axis=0), *q.max(axis=0)] for _, q in solid])
-        boxes, owner = np.vstack([boxes, inner]), np.concatenate([owner, [k for k, _ in solid]])
+        boxes, owner = np.vstack([boxes, inner]), np.concatenate([owner, [inside(k) for k, _ in solid]])
+    arrows = [dense(lay.to_pixels(np.array([q.arrow_from[:2], q.arrow_to[:2]])), step) for q in dl.planes]
+    if arrows:  # and the split lines' arrows (owned by no shape: -1)
+        a = np.vstack(arrows)
+        boxes = np.vstack([boxes, np.column_stack([a - 2 * half, a + 2 * half])])
+        owner = np.concatenate([owner, np.full(len(a), -1)])
     return boxes, owner
+
+
+def inside(index: int) -> int:
+    """The owner code of shape ``index``'s inside in :func:`outline_boxes` (its outline's is ``index``)."""
+    return -2 - index
 
 
 def outline(s: ShapeItem, lay: Layout) -> np.ndarray:
