@@ -136,6 +136,8 @@ class DrawList:
     #: The picture's annotations in world space (n, d, p0, v, t; v1..v3 and α, β, γ; bv_t; ε; the image):
     #: :func:`viz.drawlist.marks.marks_for`, placed in pixels by :func:`viz.drawlist.marks.mark_glyphs`.
     marks: list[Mark] = field(default_factory=list)
+    #: Labels and strokes this much larger than at 1080p (0: the layout's default; small multiples set it).
+    zoom: float = 0.0
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 

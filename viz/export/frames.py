@@ -145,7 +145,13 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         raise ExportError(f"--transparent: {fmt} has no transparent background (use png, svg or gif)")
     if fmt == "mp4" and (size[0] % 2 or size[1] % 2):
         raise ExportError(f"--size: mp4 needs an even width and height, got {size[0]}x{size[1]}")
-    frames = lesson_frames(run, steps, all_steps, query)
+    if run.comparisons:   # a lesson comparing structures: small multiples, one pane per structure
+        from viz.export.multiples import MultiplesRenderer, export_frames
+
+        frames = [Frame(f, stem, k) for stem, k, f in export_frames(run, steps, query, all_steps)]  # type: ignore[arg-type]
+        renderer = MultiplesRenderer(renderer)
+    else:
+        frames = lesson_frames(run, steps, all_steps, query)
     if not frames:
         raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
     files = targets(frames, fmt)
@@ -194,14 +200,14 @@ Writer = Callable[[Path, list[DrawList], Callable[[], None]], None]
 def _writer(fmt: str, size: tuple[int, int], transparent: bool, frame_ms: int, dpi: int,
             given: object | None = None) -> Writer:
     if fmt == "svg":
-        from viz.vector import render_svg
+        from viz.export.multiples_vector import render_svg   # a draw list, or small multiples
 
         def write_svg(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
             render_svg(dls[0], path, size=size)
             tick()
         return write_svg
     if fmt == "pdf":
-        from viz.vector import render_pdf
+        from viz.export.multiples_vector import render_pdf
 
         def write_pdf(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
             render_pdf(dls, path, size=size)
