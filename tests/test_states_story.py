@@ -50,7 +50,7 @@ def signature(dl: DrawList) -> tuple:
     ray = (dl.ray.part, dl.ray.hit, dl.ray.end) if dl.ray is not None else None
     triangles = tuple(dl.triangle_states.tolist()) if dl.triangle_states is not None else ()
     return (tuple(s.state for s in dl.shapes), tuple((v.node, v.state, v.pending) for v in dl.volumes),
-            tuple(p.state for p in dl.planes), triangles, ray)
+            tuple(p.state for p in dl.planes), triangles, ray, tuple(repr(m) for m in dl.marks))
 
 
 @pytest.mark.parametrize("lesson", LESSONS, ids=[lesson.id for lesson in LESSONS])
@@ -80,6 +80,8 @@ def test_the_states_match_the_trace(lesson) -> None:  # type: ignore[no-untyped-
             walked |= {v.node for v in dl.volumes if v.state in WALKED}
             # no spoilers: the closest hit appears with the step that finds it
             found = found or event.kind is EventKind.HIT
+            if "ray" in event.data:   # an image query (ray-cast): each pixel's ray has its own hit
+                found = event.best is not None
             if not found:
                 assert dl.ray is None or dl.ray.hit is None, where
                 assert not [s for s in dl.shapes if s.state is State.CLOSEST or s.best], where
