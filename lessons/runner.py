@@ -3,12 +3,14 @@ checks of its ``expect`` tables."""
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from lessons.loader import Lesson
+from lessons.evidence import EvidenceError, evidence_step
+from lessons.loader import Lesson, LessonError
 from lessons.schema import QuerySpec
 from raycaster import Circle, Polygon, Ray, Scene, Segment, Sphere, Triangle, build, meshes
 from raycaster.build_trace import build_trace
@@ -24,6 +26,13 @@ class QueryRun:
     number: int          # 1-based, as in the lesson's sections
     spec: QuerySpec
     trace: Trace
+    #: The query's own build where its ``params`` differ from the lesson's (else ``None``:
+    #: the lesson's structure); draw the query's steps with :meth:`structure_of`.
+    structure: Structure | None = None
+
+    def structure_of(self, run: "LessonRun") -> Structure:
+        """The structure this query was traced in."""
+        return self.structure if self.structure is not None else run.structure
 
     @property
     def title(self) -> str:
@@ -110,9 +119,14 @@ def load_mesh(lesson: Lesson, name: str) -> Scene:
         raise lesson.error("scene.mesh", str(error)) from None
 
 
-def make_structure(lesson: Lesson, scene: Scene, kind: str | None = None) -> Structure:
-    """The lesson's structure (or ``kind`` with default parameters)."""
+def make_structure(lesson: Lesson, scene: Scene, kind: str | None = None,
+                   query: int | None = None) -> Structure:
+    """The lesson's structure (or ``kind`` with default parameters; or the
+    structure of query ``query``, 1-based, with its own ``params`` over the lesson's)."""
     spec = lesson.spec.structure
+    if query is not None:
+        own = lesson.spec.queries[query - 1].params
+        spec = spec.model_copy(update={"params": {**spec.params, **own}})
     if kind is None and spec.kind not in kinds():
         raise lesson.error("structure.kind", f"unknown structure {spec.kind!r} (expected: {', '.join(kinds())})")
     try:
@@ -152,19 +166,57 @@ def run_query(lesson: Lesson, structure: Structure, spec: QuerySpec, number: int
     return structure.trace(ray)
 
 
+def _run_queries(lesson: Lesson, scene: Scene, structure: Structure) -> list[QueryRun]:
+    """Trace every query, each in the lesson's structure or, where it gives ``params``, its own."""
+    runs = []
+    for n, q in enumerate(lesson.spec.queries, start=1):
+        own = None
+        if q.params:
+            for name in q.params:
+                if name not in structure.defaults:
+                    raise lesson.error(f"queries[{n - 1}].params.{name}",
+                                       f"{structure.kind} has no build parameter {name!r} "
+                                       f"(expected: {', '.join(structure.defaults)})")
+            try:
+                own = make_structure(lesson, scene, query=n)
+            except LessonError as error:
+                raise LessonError(str(error).replace("structure.params", f"queries[{n - 1}].params")) from None
+        runs.append(QueryRun(n, q, run_query(lesson, own or structure, q, n), own))
+    return runs
+
+
+def check_sections(lesson: Lesson, structure: Structure, queries: list[QueryRun]) -> None:
+    """Each section names a query there is; a step past the end of its query is
+    clamped to the last step (a one-line warning on stderr: a copied lesson whose
+    ray was moved still runs); and no section starts before its evidence."""
+    for k, section in enumerate(lesson.spec.sections):
+        if section.query > max(len(queries), 1):
+            raise lesson.error(f"sections[{k}].query", f"there is no query {section.query}")
+        if not queries:
+            continue
+        trace = queries[section.query - 1].trace
+        steps = len(trace.key_narration)
+        if section.step > steps:
+            warning = lesson.error(f"sections[{k}].step", f"query {section.query} has only {steps} steps; "
+                                                          f"the section starts at step {steps}")
+            print(f"warning: {warning}", file=sys.stderr)
+            section.step = steps
+        for j, phrase in enumerate(section.evidence):
+            try:
+                at = evidence_step(phrase, trace, queries[section.query - 1].structure or structure)
+            except EvidenceError as error:
+                raise lesson.error(f"sections[{k}].evidence[{j}]", f"{error} (query {section.query})") from None
+            if section.step < at:
+                raise lesson.error(f"sections[{k}].step", f"step {section.step} shows the caption before its "
+                                                          f"evidence: {phrase!r} happens at step {at}")
+
+
 def run_lesson(lesson: Lesson) -> LessonRun:
     """Build the scene and structure, trace every query, compare and move as asked."""
     scene = make_scene(lesson)
     structure = make_structure(lesson, scene)
-    queries = [QueryRun(n, q, run_query(lesson, structure, q, n))
-               for n, q in enumerate(lesson.spec.queries, start=1)]
-    for k, section in enumerate(lesson.spec.sections):
-        if section.query > max(len(queries), 1):
-            raise lesson.error(f"sections[{k}].query", f"there is no query {section.query}")
-        if queries:
-            steps = len(queries[section.query - 1].trace.key_narration)
-            if section.step > steps:
-                raise lesson.error(f"sections[{k}].step", f"query {section.query} has only {steps} steps")
+    queries = _run_queries(lesson, scene, structure)
+    check_sections(lesson, structure, queries)
     run = LessonRun(lesson, scene, structure, queries)
     for k, kind in enumerate(lesson.spec.compare):
         if kind not in kinds():
@@ -199,8 +251,7 @@ def _run_moved(lesson: Lesson, scene: Scene) -> LessonRun:
         moved.append(primitive_from_dict(data))
     new_scene = Scene(moved)
     structure = make_structure(lesson, new_scene)
-    queries = [QueryRun(n, q, run_query(lesson, structure, q, n))
-               for n, q in enumerate(lesson.spec.queries, start=1)]
+    queries = _run_queries(lesson, new_scene, structure)
     run = LessonRun(lesson, new_scene, structure, queries)
     for kind in lesson.spec.compare:
         other = make_structure(lesson, new_scene, kind)

@@ -165,6 +165,8 @@ class QuerySpec(Strict):
     ray: RaySpec | None = None
     point: Vector | None = None
     build: bool = False
+    # Build parameters of this query's own structure, over the lesson's (``{ thicken = false }``).
+    params: dict[str, Any] = Field(default_factory=dict)
     expect: ExpectSpec | None = None
     expect_after_moves: ExpectSpec | None = None
 
@@ -183,7 +185,10 @@ class SectionSpec(Strict):
     title: str
     caption: str
     query: Annotated[int, Field(ge=1)] = 1    # which query (1-based)
-    step: Annotated[int, Field(ge=1)] = 1     # first key step of the section (1-based)
+    step: Annotated[int, Field(ge=0)] = 0     # first key step of the section (0: the setup frame)
+    # What the caption concludes from ("tested D", "missed volume 4", "pruned volume 3", "done";
+    # see lessons/evidence.py): the section may not start before the step where each happens.
+    evidence: list[str] = Field(default_factory=list)
 
 
 class CameraSpec(Strict):

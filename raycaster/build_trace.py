@@ -64,8 +64,10 @@ SCRIPT = Script(words=WORDS)
 
 
 def build_trace(structure: Structure) -> Trace:
-    """A trace with one event per node, parents before children."""
+    """A trace with one event per node, parents before children (step 0 the
+    setup frame: the scene, nothing built)."""
     rec = Recorder().follow(SCRIPT)
+    rec.setup(structure.setup_narration(build=True))
     nodes = structure.nodes()
     leaves_of: dict[int, list[str]] = {}
     for node in nodes:

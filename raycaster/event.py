@@ -15,6 +15,7 @@ from raycaster import trace_fields as F
 class EventKind(str, Enum):
     """The kinds of traversal step."""
 
+    SETUP = "setup"             #: step 0: the scene and the structure, before any test
     NODE_ENTER = "node_enter"   #: a tree node (or BSP region) is entered
     BOX_TEST = "box_test"       #: a bounding box is tested against the ray
     CELL_VISIT = "cell_visit"   #: a grid cell is visited
@@ -22,6 +23,8 @@ class EventKind(str, Enum):
     SPLIT = "split"             #: the ray is split into back and front parts
     SIDE_TEST = "side_test"     #: a point query asks which side of a plane
     PRUNE = "prune"             #: a child is skipped by early exit
+    SORT = "sort"               #: children are sorted by their entry distance (``data["bv_t"]``)
+    SLAB = "slab"               #: one axis of a box's slab test (``data["axis"]``, ``data["t"]``)
     HIT = "hit"                 #: a new closest hit is found
     DONE = "done"               #: the query is finished
 
@@ -87,7 +90,8 @@ class Event:
     ----------
     kind : EventKind
     step : int
-        Index of the event in its trace (0-based).
+        Index of the event in its trace: 0 is the setup frame (:attr:`EventKind.SETUP`),
+        so the steps of the query itself are numbered from 1.
     narration : str
         The step in the slides' words ("Test back (left)").
     line : int or None

@@ -53,6 +53,9 @@ class NullRecorder:
     def defer(self, *nodes: int) -> None:
         """Mark ``nodes`` as pending (waiting to be visited)."""
 
+    def setup(self, narration: str) -> None:
+        """Step 0: the scene and the structure, before any test (``narration`` as shown)."""
+
     def node_enter(self, words: str, say: Say = None, /, *, line: str | None = None,
                    node: int | None = None, t_range: Span = None, key: bool = True,
                    **data: Any) -> None:
@@ -81,6 +84,15 @@ class NullRecorder:
     def side_test(self, words: str, say: Say = None, /, *, line: str | None = None,
                   node: int | None = None, **data: Any) -> None:
         """A point query asked which side of ``node``'s plane it is on."""
+
+    def sort(self, words: str, say: Say = None, /, *, line: str | None = None,
+             node: int | None = None, bv_t: list[tuple[int, float]] = (),  # type: ignore[assignment]
+             key: bool = True) -> None:
+        """``node``'s hit children, sorted front to back: ``bv_t`` is ``[(child id, entry t), ...]``."""
+
+    def slab(self, words: str, say: Say = None, /, *, line: str | None = None,
+             node: int | None = None, t_range: Span = None, **data: Any) -> None:
+        """One axis of ``node``'s slab test (``t_range``: the ray's t inside that slab)."""
 
     def prune(self, words: str, say: Say = None, /, *, line: str | None = None,
               node: int | None = None, t_range: Span = None, reason: str = "",
@@ -153,6 +165,9 @@ class Recorder(NullRecorder):
         values.update(say or {})
         self.emit(kind, self.script.say(words, values), line=self.script.line(line), **fields)
 
+    def setup(self, narration: str) -> None:
+        self.emit(EventKind.SETUP, narration)
+
     def node_enter(self, words: str, say: Say = None, /, *, line: str | None = None,
                    node: int | None = None, t_range: Span = None, key: bool = True,
                    **data: Any) -> None:
@@ -186,6 +201,18 @@ class Recorder(NullRecorder):
     def side_test(self, words: str, say: Say = None, /, *, line: str | None = None,
                   node: int | None = None, **data: Any) -> None:
         self._step(EventKind.SIDE_TEST, words, say, line, node=node, **data)
+
+    def sort(self, words: str, say: Say = None, /, *, line: str | None = None,
+             node: int | None = None, bv_t: list[tuple[int, float]] = (),  # type: ignore[assignment]
+             key: bool = True) -> None:
+        self._step(EventKind.SORT, words, {"bv_t": list(bv_t), **(say or {})}, line, node=node, key=key,
+                   bv_t=[[int(child), float(t)] for child, t in bv_t])
+
+    def slab(self, words: str, say: Say = None, /, *, line: str | None = None,
+             node: int | None = None, t_range: Span = None, **data: Any) -> None:
+        span = None if t_range is None or not all(abs(x) < float("inf") for x in t_range) else t_range
+        self._step(EventKind.SLAB, words, {"t_range": t_range, **(say or {})}, line, node=node,
+                   t_range=span, **data)
 
     def prune(self, words: str, say: Say = None, /, *, line: str | None = None,
               node: int | None = None, t_range: Span = None, reason: str = "",

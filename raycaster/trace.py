@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from raycaster import trace_fields as F
-from raycaster.events import Counters, Event
+from raycaster.events import Counters, Event, EventKind
 from raycaster.geometry import Ray
 from raycaster.hit import Hit
 
@@ -59,8 +59,20 @@ class Trace:
 
     @property
     def key_narration(self) -> list[str]:
-        """The narration of the key steps only: the slide's walkthrough."""
-        return [event.narration for event in self.events if event.key]
+        """The narration of the key steps only: the slide's walkthrough (without
+        the setup frame, step 0)."""
+        return [event.narration for event in self.events if event.key and event.kind is not EventKind.SETUP]
+
+    @property
+    def key_steps(self) -> list[int]:
+        """The event index of each key step, numbered as ``rayviz trace`` numbers them:
+        ``key_steps[0]`` is the setup frame (step 0) where the trace has one, so
+        ``key_steps[k]`` is key step ``k``; without a setup frame the list starts
+        with ``None`` (there is no step 0)."""
+        keys: list[int | None] = [k for k, event in enumerate(self.events) if event.key]
+        if not keys or self.events[keys[0]].kind is not EventKind.SETUP:  # type: ignore[index]
+            keys.insert(0, None)
+        return keys  # type: ignore[return-value]
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form, with format name and version."""

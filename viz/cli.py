@@ -10,6 +10,7 @@ import argparse
 import json
 import re
 import sys
+import textwrap
 import warnings
 from pathlib import Path
 from typing import NoReturn, Sequence
@@ -49,6 +50,14 @@ def cmd_lessons(args: argparse.Namespace) -> int:
     width = max((len(lesson.id) for lesson in found), default=0)
     for lesson in found:
         print(f"{lesson.id:<{width}}  {printable(lesson.spec.title)}")
+        if args.long:
+            indent = " " * (width + 2)
+            for slide in lesson.spec.slides:
+                print(printable(f"{indent}slide: {slide}"))
+            if lesson.spec.summary:
+                for line in textwrap.wrap(lesson.spec.summary, 96 - len(indent)):
+                    print(printable(f"{indent}{line}"))
+            print()
     return 0
 
 
@@ -64,15 +73,17 @@ def cmd_trace(args: argparse.Namespace) -> int:
             raise ValueError(f"--query: lesson {run.lesson.id} has queries 1 to {len(queries)}")
         queries = [queries[args.query - 1]]
     for query in queries:
-        if args.jsonl:
-            for event in query.trace.events:
-                print(json.dumps({"query": query.number, **event.to_dict()}, allow_nan=False))
+        trace = query.trace
+        first = 0 if trace.key_steps[0] is not None else 1   # step 0 is the setup frame
+        if args.jsonl:   # "step": the event's index (0 the setup frame), as `trace --all` and `export --all` number it
+            for event, key_step in zip(trace.events, _key_step_of(trace)):
+                print(json.dumps({"query": query.number, **event.to_dict(), "key_step": key_step}, allow_nan=False))
             continue
         if len(run.queries) > 1 or args.query is not None:
             print(printable(f"# {run.lesson.spec.title} — query {query.number}: {query.title}"))
-        shown = [e for e in query.trace.events if e.key or args.all]
+        shown = [e for e in trace.events if e.key or args.all]
         width = len(str(len(shown)))
-        for number, event in enumerate(shown, start=1):
+        for number, event in enumerate(shown, start=first):
             marker = "" if event.key else "  · "
             print(f"{number:>{width}}. {marker}{printable(event.narration)}")
         counters = query.trace.counters
@@ -85,6 +96,17 @@ def cmd_trace(args: argparse.Namespace) -> int:
             moves = printable("; ".join(f"{m.shape} moves by {m.by}" for m in run.lesson.spec.moves))
             _print_comparison(run.after_moves, f"After the geometry changes ({moves}), every structure rebuilt")
     return 0
+
+
+def _key_step_of(trace: object) -> list[int]:
+    """Per event, the key step it is (or follows), as `rayviz trace` numbers the key steps (0: the setup frame)."""
+    from raycaster.events import EventKind
+
+    numbers, number = [], 0
+    for event in trace.events:  # type: ignore[attr-defined]
+        number += event.key and event.kind is not EventKind.SETUP
+        numbers.append(number)
+    return numbers
 
 
 def _print_comparison(run: object, heading: str) -> None:
@@ -214,7 +236,9 @@ class _Parser(argparse.ArgumentParser):
 def make_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="rayviz", description="Step through accelerated ray casting.")
     sub = parser.add_subparsers(dest="command", required=True)
-    sub.add_parser("lessons", help="list the lessons").set_defaults(func=cmd_lessons)
+    lessons = sub.add_parser("lessons", help="list the lessons")
+    lessons.add_argument("--long", action="store_true", help="also each lesson's slides and summary")
+    lessons.set_defaults(func=cmd_lessons)
     trace = sub.add_parser("trace", help="print the narration of a lesson's traversal")
     trace.add_argument("lesson", help="a lesson id (see `rayviz lessons`) or a path to a .toml file")
     trace.add_argument("--jsonl", action="store_true", help="print the events as JSON lines")

@@ -29,9 +29,12 @@ METHODS = ("auto", "compiled", "reference")
 
 def compiled_path(structure: Structure) -> bool:
     """True if ``structure.intersect_many`` traces with its compiled kernel: numba is
-    there, its rounding is reproduced, the kind has a packer, and the scene is 3D triangles."""
+    there, its rounding is reproduced, the kind has a packer, and the scene is 3D triangles
+    (and a BVH's boxes are thickened: without, its box test is the textbook slab test,
+    which only the reference has)."""
     return (HAVE_NUMBA and dot_mode() is not None and packer_of(structure.kind) is not None
-            and structure.scene.dim == 3 and triangles_only(structure.scene))
+            and structure.scene.dim == 3 and triangles_only(structure.scene)
+            and structure.params.get("thicken", True) is not False)
 
 
 def inverses_of(d: np.ndarray) -> np.ndarray:

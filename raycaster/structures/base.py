@@ -24,6 +24,11 @@ if TYPE_CHECKING:
     from raycaster.batch.result import BatchResult
 
 
+#: What the narration calls each kind of structure.
+NOUNS: dict[str, str] = {"bsp": "BSP tree", "bvh": "BVH", "grid": "uniform grid",
+                         "kdtree": "k-d tree", "octree": "octree", "naive": "list of shapes"}
+
+
 @dataclass(frozen=True)
 class NodeView:
     """One node (or cell) of a structure, as a viewer draws it.
@@ -154,9 +159,28 @@ class Structure(ABC):
         if len(self.scene) and ray.dim != self.scene.dim:
             raise ValueError(f"a {ray.dim}D ray cannot be cast into a {self.scene.dim}D scene")
 
+    @property
+    def noun(self) -> str:
+        """What the narration calls this structure ("BSP tree", "quadtree"...)."""
+        if self.kind == "octree" and self.scene.dim == 2:
+            return "quadtree"
+        return NOUNS.get(self.kind, self.kind)
+
+    def setup_narration(self, build: bool = False) -> str:
+        """The words of the setup frame, step 0 of every trace: "The scene and its
+        BSP tree, before any test" (a build: "The scene, before the first split")."""
+        if build:
+            first = {"bvh": "volume", "octree": "cell", "grid": "cell"}.get(self.kind, "split")
+            return f"The scene, before the first {first}"
+        if self.kind == "naive":
+            return "The scene, before any test"
+        return f"The scene and its {self.noun}, before any test"
+
     def trace(self, ray: Ray) -> Trace:
-        """Run :meth:`intersect` with a recorder and return the whole trace."""
+        """Run :meth:`intersect` with a recorder and return the whole trace
+        (step 0 the setup frame: the scene and the structure, nothing tested)."""
         recorder = Recorder()
+        recorder.setup(self.setup_narration())
         hit = self.intersect(ray, recorder)
         return Trace(self.kind, dict(self.params), recorder.events, hit, recorder.counters,
                      ray=ray, pseudocode=self.pseudocode)

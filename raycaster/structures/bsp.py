@@ -375,6 +375,7 @@ class BSP(Structure):
     def trace_point(self, point: ArrayLike) -> Trace:
         """Run :meth:`locate` with a recorder and return the whole trace."""
         recorder = Recorder()
+        recorder.setup(self.setup_narration())
         hit = self.locate(point, recorder)
         return Trace(self.kind, dict(self.params), recorder.events, hit, recorder.counters,
                      point=[float(x) for x in as_point(point)], pseudocode=POINT_PSEUDOCODE)

@@ -25,6 +25,7 @@ from raycaster.narration import AXES, Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
 from raycaster.structures.bvh_build import BuildNode, build_groups, build_tree
+from raycaster.slab import slab_steps, textbook_intersect
 
 #: The most primitives a leaf may hold, and the most SAH bins: far above what
 #: a lesson or the benchmark uses (a leaf of 8, 16 bins).
@@ -63,7 +64,7 @@ LABELED_ORDERING = (
     ("box_test", "    foreach child_node of node: bv_t[child_node] = intersect( ray , child_node.bBox )"),
     "    // Sort child BVH node intersections front to back",
     "    // and store distances to child bounding boxes in bv_t[]",
-    "    sort intersected children by bv_t",
+    ("sort", "    sort intersected children by bv_t"),
     "",
     "    // Process intersections",
     "    for each intersected child bounding volume",
@@ -77,11 +78,24 @@ LABELED_ORDERING = (
 )
 
 
-def _flat(bvh: "BVH", node: int) -> str:
-    """" (a flat box in x: thickened)" if ``node``'s box was thickened, else ""."""
+def _flat_axes(bvh: "BVH", node: int) -> list[int]:
+    """The axes along which ``node``'s own (tight) box has zero extent."""
     box = bvh.tight_boxes[node]
-    flat = [] if box.is_empty else [axis for axis in range(box.dim) if box.extent[axis] == 0]
-    return f" (a flat box in {', '.join(AXES[a] for a in flat)}: thickened)" if flat else ""
+    return [] if box.is_empty else [axis for axis in range(box.dim) if box.extent[axis] == 0]
+
+
+def _flat(bvh: "BVH", node: int) -> str:
+    """" (a flat box in x: thickened)" if ``node``'s box is flat, else ""."""
+    flat = _flat_axes(bvh, node)
+    done = "thickened" if bvh.params["thicken"] else "not thickened"
+    return f" (a flat box in {', '.join(AXES[a] for a in flat)}: {done})" if flat else ""
+
+
+def _sorted(of: "BVH", bv_t: list[tuple[int, float]], **_: Any) -> str:
+    if not bv_t:
+        return "No child volume is hit: nothing to sort"
+    order = ", ".join(f"volume {child + 1} (bv_t = {fmt(t)})" for child, t in bv_t)
+    return f"Sort the hit children front to back: {order}"
 
 
 #: The words of the BVH's steps, by name.
@@ -93,6 +107,8 @@ WORDS: dict[str, Words] = {
                                            f"{of._shapes_below(node)}{_flat(of, node)}",
     "prune": lambda of, node, reason, **_: f"{reason}: skip volume {node + 1} ({of._shapes_below(node)})",
     "prune_reason": "min_t = {min_t} < bv_t = {bv_t}",
+    "sort": _sorted,
+    "slab": lambda of, node, text, **_: f"Slab test of volume {node + 1}, {text}",
 }
 
 REJECTION_SCRIPT = Script.of(LABELED_REJECTION, SHARED_WORDS, WORDS)
@@ -134,6 +150,8 @@ class BVH(Structure):
         Param("groups", "groups", None, "The hierarchy given by hand: nested lists of shape labels."),
         Param("stop", "choice", "size", "Leaf by size alone, or where the SAH says a leaf is cheaper.",
               choices=("size", "sah")),
+        Param("thicken", "bool", True, "Thicken flat boxes a little (the slide's WARNING); off, they keep "
+              "zero width and the box test is the textbook slab test, which misses a flat box along its ray."),
     )
     variants = tuple({"split": s, "ordering": o, "leaf_size": n}
                      for s in ("sah", "median", "midpoint") for o in (True, False) for n in (1, 3)) + tuple(
@@ -151,7 +169,7 @@ class BVH(Structure):
             lo = np.array([scene.primitive_bounds(i).lo for i in range(n)])
             hi = np.array([scene.primitive_bounds(i).hi for i in range(n)])
             self._nodes = build_tree(lo, hi, self.params["split"], leaf_size, bins, self.params["stop"])
-        self.boxes = self._compute_boxes(thickness(scene))
+        self.boxes = self._compute_boxes(thickness(scene) if self.params["thicken"] else 0.0)
 
     @property
     def pseudocode(self) -> tuple[str, ...]:  # type: ignore[override]
@@ -211,8 +229,15 @@ class BVH(Structure):
         return "shape" + ("s " if len(found) > 1 else " ") + ", ".join(self.scene[i].name() for i in sorted(found))
 
     def _box_test(self, ray: Ray, node_id: int, rec: NullRecorder, line: str) -> tuple[float, float] | None:
-        """``intersect( ray , node.bBox )``: the t-interval the ray spends in the box, or ``None``."""
-        span = self.boxes[node_id].intersect(ray)
+        """``intersect( ray , node.bBox )``: the t-interval the ray spends in the box, or ``None``
+        (the robust slab test; without thickening the textbook one, see :mod:`raycaster.slab`).
+        The test of a flat box whose flat side the ray runs along is recorded axis by axis first."""
+        box, textbook = self.boxes[node_id], not self.params["thicken"]
+        if rec is not NO_RECORDER and any(ray.direction[axis] == 0 for axis in _flat_axes(self, node_id)):
+            for step in slab_steps(box, ray):
+                rec.slab("slab", {"text": step.words(textbook)}, line=line, node=node_id,
+                         t_range=None if step.nan else (step.t0, step.t1), **step.to_data())
+        span = textbook_intersect(box, ray) if textbook else box.intersect(ray)
         rec.box_test("volume_hit" if span else "volume_missed", line=line, node=node_id, span=span)
         return span
 
@@ -261,6 +286,9 @@ class BVH(Structure):
             if span is not None:
                 bv_t.append((span[0], child))
         bv_t.sort()                                    # sort front to back
+        if node.children:
+            rec.sort("sort", line="sort", node=node_id, bv_t=[(child, t) for t, child in bv_t],
+                     key=len(bv_t) > 1)   # a key step where there is something to sort
         rec.defer(*[child for _, child in bv_t])
         for k, (t_box, child) in enumerate(bv_t):      # for each intersected child bounding volume
             if min_hit is not None and min_hit.t < t_box:   # if( min_t < bv_t[child] ) break

@@ -277,15 +277,19 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
 
 
 def step_counter(trace: Trace, step: int) -> str:
-    """``"step k / n"`` over the key steps; ``"step k.j / n"`` for the j-th
-    bookkeeping step after key step k."""
-    keys = [k for k, e in enumerate(trace.events) if e.key]
+    """``"setup"`` for the setup frame (step 0), ``"step k / n"`` over the key steps
+    after it, ``"step k.j / n"`` for the j-th bookkeeping step after key step k."""
+    from raycaster.events import EventKind
+
+    if trace.events[step].kind is EventKind.SETUP:
+        return "setup"
+    keys = [k for k, e in enumerate(trace.events) if e.key and e.kind is not EventKind.SETUP]
     if not keys:
-        return f"step {step + 1} / {len(trace.events)}"
+        return f"step {step} / {len(trace.events) - 1}"
     done = [k for k in keys if k <= step]
     if trace.events[step].key:
         return f"step {len(done)} / {len(keys)}"
-    since = step - (done[-1] if done else -1)
+    since = step - (done[-1] if done else 0)
     return f"step {len(done)}.{since} / {len(keys)}"
 
 

@@ -21,6 +21,7 @@ from lessons.runner import LessonRun, run_lesson
 from viz.export.atomic import commit
 from viz.drawlist.items import DrawList, draw_list
 from viz.export import options
+from raycaster.events import EventKind
 
 FORMATS = ("png", "svg", "pdf", "gif", "mp4")
 MAX_SIZE = (3840, 2160)
@@ -35,19 +36,20 @@ def parse_size(text: str) -> tuple[int, int]:
     return options.parse_size(text, (16, 16), MAX_SIZE, "1920x1080", ExportError)
 
 
-def parse_steps(text: str | None, count: int) -> list[int]:
-    """``"3-10"``, ``"2,5,7-9"`` or ``None`` (all) -> 1-based step numbers within ``1..count``."""
+def parse_steps(text: str | None, count: int, first: int = 1) -> list[int]:
+    """``"3-10"``, ``"2,5,7-9"`` or ``None`` (all) -> step numbers within ``first..count``
+    (``first`` 0 where the trace opens with its setup frame, step 0)."""
     if text is None:
-        return list(range(1, count + 1))
+        return list(range(first, count + 1))
     chosen: list[int] = []
     for part in text.split(","):
         match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
         if not match:
             raise ExportError(f"--steps: expected ranges like 3-10 or 2,5, got {text!r}")
-        first, last = int(match.group(1)), int(match.group(2) or match.group(1))
-        if first < 1 or last > count or first > last:
-            raise ExportError(f"--steps: {part.strip()} is outside the lesson's steps 1-{count}")
-        chosen += [k for k in range(first, last + 1) if k not in chosen]
+        low, high = int(match.group(1)), int(match.group(2) or match.group(1))
+        if low < first or high > count or low > high:
+            raise ExportError(f"--steps: {part.strip()} is outside the lesson's steps {first}-{count}")
+        chosen += [k for k in range(low, high + 1) if k not in chosen]
     return chosen
 
 
@@ -73,8 +75,11 @@ def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = Fa
         if query is not None and query_run.number != query:
             continue
         events = [k for k, e in enumerate(query_run.trace.events) if e.key or all_steps]
+        setup = bool(events) and query_run.trace.events[events[0]].kind is EventKind.SETUP
+        if not setup:
+            events.insert(0, -1)   # no setup frame: the steps are still numbered from 1
         try:
-            chosen = parse_steps(steps, len(events))
+            chosen = parse_steps(steps, len(events) - 1, 0 if setup else 1)
         except ExportError as error:
             if len(run.queries) > 1 and query is None:
                 raise ExportError(f"{error} of query {query_run.number} (choose one with --query)") from None
@@ -83,7 +88,7 @@ def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = Fa
         title = lesson.spec.title if len(run.queries) == 1 else f"{lesson.spec.title} — {query_run.title}"
         for number in chosen:
             caption = caption_for(lesson, query_run.number, number)
-            dl = draw_list(run.scene, run.structure, query_run.trace, events[number - 1], title=title,
+            dl = draw_list(run.scene, query_run.structure_of(run), query_run.trace, events[number], title=title,
                            caption=caption, camera=camera)
             frames.append(Frame(dl, stem, number))
     return frames
