@@ -170,7 +170,7 @@ class Structure(ABC):
         """The words of the setup frame, step 0 of every trace: "The scene and its
         BSP tree, before any test" (a build: "The scene, before the first split")."""
         if build:
-            first = {"bvh": "volume", "octree": "cell", "grid": "cell"}.get(self.kind, "split")
+            first = {"bvh": "volume", "octree": "refinement", "grid": "cell"}.get(self.kind, "split")
             return f"The scene, before the first {first}"
         if self.kind == "naive":
             return "The scene, before any test"

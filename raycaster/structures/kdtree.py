@@ -8,7 +8,9 @@ The splitting planes are axis-aligned; the "right" child is the side
 
 A ray walks the tree near to far, as in the lecture's ``RayTreeIntersect``:
 split the ray's interval ``[t0, t1]`` at the plane, recurse down the near
-child first, and test the far child only if no hit lies before the plane.
+child first (the ray's *back* part, before the plane), and test the far child
+(its *front*) only if no hit lies before the plane.  A split event's ``side``
+is the side visited first, ``near`` the near side, ``visit`` the sides visited.
 """
 
 from __future__ import annotations
@@ -82,11 +84,14 @@ def enter_words(of: "KdTree", node: int, t_range: tuple[float, float], **_: Any)
 
 def split_words(how: str) -> Callable[..., str]:
     """The words of a split step: ``"Split at x = 2: "`` and ``how``, formatted with the
-    split's values (``t_split``, ``t0``, ``t1``, the ``near`` and ``far`` sides)."""
+    split's values (``t_split``, ``t0``, ``t1``, the ``near`` and ``far`` sides).
+
+    As in the BSP lessons, the part of the ray before the plane is its *back*,
+    in the near child; the part after it its *front*, in the far child."""
     def words(of: "KdTree", node: int, t_range: tuple[float, float], t_split: float | None, side: str,
-              **_: Any) -> str:
+              near: str | None = None, **_: Any) -> str:
         kd_node = of._nodes[node]
-        near = side if t_split is not None else None
+        near = near if t_split is not None else None
         values = {"t_split": t_split, "t0": t_range[0], "t1": t_range[1], "side": side, "near": near,
                   "far": None if near is None else OTHER[near]}
         text = how.format(**{k: fmt(v) if isinstance(v, float) else v for k, v in values.items()})
@@ -101,10 +106,10 @@ WORDS: dict[str, Words] = {
     "missed_root": "Missed the root region. No intersection!",
     "enter": enter_words,
     "parallel": split_words("the ray is parallel to it, test only the {side}"),
-    "near_only": split_words("the ray crosses it at t = {t_split}, after t1 = {t1}: test only near ({near})"),
-    "far_only": split_words("the ray crosses it at t = {t_split}, before t0 = {t0}: test only far ({far})"),
-    "near_first": split_words("test near ({near}) first, then far ({far})"),
-    "before_plane": "Intersection with {label} at t = {t} is before the plane: skip far ({far})",
+    "near_only": split_words("the ray crosses it at t = {t_split}, after t1 = {t1}: only back ({near})"),
+    "far_only": split_words("the ray crosses it at t = {t_split}, before t0 = {t0}: only front ({far})"),
+    "near_first": split_words("test back ({near}) first, then front ({far})"),
+    "before_plane": "Intersection with {label} at t = {t} is before the plane: skip front ({far})",
     "before_plane_reason": "min_t = {t} <= t_split = {t_split}",
 }
 
@@ -365,14 +370,14 @@ class KdTree(Structure):
         near_side, far_side = ("left", "right") if v > 0 else ("right", "left")
         if t_split >= t1:                                        # crosses after t1: near only
             rec.split("near_only", line="near_only", node=node_id, t_range=(t0, t1), side=near_side,
-                      t_split=t_split, visit=[near_side])
+                      near=near_side, t_split=t_split, visit=[near_side])
             return self._visit(ray, near, t0, t1, best, rec)
         if t_split <= t0:                                        # crossed before t0: far only
-            rec.split("far_only", line="far_only", node=node_id, t_range=(t0, t1), side=near_side,
-                      t_split=t_split, visit=[far_side])
+            rec.split("far_only", line="far_only", node=node_id, t_range=(t0, t1), side=far_side,
+                      near=near_side, t_split=t_split, visit=[far_side])
             return self._visit(ray, far, t0, t1, best, rec)
         rec.split("near_first", line="near_first", node=node_id, t_range=(t0, t1), side=near_side,
-                  t_split=t_split, visit=[near_side, far_side])
+                  near=near_side, t_split=t_split, visit=[near_side, far_side])
         rec.defer(far)
         best = self._visit(ray, near, t0, t_split, best, rec)   # recurse down near child first
         if best is not None and best.t <= t_split:               # a hit before the plane: done

@@ -154,6 +154,9 @@ class Octree(Structure):
     max_depth : int or None
         Never refine a cell at this depth (the root has depth 0); 0 to 16.
         ``None`` (the default) is 8 in 2D and 5 in 3D.
+    adaptive : bool
+        ``False`` refines every cell down to ``max_depth``: a power-of-two
+        voxel grid, seen as a tree (the slide's first frames).
 
     Notes
     -----
@@ -171,6 +174,8 @@ class Octree(Structure):
               minimum=1, maximum=MAX_PRIMS),
         Param("max_depth", "int", None, "Never refine a cell at this depth; None: 8 in 2D, 5 in 3D.",
               minimum=0, maximum=MAX_DEPTH_LIMIT, auto=True),
+        Param("adaptive", "bool", True, "Refine only cells with more than max_prims shapes; off, every "
+              "cell down to max_depth: the power-of-two grid seen as a tree."),
     )
     variants = ({}, {"max_prims": 2}, {"max_prims": 4, "max_depth": 3}, {"max_depth": 1})
 
@@ -243,10 +248,11 @@ class Octree(Structure):
             if node == 0 or self._depth[node] != self._depth[node - 1]:
                 self._check_next_level(node)
             prims = self._prims[node]
-            if len(prims) > self.max_prims and self._depth[node] < self.max_depth:
+            adaptive = self.params["adaptive"]
+            if (len(prims) > self.max_prims or not adaptive) and self._depth[node] < self.max_depth:
                 cells = subdivide(self._cells[node])
                 lists = self._members([cell.padded(self.pad) for cell in cells], prims)
-                if not self.refinement_is_useless(prims, lists):
+                if not adaptive or not self.refinement_is_useless(prims, lists):
                     self._children[node] = tuple(self._add(cell, members, node, self._depth[node] + 1)
                                                  for cell, members in zip(cells, lists))
                     self._prims[node] = ()        # leaves only hold primitives
@@ -258,7 +264,8 @@ class Octree(Structure):
         the whole level exists by then), refuse a build whose next level could
         pass :data:`MAX_NODES`."""
         refine = sum(1 for i in range(first, len(self._cells))
-                     if len(self._prims[i]) > self.max_prims and self._depth[i] < self.max_depth)
+                     if (len(self._prims[i]) > self.max_prims or not self.params["adaptive"])
+                     and self._depth[i] < self.max_depth)
         if len(self._cells) + 2 ** self.scene.dim * refine > MAX_NODES:
             raise ParamError("octree", "max_depth", f"must keep the tree within {MAX_NODES} nodes: "
                              f"{self.max_depth} (with max_prims = {self.max_prims}) makes more on this scene")
