@@ -8,6 +8,7 @@ import subprocess
 import sys
 import zipfile
 from pathlib import Path
+from typing import Callable
 
 import pytest
 
@@ -118,14 +119,23 @@ def test_rayviz_lessons_lists_id_and_title(capsys: pytest.CaptureFixture) -> Non
 
 
 def test_rayviz_trace_numbered_and_jsonl(capsys: pytest.CaptureFixture) -> None:
+    """One numbering: the setup frame is step 0, the slide's steps 1, 2, ... in
+    ``trace``, ``trace --jsonl`` (``step``: the event's index, ``key_step``: the
+    number ``trace`` gives it) and ``export``."""
     assert main(["trace", "bsp-example-3"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0].strip() == "1. Test back (left)"
-    assert lines[10].strip() == "11. Intersection with D. Done!"
+    assert lines[0].strip() == "0. The scene and its BSP tree, before any test"
+    assert lines[1].strip() == "1. Test back (left)"
+    assert lines[11].strip() == "11. Intersection with D. Done!"
     assert main(["trace", "bsp-example-3", "--jsonl"]) == 0
     events = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    assert events[-1]["kind"] == "done"
-    assert [e["narration"] for e in events if e["key"]] == BSP_SLIDES["bsp-example-3"]
+    assert events[0]["kind"] == "setup" and events[0]["step"] == 0 and events[0]["key_step"] == 0
+    assert [e["step"] for e in events] == list(range(len(events)))
+    assert events[-1]["kind"] == "done" and events[-1]["key_step"] == 11
+    assert [e["narration"] for e in events if e["key"] and e["kind"] != "setup"] == BSP_SLIDES["bsp-example-3"]
+    numbered = {e["key_step"]: e["narration"] for e in events if e["key"]}
+    assert all(line.split(". ", 1) == [str(k), numbered[k]] for k, line in
+               ((int(line.split(".")[0]), line.strip()) for line in lines[:12]))
 
 
 def test_load_errors_are_lesson_errors() -> None:
@@ -169,3 +179,85 @@ def test_broken_mesh_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture) 
     assert main(["trace", str(lesson_file)]) == 1
     err = capsys.readouterr().err
     assert "scene.mesh" in err and len(err.strip().splitlines()) == 1
+
+
+def test_rayviz_lessons_long_shows_slides_and_summary(capsys: pytest.CaptureFixture) -> None:
+    assert main(["lessons", "--long"]) == 0
+    out = capsys.readouterr().out
+    for lesson in builtin_lessons():
+        for slide in lesson.spec.slides:
+            assert f"slide: {slide}" in out
+        assert lesson.spec.summary.split()[0] in out
+    assert "Discard groups of primitives" in out
+
+
+@pytest.mark.parametrize("lesson_id", LESSON_IDS)
+def test_every_query_opens_with_a_setup_frame(lesson_id: str) -> None:
+    """Step 0: the scene and the structure, nothing tested, no line; not in the key narration."""
+    for query in run_lesson(find_lesson(lesson_id)).queries:
+        first = query.trace.events[0]
+        assert first.kind.value == "setup" and first.step == 0 and first.key and first.line is None
+        assert not (first.visited or first.tested or first.cells or first.box_hits or first.pending)
+        assert first.best is None and first.narration.startswith("The scene")
+        assert first.narration not in query.trace.key_narration
+        assert all(e.kind.value != "setup" for e in query.trace.events[1:])
+        assert query.trace.counters == type(query.trace.counters).of_events(query.trace.events[1:])
+
+
+def _copy(tmp_path: Path, lesson_id: str, edit: Callable[[str], str]) -> Path:
+    text = (lesson_dir() / f"{lesson_id}.toml").read_text(encoding="utf-8")
+    path = tmp_path / f"{lesson_id}.toml"
+    path.write_text(edit(text), encoding="utf-8")
+    return path
+
+
+def test_a_section_past_the_end_is_clamped_with_a_warning(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """A copied lesson whose ray moved still runs: the section starts at the last step."""
+    path = _copy(tmp_path, "bvh-rejection", lambda t: t.replace("step = 13", "step = 99"))
+    run = run_lesson(load_lesson(path))
+    steps = len(run.queries[0].trace.key_narration)
+    assert run.lesson.spec.sections[-1].step == steps
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith(f"warning: {path}:") and "sections[2].step" in err[0]
+    assert main(["trace", str(path)]) == 0
+
+
+def test_a_caption_before_its_evidence_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """No spoilers: the conclusion of bvh-rejection may not show before D, E, F are tested
+    and volume 4 is missed."""
+    path = _copy(tmp_path, "bvh-rejection", lambda t: t.replace("step = 13", "step = 6"))
+    with pytest.raises(LessonError) as error:
+        run_lesson(load_lesson(path))
+    message = str(error.value)
+    assert message.startswith(f"{path}:") and "sections[2].step" in message and "\n" not in message
+    assert "happens at step" in message
+    assert main(["trace", str(path)]) == 1
+    assert "sections[2].step" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("phrase, words", [("tasted D", "cannot read"), ("tested Q", "never happens"),
+                                           ("pruned volume 9", "never happens")])
+def test_bad_evidence_is_one_line_naming_the_field(tmp_path: Path, phrase: str, words: str) -> None:
+    path = _copy(tmp_path, "bvh-rejection", lambda t: t.replace('evidence = ["', f'evidence = ["{phrase}", "'))
+    with pytest.raises(LessonError) as error:
+        run_lesson(load_lesson(path))
+    assert "sections[1].evidence[0]" in str(error.value) and words in str(error.value)
+
+
+@pytest.mark.parametrize("lesson_id", LESSON_IDS)
+def test_declared_evidence_comes_no_later_than_its_section(lesson_id: str) -> None:
+    from lessons.evidence import evidence_step
+
+    run = run_lesson(find_lesson(lesson_id))
+    for section in run.lesson.spec.sections:
+        query = run.queries[section.query - 1]
+        for phrase in section.evidence:
+            assert evidence_step(phrase, query.trace, query.structure_of(run)) <= section.step
+
+
+def test_spoiler_lessons_declare_their_evidence() -> None:
+    """The conclusions of bvh-rejection and bvh-ordering start where their evidence is."""
+    for lesson_id, at in (("bvh-rejection", 13), ("bvh-ordering", 10)):
+        lesson = find_lesson(lesson_id)
+        conclusion = lesson.spec.sections[-1]
+        assert conclusion.evidence and conclusion.step >= at
