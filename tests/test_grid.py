@@ -279,12 +279,12 @@ def test_a_ray_starting_on_a_cell_boundary() -> None:
     for direction, first, label in [((-1, 0), (0, 0), "L"), ((1, 0), (1, 0), "R")]:
         ray = Ray((x, 0.5), direction)
         trace = grid.trace(ray)
-        assert trace.events[0].cell == first and trace.hit.label == label
+        assert trace.events[1].cell == first and trace.hit.label == label  # events[0]: the setup frame
         assert trace.hit.key() == build("naive", scene).intersect(ray).key()
     # On the boundary between rows too: a corner, heading into the diagonal cell.
     corner = (grid._plane(0, 1), grid._plane(1, 1))
     trace = grid.trace(Ray(corner, (-1, -1)))
-    assert trace.events[0].cell == (0, 0) and trace.hit.label == "L"
+    assert trace.events[1].cell == (0, 0) and trace.hit.label == "L"
     # Along a boundary plane: the upper cell is walked, hits on the plane are found.
     wall = Scene(_frame(2, 3.0) + [Segment((x, 2.0), (x + 0.5, 2.0), label="W")])
     ray = Ray((x, 0.25), (0, 1))
@@ -312,7 +312,7 @@ def test_a_ray_leaving_through_a_corner(dim: int) -> None:
     start = np.array([frame._plane(a, 2 if a == 0 else 0) for a in range(dim)]) + 0.5 * grid.cell_size
     trace = grid.trace(Ray(start, away * grid.cell_size))
     assert trace.hit is None and trace.events[-1].narration == "The ray leaves the grid. No intersection!"
-    assert [e.cell for e in trace.events[:-1]] == [(2,) + (0,) * (dim - 1)]
+    assert [e.cell for e in trace.events[1:-1]] == [(2,) + (0,) * (dim - 1)]
 
 
 def test_trace_round_trips_and_nodes_draw() -> None:
@@ -322,7 +322,7 @@ def test_trace_round_trips_and_nodes_draw() -> None:
     assert trace.hit.label == "C"
     again = Trace.from_json(trace.to_json())
     assert again.narration == trace.narration
-    visit = trace.events[0]
+    visit = trace.events[1]
     assert visit.kind is EventKind.CELL_VISIT and visit.data["primitives"] == grid.cells[visit.cell]
     stats = grid.stats()
     assert stats["nodes"] == 6 == stats["leaves"] and stats["depth"] == 0

@@ -260,13 +260,13 @@ def test_traversal_is_near_to_far_and_prunes_the_far_side() -> None:
         trace = tree.trace(Ray(origin, direction))
         assert trace.hit.label == first
         kinds = [e.kind for e in trace.events]
-        assert kinds[0] is EventKind.BOX_TEST and kinds[-1] is EventKind.DONE
+        assert kinds[0] is EventKind.SETUP and kinds[1] is EventKind.BOX_TEST and kinds[-1] is EventKind.DONE
         assert EventKind.PRUNE in kinds  # the far half is never entered
         assert trace.counters.primitive_tests < len(scene)
         split = next(e for e in trace.events if e.kind is EventKind.SPLIT)
         near = "left" if direction[0] > 0 else "right"
         assert split.data["side"] == near
-        assert split.narration == f"Split at x = 3.5: test near ({near}) first, then far " \
+        assert split.narration == f"Split at x = 3.5: test back ({near}) first, then front " \
             f"({'right' if near == 'left' else 'left'})"
         prunes = [e for e in trace.events if e.kind is EventKind.PRUNE]
         assert prunes[0].data["reason"] == "min_t = 1 <= t_split = 1.5"
@@ -397,3 +397,34 @@ def test_max_depth_bounds_the_tree() -> None:
         tree = build("kdtree", scene, **params)
         assert max(n.depth for n in tree.nodes()) <= params["max_depth"]
         assert len(tree.nodes()) < 2 ** (params["max_depth"] + 1)
+
+
+def test_the_kd_lesson_build_alternates_axes() -> None:
+    """On the slide's scene every split is along ``depth % dim``: x, then y, then x, then y."""
+    from lessons.loader import find_lesson
+    from lessons.runner import run_lesson
+
+    run = run_lesson(find_lesson("kd-tree"))
+    tree = run.structure
+    splits = [n for n in tree.nodes() if not n.is_leaf]
+    assert splits and all(int(np.flatnonzero(n.plane.normal)[0]) == n.depth % 2 for n in splits)
+    assert {n.depth for n in splits} == {0, 1, 2, 3}
+    assert "x, then y, then x, then y" in run.lesson.spec.sections[0].caption
+    assert any("axis-aligned" in s.caption and s.evidence for s in run.lesson.spec.sections)
+
+
+def test_a_split_event_says_the_side_it_visits() -> None:
+    """``side`` is the side visited first (the far one when only far is visited), ``near`` the near side."""
+    from lessons.loader import find_lesson
+    from lessons.runner import run_lesson
+
+    run = run_lesson(find_lesson("kd-tree"))
+    splits = [e for q in run.queries for e in q.trace.events if e.kind is EventKind.SPLIT and "visit" in e.data]
+    assert {tuple(e.data["visit"]) for e in splits} >= {("left", "right"), ("left",)}
+    for e in splits:
+        assert e.data["side"] == e.data["visit"][0]
+        assert e.data["near"] in ("left", "right")
+        if len(e.data["visit"]) == 1 and e.data["visit"][0] != e.data["near"]:
+            assert "only front" in e.narration
+    words = " ".join(e.narration for q in run.queries for e in q.trace.events)
+    assert " near " not in words and " far " not in words and "back (" in words and "front (" in words

@@ -379,3 +379,21 @@ def test_huge_and_tiny_2d_scenes_list_exactly_the_overlapping_shapes(scene: Scen
                                                                      params: dict, factor: float) -> None:
     scene = scaled(scene, factor)
     check_scene(scene, [Ray(r.origin * factor, r.direction, t_min=r.t_min * factor) for r in ray_list], params)
+
+
+def test_a_power_of_two_grid_seen_as_a_tree() -> None:
+    """``adaptive = False`` refines every cell down to ``max_depth``: the quadtree
+    lesson's first query, a 4 x 4 grid as a tree of 1 + 4 + 16 nodes."""
+    from lessons.loader import find_lesson
+    from lessons.runner import run_lesson
+
+    run = run_lesson(find_lesson("quadtree"))
+    grid, adaptive = run.queries[0], run.queries[1]
+    full = grid.structure_of(run)
+    nodes = full.nodes()
+    assert full.params["adaptive"] is False and len(nodes) == 21
+    assert sorted(n.depth for n in nodes if n.is_leaf) == [2] * 16
+    assert all(len(n.children) == 4 for n in nodes if not n.is_leaf)
+    assert adaptive.structure_of(run) is run.structure and run.structure.params["adaptive"] is True
+    assert len(run.structure.nodes()) < 21 or max(n.depth for n in run.structure.nodes()) > 2
+    assert grid.trace.key_narration[0] == "Refine cell 1 (A, B, C, D, E, F) into 4 equal cells"

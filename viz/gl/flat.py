@@ -71,6 +71,10 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
             x, y = corners[0] + 0.35 * size
             y = free_spot(placed, x, y, text_width(v.name, size, True), 1.05 * size)
             texts.append(Text(v.name, (x, y), size, style.TEXT, "la", True, pending=v.pending))
+        elif v.name and len(outlines) <= 64 and not dl.planes:   # an inner octree cell: its top-right corner
+            size = style.LEGEND_SIZE * u
+            x, y = corners[1] + np.array([-0.35, 0.35]) * size
+            texts.append(Text(v.name, (x, y), size, style.TEXT, "ra", True, pending=v.pending))
     for p in dl.planes:
         lk = style.look(p.state)
         color = lk.color if p.state is State.TESTING else style.PLANE_COLOR

@@ -59,6 +59,11 @@ def paint_volumes(c: Canvas) -> None:
             at = np.array([x, y]) + 0.35 * size * c.u
             c.label(at[0], at[1], v.name, size, gid("volume-name", v.name), ha="left", va="top",
                     bold=True, pending=v.pending)
+        elif v.name and len(outlines) <= 64 and not c.d.planes:   # an inner octree cell: its top-right corner
+            size = style.LEGEND_SIZE
+            at = np.array([x + w, y]) + np.array([-0.35, 0.35]) * size * c.u
+            c.label(at[0], at[1], v.name, size, gid("volume-name", v.name), ha="right", va="top",
+                    bold=True, pending=v.pending)
 
 
 def paint_planes(c: Canvas) -> None:
