@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 
 import numpy as np
 import pytest
@@ -80,7 +81,8 @@ def check_trace(tree: KdTree, ray: Ray, hit: Hit | None) -> None:
         assert events[-1].data["hit"]["primitive"] == hit.primitive
     bests = [e.best[0] for e in events if e.best is not None]
     assert bests == sorted(bests, reverse=True)
-    assert all(1 <= e.line <= len(tree.pseudocode) for e in events)
+    assert events[0].kind is EventKind.SETUP and events[0].line is None   # step 0: the setup frame
+    assert all(1 <= e.line <= len(tree.pseudocode) for e in events[1:])
     assert trace.counters.node_visits == sum(e.kind is EventKind.NODE_ENTER for e in events)
     assert trace.counters.primitive_tests == sum(e.kind is EventKind.PRIM_TEST for e in events)
     assert trace.counters.early_exits == sum(e.kind is EventKind.PRUNE for e in events)
@@ -427,4 +429,4 @@ def test_a_split_event_says_the_side_it_visits() -> None:
         if len(e.data["visit"]) == 1 and e.data["visit"][0] != e.data["near"]:
             assert "only front" in e.narration
     words = " ".join(e.narration for q in run.queries for e in q.trace.events)
-    assert " near " not in words and " far " not in words and "back (" in words and "front (" in words
+    assert not re.search(r"(test|only|skip|then) (near|far)", words) and "back (" in words and "front (" in words

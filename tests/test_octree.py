@@ -88,7 +88,8 @@ def check_trace(tree: Octree, ray: Ray, hit: Hit | None) -> None:
     assert trace.counters.early_exits == sum(e.kind is EventKind.PRUNE for e in events)
     bests = [e.best[0] for e in events if e.best is not None]
     assert bests == sorted(bests, reverse=True)
-    assert all(e.line is not None and 1 <= e.line <= len(tree.pseudocode) for e in events)
+    assert events[0].kind is EventKind.SETUP and events[0].line is None   # step 0: the setup frame
+    assert all(e.line is not None and 1 <= e.line <= len(tree.pseudocode) for e in events[1:])
     for e in events:
         if e.kind is EventKind.PRUNE:
             assert e.best is not None and e.best[0] < e.data["t_enter"]
@@ -262,14 +263,15 @@ def test_narration_of_a_walk() -> None:
     scene = Scene([Circle((-1, -1), 0.25), Circle((1, 1), 0.25), Segment((-1, 1), (1, 1.5))])
     tree = build("octree", scene)
     trace = tree.trace(Ray((-2, -1), (1, 0)))
-    text = trace.narration
+    setup, *text = trace.narration
+    assert setup == "The scene and its quadtree, before any test"
     assert text[0].startswith("Test the box of cell 1: hit for t in [")
     assert text[1] == "Enter cell 1: test its 4 children's boxes"
     assert any(t.startswith("Enter leaf ") and t.endswith(": test shape A") for t in text)
     assert any(t.startswith("Bail out: min_t = 0.75 < t_enter = ") for t in text)
     assert text[-1] == "Intersection with A. Done!"
     miss = tree.trace(Ray((-2, 5), (1, 0)))
-    assert miss.narration == ["Test the box of cell 1: missed", "No intersection!"]
+    assert miss.narration[1:] == ["Test the box of cell 1: missed", "No intersection!"]
 
 
 def test_pending_children_are_settled() -> None:
@@ -287,7 +289,7 @@ def test_empty_scene() -> None:
     assert tree.nodes() == [] and tree.build_steps() == []
     assert tree.intersect(Ray((0, 0, 0), (1, 0, 0))) is None
     trace = tree.trace(Ray((0, 0), (0, 1)))
-    assert [e.kind for e in trace.events] == [EventKind.DONE]
+    assert [e.kind for e in trace.events] == [EventKind.SETUP, EventKind.DONE]
 
 
 @pytest.mark.parametrize("params", VARIANTS)
