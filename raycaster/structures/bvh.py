@@ -138,6 +138,11 @@ class BVH(Structure):
         Candidate planes per axis for the binned SAH.
     groups : nested list of labels, optional
         The hierarchy given by hand (overrides ``split``).
+    thicken : bool
+        Thicken every box by a small amount in each dimension (the slide's
+        WARNING; the default).  ``False``: flat boxes keep zero width and the
+        box test is the textbook slab test (:mod:`raycaster.slab`), which
+        misses a flat box along its ray (0 x inf = NaN): a wrong answer, shown.
     """
 
     kind = "bvh"
