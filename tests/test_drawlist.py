@@ -18,7 +18,7 @@ def _states(run, step):  # type: ignore[no-untyped-def]
 def test_bvh_ordering_states_follow_the_trace() -> None:
     run = run_lesson(find_lesson("bvh-ordering"))
     trace = run.queries[0].trace
-    first, shapes, volumes = _states(run, 0)
+    first, shapes, volumes = _states(run, 1)   # step 0 is the setup frame
     assert set(shapes.values()) == {State.UNTESTED}
     assert volumes["1"] is State.TESTING
     last, shapes, volumes = _states(run, len(trace.events) - 1)
@@ -74,6 +74,6 @@ def test_step_counter_counts_the_slides_steps() -> None:
     trace = run.queries[0].trace
     counters = [draw_list(run.scene, run.structure, trace, k).counter for k in range(len(trace.events))]
     keys = [c for c, e in zip(counters, trace.events) if e.key]
-    assert keys == [f"step {k} / 11" for k in range(1, 12)]
-    assert counters[0] == "step 0.1 / 11"          # "Enter node 1" comes before the first key step
+    assert keys == ["setup"] + [f"step {k} / 11" for k in range(1, 12)]   # step 0: the setup frame
+    assert counters[1] == "step 0.1 / 11"          # "Enter node 1" comes before the first key step
     assert all(c.count(".") == 1 for c, e in zip(counters, trace.events) if not e.key)

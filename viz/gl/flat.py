@@ -71,9 +71,10 @@ def paint_scene(dl: DrawList, lay: Layout, batch: Batch, texts: list[Text]) -> N
             x, y = corners[0] + 0.35 * size
             y = free_spot(placed, x, y, text_width(v.name, size, True), 1.05 * size)
             texts.append(Text(v.name, (x, y), size, style.TEXT, "la", True, pending=v.pending))
-        elif v.name and len(outlines) <= 64 and not dl.planes:   # an inner octree cell: its top-right corner
-            size = style.LEGEND_SIZE * u
-            x, y = corners[1] + np.array([-0.35, 0.35]) * size
+        elif v.name and len(outlines) <= 64 and not dl.planes:   # an inner octree cell: its top-right corner,
+            size = style.LEGEND_SIZE * u                          # below the inner cells around it there
+            row = sum(1 for o, _ in outlines if not o.leaf and o.depth < v.depth and o.hi[:2] == v.hi[:2])
+            x, y = corners[1] + np.array([-0.35, 0.35 + 1.1 * row]) * size
             texts.append(Text(v.name, (x, y), size, style.TEXT, "ra", True, pending=v.pending))
     for p in dl.planes:
         lk = style.look(p.state)

@@ -59,9 +59,10 @@ def paint_volumes(c: Canvas) -> None:
             at = np.array([x, y]) + 0.35 * size * c.u
             c.label(at[0], at[1], v.name, size, gid("volume-name", v.name), ha="left", va="top",
                     bold=True, pending=v.pending)
-        elif v.name and len(outlines) <= 64 and not c.d.planes:   # an inner octree cell: its top-right corner
-            size = style.LEGEND_SIZE
-            at = np.array([x + w, y]) + np.array([-0.35, 0.35]) * size * c.u
+        elif v.name and len(outlines) <= 64 and not c.d.planes:   # an inner octree cell: its top-right corner,
+            size = style.LEGEND_SIZE                               # below the inner cells around it there
+            row = sum(1 for o in outlines if not o.leaf and o.depth < v.depth and o.hi[:2] == v.hi[:2])
+            at = np.array([x + w, y]) + np.array([-0.35, 0.35 + 1.1 * row]) * size * c.u
             c.label(at[0], at[1], v.name, size, gid("volume-name", v.name), ha="right", va="top",
                     bold=True, pending=v.pending)
 
