@@ -262,7 +262,7 @@ def test_a_hit_beyond_the_current_cell_does_not_end_the_walk() -> None:
     ray = Ray((0.5, 0.5), (1, 0))
     trace = grid.trace(ray)
     assert trace.hit.label == "Q" and trace.hit.key() == build("naive", scene).intersect(ray).key()
-    assert trace.narration == [
+    assert trace.narration[1:] == [   # [0]: the setup frame
         "Visit cell (0, 0): shapes A, P", "Test shape A: missed", "Test shape P: hit at t = 0.55",
         "P hit at t = 0.55, beyond this cell: keep walking",
         "Visit cell (1, 0): shapes P, Q (P already tested)", "Test shape Q: hit at t = 0.52",
@@ -340,7 +340,7 @@ def test_nearly_collinear_ray_misses_the_segment() -> None:
 def test_edge_cases() -> None:
     empty = build("grid", Scene([]))
     assert empty.intersect(Ray((0, 0), (1, 0))) is None and empty.intersect(Ray((0, 0, 0), (0, 0, 1))) is None
-    assert empty.trace(Ray((0, 0), (1, 0))).narration == ["The scene is empty. No intersection!"]
+    assert empty.trace(Ray((0, 0), (1, 0))).narration[1:] == ["The scene is empty. No intersection!"]
     one = Scene([Sphere((0, 0, 0), 1)])
     check_scene(one, [Ray((0, 0, -5), (0, 0, 1)), Ray((0, 0, 0), (1, 0, 0)), Ray((0, 0, 5), (0, 0, 1))])
     same = Scene([Segment((0, 0), (1, 1)) for _ in range(5)])
@@ -348,7 +348,7 @@ def test_edge_cases() -> None:
     check_scene(same, [Ray((0, 1), (1, -1)), Ray((-1, -1), (1, 1)), Ray((0.5, 0.5), (0, 1))])
     scene = Scene([Circle((0, 0), 1), Circle((3, 0), 1)])
     grid = build("grid", scene)
-    assert grid.trace(Ray((0, 5), (1, 0))).narration == ["The ray misses the grid. No intersection!"]
+    assert grid.trace(Ray((0, 5), (1, 0))).narration[1:] == ["The ray misses the grid. No intersection!"]
     assert grid.intersect(Ray((5, 0), (1, 0))) is None  # outside, heading away
     assert grid.intersect(Ray((-3, 0), (1, 0), t_max=1.5)) is None  # ends before the first circle
     assert grid.intersect(Ray((-3, 0), (1, 0), t_min=4.5)).label == "B"  # starts past the first

@@ -261,3 +261,21 @@ def test_spoiler_lessons_declare_their_evidence() -> None:
         lesson = find_lesson(lesson_id)
         conclusion = lesson.spec.sections[-1]
         assert conclusion.evidence and conclusion.step >= at
+
+
+def test_export_numbers_the_setup_frame_0(tmp_path: Path) -> None:
+    """``export --steps 0`` is the setup frame, file ``...-000``; ``--steps 1`` the first slide step."""
+    from raycaster.events import EventKind
+    from viz.export.frames import lesson_frames, targets
+
+    run = run_lesson(find_lesson("bsp-example-3"))
+    frames = lesson_frames(run)
+    assert [f.number for f in frames] == list(range(12))
+    assert list(targets(frames[:2], "png")) == ["bsp-example-3-000.png", "bsp-example-3-001.png"]
+    first = lesson_frames(run, steps="0")[0].drawlist
+    assert first.counter == "setup" and first.narration.startswith("The scene and its BSP tree")
+    assert run.queries[0].trace.events[first.step].kind is EventKind.SETUP
+    one = lesson_frames(run, steps="1")[0].drawlist
+    assert one.narration == "Test back (left)" and one.counter == "step 1 / 11"
+    every = lesson_frames(run, all_steps=True)
+    assert [f.number for f in every] == list(range(len(run.queries[0].trace.events)))
