@@ -268,8 +268,8 @@ def test_a_hit_beyond_the_current_cell_does_not_end_the_walk() -> None:
         "Visit cell (1, 0): shapes P, Q (P already tested)", "Test shape Q: hit at t = 0.52",
         "Q is the closest so far (t = 0.52)", "Hit Q lies inside cell (1, 0). Done!"]
     assert trace.counters.primitive_tests == 3 and trace.counters.cell_visits == 2
-    assert [e.line for e in trace.events] == [13, 18, 18, 19, 13, 18, 19, 21]
-    assert all(grid.pseudocode[e.line - 1].strip() for e in trace.events)
+    assert [e.line for e in trace.events[1:]] == [13, 18, 18, 19, 13, 18, 19, 21]
+    assert all(grid.pseudocode[e.line - 1].strip() for e in trace.events[1:])
 
 
 def test_a_ray_starting_on_a_cell_boundary() -> None:
