@@ -40,7 +40,7 @@ def test_opening_traces_every_pane_at_step_one():
         reference = _reference(state, pane.kind)
         assert pane.trace.narration == reference.narration
         assert pane.trace.counters == reference.counters
-        assert pane.player.position[0] == 1 and not pane.done
+        assert pane.player.position[0] == 0 and not pane.done   # the setup frame, step 0
     assert state.window.compare.panes[0].structure is state.query.structure   # bvh is the lesson's structure
 
 
@@ -57,9 +57,9 @@ def test_next_moves_every_pane_one_of_its_own_steps_and_short_ones_stay_done():
     for presses in range(1, max(lengths.values()) + 3):
         lockstep.next()
         for pane in state.window.compare.panes:
-            expected = min(1 + presses, lengths[pane.kind])
+            expected = min(presses, lengths[pane.kind])   # from the setup frame, step 0
             assert pane.player.position[0] == expected
-            assert pane.player.step == _stops(pane.trace)[expected - 1]
+            assert pane.player.step == _stops(pane.trace)[expected]
             assert pane.player.event.narration == pane.trace.key_narration[expected - 1]
             assert pane.done == (expected == lengths[pane.kind])
     assert all(p.done for p in state.window.compare.panes)
@@ -80,7 +80,7 @@ def test_back_keeps_the_panes_aligned_on_one_step_number():
     assert state.window.compare.number == grid.length - 1
     assert all(p.player.position[0] == grid.length - 1 for p in state.window.compare.panes)
     lockstep.first()
-    assert all(p.player.position[0] == 1 for p in state.window.compare.panes)
+    assert all(p.player.position[0] == 0 for p in state.window.compare.panes)   # the setup frame
     assert not lockstep.back()
 
 
@@ -90,7 +90,7 @@ def test_the_main_view_steps_with_the_panes_and_leads_them_from_the_timeline():
     assert isinstance(lockstep, cmp.Lockstep)
     for _ in range(4):
         lockstep.next()
-    assert state.query.player.position[0] == 5
+    assert state.query.player.position[0] == 4
     state.query.player.seek(2)      # the Timeline window's slider
     cmp.sync(state)
     assert state.window.compare.number == 2 and all(p.player.position[0] == 2 for p in state.window.compare.panes)
@@ -102,9 +102,9 @@ def test_changing_the_ray_retraces_every_pane_and_restarts():
     before = [p.trace for p in state.window.compare.panes]
     assert set_ray(state, [-5.0, -3.0], [1.0, 0.05])
     cmp.sync(state)
-    assert state.window.compare.number == 1
+    assert state.window.compare.number == 0
     for pane, old in zip(state.window.compare.panes, before):
-        assert pane.trace is not old and pane.player.position[0] == 1
+        assert pane.trace is not old and pane.player.position[0] == 0
         assert pane.trace.narration == _reference(state, pane.kind).narration
 
 
@@ -141,11 +141,11 @@ def test_play_advances_until_every_pane_is_done():
     lockstep.toggle()
     assert state.window.compare.playing and not state.query.player.playing
     assert lockstep.tick(1.0 / state.query.player.speed + 1e-9)
-    assert state.window.compare.number == 2
+    assert state.window.compare.number == 1
     lockstep.tick(1000.0)
     assert not state.window.compare.playing and all(p.done for p in state.window.compare.panes)
     lockstep.toggle()                                   # from the end, play starts over
-    assert state.window.compare.number == 1 and state.window.compare.playing
+    assert state.window.compare.number == 0 and state.window.compare.playing
 
 
 def test_play_from_the_timeline_window_plays_the_panes():
@@ -163,7 +163,7 @@ def test_key_steps_only_applies_to_every_pane():
     state.query.player.seek(1)
     cmp.sync(state)
     assert all(not p.player.key_only for p in state.window.compare.panes)
-    assert bsp.length == len(bsp.trace.events) > key_length
+    assert bsp.length == len(bsp.trace.events) - 1 > key_length   # steps 0 (the setup frame) .. n
 
 
 def test_a_point_query_is_refused_by_the_panes_that_cannot_answer_it():

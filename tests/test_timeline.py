@@ -16,12 +16,12 @@ def test_steps_follow_the_key_narration() -> None:
     seen = [player.event.narration]
     while player.next():
         seen.append(player.event.narration)
-    assert seen == trace.key_narration
+    assert seen == [trace.events[0].narration] + trace.key_narration   # step 0: the setup frame
     assert player.position == (11, 11) and not player.next()
     player.back()
     assert player.event.narration == trace.key_narration[-2]
     player.first()
-    assert player.position == (1, 11) and not player.back()
+    assert player.position == (0, 11) and not player.back()
 
 
 def test_all_steps_mode_visits_every_event() -> None:
@@ -36,10 +36,10 @@ def test_seek_clamps_and_play_advances() -> None:
     player = _player()
     player.seek(99)
     assert player.position == (11, 11)
-    player.toggle()  # at the end: starts over
-    assert player.playing and player.position == (1, 11)
+    player.toggle()  # at the end: starts over, at the setup frame
+    assert player.playing and player.position == (0, 11)
     player.speed = 2.0
-    assert player.tick(1.0) and player.position == (3, 11)
+    assert player.tick(1.0) and player.position == (2, 11)
     player.tick(100.0)
     assert not player.playing and player.position == (11, 11)
 

@@ -90,7 +90,7 @@ class Compare:
     on: bool = False
     kinds: list[str] = field(default_factory=list)
     panes: list[Pane] = field(default_factory=list)
-    number: int = 1
+    number: int = 0     # the shared step: 0 the setup frame, as `rayviz trace` numbers them
     playing: bool = False
     views: dict[str, Any] = field(default_factory=dict)
     _source: Trace | None = None

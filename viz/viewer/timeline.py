@@ -46,17 +46,23 @@ class Player:
         """The current event."""
         return self.trace.events[self.step]
 
+    def _setup(self) -> int:
+        """1 if the trace opens with its setup frame (numbered 0, as ``rayviz trace`` does), else 0."""
+        events = self.trace.events
+        return int(bool(events) and events[0].kind is EventKind.SETUP)
+
     @property
     def position(self) -> tuple[int, int]:
-        """``(k, n)``: the current stop, 1-based, out of ``n``."""
+        """``(k, n)``: the current stop out of ``n``, numbered as ``rayviz trace``
+        numbers the steps (0 the setup frame, then 1 .. n)."""
         stops = self._stops()
         k = max(i for i, s in enumerate(stops) if s <= self.step) if stops and self.step >= stops[0] else 0
-        return k + 1, len(stops)
+        return k + 1 - self._setup(), len(stops) - self._setup()
 
     def seek(self, number: int) -> None:
-        """Go to stop ``number`` (1-based, clamped)."""
+        """Go to stop ``number`` (numbered as :attr:`position`, clamped)."""
         stops = self._stops()
-        self.step = stops[max(0, min(number, len(stops)) - 1)]
+        self.step = stops[max(0, min(number + self._setup(), len(stops)) - 1)]
         self._clock = 0.0
 
     def next(self) -> bool:
@@ -77,10 +83,10 @@ class Player:
         return True
 
     def first(self) -> None:
-        self.seek(1)
+        self.seek(1 - self._setup())
 
     def last(self) -> None:
-        self.seek(len(self._stops()))
+        self.seek(len(self._stops()) - self._setup())
 
     def next_of(self, kind: EventKind) -> bool:
         """Jump to the next event of ``kind`` (any event, key or not); False if none."""

@@ -133,7 +133,7 @@ class Lockstep:
         self.compare._clock = 0.0
 
     def _go(self, number: int) -> None:
-        self.compare.number = max(1, min(int(number), length(self.state)))
+        self.compare.number = max(0, min(int(number), length(self.state)))   # 0: the setup frame
         _apply(self.state)
 
     def next(self) -> bool:
@@ -145,14 +145,14 @@ class Lockstep:
         return True
 
     def back(self) -> bool:
-        """One step back; False at step 1."""
-        if self.compare.number <= 1:
+        """One step back; False at step 0 (the setup frame)."""
+        if self.compare.number <= 0:
             return False
         self._go(self.compare.number - 1)
         return True
 
     def first(self) -> None:
-        self.seek(1)
+        self.seek(0)   # the setup frame
 
     def last(self) -> None:
         self.seek(length(self.state))
