@@ -95,20 +95,20 @@ def session(display_env, tmp_path_factory) -> dict:
 
 def test_opens_on_the_first_step(session):
     start = session["start"]
-    assert start["position"] == [1, start["stops"]]
-    assert start["narration"] == start["key_narration"][0]
+    assert start["position"] == [0, start["stops"]]   # step 0: the setup frame
+    assert start["narration"] == "The scene and its BSP tree, before any test"
 
 
 def test_next_shows_the_traces_step_n(session):
     after = session["next"]
-    assert after["position"][0] == 1 + STEPS
-    assert after["narration"] == session["start"]["key_narration"][STEPS]
+    assert after["position"][0] == STEPS
+    assert after["narration"] == session["start"]["key_narration"][STEPS - 1]
 
 
 def test_back_returns_to_the_step_before(session):
     back = session["back"]
-    assert back["position"][0] == STEPS
-    assert back["narration"] == session["start"]["key_narration"][STEPS - 1]
+    assert back["position"][0] == STEPS - 1
+    assert back["narration"] == session["start"]["key_narration"][STEPS - 2]
 
 
 def test_end_shows_the_final_hit(session):
@@ -116,7 +116,7 @@ def test_end_shows_the_final_hit(session):
     assert end["position"][0] == end["position"][1]
     assert end["narration"] == session["start"]["key_narration"][-1]
     assert end["hit"] == "D" and "D" in end["narration"]
-    assert session["home"]["position"][0] == 1
+    assert session["home"]["position"][0] == 0
 
 
 def test_presenter_keys(session):
@@ -127,7 +127,7 @@ def test_presenter_keys(session):
     assert keys["help"] == [True, False]
     assert keys["help_window"] is True
     assert keys["fullscreen"] == [True, False]
-    assert keys["page_down_up"] == [2, 1]
+    assert keys["page_down_up"] == [1, 0]
 
 
 def test_switching_structure_and_parameter_changes_counters(session):
@@ -137,15 +137,15 @@ def test_switching_structure_and_parameter_changes_counters(session):
     bsp, bvh, bvh3 = build["counters"]
     assert bsp != bvh and bvh != bvh3
     assert bvh["box_tests"][1] > 0 and bsp["box_tests"][1] == 0
-    assert build["positions"][0] == 2 and build["positions"][1:] == [1, 1]   # each rebuild restarts
+    assert build["positions"][0] == 1 and build["positions"][1:] == [0, 0]   # each rebuild restarts
     assert all(c["primitive_tests"][2] == 5 for c in build["counters"])   # naive tests all five shapes
 
 
 def test_changing_the_ray_retraces_and_restarts(session):
     ray = session["ray"]
-    assert ray["angle_trace_changed"] and ray["angle_position"] == 1
+    assert ray["angle_trace_changed"] and ray["angle_position"] == 0
     assert abs(ray["angle"] - 10.0) < 0.06
-    assert ray["drag_origin_moved"] and ray["drag_position"] == 1
+    assert ray["drag_origin_moved"] and ray["drag_position"] == 0
     assert ray["drag_trace_changed"]
 
 
