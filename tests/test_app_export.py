@@ -16,7 +16,7 @@ def test_export_current_frame_and_never_overwrite(tmp_path: Path) -> None:
         state.query.player.next()
     first = export_frame(state, tmp_path, size=(480, 270))
     second = export_frame(state, tmp_path, size=(480, 270))
-    assert first.name == "bsp-example-3-q1-004.png" and second.name == "bsp-example-3-q1-004-2.png"
+    assert first.name == "bsp-example-3-q1-003.png" and second.name == "bsp-example-3-q1-003-2.png"   # step 3
     image = np.asarray(Image.open(first))
     assert image.shape == (270, 480, 4) and image[..., :3].min() < 128   # something is drawn
 
@@ -24,7 +24,8 @@ def test_export_current_frame_and_never_overwrite(tmp_path: Path) -> None:
 def test_export_whole_lesson(tmp_path: Path) -> None:
     state = from_lesson(find_lesson("bsp-example-2"))
     written = export_lesson(state, tmp_path)
-    assert [p.name for p in written] == ["bsp-example-2-001.png", "bsp-example-2-002.png", "bsp-example-2-003.png"]
+    assert [p.name for p in written] == ["bsp-example-2-000.png", "bsp-example-2-001.png", "bsp-example-2-002.png",
+                                         "bsp-example-2-003.png"]   # 000: the setup frame
     assert all(p.parent == tmp_path / "bsp-example-2" for p in written)
 
 
