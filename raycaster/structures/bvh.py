@@ -175,6 +175,7 @@ class BVH(Structure):
             hi = np.array([scene.primitive_bounds(i).hi for i in range(n)])
             self._nodes = build_tree(lo, hi, self.params["split"], leaf_size, bins, self.params["stop"])
         self.boxes = self._compute_boxes(thickness(scene) if self.params["thicken"] else 0.0)
+        self.flat_axes = [tuple(_flat_axes(self, node)) for node in range(len(self._nodes))]
 
     @property
     def pseudocode(self) -> tuple[str, ...]:  # type: ignore[override]
@@ -238,7 +239,7 @@ class BVH(Structure):
         (the robust slab test; without thickening the textbook one, see :mod:`raycaster.slab`).
         The test of a flat box whose flat side the ray runs along is recorded axis by axis first."""
         box, textbook = self.boxes[node_id], not self.params["thicken"]
-        if rec is not NO_RECORDER and any(ray.direction[axis] == 0 for axis in _flat_axes(self, node_id)):
+        if any(ray.direction[axis] == 0 for axis in self.flat_axes[node_id]):   # along a flat side
             for step in slab_steps(box, ray):
                 rec.slab("slab", {"text": step.words(textbook)}, line=line, node=node_id,
                          t_range=None if step.nan else (step.t0, step.t1), **step.to_data())
