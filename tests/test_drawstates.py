@@ -118,8 +118,9 @@ def test_every_step_of_every_lesson(lesson):
     run = run_lesson(lesson)
     checked = 0
     for query in run.queries:
-        checked += check_trace(run.scene, run.structure, query.trace)
-        checked += check_trace(run.scene, run.structure, query.trace, max_depth=1)
+        structure = query.structure_of(run)   # a query may have its own build (its params)
+        checked += check_trace(run.scene, structure, query.trace)
+        checked += check_trace(run.scene, structure, query.trace, max_depth=1)
     for kind, traces in run.comparisons.items():
         other = build(kind, run.scene)
         for trace in traces:
