@@ -95,7 +95,7 @@ def test_a_click_casts_the_camera_ray_through_that_pixel(session):
     from raycaster.camera import Camera, construct_ray_through_pixel
 
     click = session["click"]
-    assert click["trace_changed"] and click["step"] == 0 and click["position"][0] == 1
+    assert click["trace_changed"] and click["step"] == 0 and click["position"][0] == 0   # the setup frame
     assert click["hit"] is not None
     camera = click["camera"]
     x0, y0, x1, y1 = click["rect"]

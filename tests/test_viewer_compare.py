@@ -86,7 +86,7 @@ def _reference(kind: str, ray: list) -> object:
 def test_c_opens_compare_mode_with_a_pane_per_structure(session):
     start = session["start"]
     assert start["on"] is True and [p["kind"] for p in start["shown"]] == KINDS
-    assert all(p["position"][0] == 1 for p in start["shown"])
+    assert all(p["position"][0] == 0 for p in start["shown"])   # the setup frame, step 0
     assert session["picked"] == KINDS + ["octree"] and session["unpicked"] == KINDS
 
 
@@ -96,11 +96,11 @@ def test_next_steps_every_pane_by_one_of_its_own_steps(session):
     for pane in after:
         trace = _reference(pane["kind"], ray)
         stops = [k for k, e in enumerate(trace.events) if e.key]
-        expected = min(1 + PRESSES, len(stops))
-        assert pane["position"] == [expected, len(stops)]
-        assert pane["step"] == stops[expected - 1]
-        assert pane["narration"] == trace.events[stops[expected - 1]].narration
-        assert pane["done"] == (expected == len(stops))
+        expected = min(PRESSES, len(stops) - 1)   # stops[0] is the setup frame, step 0
+        assert pane["position"] == [expected, len(stops) - 1]
+        assert pane["step"] == stops[expected]
+        assert pane["narration"] == trace.events[stops[expected]].narration
+        assert pane["done"] == (expected == len(stops) - 1)
     grid = next(p for p in after if p["kind"] == "grid")
     final = _reference("grid", ray)
     assert grid["done"] and grid["narration"] == final.key_narration[-1]   # finished: stays on its final hit
@@ -127,7 +127,7 @@ def test_end_back_and_home_keep_the_panes_aligned(session):
     longest = max(p["position"][1] for p in end)
     assert all(p["position"][0] == p["position"][1] and p["done"] for p in end)
     assert all(p["position"][0] == min(longest - 1, p["position"][1]) for p in back)
-    assert all(p["position"][0] == 1 for p in home)
+    assert all(p["position"][0] == 0 for p in home)
 
 
 def test_changing_the_ray_retraces_every_pane_at_step_one(session):
@@ -136,9 +136,9 @@ def test_changing_the_ray_retraces_every_pane_at_step_one(session):
         assert changed["ray"] != session["start"]["ray"]
         for pane in changed["shown"]:
             trace = _reference(pane["kind"], changed["ray"])
-            assert pane["position"] == [1, sum(e.key for e in trace.events)]
+            assert pane["position"] == [0, sum(e.key for e in trace.events) - 1]   # at the setup frame
             assert pane["total"] == trace.counters.to_dict()
-        assert changed["main_position"] == 1
+        assert changed["main_position"] == 0
     assert session["drag"]["ray"] != session["ray_panel"]["ray"]
 
 
@@ -209,7 +209,7 @@ def test_clicking_a_pixel_casts_its_ray(session, picture):
     assert click["primitive"] >= 0                      # a pixel whose ray hits
     assert np.allclose(click["ray"][0], click["expected"][0], atol=1e-12)
     assert np.allclose(click["ray"][1], click["expected"][1], atol=1e-12)
-    assert click["position"] == 1
+    assert click["position"] == 0
     assert click["hit"] == click["primitive"]           # the trace hits what the image shows there
 
 
