@@ -262,14 +262,14 @@ def test_a_hit_beyond_the_current_cell_does_not_end_the_walk() -> None:
     ray = Ray((0.5, 0.5), (1, 0))
     trace = grid.trace(ray)
     assert trace.hit.label == "Q" and trace.hit.key() == build("naive", scene).intersect(ray).key()
-    assert trace.narration == [
+    assert trace.narration[1:] == [   # [0]: the setup frame
         "Visit cell (0, 0): shapes A, P", "Test shape A: missed", "Test shape P: hit at t = 0.55",
         "P hit at t = 0.55, beyond this cell: keep walking",
         "Visit cell (1, 0): shapes P, Q (P already tested)", "Test shape Q: hit at t = 0.52",
         "Q is the closest so far (t = 0.52)", "Hit Q lies inside cell (1, 0). Done!"]
     assert trace.counters.primitive_tests == 3 and trace.counters.cell_visits == 2
-    assert [e.line for e in trace.events] == [13, 18, 18, 19, 13, 18, 19, 21]
-    assert all(grid.pseudocode[e.line - 1].strip() for e in trace.events)
+    assert [e.line for e in trace.events[1:]] == [13, 18, 18, 19, 13, 18, 19, 21]
+    assert all(grid.pseudocode[e.line - 1].strip() for e in trace.events[1:])
 
 
 def test_a_ray_starting_on_a_cell_boundary() -> None:
@@ -279,12 +279,12 @@ def test_a_ray_starting_on_a_cell_boundary() -> None:
     for direction, first, label in [((-1, 0), (0, 0), "L"), ((1, 0), (1, 0), "R")]:
         ray = Ray((x, 0.5), direction)
         trace = grid.trace(ray)
-        assert trace.events[0].cell == first and trace.hit.label == label
+        assert trace.events[1].cell == first and trace.hit.label == label  # events[0]: the setup frame
         assert trace.hit.key() == build("naive", scene).intersect(ray).key()
     # On the boundary between rows too: a corner, heading into the diagonal cell.
     corner = (grid._plane(0, 1), grid._plane(1, 1))
     trace = grid.trace(Ray(corner, (-1, -1)))
-    assert trace.events[0].cell == (0, 0) and trace.hit.label == "L"
+    assert trace.events[1].cell == (0, 0) and trace.hit.label == "L"
     # Along a boundary plane: the upper cell is walked, hits on the plane are found.
     wall = Scene(_frame(2, 3.0) + [Segment((x, 2.0), (x + 0.5, 2.0), label="W")])
     ray = Ray((x, 0.25), (0, 1))
@@ -312,7 +312,7 @@ def test_a_ray_leaving_through_a_corner(dim: int) -> None:
     start = np.array([frame._plane(a, 2 if a == 0 else 0) for a in range(dim)]) + 0.5 * grid.cell_size
     trace = grid.trace(Ray(start, away * grid.cell_size))
     assert trace.hit is None and trace.events[-1].narration == "The ray leaves the grid. No intersection!"
-    assert [e.cell for e in trace.events[:-1]] == [(2,) + (0,) * (dim - 1)]
+    assert [e.cell for e in trace.events[1:-1]] == [(2,) + (0,) * (dim - 1)]
 
 
 def test_trace_round_trips_and_nodes_draw() -> None:
@@ -322,7 +322,7 @@ def test_trace_round_trips_and_nodes_draw() -> None:
     assert trace.hit.label == "C"
     again = Trace.from_json(trace.to_json())
     assert again.narration == trace.narration
-    visit = trace.events[0]
+    visit = trace.events[1]
     assert visit.kind is EventKind.CELL_VISIT and visit.data["primitives"] == grid.cells[visit.cell]
     stats = grid.stats()
     assert stats["nodes"] == 6 == stats["leaves"] and stats["depth"] == 0
@@ -340,7 +340,7 @@ def test_nearly_collinear_ray_misses_the_segment() -> None:
 def test_edge_cases() -> None:
     empty = build("grid", Scene([]))
     assert empty.intersect(Ray((0, 0), (1, 0))) is None and empty.intersect(Ray((0, 0, 0), (0, 0, 1))) is None
-    assert empty.trace(Ray((0, 0), (1, 0))).narration == ["The scene is empty. No intersection!"]
+    assert empty.trace(Ray((0, 0), (1, 0))).narration[1:] == ["The scene is empty. No intersection!"]
     one = Scene([Sphere((0, 0, 0), 1)])
     check_scene(one, [Ray((0, 0, -5), (0, 0, 1)), Ray((0, 0, 0), (1, 0, 0)), Ray((0, 0, 5), (0, 0, 1))])
     same = Scene([Segment((0, 0), (1, 1)) for _ in range(5)])
@@ -348,7 +348,7 @@ def test_edge_cases() -> None:
     check_scene(same, [Ray((0, 1), (1, -1)), Ray((-1, -1), (1, 1)), Ray((0.5, 0.5), (0, 1))])
     scene = Scene([Circle((0, 0), 1), Circle((3, 0), 1)])
     grid = build("grid", scene)
-    assert grid.trace(Ray((0, 5), (1, 0))).narration == ["The ray misses the grid. No intersection!"]
+    assert grid.trace(Ray((0, 5), (1, 0))).narration[1:] == ["The ray misses the grid. No intersection!"]
     assert grid.intersect(Ray((5, 0), (1, 0))) is None  # outside, heading away
     assert grid.intersect(Ray((-3, 0), (1, 0), t_max=1.5)) is None  # ends before the first circle
     assert grid.intersect(Ray((-3, 0), (1, 0), t_min=4.5)).label == "B"  # starts past the first

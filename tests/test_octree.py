@@ -88,7 +88,8 @@ def check_trace(tree: Octree, ray: Ray, hit: Hit | None) -> None:
     assert trace.counters.early_exits == sum(e.kind is EventKind.PRUNE for e in events)
     bests = [e.best[0] for e in events if e.best is not None]
     assert bests == sorted(bests, reverse=True)
-    assert all(e.line is not None and 1 <= e.line <= len(tree.pseudocode) for e in events)
+    assert events[0].kind is EventKind.SETUP and events[0].line is None   # step 0: the setup frame
+    assert all(e.line is not None and 1 <= e.line <= len(tree.pseudocode) for e in events[1:])
     for e in events:
         if e.kind is EventKind.PRUNE:
             assert e.best is not None and e.best[0] < e.data["t_enter"]
@@ -262,14 +263,15 @@ def test_narration_of_a_walk() -> None:
     scene = Scene([Circle((-1, -1), 0.25), Circle((1, 1), 0.25), Segment((-1, 1), (1, 1.5))])
     tree = build("octree", scene)
     trace = tree.trace(Ray((-2, -1), (1, 0)))
-    text = trace.narration
+    setup, *text = trace.narration
+    assert setup == "The scene and its quadtree, before any test"
     assert text[0].startswith("Test the box of cell 1: hit for t in [")
     assert text[1] == "Enter cell 1: test its 4 children's boxes"
     assert any(t.startswith("Enter leaf ") and t.endswith(": test shape A") for t in text)
     assert any(t.startswith("Bail out: min_t = 0.75 < t_enter = ") for t in text)
     assert text[-1] == "Intersection with A. Done!"
     miss = tree.trace(Ray((-2, 5), (1, 0)))
-    assert miss.narration == ["Test the box of cell 1: missed", "No intersection!"]
+    assert miss.narration[1:] == ["Test the box of cell 1: missed", "No intersection!"]
 
 
 def test_pending_children_are_settled() -> None:
@@ -287,7 +289,7 @@ def test_empty_scene() -> None:
     assert tree.nodes() == [] and tree.build_steps() == []
     assert tree.intersect(Ray((0, 0, 0), (1, 0, 0))) is None
     trace = tree.trace(Ray((0, 0), (0, 1)))
-    assert [e.kind for e in trace.events] == [EventKind.DONE]
+    assert [e.kind for e in trace.events] == [EventKind.SETUP, EventKind.DONE]
 
 
 @pytest.mark.parametrize("params", VARIANTS)
@@ -379,3 +381,21 @@ def test_huge_and_tiny_2d_scenes_list_exactly_the_overlapping_shapes(scene: Scen
                                                                      params: dict, factor: float) -> None:
     scene = scaled(scene, factor)
     check_scene(scene, [Ray(r.origin * factor, r.direction, t_min=r.t_min * factor) for r in ray_list], params)
+
+
+def test_a_power_of_two_grid_seen_as_a_tree() -> None:
+    """``adaptive = False`` refines every cell down to ``max_depth``: the quadtree
+    lesson's first query, a 4 x 4 grid as a tree of 1 + 4 + 16 nodes."""
+    from lessons.loader import find_lesson
+    from lessons.runner import run_lesson
+
+    run = run_lesson(find_lesson("quadtree"))
+    grid, adaptive = run.queries[0], run.queries[1]
+    full = grid.structure_of(run)
+    nodes = full.nodes()
+    assert full.params["adaptive"] is False and len(nodes) == 21
+    assert sorted(n.depth for n in nodes if n.is_leaf) == [2] * 16
+    assert all(len(n.children) == 4 for n in nodes if not n.is_leaf)
+    assert adaptive.structure_of(run) is run.structure and run.structure.params["adaptive"] is True
+    assert len(run.structure.nodes()) < 21 or max(n.depth for n in run.structure.nodes()) > 2
+    assert grid.trace.key_narration[0] == "Refine cell 1 (A, B, C, D, E, F) into 4 equal cells"

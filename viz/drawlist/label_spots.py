@@ -151,8 +151,12 @@ def plane_wants(dl: DrawList, lay: Layout) -> list[Want]:
 
 
 def volume_wants(dl: DrawList, lay: Layout) -> list[Want]:
-    """Box and cell names inside a corner of their box, or else along an edge or in the middle of it
-    (partitions name their leaves only)."""
+    """Box and cell names inside a corner of their box, or else along an edge or in the middle of it.
+
+    Partitions cut by split lines (k-d, BSP) name their leaves only; an inner
+    octree/quadtree cell (the narration's "cell 2") is named too, at its top-right
+    corner first: its top-left one is its first child's.
+    """
     tiles = bool(dl.volumes) and dl.tiles_space
     outlines = [v for v in dl.volumes if not v.polygon]
     if len(outlines) > MAX_VOLUME_NAMES:
@@ -161,7 +165,8 @@ def volume_wants(dl: DrawList, lay: Layout) -> list[Want]:
     max_depth = max((v.depth for v in dl.volumes), default=0)
     out = []
     for v in sorted(outlines, key=lambda v: v.depth):
-        if not v.name or not (v.leaf or not tiles):
+        inner = tiles and not v.leaf
+        if not v.name or (inner and dl.planes):
             continue
         if dl.compact and v.state in (State.UNTESTED, State.SKIPPED) and not v.pending:
             continue    # a small picture (a compare pane) names only the boxes and cells the ray reached
@@ -172,8 +177,11 @@ def volume_wants(dl: DrawList, lay: Layout) -> list[Want]:
         hw, hh = (rel[2] - rel[0]) / 2 + 0.2 * size, (rel[3] - rel[1]) / 2 + 0.2 * size
         left, right, top, bottom = x0 + hw, max(x1 - hw, x0 + hw), y0 + hh, max(y1 - hh, y0 + hh)
         middle, centre = (left + right) / 2, (top + bottom) / 2   # corners first, then edges, then the middle
-        spots = [np.array(p) for p in ((left, top), (right, top), (left, bottom), (right, bottom), (middle, top),
-                                       (left, centre), (middle, bottom), (right, centre), (middle, centre))]
+        order = ((left, top), (right, top), (left, bottom), (right, bottom), (middle, top),
+                 (left, centre), (middle, bottom), (right, centre), (middle, centre))
+        if inner:
+            order = ((right, top), (right, top + 2 * hh), (right, top + 4 * hh), (right, bottom)) + order
+        spots = [np.array(p) for p in order]
         corners = np.array([[x0, y0], [x1, y0], [x1, y1], [x0, y1], [x0, y0]])
         out.append(Want(element_id("volume", v.name), "volume", v.name, size, spots, corners,
                           pending=v.pending, must=False, home=(x0, y0, x1, y1)))
