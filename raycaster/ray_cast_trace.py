@@ -74,7 +74,7 @@ def trace_ray_cast(camera: Camera, structure: object, width: int, height: int) -
     Returns
     -------
     Trace
-        Events: the setup (``Image image( width , height )``), three per pixel,
+        Events: the setup (step 0), ``Image image( width , height )``, three per pixel,
         and ``return image``.  ``trace.ray`` is the first pixel's ray; ``trace.hit`` is None.
     """
     scene = structure.scene  # type: ignore[attr-defined]
@@ -89,7 +89,9 @@ def trace_ray_cast(camera: Camera, structure: object, width: int, height: int) -
                             data={**seen, "image": [list(c) for c in colors], **data}, **fields))  # type: ignore[arg-type]
 
     first = construct_ray_through_pixel(camera, 0, 0, width, height)
-    add(f"An image of {width} x {height} pixels, nothing cast yet", "image", {"stage": "setup", "ray": None})
+    events.append(Event(EventKind.SETUP, 0, "The scene and the camera, before any ray is cast",
+                        data={**seen, "image": [], "stage": "setup", "ray": None}))
+    add(f"An image of {width} x {height} pixels, nothing cast yet", "image", {"stage": "image", "ray": None})
     for j in range(height):                                   # for( int j=0 ; j<height ; j++ )
         for i in range(width):                                # for( int i=0 ; i<width ; i++ )
             ray = construct_ray_through_pixel(camera, i, j, width, height)

@@ -33,7 +33,7 @@ def _frames(lesson_id: str) -> list[tuple[str, DrawList]]:
     frames = []
     for query in run.queries:
         for k in range(len(query.trace.events)):
-            frames.append((f"{lesson_id} q{query.number} event {k}", draw_list(run.scene, run.structure, query.trace, k)))
+            frames.append((f"{lesson_id} q{query.number} event {k}", draw_list(run.scene, query.structure_of(run), query.trace, k)))
     return frames
 
 
@@ -140,7 +140,7 @@ def test_both_painters_draw_the_placed_labels(tmp_path) -> None:
 
     run = _run("all-structures")
     query = run.queries[0]
-    dl = draw_list(run.scene, run.structure, query.trace, len(query.trace.events) // 2)
+    dl = draw_list(run.scene, query.structure_of(run), query.trace, len(query.trace.events) // 2)
     lay = layout(dl, *SIZE)
     placed = place_labels(dl, lay)
     texts: list = []

@@ -34,7 +34,7 @@ def frames(lesson_id: str):
     run = run_lesson(find_lesson(lesson_id))
     for query in run.queries:
         for step in range(len(query.trace.events)):
-            yield query, step, draw_list(run.scene, run.structure, query.trace, step)
+            yield query, step, draw_list(run.scene, query.structure_of(run), query.trace, step)
 
 
 def labels_by_mark(lesson_id: str, query: int, step: int) -> dict[str, str]:
@@ -131,16 +131,22 @@ def test_bv_t_from_box_tests_or_the_sort_step() -> None:
 
 
 def test_flat_boxes_are_drawn_thick_and_labelled() -> None:
+    """Thickened (query 2), the flat boxes are drawn exaggerated with their ε; not thickened (query 1),
+    the label says the box is flat."""
     run = run_lesson(find_lesson("bvh-singular-box"))
-    trace = run.queries[0].trace
-    bands = [m for m in marks_for(run.scene, run.structure, trace, 0) if isinstance(m, BandMark)]
-    assert len(bands) == 3 and sum(b.labelled for b in bands) == 1
-    dl = draw_list(run.scene, run.structure, trace, 0)
-    glyphs = glyphs_of(dl, layout(dl, *SIZE))
-    texts = [g.text for g in glyphs.labels() if g.group and g.group.startswith("mark-flat")]
-    assert len(texts) == 1 and "thickened by ε" in texts[0] and "drawn ×10" in texts[0]
-    for band in bands:
-        assert band.thickness > 0 and band.thickness < 1e-6
+    for query, thickened in ((run.queries[1], True), (run.queries[0], False)):
+        structure, trace = query.structure_of(run), query.trace
+        bands = [m for m in marks_for(run.scene, structure, trace, 0) if isinstance(m, BandMark)]
+        assert len(bands) >= 1 and sum(b.labelled for b in bands) == 1
+        dl = draw_list(run.scene, structure, trace, 0)
+        glyphs = glyphs_of(dl, layout(dl, *SIZE))
+        texts = [g.text for g in glyphs.labels() if g.group and g.group.startswith("mark-flat")]
+        assert len(texts) == 1
+        if thickened:
+            assert "thickened by ε" in texts[0] and "drawn ×10" in texts[0]
+            assert all(0 < band.thickness < 1e-6 for band in bands)
+        else:
+            assert "is flat: width 0" in texts[0] and all(band.thickness == 0 for band in bands)
 
 
 def test_no_marks_without_an_annotated_lesson() -> None:

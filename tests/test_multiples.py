@@ -41,14 +41,15 @@ def test_every_frame_has_one_pane_per_structure_at_the_same_step() -> None:
     after = [f for f in frames if f.moved]
     assert before and after and frames[: len(before)] == tuple(before)
     for part in (before, after):
-        for k, frame in enumerate(part, start=1):
+        for k, frame in enumerate(part):   # frame 0: the setup frame, every pane before any test
             assert [p.kind for p in frame.panes] == KINDS
-            assert frame.step == k and frame.steps == len(part)
+            assert frame.step == k and frame.steps == len(part) - 1
             for pane in frame.panes:
                 assert pane.drawlist.compact and pane.drawlist.title == pane.kind
                 assert pane.step == min(k, pane.steps)        # its own step k; its last once its trace has ended
                 assert pane.done == (k >= pane.steps)
-        assert max(p.steps for p in part[0].panes) == len(part)
+        assert part[0].counter.endswith("setup") and not any(p.done for p in part[0].panes)
+        assert max(p.steps for p in part[0].panes) == len(part) - 1
         assert all(p.done for p in part[-1].panes)
 
 
@@ -113,10 +114,10 @@ def test_panels_name_every_pane_and_its_counters() -> None:
 def test_export_writes_the_multiples(tmp_path: Path) -> None:
     """rayviz export all-structures: one PNG per shared step, the side-by-side part then the moved one."""
     frames = _frames()
-    last = len(frames)
-    moved = next(k for k, f in enumerate(frames, start=1) if f.moved)
-    written = export(_run(), tmp_path, size=(960, 540), steps=f"1,{moved},{last}", progress=False)
-    assert [p.name for p in written] == [f"all-structures-{k:03d}.png" for k in (1, moved, last)]
+    last = len(frames) - 1   # numbered from 0, the setup frame
+    moved = next(k for k, f in enumerate(frames) if f.moved)
+    written = export(_run(), tmp_path, size=(960, 540), steps=f"0,{moved},{last}", progress=False)
+    assert [p.name for p in written] == [f"all-structures-{k:03d}.png" for k in (0, moved, last)]
     for path in written:
         image = Image.open(path)
         assert image.size == (960, 540)

@@ -45,7 +45,8 @@ def test_pseudocode_is_the_slides(run) -> None:
     trace = run.queries[0].trace
     assert trace.pseudocode == PSEUDOCODE
     assert "    for( int j=0 ; j<height ; j++ ) for( int i=0 ; i<width ; i++ )" in PSEUDOCODE
-    lines = {e.data["stage"]: trace.pseudocode[e.line - 1].strip() for e in trace.events}
+    lines = {e.data["stage"]: trace.pseudocode[e.line - 1].strip() for e in trace.events if e.line is not None}
+    assert lines["image"] == "Image image( width , height );"
     assert lines["construct"] == "Ray< 3 > ray = ConstructRayThroughPixel( camera , i , j );"
     assert lines["find"] == "Intersection hit = FindIntersection( ray , scene );"
     assert lines["color"] == "image[i][j] = GetColor( hit );"
@@ -56,8 +57,9 @@ def test_events_in_the_slides_order(run) -> None:
     """j outer, i inner; each pixel: construct, find, colour."""
     camera, width, height = camera_and_size(run)
     events = run.queries[0].trace.events
-    assert events[0].data["stage"] == "setup" and events[-1].kind is EventKind.DONE
-    pixels = events[1:-1]
+    assert events[0].kind is EventKind.SETUP and events[0].line is None   # step 0: the scene, nothing cast
+    assert events[1].data["stage"] == "image" and events[-1].kind is EventKind.DONE
+    pixels = events[2:-1]
     expected = [((i, j), stage) for j in range(height) for i in range(width) for stage in ("construct", "find", "color")]
     assert [(tuple(e.data["pixel"]), e.data["stage"]) for e in pixels] == expected
     for e in pixels:   # each event's own ray: through its pixel
@@ -84,7 +86,8 @@ def test_draw_list_uses_each_events_ray(run) -> None:
     trace = run.queries[0].trace
     camera, width, height = camera_and_size(run)
     assert draw_list(run.scene, run.structure, trace, 0).ray is None   # the setup: no ray made yet
-    for step in (1, 2, 50, len(trace.events) - 2):
+    assert draw_list(run.scene, run.structure, trace, 1).ray is None   # the empty image: no ray yet either
+    for step in (2, 3, 50, len(trace.events) - 2):
         e = trace.events[step]
         dl = draw_list(run.scene, run.structure, trace, step)
         direction = np.subtract(dl.ray.end, dl.ray.origin)

@@ -40,8 +40,13 @@ def _ray_queries(run):  # type: ignore[no-untyped-def]
     return [q for q in run.queries if q.trace.ray is not None or q.trace.point is not None]
 
 
+def _structure(run, trace):  # type: ignore[no-untyped-def]
+    """The structure ``trace`` was traced in (a query may build its own)."""
+    return next((q.structure_of(run) for q in run.queries if q.trace is trace), run.structure)
+
+
 def _frames(run, trace) -> list[DrawList]:  # type: ignore[no-untyped-def]
-    return [draw_list(run.scene, run.structure, trace, k) for k in range(len(trace.events))]
+    return [draw_list(run.scene, _structure(run, trace), trace, k) for k in range(len(trace.events))]
 
 
 def signature(dl: DrawList) -> tuple:
@@ -93,7 +98,7 @@ def test_each_key_step_changes_the_picture(lesson) -> None:  # type: ignore[no-u
     for query in _ray_queries(run):
         trace = query.trace
         keys = [k for k, e in enumerate(trace.events) if e.key]
-        pictures = [signature(draw_list(run.scene, run.structure, trace, k)) for k in keys]
+        pictures = [signature(draw_list(run.scene, _structure(run, trace), trace, k)) for k in keys]
         same = [(a + 1, b + 1) for (a, pa), (b, pb) in zip(zip(keys, pictures), zip(keys[1:], pictures[1:]))
                 if pa == pb]
         assert not same, f"{lesson.id} query {query.number}: steps {same} show the same picture"
@@ -157,7 +162,7 @@ def test_the_svg_says_the_draw_lists_states(lesson_id: str, tmp_path) -> None:  
     run = _run(lesson_id)
     trace = _ray_queries(run)[0].trace
     for k in [k for k, e in enumerate(trace.events) if e.key]:
-        dl = draw_list(run.scene, run.structure, trace, k)
+        dl = draw_list(run.scene, _structure(run, trace), trace, k)
         svg = vector.render_svg(dl, tmp_path / f"{k}.svg", size=(960, 540)).read_text(encoding="utf-8")
         said = dict(re.findall(r'<g id="([^"]+)" data-state="([a-z]+)"', svg))
         expected = {gid("shape", s.label): s.state.value for s in dl.shapes if s.label}

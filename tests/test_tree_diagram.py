@@ -52,7 +52,7 @@ def _frames(lesson_id: str):
     """Every step of every query of the lesson, of its comparisons (every structure) and after its moves:
     ``(run, trace, step, draw list)``."""
     run = _run(lesson_id)
-    shown = [(run, [q.trace for q in run.queries])]
+    shown = [(_Shown(run.scene, q.structure_of(run)), [q.trace]) for q in run.queries]
     for kind, traces in run.comparisons.items():
         shown.append((_Shown(run.scene, make_structure(run.lesson, run.scene, kind)), traces))
     if run.after_moves is not None:
@@ -179,6 +179,9 @@ def test_big_bvh_collapses_around_the_path() -> None:
         model = draw_list(run.scene, run.structure, trace, step).tree
         real = [n for n in model.nodes if not n.is_count]
         assert len(real) <= MAX_NODES and model.shown == len(nodes)
+        if event.node is None and not event.visited:   # the setup frame: the root and counts
+            assert [n.node for n in real] == list(run.structure.root_ids) and not any(n.path for n in real)
+            continue
         focus = event.node if event.node is not None else event.visited[-1]
         chain, node = [], focus
         while node is not None:

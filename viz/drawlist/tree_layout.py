@@ -26,7 +26,7 @@ from functools import lru_cache
 from typing import Iterator
 
 from viz.drawlist import style
-from viz.drawlist.glyphs import BoxPx, Glyphs, Polyline
+from viz.drawlist.glyphs import BoxPx, Glyphs, Label, Polyline
 from viz.drawlist.tree_boxes import NAME_SIZES, SMALL_BELOW, SPREADS, Metrics, box_width, node_box, text_width
 from viz.drawlist.tree_collapse import TreeModel, collapse, elide, focus_keys
 from viz.drawlist.tree_row import row_glyphs
@@ -44,8 +44,10 @@ def tree_glyphs(model: TreeModel | None, box: BoxPx, unit: float) -> Glyphs:
     ``edge-<id>`` (the child's id) with the child's state and ``data-side``; a
     count one group ``more-<id>``.  ``None`` (no tree) gives no glyphs.
     """
-    if model is None or not model.nodes:
+    if model is None:
         return Glyphs()
+    if not model.nodes:   # the setup frame of a build, or a grid before its first cell: say so
+        return _empty_note(model, box, unit)
     inset = 3.0 * unit   # the widest outline stays inside the box
     box = (box[0] + inset, box[1] + inset, box[2] - inset, box[3] - inset)
     if model.kind == "row":
@@ -54,6 +56,18 @@ def tree_glyphs(model: TreeModel | None, box: BoxPx, unit: float) -> Glyphs:
                                       model), box, unit)
     candidate = next(c for k, c in enumerate(_candidates(model)) if k == index)
     return _draw(candidate, placed, m, box)
+
+
+def _empty_note(model: TreeModel, box: BoxPx, unit: float) -> Glyphs:
+    """One line in place of a diagram with nothing in it yet."""
+    if model.kind == "row":
+        words = f"no cell walked yet ({model.size} cells)"
+    else:
+        words = "nothing built yet" if model.build else "no node yet"
+    glyphs = Glyphs()
+    glyphs.add(Label(words, (box[0] + box[2]) / 2, box[1] + 8 * unit, 28 * unit, style.GREY, "ma",
+                     group=glyphs.group("tree-empty")))
+    return glyphs
 
 
 @dataclass(frozen=True)

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from PIL import Image, ImageDraw
 
 from lessons.runner import LessonRun
+from raycaster.events import EventKind
 from raycaster.trace import Trace
 from viz.drawlist import style
 from viz.drawlist.glyphs import Glyphs, Label, Rect, measure
@@ -75,7 +76,8 @@ class MultiFrame:
     @property
     def counter(self) -> str:
         """The step as shown: ``"step 3 / 18"``, after the move ``"after the move: step 3 / 19"``."""
-        return ("after the move: " if self.moved else "") + f"step {self.step} / {self.steps}"
+        where = "setup" if self.step == 0 else f"step {self.step} / {self.steps}"
+        return ("after the move: " if self.moved else "") + where
 
 
 def structures_of(run: LessonRun) -> list[tuple[str, object, list[Trace]]]:
@@ -100,21 +102,25 @@ def _part(run: LessonRun, query: int, title: str, captions: list[tuple[int, str]
     """The frames of ray query ``query`` (0-based among the ray queries) of ``run``, every structure in step."""
     rows = structures_of(run)
     keys = [_keys(traces[query], all_steps) for _, _, traces in rows]
-    steps = max(len(k) for k in keys)
+    # Frame 0 is the setup frame (every pane's scene and structure, nothing tested) where the traces open with one.
+    setup = all(traces[query].events and traces[query].events[0].kind is EventKind.SETUP for _, _, traces in rows)
+    base = 0 if setup else 1
+    steps = max(len(k) for k in keys) - 1 + base
     frames = []
-    for k in range(1, steps + 1):
+    for k in range(base, steps + 1):
         panes, taken = [], []     # taken: the key steps each pane has taken, and whether it is done
         for (kind, structure, traces), key in zip(rows, keys):
             trace = traces[query]
-            mine = min(k, len(key))
-            taken.append((sum(1 for e in key[:mine] if trace.events[e].key), mine == len(key)))
-            dl = draw_list(run.scene, structure, trace, key[mine - 1], title=kind)  # type: ignore[arg-type]
+            mine = min(k - base, len(key) - 1)   # the pane's own event shown: an index into ``key``
+            done = mine == len(key) - 1
+            taken.append((sum(1 for e in key[:mine + 1] if trace.events[e].key
+                              and trace.events[e].kind is not EventKind.SETUP), done))
+            dl = draw_list(run.scene, structure, trace, key[mine], title=kind)  # type: ignore[arg-type]
             dl = dataclasses.replace(dl, compact=True)
-            event = trace.events[key[mine - 1]]
-            done = mine == len(key)
+            event = trace.events[key[mine]]
             hit = run.scene[event.best[1]].label if done and event.best is not None else None
             name = kind + (" (this lesson's)" if kind == run.structure.kind and len(rows) > 1 else "")
-            panes.append(Pane(kind, name, dl, mine, len(key), done, dict(dl.counters), hit))
+            panes.append(Pane(kind, name, dl, mine + base, len(key) - 1 + base, done, dict(dl.counters), hit))
         # The sections count the key steps every pane still running has taken (all of them once all are done).
         running = [n for n, done in taken if not done]
         reached = min(running) if running else max(n for n, _ in taken)
@@ -140,7 +146,7 @@ def multiples_frames(run: LessonRun, all_steps: bool = False) -> list[tuple[str,
         captions = [(s.step, s.caption) for s in sections if s.query == query.number]
         frames = _part(run, i, title, captions, False, all_steps)
         if run.after_moves is not None:
-            moved_caption = [(1, after.caption)] if after is not None else []
+            moved_caption = [(0, after.caption)] if after is not None else []
             frames += _part(run.after_moves, i, title, moved_caption, True, all_steps)
         stem = lesson.id if len(ray_queries) == 1 else f"{lesson.id}-q{query.number}"
         out.append((stem, frames))
@@ -150,7 +156,8 @@ def multiples_frames(run: LessonRun, all_steps: bool = False) -> list[tuple[str,
 def export_frames(run: LessonRun, steps: str | None = None, query: int | None = None,
                   all_steps: bool = False) -> list[tuple[str, int, MultiFrame]]:
     """``(file stem, number, frame)`` for ``rayviz export``: every part of every ray query (or of query
-    ``query``), numbered on from 1 through the part after the move; ``steps`` picks numbers as ``--steps`` does."""
+    ``query``), numbered on from 0 (the setup frame, where the traces open with one) through the part after
+    the move; ``steps`` picks numbers as ``--steps`` does."""
     from viz.export.frames import ExportError, parse_steps
 
     parts = multiples_frames(run, all_steps)
@@ -160,7 +167,8 @@ def export_frames(run: LessonRun, steps: str | None = None, query: int | None = 
     chosen = []
     for number, (stem, frames) in zip(numbers, parts):
         if query is None or number == query:
-            chosen += [(stem, k, frames[k - 1]) for k in parse_steps(steps, len(frames))]
+            first = frames[0].step if frames else 1   # 0: the first frame is the setup frame
+            chosen += [(stem, k, frames[k - first]) for k in parse_steps(steps, len(frames) - 1 + first, first)]
     return chosen
 
 
@@ -228,7 +236,7 @@ def panel_glyphs(frame: MultiFrame, g: Grid) -> Glyphs:
                         group=gid))
         glyphs.add(Label(pane.name, x0 + 12 * u, y0 + 8 * u, NAME_SIZE * u, bold=True, group=gid))
         state = f"done: hit {pane.hit}" if pane.done and pane.hit else "done: no hit" if pane.done else \
-            f"step {pane.step} / {pane.steps}"
+            "setup" if pane.step == 0 else f"step {pane.step} / {pane.steps}"
         glyphs.add(Label(state, x1 - 12 * u, y0 + 11 * u, COUNTER_SIZE * u, style.TEXT if pane.done else style.GREY,
                          "ra", bold=pane.done, group=gid))
         shown = [f"{name} {pane.counters.get(key, 0)}" for key, name in COUNTERS.items()

@@ -233,8 +233,9 @@ def flat_box_marks(structure: Structure, events: list) -> list[Mark]:
     for node, axis in flat:
         lo, hi, _ = boxes[node]
         thickness = float(hi[axis] - lo[axis])
-        marks.append(BandMark(f"flat-{nodes[node].name}", f"box {nodes[node].name} thickened by ε = "
-                              f"{thickness / 2:.0e}: drawn ×{{times}}", _t(lo), _t(hi), axis, thickness,
+        words = (f"box {nodes[node].name} thickened by ε = {thickness / 2:.0e}: drawn ×{{times}}" if thickness > 0
+                 else f"box {nodes[node].name} is flat: width 0")
+        marks.append(BandMark(f"flat-{nodes[node].name}", words, _t(lo), _t(hi), axis, thickness,
                               labelled=node == labelled))
     return marks
 
