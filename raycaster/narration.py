@@ -11,7 +11,7 @@ words with those fields, so a traversal without one formats nothing.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Sequence
 
 #: A line of labeled pseudocode: its text, or ``(label, text)``.
 Line = str | tuple[str, str]
@@ -68,19 +68,41 @@ class Script:
         The pseudocode's labels and the 1-based line each stands on.
     words : mapping of str to Words
         The narration of each step, by the step's name.
+    added : frozenset of int
+        The 1-based lines that are not on the slide: added to make the code
+        complete (the slide's "..." filled in, or code the slides do not give).
     """
 
     pseudocode: tuple[str, ...] = ()
     lines: Mapping[str, int] = field(default_factory=dict)
     words: Mapping[str, Words] = field(default_factory=dict)
+    added: frozenset[int] = frozenset()
 
     @classmethod
-    def of(cls, pseudocode: Sequence[Line], *words: Mapping[str, Words]) -> "Script":
-        """The script of labeled ``pseudocode`` with the ``words`` tables (later ones win)."""
+    def of(cls, pseudocode: Sequence[Line], *words: Mapping[str, Words],
+           added: Iterable[int] | str = ()) -> "Script":
+        """The script of labeled ``pseudocode`` with the ``words`` tables (later ones win).
+
+        ``added`` lists the lines not on the slide (1-based), or is ``"all"``
+        for code the slides do not give (every line that is not blank).
+
+        Raises
+        ------
+        ValueError
+            If an added line is not a line of the pseudocode.
+        """
         merged: dict[str, Words] = {}
         for table in words:
             merged.update(table)
-        return cls(*labeled(pseudocode), merged)
+        text, numbers = labeled(pseudocode)
+        if added == "all":
+            marked = frozenset(k for k, line in enumerate(text, start=1) if line.strip())
+        else:
+            marked = frozenset(int(k) for k in added)
+            wrong = sorted(k for k in marked if not 1 <= k <= len(text))
+            if wrong:
+                raise ValueError(f"added line {wrong[0]} is not a line of the {len(text)}-line pseudocode")
+        return cls(text, numbers, merged, marked)
 
     def line(self, label: str | None) -> int | None:
         """The line a label stands on (``None`` for no label)."""

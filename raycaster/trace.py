@@ -41,6 +41,9 @@ class Trace:
         The query point of a point query.
     pseudocode : tuple of str
         The pseudocode the events' ``line`` numbers refer to.
+    added_lines : frozenset of int
+        The 1-based pseudocode lines that are not the slide's own (added to make
+        the code complete); JSON: the optional field ``added_lines``.
     """
 
     structure: str
@@ -51,6 +54,7 @@ class Trace:
     ray: Ray | None = None
     point: list[float] | None = None
     pseudocode: tuple[str, ...] = field(default_factory=tuple)
+    added_lines: frozenset[int] = frozenset()
 
     @property
     def narration(self) -> list[str]:
@@ -70,6 +74,7 @@ class Trace:
             "query": "point" if self.point is not None else "ray",
             "ray": self.ray.to_dict() if self.ray is not None else None,
             "point": self.point, "pseudocode": list(self.pseudocode),
+            **({"added_lines": sorted(self.added_lines)} if self.added_lines else {}),
             "hit": self.hit.to_dict() if self.hit is not None else None,
             "counters": self.counters.to_dict(),
             "events": [event.to_dict() for event in self.events],
@@ -118,7 +123,8 @@ class Trace:
                    counters=Counters(**counts), ray=ray,
                    point=F.vector(point, "point") if point is not None else None,
                    pseudocode=tuple(F.text(line, f"pseudocode[{k}]")  # type: ignore[misc]
-                                    for k, line in enumerate(F.array(data.get("pseudocode") or [], "pseudocode"))))
+                                    for k, line in enumerate(F.array(data.get("pseudocode") or [], "pseudocode"))),
+                   added_lines=frozenset(F.integers(data.get("added_lines") or [], "added_lines")))
 
     @classmethod
     def from_json(cls, text: str) -> "Trace":

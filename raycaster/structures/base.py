@@ -97,6 +97,8 @@ class Structure(ABC):
 
     kind: ClassVar[str]
     pseudocode: ClassVar[tuple[str, ...]] = ()
+    #: The pseudocode lines (1-based) that are not the slide's own: added to make the code complete.
+    added_lines: ClassVar[frozenset[int]] = frozenset()
     parameters: ClassVar[tuple[Param, ...]] = ()
     defaults: ClassVar[dict[str, Any]] = {}
     #: True if the traversal tests primitives stored in interior nodes too (a
@@ -159,7 +161,7 @@ class Structure(ABC):
         recorder = Recorder()
         hit = self.intersect(ray, recorder)
         return Trace(self.kind, dict(self.params), recorder.events, hit, recorder.counters,
-                     ray=ray, pseudocode=self.pseudocode)
+                     ray=ray, pseudocode=self.pseudocode, added_lines=self.added_lines)
 
     # Helpers the traversals share --------------------------------------
 

@@ -109,7 +109,8 @@ WORDS: dict[str, Words] = {
 }
 
 RAY_SCRIPT = Script.of(LABELED_RAY_PSEUDOCODE, SHARED_WORDS, WORDS)
-POINT_SCRIPT = Script.of(LABELED_POINT_PSEUDOCODE, SHARED_WORDS, WORDS)
+#: The slides give the point query only as "Recursively test what side we are on" (line 4): the rest is added.
+POINT_SCRIPT = Script.of(LABELED_POINT_PSEUDOCODE, SHARED_WORDS, WORDS, added=(1, 2, 3, 5, 6, 7))
 RAY_PSEUDOCODE = RAY_SCRIPT.pseudocode
 POINT_PSEUDOCODE = POINT_SCRIPT.pseudocode
 
@@ -377,4 +378,5 @@ class BSP(Structure):
         recorder = Recorder()
         hit = self.locate(point, recorder)
         return Trace(self.kind, dict(self.params), recorder.events, hit, recorder.counters,
-                     point=[float(x) for x in as_point(point)], pseudocode=POINT_PSEUDOCODE)
+                     point=[float(x) for x in as_point(point)], pseudocode=POINT_PSEUDOCODE,
+                     added_lines=POINT_SCRIPT.added)

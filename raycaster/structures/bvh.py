@@ -96,7 +96,8 @@ WORDS: dict[str, Words] = {
 }
 
 REJECTION_SCRIPT = Script.of(LABELED_REJECTION, SHARED_WORDS, WORDS)
-ORDERING_SCRIPT = Script.of(LABELED_ORDERING, SHARED_WORDS, WORDS)
+#: The ordering slide's three "..." lines, filled in, are added (lines 4, 6, 9).
+ORDERING_SCRIPT = Script.of(LABELED_ORDERING, SHARED_WORDS, WORDS, added=(4, 6, 9))
 REJECTION_PSEUDOCODE = REJECTION_SCRIPT.pseudocode
 ORDERING_PSEUDOCODE = ORDERING_SCRIPT.pseudocode
 
@@ -156,6 +157,10 @@ class BVH(Structure):
     @property
     def pseudocode(self) -> tuple[str, ...]:  # type: ignore[override]
         return ORDERING_PSEUDOCODE if self.params["ordering"] else REJECTION_PSEUDOCODE
+
+    @property
+    def added_lines(self) -> frozenset[int]:  # type: ignore[override]
+        return ORDERING_SCRIPT.added if self.params["ordering"] else REJECTION_SCRIPT.added
 
     def _compute_boxes(self, min_extent: float) -> list[AABB]:
         """Each node's box encloses its shapes and children, bottom up, and is

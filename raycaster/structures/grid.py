@@ -90,7 +90,7 @@ WORDS: dict[str, Words] = {
     "left_grid": "The ray leaves the grid. No intersection!",
 }
 
-SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS)
+SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS, added="all")   # the slides do not give this code
 PSEUDOCODE = SCRIPT.pseudocode
 
 
@@ -123,6 +123,7 @@ class Grid(Structure):
 
     kind = "grid"
     pseudocode = PSEUDOCODE
+    added_lines = SCRIPT.added
     parameters = (
         Param("resolution", "resolution", None, "Cells per axis: one int, or one per axis; None: from density.",
               minimum=1, maximum=MAX_PER_AXIS, auto=True),

@@ -108,7 +108,7 @@ WORDS: dict[str, Words] = {
     "before_plane_reason": "min_t = {t} <= t_split = {t_split}",
 }
 
-SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS)
+SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS, added="all")   # the slides do not give this code
 PSEUDOCODE = SCRIPT.pseudocode
 
 
@@ -181,6 +181,7 @@ class KdTree(Structure):
 
     kind = "kdtree"
     pseudocode = PSEUDOCODE
+    added_lines = SCRIPT.added
     parameters = (
         Param("max_prims", "int", 1, "A region with at most this many shapes is a leaf.",
               minimum=1, maximum=MAX_PRIMS),

@@ -59,6 +59,7 @@ class Naive(Structure):
 
     kind = "naive"
     pseudocode = PSEUDOCODE
+    added_lines = SCRIPT.added
     parameters = (
         Param("explain", "bool", False, "Each primitive test narrates its arithmetic."),
     )

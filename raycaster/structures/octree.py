@@ -88,7 +88,7 @@ WORDS: dict[str, Words] = {
     "prune_reason": "min_t = {min_t} < t_enter = {t_enter}",
 }
 
-SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS)
+SCRIPT = Script.of(LABELED_PSEUDOCODE, SHARED_WORDS, WORDS, added="all")   # the slides do not give this code
 PSEUDOCODE = SCRIPT.pseudocode
 
 #: The default ``max_depth`` by dimension: a 256 x 256 quadtree, a 32^3 octree
@@ -166,6 +166,7 @@ class Octree(Structure):
 
     kind = "octree"
     pseudocode = PSEUDOCODE
+    added_lines = SCRIPT.added
     parameters = (
         Param("max_prims", "int", 1, "Refine a cell only if it holds more than max_prims shapes.",
               minimum=1, maximum=MAX_PRIMS),

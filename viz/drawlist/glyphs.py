@@ -148,7 +148,13 @@ def font(size: int, bold: bool = False, mono: bool = False) -> ImageFont.FreeTyp
 
 def measure(text: str, size: float, bold: bool = False, mono: bool = False) -> float:
     """The width in pixels of one line of ``text`` at ``size`` pixels."""
-    return float(font(round(size), bold, mono).getlength(text))
+    return _measure(text, round(size), bold, mono)
+
+
+@lru_cache(maxsize=8192)
+def _measure(text: str, size: int, bold: bool, mono: bool) -> float:
+    """:func:`measure`, remembered: a slide measures the same title, code and legend on every frame."""
+    return float(font(size, bold, mono).getlength(text))
 
 
 def label_box(label: Label) -> BoxPx:

@@ -121,6 +121,13 @@ class DrawList:
     #: No title, legend, narration or caption: the drawing fills the frame
     #: (the viewer's compare panes, which show those as text beside it).
     compact: bool = False
+    #: The slide's layout (:data:`viz.drawlist.layout.LAYOUTS`); the frame's aspect comes from its size.
+    layout: str = "slide"
+    #: The traversal's pseudocode, the line this step stands on (1-based, or None) and the
+    #: lines that are not the slide's own (added to make the code complete).
+    code: tuple[str, ...] = ()
+    code_line: int | None = None
+    code_added: frozenset[int] = frozenset()
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 
@@ -273,7 +280,9 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                     title, event.narration, caption, step, len(trace.events), step_counter(trace, step),
                     counters=_counters_at(trace, step), tiles_space=structure.kind in ("grid", "octree", "kdtree", "bsp"),
                     triangles=triangles, triangle_states=triangle_states,
-                    camera=(camera or default_camera(view)) if scene.dim == 3 else None)
+                    camera=(camera or default_camera(view)) if scene.dim == 3 else None,
+                    code=tuple(trace.pseudocode), code_line=event.line if trace.pseudocode else None,
+                    code_added=frozenset(trace.added_lines))
 
 
 def step_counter(trace: Trace, step: int) -> str:

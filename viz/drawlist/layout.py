@@ -1,31 +1,68 @@
-"""Where things go in a frame: the same layout for PNG, SVG, PDF and the viewer."""
+"""Where things go in a frame: the same rectangles for PNG, SVG, PDF and the viewer.
+
+A frame is a *slide* in one of four layouts (:data:`LAYOUTS`): ``slide``
+(title and step counter on top; the picture, its legend under it; the tree
+diagram and the pseudocode in the right column; the narration and caption
+across the bottom), ``picture+code``, ``picture+tree`` and ``picture`` (the
+picture alone, edge to edge).  :func:`layout` measures the words (with the
+faces every output draws with) and returns the picture's rectangle with its
+world-to-pixel map, and the rectangles of the panels round it
+(``Layout.boxes``); :mod:`viz.slide` fills those panels with glyphs.
+
+Pseudocode is never cut: when a line is wider than its panel it wraps with a
+hanging indent (:func:`wrap_code`); when the code is too long for a panel
+beside the tree it takes the whole right column down to the bottom edge.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Callable
+from dataclasses import dataclass, field
+from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
 from viz.drawlist import style
-from viz.drawlist.items import DrawList
+from viz.drawlist.glyphs import measure
+from viz.drawlist.items import DrawList, State
+
+BoxPx = tuple[float, float, float, float]
+
+#: The layouts of a frame, the first the default.
+LAYOUTS = ("slide", "picture+code", "picture+tree", "picture")
+
+#: How each state reads in a legend (the draw list's own labels win where it has them).
+STATE_LABELS = {State.UNTESTED: "untested", State.TESTING: "being tested", State.CURRENT: "current node",
+                State.PATH: "on the path to it", State.VISITED: "visited, nothing hit",
+                State.PENDING: "pending (to visit)", State.PRUNED: "pruned (early exit)", State.SKIPPED: "skipped",
+                State.MISSED: "tested, missed", State.HIT: "hit", State.CLOSEST: "closest hit"}
+
+#: Line heights, in font sizes.
+LINE = 1.22
+CODE_LINE = 1.2
 
 
 @dataclass(frozen=True)
 class Layout:
     """Pixel rectangles of a ``width`` x ``height`` frame (origin top-left, y down)
-    and the uniform world-to-pixel map of a 2D draw list's view."""
+    and the uniform world-to-pixel map of a 2D draw list's view.
+
+    ``boxes`` names the panels round the picture (``"title"``, ``"counters"``,
+    ``"legend"``, ``"tree"``, ``"code"``, ``"words"``), each only where the
+    layout has it.
+    """
 
     width: int
     height: int
-    draw: tuple[float, float, float, float]     # x0, y0, x1, y1 of the drawing area
-    legend: tuple[float, float, float, float]
+    draw: BoxPx                                 # x0, y0, x1, y1 of the picture
+    legend: BoxPx
     title_at: tuple[float, float]               # top-left of the title text
     narration_at: tuple[float, float]           # top-left of the narration text
     caption_at: tuple[float, float]             # top-left of the caption text
     scale: float                                # pixels per world unit (2D)
     offset: tuple[float, float]                 # pixel position of world (0, 0) (2D)
     zoom: float = 1.0                           # labels and strokes this much larger (compact frames)
+    name: str = "slide"
+    boxes: dict[str, BoxPx] = field(default_factory=dict)
 
     @property
     def unit(self) -> float:
@@ -42,31 +79,154 @@ class Layout:
 COMPACT_ZOOM = 2.0
 
 
-def layout(drawlist: DrawList, width: int, height: int) -> Layout:
-    """The frame layout of ``drawlist`` at ``width`` x ``height`` pixels."""
-    margin = 0.02 * width
-    x0, y0 = margin, style.TOP_MARGIN * height
-    x1, y1 = width * (1 - style.LEGEND_WIDTH) - margin, height * (1 - style.BOTTOM_MARGIN)
-    if drawlist.compact:   # the drawing alone, edge to edge
-        y0, x1, y1 = margin, width - margin, height - margin
-    lo, hi = drawlist.view.lo[:2], drawlist.view.hi[:2]
+def check_layout(name: str) -> str:
+    """``name`` if it is one of :data:`LAYOUTS`, else a one-line ValueError."""
+    if name not in LAYOUTS:
+        raise ValueError(f"layout: unknown layout {name!r} (expected: {', '.join(LAYOUTS)})")
+    return name
+
+
+def has_tree(dl: DrawList) -> bool:
+    """True when the frame has a tree panel to show: a tree model, or nodes or cells to draw."""
+    return getattr(dl, "tree", None) is not None or bool(dl.volumes)
+
+
+def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
+           legend: Iterable[State] | None = None) -> Layout:
+    """The frame layout of ``drawlist`` at ``width`` x ``height`` pixels in layout ``name``
+    (default: the draw list's own); ``legend``: the states its legend lists (default: the draw list's)."""
+    name = check_layout(name or getattr(drawlist, "layout", "slide"))
+    u = height / 1080.0
+    m, g = style.MARGIN * u, style.GAP * u
+    if drawlist.compact or name == "picture":   # the drawing alone, edge to edge
+        return _fit(drawlist, width, height, (m, m, width - m, height - m), name,
+                    {}, COMPACT_ZOOM if drawlist.compact else 1.0)
+    boxes: dict[str, BoxPx] = {}
+    head = header_lines(drawlist, width - 2 * m, u)
+    top = m + head[2] + g
+    boxes["title"] = (m, m, m + head[3], top - g)
+    boxes["counters"] = (width - m - head[4], m, width - m, top - g)
+    tree = has_tree(drawlist) and name in ("slide", "picture+tree")
+    code = bool(drawlist.code) and name in ("slide", "picture+code")
+    right = {"slide": 0.52, "picture+code": 0.5, "picture+tree": 0.4}[name] if (tree or code) else 0.0
+    inner = width - 2 * m
+    rx0 = m + inner * (1 - right) + (g / 2 if right else 0)
+    lx1 = m + inner * (1 - right) - (g / 2 if right else 0) if right else width - m
+    bottom = height - m
+    words_h = words_height(drawlist, width - 2 * m, u)
+    mid_bottom = bottom - words_h - (g if words_h else 0)
+    full = False   # the code takes the right column down to the bottom edge
+    if code:
+        fit_h = code_height(drawlist.code, width - m - rx0, u)
+        room = mid_bottom - top - (style.MIN_TEXT * 8 * u if tree else 0)
+        full = fit_h > room
+        if full:
+            words_h = words_height(drawlist, lx1 - m, u)
+            boxes["code"] = (rx0, top, width - m, bottom)
+        else:
+            want = code_height(drawlist.code, width - m - rx0, u, style.CODE_SIZE)
+            code_h = min(max(fit_h, want), room) if tree else mid_bottom - top
+            boxes["code"] = (rx0, mid_bottom - code_h, width - m, mid_bottom)
+    left_bottom = bottom - words_h - (g if words_h else 0)
+    boxes["words"] = (m, bottom - words_h, (lx1 if full else width - m), bottom)
+    if tree:
+        if full:    # under the picture, in the left column
+            tree_h = 0.36 * (left_bottom - top)
+            boxes["tree"] = (m, left_bottom - tree_h, lx1, left_bottom)
+            left_bottom -= tree_h + g
+        else:
+            tree_bottom = boxes["code"][1] - g if code else mid_bottom
+            boxes["tree"] = (rx0, top, width - m, tree_bottom)
+    rows = legend_rows(drawlist, legend)
+    legend_h = legend_height(rows, lx1 - m, u)
+    boxes["legend"] = (m, left_bottom - legend_h, lx1, left_bottom)
+    picture = (m, top, lx1, left_bottom - legend_h - g)
+    return _fit(drawlist, width, height, picture, name, boxes, 1.0)
+
+
+def _fit(dl: DrawList, width: int, height: int, box: BoxPx, name: str, boxes: dict[str, BoxPx],
+         zoom: float) -> Layout:
+    """The layout whose picture is ``box``: the view scaled uniformly to fit it, centred."""
+    x0, y0, x1, y1 = box
+    lo, hi = dl.view.lo[:2], dl.view.hi[:2]
     extent = np.maximum(hi - lo, 1e-12)
-    scale = float(min((x1 - x0) / extent[0], (y1 - y0) / extent[1]))
+    scale = float(min(max(x1 - x0, 1.0) / extent[0], max(y1 - y0, 1.0) / extent[1]))
     center_world = (lo + hi) / 2
     center_pixel = ((x0 + x1) / 2, (y0 + y1) / 2)
     offset = (center_pixel[0] - scale * center_world[0], center_pixel[1] + scale * center_world[1])
-    return Layout(width, height, (x0, y0, x1, y1), (x1 + margin, y0, width - margin, y1),
-                  (margin, 0.025 * height), (margin, y1 + 0.02 * height), (margin, y1 + 0.09 * height),
-                  scale, offset, COMPACT_ZOOM if drawlist.compact else 1.0)
+    words = boxes.get("words", (x0, y1, x1, y1))
+    return Layout(width, height, box, boxes.get("legend", (x1, y0, x1, y1)), (box[0], 0.0) if not boxes
+                  else boxes["title"][:2], words[:2], words[:2], scale, offset, zoom, name, boxes)
 
 
-def legend_rows(dl: DrawList) -> list[tuple[str, object]]:
+# Measuring the words -------------------------------------------------------------------------
+
+
+def header_lines(dl: DrawList, width: float, u: float) -> tuple[list[str], float, float, float, float]:
+    """The title's lines, their size, the header's height, the title's width and the counters' width.
+
+    The counters (the non-zero ones, and always the shape tests) and the step
+    counter sit on the right; the title takes the rest, shrunk to fit down to
+    the least text size, then wrapped.
+    """
+    small = style.SMALL_SIZE * u
+    texts = counter_texts(dl)
+    right = max([measure(t, style.CAPTION_SIZE * u if k == 0 else small) for k, t in enumerate(texts)] + [0.0])
+    room = max(width - right - 2 * style.GAP * u, 0.3 * width)
+    size = style.TITLE_SIZE * u
+    if dl.title:
+        size = max(style.MIN_TEXT * u, size * min(1.0, room / max(measure(dl.title, size, True), 1.0)))
+    lines = wrap_words(dl.title, room, lambda s: measure(s, size, True)) if dl.title else []
+    counters_h = LINE * style.CAPTION_SIZE * u + (LINE * small if len(texts) > 1 else 0.0)
+    height = max(len(lines) * LINE * size, counters_h, LINE * style.TITLE_SIZE * u)
+    return lines, size, height, room, right
+
+
+def counter_texts(dl: DrawList) -> list[str]:
+    """The header's right side, top to bottom: the step counter, then the counters on one line."""
+    shown = [f"{name} {dl.counters.get(key, 0)}" for key, name in style.COUNTER_NAMES.items()
+             if dl.counters.get(key, 0) or key == "primitive_tests"]
+    return [t for t in (step_text(dl), "   ".join(shown)) if t]
+
+
+def step_text(dl: DrawList) -> str:
+    """The step counter as the slide shows it: "setup" on a setup frame (step 0), else the draw list's."""
+    counter = dl.counter
+    if counter.startswith("step 0 ") or counter.startswith("step 0."):
+        return "setup"
+    return counter
+
+
+def narration_lines(dl: DrawList, width: float, u: float) -> tuple[list[str], list[str]]:
+    """The narration's lines (bold, ``NARRATION_SIZE``) and the caption's (``CAPTION_SIZE``) at ``width``."""
+    n_size, c_size = style.NARRATION_SIZE * u, style.CAPTION_SIZE * u
+    return (wrap_words(dl.narration, width, lambda s: measure(s, n_size, True)),
+            wrap_words(dl.caption, width, lambda s: measure(s, c_size)))
+
+
+def words_height(dl: DrawList, width: float, u: float) -> float:
+    """The height of the narration and caption wrapped at ``width``."""
+    n_lines, c_lines = narration_lines(dl, width, u)
+    h = len(n_lines) * LINE * style.NARRATION_SIZE * u
+    if c_lines:
+        h += (0.3 + len(c_lines) * LINE) * style.CAPTION_SIZE * u
+    return h
+
+
+def legend_rows(dl: DrawList, states: Iterable[State] | None = None) -> list[tuple[str, object]]:
     """The legend's rows, the same in every output: ``(label, a State or the
     kind of swatch: "ray", "part", "hit", "plane" or "pending")``.
 
-    On a 3D mesh, states painted alike share one row ("untested, skipped").
+    ``states``: the states the lesson uses (the legend lists only those); by
+    default the draw list's own legend.  On a 3D mesh, states painted alike
+    share one row ("untested, skipped").
     """
-    rows: list[tuple[str, object]] = [(label, state) for state, label in dl.legend]
+    labels = {state: label for state, label in dl.legend}
+    if states is None:
+        rows: list[tuple[str, object]] = [(label, state) for state, label in dl.legend]
+    else:
+        chosen = set(states)
+        rows = [(labels.get(s, STATE_LABELS[s]), s) for s in State if s in chosen]
     if dl.dim == 3:
         merged: dict[tuple, list] = {}
         for label, state in rows:
@@ -78,9 +238,34 @@ def legend_rows(dl: DrawList) -> list[tuple[str, object]]:
         rows.append(("query point" if dl.ray.point_query else "closest hit", "hit"))
     if dl.planes:
         rows.append(("split line", "plane"))
-    if any(not v.leaf for v in dl.volumes):   # a tree: nodes wait on a stack (the same rows every step)
-        rows.append(("pending (to visit)", "pending"))
+    if any(not v.leaf for v in dl.volumes) and not any(s is State.PENDING for _, s in rows):
+        rows.append(("pending (to visit)", "pending"))   # a tree: nodes wait on a stack
     return rows
+
+
+def legend_flow(rows: Sequence[tuple[str, object]], width: float, u: float) -> list[list[int]]:
+    """The legend's rows laid out left to right in lines no wider than ``width``: row indices per line."""
+    size = style.SMALL_SIZE * u
+    lines: list[list[int]] = [[]]
+    x = 0.0
+    for k, (label, _) in enumerate(rows):
+        w = legend_item_width(label, size)
+        if lines[-1] and x + w > width:
+            lines.append([])
+            x = 0.0
+        lines[-1].append(k)
+        x += w
+    return [line for line in lines if line]
+
+
+def legend_item_width(label: str, size: float) -> float:
+    """The width of one legend entry: swatch, gap, label and the space after it."""
+    return 2.0 * size + 0.5 * size + measure(label, size) + 1.3 * size
+
+
+def legend_height(rows: Sequence[tuple[str, object]], width: float, u: float) -> float:
+    """The height of the legend flowed at ``width``."""
+    return len(legend_flow(rows, width, u)) * 1.6 * style.SMALL_SIZE * u
 
 
 def wrap_words(text: str, width: float, measure: "Callable[[str], float]") -> list[str]:
@@ -99,3 +284,74 @@ def wrap_words(text: str, width: float, measure: "Callable[[str], float]") -> li
                 line = trial
         lines.append(line)
     return [line for line in lines if line]
+
+
+# Pseudocode ----------------------------------------------------------------------------------
+
+#: The note under code with added lines, and the bar that marks them.
+ADDED_MARK = "▎"
+ADDED_NOTE = f"Lines marked {ADDED_MARK} are not on the slide: added to make the code complete."
+ALL_ADDED_NOTE = f"{ADDED_MARK} The slides do not give this code: added to make the walk complete."
+
+
+def wrap_code(lines: Sequence[str], size: float, width: float) -> list[tuple[int, str]]:
+    """Pseudocode as rows no wider than ``width`` at monospace ``size``: ``(1-based line, text)``.
+
+    A line too wide breaks at its last space that fits (or mid-word if none
+    does); the rest continues on the next row with a hanging indent (the
+    line's own indent and four spaces).  Nothing is cut.
+    """
+    char = measure("M" * 10, size, mono=True) / 10
+    fits = max(int(width / max(char, 1e-9)), 8)
+    rows: list[tuple[int, str]] = []
+    for number, line in enumerate(lines, start=1):
+        text = line.rstrip()
+        hang = " " * min(len(text) - len(text.lstrip()) + 4, fits // 2)
+        first = True
+        while len(text) > fits:
+            cut = text.rfind(" ", len(hang) + 1 if not first else 1, fits + 1)
+            cut = cut if cut > len(text) - len(text.lstrip()) else fits
+            rows.append((number, text[:cut].rstrip()))
+            text, first = hang + text[cut:].lstrip(), False
+        rows.append((number, text))
+    return rows
+
+
+def code_fit(lines: Sequence[str], box: BoxPx, u: float) -> tuple[float, list[tuple[int, str]]]:
+    """The size and rows at which ``lines`` fill ``box`` with the note under them.
+
+    The code is as large as fits, up to ``CODE_SIZE``: it shrinks first so that
+    no line wraps, down to ``MIN_TEXT`` (at 1080p); below that, lines wrap
+    with a hanging indent.  Code still too long at the least size shrinks
+    further (a small frame), never below half of it.
+    """
+    x0, y0, x1, y1 = box
+    width, height = code_room(box, u)
+    char = measure("M" * 10, 1.0 * 100, mono=True) / 1000   # a monospace letter's width per pixel of size
+    widest = max((len(line.rstrip()) for line in lines), default=1) or 1
+    size = min(style.CODE_SIZE * u, height / max(len(lines) * CODE_LINE, 1.0), width / (widest * char))
+    size = max(size, style.MIN_TEXT * u)
+    floor = 0.5 * style.MIN_TEXT * u
+    while True:
+        rows = wrap_code(lines, size, width)
+        if len(rows) * CODE_LINE * size <= height or size <= floor:
+            return size, rows
+        size = max(size * 0.96, floor)
+
+
+def code_room(box: BoxPx, u: float) -> tuple[float, float]:
+    """The width and height the code's rows have in a panel ``box``: less the padding, the added-line bar and the note."""
+    pad = style.SMALL_SIZE * u * 0.6
+    return box[2] - box[0] - 2 * pad - 0.6 * style.SMALL_SIZE * u, box[3] - box[1] - note_height(u) - 2 * pad
+
+
+def code_height(lines: Sequence[str], width: float, u: float, size: float = style.MIN_TEXT) -> float:
+    """The height a code panel ``width`` wide needs to show ``lines`` at ``size`` (1080p pixels)."""
+    room, _ = code_room((0.0, 0.0, width, 0.0), u)
+    rows = wrap_code(lines, size * u, room)
+    return len(rows) * CODE_LINE * size * u + note_height(u) + 1.2 * style.SMALL_SIZE * u + 1.0
+
+
+def note_height(u: float) -> float:
+    """The room under the code for its one-sentence note (two rows at ``SMALL_SIZE``)."""
+    return 2 * LINE * style.SMALL_SIZE * u + 0.3 * style.SMALL_SIZE * u

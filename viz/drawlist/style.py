@@ -80,16 +80,19 @@ PENDING_PAD = 0.3
 LABEL_HALO = 0.12
 LABEL_BOX_ALPHA = 0.7
 
-#: Sizes in points at a 1080-pixel-high frame; scale by height / 1080.
-TITLE_SIZE = 34
-CAPTION_SIZE = 26
-NARRATION_SIZE = 30
-LABEL_SIZE = 26
-LEGEND_SIZE = 20
-#: Fractions of the frame: the drawing area leaves room for the text.
-TOP_MARGIN = 0.10      # title
-BOTTOM_MARGIN = 0.17   # narration and caption
-LEGEND_WIDTH = 0.17    # legend on the right
+#: Sizes in pixels at a 1080-pixel-high frame (scale by height / 1080), chosen to read from the back
+#: row of a lecture hall: the narration at least 40, shape and node labels at least 28, nothing under 24.
+TITLE_SIZE = 36
+CAPTION_SIZE = 28
+NARRATION_SIZE = 40
+LABEL_SIZE = 30           # a shape's letter, a split line's number
+LEGEND_SIZE = 28          # a box's, cell's or region's name in the picture (the legend panel uses SMALL_SIZE)
+SMALL_SIZE = 24           # the legend, counters, step counter, notes: the least any text may be
+CODE_SIZE = 28            # pseudocode, shrunk to fit its panel down to MIN_TEXT
+MIN_TEXT = 24             # no text on a 1080p slide is smaller
+#: The slide's margins and gaps, pixels at 1080p.
+MARGIN = 22
+GAP = 18
 #: The counters the legend shows, in order: the non-zero ones, and always the shape tests.
 COUNTER_NAMES = {"node_visits": "nodes visited", "box_tests": "box tests", "cell_visits": "cells visited",
                  "primitive_tests": "shape tests", "early_exits": "early exits"}

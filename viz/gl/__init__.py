@@ -13,7 +13,7 @@ Modules, one concept each:
 - :mod:`~viz.gl.flat`: the 2D painter (volumes, split lines, shapes, the ray)
 - :mod:`~viz.gl.solid`: the 3D painter (shaded mesh, wireframe boxes, wide lines)
 - :mod:`~viz.gl.camera`: the 3D camera; :mod:`~viz.gl.shaders`: the GLSL programs
-- :mod:`~viz.gl.legend`: the legend, counters, title and captions
+- :mod:`~viz.gl.glyphs`: the slide's panels (tree, pseudocode, legend, words) as triangles and text
 - :mod:`~viz.gl.text`: text with Pillow, label placement, pending-name boxes
 - :mod:`~viz.gl.tessellate`: strokes, dashes, discs, fills and arrows as triangles
 

@@ -24,7 +24,7 @@ def paint_glyphs(glyphs: Glyphs, batch: Batch, texts: list[Text]) -> None:
             if g.arrow and len(points) >= 2 and g.color is not None:
                 if len(points) > 2:
                     batch.add(stroke(points[:-1], g.width, g.dash), rgba(g.color))
-                head = max(3.0 * g.width, 10.0)
+                head = max(3.0 * g.width, 10.0)   # as viz.vector.glyphs.arrow_head
                 batch.add(arrow(points[-2], points[-1], g.width, head), rgba(g.color))
                 continue
             _fill_and_stroke(batch, points, g.fill, g.fill_alpha, g.color, g.width, g.dash, g.closed)

@@ -1,8 +1,9 @@
 """The frame renderer: one headless GL context, a draw list in, an RGBA image or a PNG out.
 
-A frame is drawn into a 4x MSAA framebuffer (3D first, depth-tested, then the
-flat scene clipped to the drawing area, then the legend), resolved, read back,
-and the text is drawn over it with Pillow.  The framebuffer holds
+A frame is a slide (:func:`viz.slide.compose.compose`): drawn into a 4x MSAA
+framebuffer (3D first, depth-tested, then the flat scene clipped to the
+picture, then the panels round it: tree, pseudocode, legend, words), resolved,
+read back, and the text is drawn over it with Pillow.  The framebuffer holds
 premultiplied colour (at an antialiased edge the resolved colour is scaled by
 its coverage); transparent frames are un-premultiplied before they leave, so
 PNGs carry straight alpha and no dark fringes.
@@ -19,12 +20,12 @@ from viz.drawlist import style
 from viz.drawlist.items import DrawList
 from viz.gl.camera import camera_3d
 from viz.gl.flat import paint_scene
-from viz.gl.legend import paint_captions, paint_legend
+from viz.gl.glyphs import paint_glyphs
 from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
 from viz.gl.solid import SolidPainter, overlay
 from viz.gl.tessellate import Batch, rgba
 from viz.gl.text import Text, draw_texts, pending_boxes
-from viz.drawlist.layout import layout
+from viz.slide.compose import compose
 
 MIN_SIZE = (16, 16)
 MAX_SIZE = (3840, 2160)
@@ -138,7 +139,8 @@ class FrameRenderer:
     def _render(self, drawlist: DrawList, width: int, height: int, transparent: bool) -> Image.Image:
         """:meth:`render` with this renderer's context current."""
         caller_fbo = None if self._own_ctx else (self.ctx.fbo or self.ctx.screen)   # the window's, rebound after the frame
-        lay = layout(drawlist, width, height)
+        slide = compose(drawlist, width, height)
+        lay = slide.picture
         scene, batch = Batch(), Batch()   # scene: clipped to the drawing area
         texts: list[Text] = []
         msaa_2d, msaa_3d, plain, *_ = self._framebuffers((width, height))
@@ -162,12 +164,7 @@ class FrameRenderer:
         clip = (int(x0 - pad), int(height - y1 - pad), int(x1 - x0 + 2 * pad + 1), int(y1 - y0 + 2 * pad + 1))
         texts = [t for t in texts if x0 - pad <= t.xy[0] <= x1 + pad and y0 - pad <= t.xy[1] <= y1 + pad]
         pending_boxes(scene, texts, lay.unit)   # on top of the scene, under the names
-        if not drawlist.compact:
-            legend_texts: list[Text] = []
-            paint_legend(drawlist, lay, batch, legend_texts)
-            pending_boxes(batch, legend_texts, lay.unit)   # the legend's own "pending" swatch
-            texts += legend_texts
-            paint_captions(drawlist, lay, texts)
+        paint_glyphs(slide.glyphs, batch, texts)   # the panels round the picture (none when compact)
         ctx.viewport = (0, 0, width, height)
         ctx.disable(gl.DEPTH_TEST)
         self._flat["u_size"].value = (float(width), float(height))

@@ -11,10 +11,13 @@ list, with ``pdf.fonttype = 42`` (embedded TrueType, selectable text).
 Sizes in :mod:`viz.drawlist.style` are pixels at a 1080-pixel-high frame: they are
 scaled by ``layout.unit`` and turned into points at 100 dpi (``* 72 / 100``).
 
+The frame is a slide (:func:`viz.slide.compose.compose`): the picture is
+painted into ``Slide.picture`` and the panels round it (tree, pseudocode,
+legend, words) are ``Slide.glyphs``, painted by :mod:`~viz.vector.glyphs`.
+
 Modules: :mod:`~viz.vector.canvas` (the axes and its drawing primitives),
-:mod:`~viz.vector.painter` (the drawing area), :mod:`~viz.vector.legend`
-(legend, counters, title and captions), :mod:`~viz.vector.text` (measuring
-and wrapping text).
+:mod:`~viz.vector.painter` (the picture), :mod:`~viz.vector.glyphs` (the
+panels), :mod:`~viz.vector.text` (measuring and wrapping text).
 """
 
 from __future__ import annotations
@@ -29,10 +32,9 @@ from matplotlib.figure import Figure
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList
-from viz.drawlist.layout import layout
+from viz.slide.compose import compose
 from viz.vector.canvas import Canvas
-from viz.vector.glyphs import add_group_attributes
-from viz.vector.legend import paint_legend, paint_words
+from viz.vector.glyphs import add_group_attributes, paint_glyphs
 from viz.vector.painter import paint_scene
 from viz.vector.text import DPI, FONT, text_width, wrap
 
@@ -80,7 +82,8 @@ def figure_for(drawlist: DrawList, size: tuple[int, int] = (1920, 1080)) -> Figu
     width, height = (int(v) for v in size)
     if width <= 0 or height <= 0:
         raise ValueError(f"size must be positive, got {width}x{height}")
-    frame = layout(drawlist, width, height)
+    slide = compose(drawlist, width, height)
+    frame = slide.picture
     fig = Figure(figsize=(width / DPI, height / DPI), dpi=DPI, facecolor=style.BACKGROUND)
     ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
     ax.set_xlim(0, width)
@@ -88,8 +91,7 @@ def figure_for(drawlist: DrawList, size: tuple[int, int] = (1920, 1080)) -> Figu
     ax.set_axis_off()
     canvas = Canvas(ax, frame, drawlist)
     paint_scene(canvas)
-    paint_legend(canvas)
-    paint_words(canvas)
+    paint_glyphs(canvas, slide.glyphs)
     fig.rayviz_attributes = canvas.attributes   # type: ignore[attr-defined]
     return fig
 

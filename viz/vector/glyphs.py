@@ -46,9 +46,35 @@ def _pt(pixels: float) -> float:
     return pixels * 72 / DPI
 
 
-def artists_of(glyph: Any, ax: Any) -> Artist | None:
-    """The matplotlib artist that draws ``glyph`` in pixel axes ``ax`` (y down)."""
+def arrow_head(width: float) -> float:
+    """The length in pixels of a glyph arrow's head for a shaft ``width`` pixels wide (as :mod:`viz.gl.glyphs`)."""
+    return max(3.0 * width, 10.0)
+
+
+def artists_of(glyph: Any, ax: Any) -> list[Artist]:
+    """The matplotlib artists that draw ``glyph`` in pixel axes ``ax`` (y down)."""
     g = glyph
+    if isinstance(g, Polyline) and g.arrow and len(g.points) >= 2 and g.color is not None:
+        points = np.asarray(g.points, dtype=float).reshape(-1, 2)
+        a, b = points[-2], points[-1]
+        length = float(np.hypot(*(b - a)))
+        if length < 1e-9:
+            return []
+        d = (b - a) / length
+        n = np.array([-d[1], d[0]])
+        head = min(arrow_head(g.width), 0.6 * length)
+        base = b - d * head
+        shaft = np.vstack([points[:-1], base + d * 0.5])
+        return [Line2D(shaft[:, 0], shaft[:, 1], color=g.color, lw=_pt(g.width), linestyle=DASHES[g.dash],
+                       solid_capstyle="butt"),
+                Polygon([base + n * head * 0.55, b, base - n * head * 0.55], closed=True, facecolor=g.color,
+                        edgecolor="none")]
+    one = _artist_of(g)
+    return [] if one is None else [one]
+
+
+def _artist_of(g: Any) -> Artist | None:
+    """The one matplotlib artist of a glyph that is not an arrow."""
     if isinstance(g, Rect):
         face = (*g.fill, g.fill_alpha) if g.fill is not None else "none"
         edge = g.stroke if g.stroke is not None and g.width > 0 else "none"
@@ -89,14 +115,15 @@ def paint_glyphs(c: Canvas, glyphs: Glyphs, z: float = 8.0) -> None:
     ax = c.ax
     runs: list[tuple[str | None, list[Artist]]] = []
     for glyph in glyphs.items:
-        artist = artists_of(glyph, ax)
-        if artist is None:
+        artists = artists_of(glyph, ax)
+        if not artists:
             continue
-        artist.set_transform(ax.transData)
+        for artist in artists:
+            artist.set_transform(ax.transData)
         if glyph.group is not None and runs and runs[-1][0] == glyph.group:
-            runs[-1][1].append(artist)
+            runs[-1][1].extend(artists)
         else:
-            runs.append((glyph.group, [artist]))
+            runs.append((glyph.group, artists))
     for k, (gid, artists) in enumerate(runs):
         for a in artists:
             a.set_figure(ax.figure)

@@ -1,0 +1,72 @@
+"""The pseudocode panel: the traversal's code, its current line highlighted, every line whole.
+
+The code is monospace at the largest size that fits its panel (down to the
+least text size; lines too wide wrap with a hanging indent, see
+:func:`viz.drawlist.layout.wrap_code`).  Each line is one glyph group
+``code-line-N``; the current one has ``data-current="true"``, a filled bar
+and bold letters.  Lines that are not the slide's own are marked with a bar
+on the left and a blue ink, and one sentence under the code says so.
+"""
+
+from __future__ import annotations
+
+from viz.drawlist import style
+from viz.drawlist.glyphs import Glyphs, Label, Rect
+from viz.drawlist.items import DrawList, State
+from viz.drawlist.layout import ADDED_NOTE, ALL_ADDED_NOTE, CODE_LINE, LINE, BoxPx, code_fit, wrap_words
+from viz.drawlist.glyphs import measure
+
+#: The panel's paper, the current line's bar, and the ink and bar of added lines.
+PAPER = (0.975, 0.975, 0.975)
+CURRENT_BAR = style.look(State.CURRENT).color
+ADDED_INK = (0.13, 0.30, 0.55)
+ADDED_BAR = (0.55, 0.62, 0.78)
+
+
+def all_added(dl: DrawList) -> bool:
+    """True when every line of the code that is not blank is added (the slides do not give it)."""
+    return bool(dl.code_added) and all(k in dl.code_added for k, line in enumerate(dl.code, 1) if line.strip())
+
+
+def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
+    """The pseudocode of ``dl`` laid out in pixel ``box`` (``u``: pixels per 1080p pixel).
+
+    Returns
+    -------
+    Glyphs
+        The panel (group ``code``), one group ``code-line-N`` per line with
+        ``data-current`` on the current one (and ``data-added`` on added
+        ones), and the note (group ``code-note``) when lines are added.
+    """
+    out = Glyphs()
+    x0, y0, x1, y1 = box
+    small = style.SMALL_SIZE * u
+    pad = 0.6 * small
+    out.add(Rect(x0, y0, x1, y1, fill=PAPER, stroke=style.LIGHT_GREY, width=1.5 * u, radius=6 * u, group="code"))
+    size, rows = code_fit(dl.code, box, u)
+    lh = CODE_LINE * size
+    text_x = x0 + pad + 0.6 * small
+    for number in range(1, len(dl.code) + 1):
+        attrs = {"data_current": "true"} if number == dl.code_line else {}
+        if number in dl.code_added:
+            attrs["data_added"] = "true"
+        out.group(f"code-line-{number}", **attrs)
+    y = y0 + pad
+    for number, text in rows:
+        gid = f"code-line-{number}"
+        current, added = number == dl.code_line, number in dl.code_added
+        if current:
+            out.add(Rect(x0 + 0.3 * pad, y, x1 - 0.3 * pad, y + lh, fill=CURRENT_BAR, fill_alpha=0.32, group=gid))
+        if added:
+            out.add(Rect(x0 + 0.4 * pad, y + 0.08 * lh, x0 + 0.4 * pad + 0.22 * size, y + 0.92 * lh,
+                         fill=ADDED_BAR, group=gid))
+        out.add(Label(text, text_x, y + lh / 2, size, ADDED_INK if added else style.TEXT, "lm", bold=current,
+                      mono=True, group=gid))
+        y += lh
+    if dl.code_added:
+        note = ALL_ADDED_NOTE if all_added(dl) else ADDED_NOTE
+        lines = wrap_words(note, x1 - x0 - 2 * pad, lambda s: measure(s, small))
+        ny = y1 - pad - len(lines) * LINE * small
+        for k, line in enumerate(lines):
+            out.add(Label(line, x0 + pad, ny + k * LINE * small, small, style.GREY, "la", group="code-note"))
+    return out
