@@ -106,14 +106,14 @@ def cmd_export(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from lessons.loader import find_lesson
-    from viz.export.frames import export_lesson, parse_size
+    from viz.export.frames import export_lesson, frame_size
 
     _positive("--frame-ms", args.frame_ms, 10, 60_000)
     _positive("--dpi", args.dpi, 1, 10_000)
     written = export_lesson(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out), fmt=args.format,
-                            size=parse_size(args.size), transparent=args.transparent, steps=args.steps,
-                            force=args.force, frame_ms=args.frame_ms, all_steps=args.all, dpi=args.dpi,
-                            query=args.query)
+                            size=frame_size(args.size, args.aspect), transparent=args.transparent,
+                            steps=args.steps, force=args.force, frame_ms=args.frame_ms, all_steps=args.all,
+                            dpi=args.dpi, query=args.query, layout=args.layout)
     for path in written:
         print(path)
     sys.stdout.flush()
@@ -227,7 +227,11 @@ def make_parser() -> argparse.ArgumentParser:
     export.add_argument("lesson", help="a lesson id or a path to a .toml file")
     export.add_argument("--out", required=True, help="the folder to write into (created if missing)")
     export.add_argument("--format", default="png", help="png, svg (one file per step), pdf (a handout), gif or mp4")
-    export.add_argument("--size", default="1920x1080", help="WIDTHxHEIGHT, up to 3840x2160")
+    export.add_argument("--size", help="WIDTHxHEIGHT, up to 3840x2160 (default: 1920x1080, or as --aspect)")
+    export.add_argument("--aspect", default="16:9", choices=("16:9", "4:3"),
+                        help="the frame's default size: 16:9 is 1920x1080, 4:3 is 1440x1080 (--size wins)")
+    export.add_argument("--layout", default="slide", choices=("slide", "picture+code", "picture+tree", "picture"),
+                        help="slide: picture, tree and code (default); picture: the picture alone")
     export.add_argument("--transparent", action="store_true", help="transparent background (png, svg, gif)")
     export.add_argument("--steps", help="which steps, e.g. 3-10 or 1,4,6-8 (as numbered by `rayviz trace`)")
     export.add_argument("--query", type=int, help="only this query of the lesson (1-based)")

@@ -12,18 +12,23 @@ import re
 import shutil
 import sys
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Iterable
+
 
 from lessons.loader import Lesson
 from lessons.runner import LessonRun, run_lesson
 from viz.export.atomic import commit
 from viz.drawlist.items import DrawList, draw_list
+from viz.drawlist.layout import LAYOUTS
+from viz.slide.legend import with_legend
 from viz.export import options
 
 FORMATS = ("png", "svg", "pdf", "gif", "mp4")
 MAX_SIZE = (3840, 2160)
+#: ``--aspect``: the frame size each aspect gives by default.
+ASPECTS = {"16:9": (1920, 1080), "4:3": (1440, 1080)}
 
 
 class ExportError(ValueError):
@@ -33,6 +38,15 @@ class ExportError(ValueError):
 def parse_size(text: str) -> tuple[int, int]:
     """``"1920x1080"`` -> ``(1920, 1080)``, within 16x16 .. 3840x2160."""
     return options.parse_size(text, (16, 16), MAX_SIZE, "1920x1080", ExportError)
+
+
+def frame_size(size: str | None, aspect: str = "16:9") -> tuple[int, int]:
+    """The frame size: ``--size`` if given, else the default size of ``--aspect``."""
+    if size is not None:
+        return parse_size(size)
+    if aspect not in ASPECTS:
+        raise ExportError(f"--aspect: expected {' or '.join(ASPECTS)}, got {aspect!r}")
+    return ASPECTS[aspect]
 
 
 def parse_steps(text: str | None, count: int) -> list[int]:
@@ -61,9 +75,12 @@ class Frame:
 
 
 def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = False,
-                  query: int | None = None) -> list[Frame]:
+                  query: int | None = None, layout: str = "slide") -> list[Frame]:
     """The frames of every query of a lesson (or of query ``query``, 1-based):
-    its key steps (the slide's), or every event."""
+    its key steps (the slide's), or every event, in slide layout ``layout``;
+    each query's legend lists the states it uses."""
+    if layout not in LAYOUTS:
+        raise ExportError(f"--layout: unknown layout {layout!r} (expected: {', '.join(LAYOUTS)})")
     lesson = run.lesson
     frames: list[Frame] = []
     camera = lesson.spec.camera.to_camera() if lesson.spec.camera else None
@@ -85,7 +102,8 @@ def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = Fa
             caption = caption_for(lesson, query_run.number, number)
             dl = draw_list(run.scene, run.structure, query_run.trace, events[number - 1], title=title,
                            caption=caption, camera=camera)
-            frames.append(Frame(dl, stem, number))
+            frames.append(Frame(replace(dl, layout=layout), stem, number))
+    with_legend([[f.drawlist for f in frames if f.stem == stem] for stem in dict.fromkeys(f.stem for f in frames)])
     return frames
 
 
@@ -129,8 +147,9 @@ def targets(frames: list[Frame], fmt: str) -> dict[str, list[Frame]]:
 def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = (1920, 1080),
            transparent: bool = False, steps: str | None = None, force: bool = False,
            frame_ms: int = 1200, all_steps: bool = False, dpi: int = 144,
-           progress: bool = True, query: int | None = None, renderer: object | None = None) -> list[Path]:
-    """Write the lesson's frames into ``out``; return the files written.
+           progress: bool = True, query: int | None = None, renderer: object | None = None,
+           layout: str = "slide") -> list[Path]:
+    """Write the lesson's frames into ``out`` in slide layout ``layout``; return the files written.
 
     ``renderer`` is a :class:`viz.gl.FrameRenderer` to draw with (the viewer
     passes its window's); by default a headless one is made."""
@@ -145,7 +164,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         raise ExportError(f"--transparent: {fmt} has no transparent background (use png, svg or gif)")
     if fmt == "mp4" and (size[0] % 2 or size[1] % 2):
         raise ExportError(f"--size: mp4 needs an even width and height, got {size[0]}x{size[1]}")
-    frames = lesson_frames(run, steps, all_steps, query)
+    frames = lesson_frames(run, steps, all_steps, query, layout)
     if not frames:
         raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
     files = targets(frames, fmt)

@@ -40,9 +40,9 @@ def paint_volumes(c: Canvas) -> None:
         filled = lk.fill_alpha > 0 and (not tiles or v.leaf or v.state is State.TESTING)
         if v.polygon:   # a BSP region: a fill only; its lines are the planes
             if filled and len(v.polygon) >= 3:
-                c.add(Polygon(c.frame.to_pixels(np.array(v.polygon)), closed=True, lw=0,
-                              facecolor=(*lk.color, lk.fill_alpha)), gid("region", v.name),
-                      z=0.5 + 0.01 * v.depth)
+                state_of(c, c.add(Polygon(c.frame.to_pixels(np.array(v.polygon)), closed=True, lw=0,
+                                          facecolor=(*lk.color, lk.fill_alpha)), gid("region", v.name),
+                                  z=0.5 + 0.01 * v.depth), v.state)
             continue
         (ax, ay), (bx, by) = c.px(v.lo), c.px(v.hi)
         grow = 0.0 if tiles else (max_depth - v.depth) * style.NEST_GAP * c.u   # a parent around its children
@@ -50,9 +50,10 @@ def paint_volumes(c: Canvas) -> None:
         thin = FLAT_BOX * c.u     # a flat box is drawn thickened, as the slide says to build it
         x, w = (x - (thin - w) / 2, thin) if w < thin else (x, w)
         y, h = (y - (thin - h) / 2, thin) if h < thin else (y, h)
-        c.add(Rectangle((x, y), w, h, facecolor=(*lk.color, lk.fill_alpha if filled else 0.0),
-                        edgecolor=lk.color, lw=c.pt(lk.width), linestyle=DASHES[lk.dash],
-                        joinstyle="miter"), gid("volume", v.name), z=1 + 0.01 * v.depth)
+        state_of(c, c.add(Rectangle((x, y), w, h, facecolor=(*lk.color, lk.fill_alpha if filled else 0.0),
+                                    edgecolor=lk.color, lw=c.pt(lk.width), linestyle=DASHES[lk.dash],
+                                    joinstyle="miter"), gid("cell" if v.name.startswith("(") else "volume", v.name),
+                          z=1 + 0.01 * v.depth), v.state)
         # Partitions name their leaves only: inner cells share corners with them.
         if v.name and len(outlines) <= 64 and (v.leaf or not tiles):
             size = style.LEGEND_SIZE
@@ -70,8 +71,8 @@ def paint_planes(c: Canvas) -> None:
         if ends is None:
             continue
         a, b = ends
-        c.line(a, b, color, max(lk.width, style.PLANE_WIDTH), lk.dash, gid("plane", p.name), z=2,
-               solid_capstyle="butt")
+        state_of(c, c.line(a, b, color, max(lk.width, style.PLANE_WIDTH), lk.dash, gid("plane", p.name), z=2,
+                           solid_capstyle="butt"), p.state)
         c.arrow(c.px(p.arrow_from), c.px(p.arrow_to), style.ARROW_COLOR, style.ARROW_WIDTH, style.ARROW_HEAD,
                 gid("plane-arrow", p.name), z=2.1)
         if p.name:      # near the second end, on the side away from the arrow
@@ -86,22 +87,30 @@ def paint_shapes(c: Canvas) -> None:
         lk = style.look(s.state)
         g, lw, kind = s.geometry, c.pt(lk.width), s.geometry.get("kind")
         if kind == "segment":
-            c.line(c.px(g["a"]), c.px(g["b"]), lk.color, lk.width, lk.dash, gid("shape", s.label),
-                   solid_capstyle="round")
+            state_of(c, c.line(c.px(g["a"]), c.px(g["b"]), lk.color, lk.width, lk.dash, gid("shape", s.label),
+                               solid_capstyle="round"), s.state)
         elif kind in ("circle", "sphere"):
-            c.add(Circle(tuple(c.px(g["center"])), float(g["radius"]) * c.frame.scale,
-                         facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
-                         linestyle=DASHES[lk.dash]), gid("shape", s.label), z=3)
+            state_of(c, c.add(Circle(tuple(c.px(g["center"])), float(g["radius"]) * c.frame.scale,
+                                     facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
+                                     linestyle=DASHES[lk.dash]), gid("shape", s.label), z=3), s.state)
         elif kind == "polygon":
-            c.add(Polygon(c.frame.to_pixels(np.array(g["points"])), closed=True,
-                          facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
-                          linestyle=DASHES[lk.dash], joinstyle="round"), gid("shape", s.label), z=3)
+            state_of(c, c.add(Polygon(c.frame.to_pixels(np.array(g["points"])), closed=True,
+                                      facecolor=(*lk.color, lk.fill_alpha), edgecolor=lk.color, lw=lw,
+                                      linestyle=DASHES[lk.dash], joinstyle="round"), gid("shape", s.label), z=3),
+                     s.state)
         else:
             continue
         if s.label:
             x, y = shape_label_at(s, c.frame, style.LABEL_SIZE * c.u)
             c.label(x, y, s.label, style.LABEL_SIZE, gid("shape-label", s.label), ha="center",
                     va="center", bold=True)
+
+
+def state_of(c: Canvas, artist: object, state: State) -> None:
+    """Give the SVG group of ``artist`` its ``data-state`` (written in after saving)."""
+    name = artist.get_gid()  # type: ignore[attr-defined]
+    if name:
+        c.attributes[name] = {"data-state": state.value}
 
 
 def paint_ray(c: Canvas) -> None:
