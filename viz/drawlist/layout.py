@@ -177,6 +177,8 @@ def header_lines(dl: DrawList, width: float, u: float) -> tuple[list[str], float
     if dl.title:
         size = max(style.MIN_TEXT * u, size * min(1.0, room / max(measure(dl.title, size, True), 1.0)))
     lines = wrap_words(dl.title, room, lambda s: measure(s, size, True)) if dl.title else []
+    if len(lines) > 2:   # a title of two lines at most
+        lines = cut(lines[:2], room, lambda s: measure(s, size, True))
     counters_h = LINE * style.CAPTION_SIZE * u + (LINE * small if len(texts) > 1 else 0.0)
     height = max(len(lines) * LINE * size, counters_h, LINE * style.TITLE_SIZE * u)
     return lines, size, height, room, right
@@ -192,25 +194,54 @@ def counter_texts(dl: DrawList) -> list[str]:
 def step_text(dl: DrawList) -> str:
     """The step counter as the slide shows it: "setup" on a setup frame (step 0), else the draw list's."""
     counter = dl.counter
-    if counter.startswith("step 0 ") or counter.startswith("step 0."):
+    if counter.startswith("step 0 /"):
         return "setup"
     return counter
 
 
-def narration_lines(dl: DrawList, width: float, u: float) -> tuple[list[str], list[str]]:
-    """The narration's lines (bold, ``NARRATION_SIZE``) and the caption's (``CAPTION_SIZE``) at ``width``."""
-    n_size, c_size = style.NARRATION_SIZE * u, style.CAPTION_SIZE * u
-    return (wrap_words(dl.narration, width, lambda s: measure(s, n_size, True)),
-            wrap_words(dl.caption, width, lambda s: measure(s, c_size)))
+#: The narration and caption take at most this much of the frame's height: longer text shrinks, then is cut.
+WORDS_ROOM = 0.3
+
+
+def narration_lines(dl: DrawList, width: float, u: float) -> tuple[float, list[str], float, list[str]]:
+    """The narration's size and lines (bold) and the caption's, wrapped at ``width``.
+
+    Sizes are ``NARRATION_SIZE`` and ``CAPTION_SIZE``; words taller than
+    :data:`WORDS_ROOM` of the frame shrink together (to 60%), and what still
+    does not fit is cut: the caption first, then the narration, ending in "…".
+    """
+    room = WORDS_ROOM * 1080 * u
+    for shrink in (1.0, 0.9, 0.8, 0.7, 0.6):
+        n_size, c_size = style.NARRATION_SIZE * u * shrink, max(style.CAPTION_SIZE * shrink, style.MIN_TEXT) * u
+        n_lines = wrap_words(dl.narration, width, lambda s: measure(s, n_size, True))
+        c_lines = wrap_words(dl.caption, width, lambda s: measure(s, c_size))
+        if _words_h(n_size, len(n_lines), c_size, len(c_lines)) <= room:
+            return n_size, n_lines, c_size, c_lines
+    n_room = max(1, int(room / (LINE * n_size)))
+    if len(n_lines) > n_room:
+        return n_size, cut(n_lines[:n_room], width, lambda s: measure(s, n_size, True)), c_size, []
+    while c_lines and _words_h(n_size, len(n_lines), c_size, len(c_lines)) > room:
+        c_lines = cut(c_lines[:-1], width, lambda s: measure(s, c_size)) if len(c_lines) > 1 else []
+    return n_size, n_lines, c_size, c_lines
+
+
+def _words_h(n_size: float, n_rows: int, c_size: float, c_rows: int) -> float:
+    """The height of ``n_rows`` of narration and ``c_rows`` of caption."""
+    return n_rows * LINE * n_size + ((0.3 + c_rows * LINE) * c_size if c_rows else 0.0)
+
+
+def cut(lines: list[str], width: float, measure: "Callable[[str], float]") -> list[str]:
+    """``lines`` with the last one shortened to end in an ellipsis within ``width`` pixels."""
+    last = lines[-1]
+    while last and measure(last + " …") > width:
+        last = last.rsplit(" ", 1)[0] if " " in last else last[:-1]
+    return lines[:-1] + [last + " …"]
 
 
 def words_height(dl: DrawList, width: float, u: float) -> float:
     """The height of the narration and caption wrapped at ``width``."""
-    n_lines, c_lines = narration_lines(dl, width, u)
-    h = len(n_lines) * LINE * style.NARRATION_SIZE * u
-    if c_lines:
-        h += (0.3 + len(c_lines) * LINE) * style.CAPTION_SIZE * u
-    return h
+    n_size, n_lines, c_size, c_lines = narration_lines(dl, width, u)
+    return _words_h(n_size, len(n_lines), c_size, len(c_lines))
 
 
 def legend_rows(dl: DrawList, states: Iterable[State] | None = None) -> list[tuple[str, object]]:

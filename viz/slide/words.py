@@ -38,8 +38,7 @@ def words_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
     """The narration (bold, large) and the caption under it, wrapped to ``box``'s width."""
     out = Glyphs()
     x0, y0, x1, _ = box
-    n_lines, c_lines = narration_lines(dl, x1 - x0, u)
-    n_size, c_size = style.NARRATION_SIZE * u, style.CAPTION_SIZE * u
+    n_size, n_lines, c_size, c_lines = narration_lines(dl, x1 - x0, u)
     y = y0
     for line in n_lines:
         out.add(Label(line, x0, y, n_size, style.TEXT, "la", bold=True, group="narration"))
