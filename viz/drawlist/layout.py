@@ -23,6 +23,7 @@ import numpy as np
 
 from viz.drawlist import style
 from viz.drawlist.glyphs import measure
+from viz.drawlist.codewrap import code_height, code_note
 from viz.drawlist.items import DrawList, State
 
 BoxPx = tuple[float, float, float, float]
@@ -36,9 +37,8 @@ STATE_LABELS = {State.UNTESTED: "untested", State.TESTING: "being tested", State
                 State.PENDING: "pending (to visit)", State.PRUNED: "pruned (early exit)", State.SKIPPED: "skipped",
                 State.MISSED: "tested, missed", State.HIT: "hit", State.CLOSEST: "closest hit"}
 
-#: Line heights, in font sizes.
+#: The line height of words, in font sizes.
 LINE = 1.22
-CODE_LINE = 1.2
 
 
 @dataclass(frozen=True)
@@ -108,23 +108,27 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
     boxes["counters"] = (width - m - head[4], m, width - m, top - g)
     tree = has_tree(drawlist) and name in ("slide", "picture+tree")
     code = bool(drawlist.code) and name in ("slide", "picture+code")
-    right = {"slide": 0.52, "picture+code": 0.5, "picture+tree": 0.4}[name] if (tree or code) else 0.0
+    share = {"slide": 0.52, "picture+code": 0.5, "picture+tree": 0.4}[name] if (tree or code) else 0.0
     inner = width - 2 * m
-    rx0 = m + inner * (1 - right) + (g / 2 if right else 0)
-    lx1 = m + inner * (1 - right) - (g / 2 if right else 0) if right else width - m
     bottom = height - m
     words_h = words_height(drawlist, width - 2 * m, u)
     mid_bottom = bottom - words_h - (g if words_h else 0)
     full = False   # the code takes the right column down to the bottom edge
+    rx0, lx1 = _columns(m, inner, share, g)
     if code:
-        fit_h = code_height(drawlist.code, width - m - rx0, u)
+        note = code_note(drawlist.code, drawlist.code_added)
+        fit_h = code_height(drawlist.code, width - m - rx0, u, note=note)
         room = mid_bottom - top - (style.MIN_TEXT * 8 * u if tree else 0)
         full = fit_h > room
-        if full:
+        if full:   # widen the code's column until the code fits the frame's height, if it can
+            for more in (0.04, 0.08, 0.12, 0.16):
+                if code_height(drawlist.code, width - m - rx0, u, note=note) <= bottom - top:
+                    break
+                rx0, lx1 = _columns(m, inner, share + more, g)
             words_h = words_height(drawlist, lx1 - m, u)
             boxes["code"] = (rx0, top, width - m, bottom)
         else:
-            want = code_height(drawlist.code, width - m - rx0, u, style.CODE_SIZE)
+            want = code_height(drawlist.code, width - m - rx0, u, style.CODE_SIZE, note)
             code_h = min(max(fit_h, want), room) if tree else mid_bottom - top
             boxes["code"] = (rx0, mid_bottom - code_h, width - m, mid_bottom)
     left_bottom = bottom - words_h - (g if words_h else 0)
@@ -142,6 +146,14 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
     boxes["legend"] = (m, left_bottom - legend_h, lx1, left_bottom)
     picture = (m, top, lx1, left_bottom - legend_h - g)
     return _fit(drawlist, width, height, picture, name, boxes, 1.0)
+
+
+def _columns(m: float, inner: float, share: float, g: float) -> tuple[float, float]:
+    """The left edge of a right column taking ``share`` of the ``inner`` width, and the right edge of the left one."""
+    if not share:
+        return m + inner, m + inner
+    split = m + inner * (1 - share)
+    return split + g / 2, split - g / 2
 
 
 def _fit(dl: DrawList, width: int, height: int, box: BoxPx, name: str, boxes: dict[str, BoxPx],
@@ -315,74 +327,3 @@ def wrap_words(text: str, width: float, measure: "Callable[[str], float]") -> li
                 line = trial
         lines.append(line)
     return [line for line in lines if line]
-
-
-# Pseudocode ----------------------------------------------------------------------------------
-
-#: The note under code with added lines, and the bar that marks them.
-ADDED_MARK = "▎"
-ADDED_NOTE = f"Lines marked {ADDED_MARK} are not on the slide: added to make the code complete."
-ALL_ADDED_NOTE = f"{ADDED_MARK} The slides do not give this code: added to make the walk complete."
-
-
-def wrap_code(lines: Sequence[str], size: float, width: float) -> list[tuple[int, str]]:
-    """Pseudocode as rows no wider than ``width`` at monospace ``size``: ``(1-based line, text)``.
-
-    A line too wide breaks at its last space that fits (or mid-word if none
-    does); the rest continues on the next row with a hanging indent (the
-    line's own indent and four spaces).  Nothing is cut.
-    """
-    char = measure("M" * 10, size, mono=True) / 10
-    fits = max(int(width / max(char, 1e-9)), 8)
-    rows: list[tuple[int, str]] = []
-    for number, line in enumerate(lines, start=1):
-        text = line.rstrip()
-        hang = " " * min(len(text) - len(text.lstrip()) + 4, fits // 2)
-        first = True
-        while len(text) > fits:
-            cut = text.rfind(" ", len(hang) + 1 if not first else 1, fits + 1)
-            cut = cut if cut > len(text) - len(text.lstrip()) else fits
-            rows.append((number, text[:cut].rstrip()))
-            text, first = hang + text[cut:].lstrip(), False
-        rows.append((number, text))
-    return rows
-
-
-def code_fit(lines: Sequence[str], box: BoxPx, u: float) -> tuple[float, list[tuple[int, str]]]:
-    """The size and rows at which ``lines`` fill ``box`` with the note under them.
-
-    The code is as large as fits, up to ``CODE_SIZE``: it shrinks first so that
-    no line wraps, down to ``MIN_TEXT`` (at 1080p); below that, lines wrap
-    with a hanging indent.  Code still too long at the least size shrinks
-    further (a small frame), never below half of it.
-    """
-    x0, y0, x1, y1 = box
-    width, height = code_room(box, u)
-    char = measure("M" * 10, 1.0 * 100, mono=True) / 1000   # a monospace letter's width per pixel of size
-    widest = max((len(line.rstrip()) for line in lines), default=1) or 1
-    size = min(style.CODE_SIZE * u, height / max(len(lines) * CODE_LINE, 1.0), width / (widest * char))
-    size = max(size, style.MIN_TEXT * u)
-    floor = 0.5 * style.MIN_TEXT * u
-    while True:
-        rows = wrap_code(lines, size, width)
-        if len(rows) * CODE_LINE * size <= height or size <= floor:
-            return size, rows
-        size = max(size * 0.96, floor)
-
-
-def code_room(box: BoxPx, u: float) -> tuple[float, float]:
-    """The width and height the code's rows have in a panel ``box``: less the padding, the added-line bar and the note."""
-    pad = style.SMALL_SIZE * u * 0.6
-    return box[2] - box[0] - 2 * pad - 0.6 * style.SMALL_SIZE * u, box[3] - box[1] - note_height(u) - 2 * pad
-
-
-def code_height(lines: Sequence[str], width: float, u: float, size: float = style.MIN_TEXT) -> float:
-    """The height a code panel ``width`` wide needs to show ``lines`` at ``size`` (1080p pixels)."""
-    room, _ = code_room((0.0, 0.0, width, 0.0), u)
-    rows = wrap_code(lines, size * u, room)
-    return len(rows) * CODE_LINE * size * u + note_height(u) + 1.2 * style.SMALL_SIZE * u + 1.0
-
-
-def note_height(u: float) -> float:
-    """The room under the code for its one-sentence note (two rows at ``SMALL_SIZE``)."""
-    return 2 * LINE * style.SMALL_SIZE * u + 0.3 * style.SMALL_SIZE * u

@@ -13,19 +13,13 @@ from __future__ import annotations
 from viz.drawlist import style
 from viz.drawlist.glyphs import Glyphs, Label, Rect
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.layout import ADDED_NOTE, ALL_ADDED_NOTE, CODE_LINE, LINE, BoxPx, code_fit, wrap_words
-from viz.drawlist.glyphs import measure
+from viz.drawlist.codewrap import CODE_LINE, NOTE_LINE, BoxPx, code_fit, code_note, note_rows
 
 #: The panel's paper, the current line's bar, and the ink and bar of added lines.
 PAPER = (0.975, 0.975, 0.975)
 CURRENT_BAR = style.look(State.CURRENT).color
 ADDED_INK = (0.13, 0.30, 0.55)
 ADDED_BAR = (0.55, 0.62, 0.78)
-
-
-def all_added(dl: DrawList) -> bool:
-    """True when every line of the code that is not blank is added (the slides do not give it)."""
-    return bool(dl.code_added) and all(k in dl.code_added for k, line in enumerate(dl.code, 1) if line.strip())
 
 
 def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
@@ -43,7 +37,8 @@ def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
     small = style.SMALL_SIZE * u
     pad = 0.6 * small
     out.add(Rect(x0, y0, x1, y1, fill=PAPER, stroke=style.LIGHT_GREY, width=1.5 * u, radius=6 * u, group="code"))
-    size, rows = code_fit(dl.code, box, u)
+    note = code_note(dl.code, dl.code_added)
+    size, rows = code_fit(dl.code, box, u, note)
     lh = CODE_LINE * size
     text_x = x0 + pad + 0.6 * small
     for number in range(1, len(dl.code) + 1):
@@ -63,10 +58,8 @@ def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
         out.add(Label(text, text_x, y + lh / 2, size, ADDED_INK if added else style.TEXT, "lm", bold=current,
                       mono=True, group=gid))
         y += lh
-    if dl.code_added:
-        note = ALL_ADDED_NOTE if all_added(dl) else ADDED_NOTE
-        lines = wrap_words(note, x1 - x0 - 2 * pad, lambda s: measure(s, small))
-        ny = y1 - pad - len(lines) * LINE * small
-        for k, line in enumerate(lines):
-            out.add(Label(line, x0 + pad, ny + k * LINE * small, small, style.GREY, "la", group="code-note"))
+    lines = note_rows(note, x1 - x0 - 2 * pad, u)
+    ny = y1 - pad - len(lines) * NOTE_LINE * small
+    for k, line in enumerate(lines):
+        out.add(Label(line, x0 + pad, ny + k * NOTE_LINE * small, small, style.GREY, "la", group="code-note"))
     return out
