@@ -37,6 +37,8 @@ STATE_LABELS = {State.UNTESTED: "untested", State.TESTING: "being tested", State
                 State.PENDING: "pending (to visit)", State.PRUNED: "pruned (early exit)", State.SKIPPED: "skipped",
                 State.MISSED: "tested, missed", State.HIT: "hit", State.CLOSEST: "closest hit"}
 
+#: The least share of the right column's height a tree panel under the code may have.
+TREE_SHARE = 0.28
 #: The line height of words, in font sizes.
 LINE = 1.22
 
@@ -126,14 +128,20 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
                     break
                 rx0, lx1 = _columns(m, inner, share + more, g)
             words_h = words_height(drawlist, lx1 - m, u)
-            boxes["code"] = (rx0, top, width - m, bottom)
+            code_h = code_height(drawlist.code, width - m - rx0, u, note=note)
+            below = bottom - top - code_h - g   # room left under the code for the tree
+            if tree and below >= TREE_SHARE * (bottom - top):
+                boxes["tree"] = (rx0, top + code_h + g, width - m, bottom)
+            else:
+                code_h = bottom - top
+            boxes["code"] = (rx0, top, width - m, top + code_h)
         else:
             want = code_height(drawlist.code, width - m - rx0, u, style.CODE_SIZE, note)
             code_h = min(max(fit_h, want), room) if tree else mid_bottom - top
             boxes["code"] = (rx0, mid_bottom - code_h, width - m, mid_bottom)
     left_bottom = bottom - words_h - (g if words_h else 0)
     boxes["words"] = (m, bottom - words_h, (lx1 if full else width - m), bottom)
-    if tree:
+    if tree and "tree" not in boxes:
         if full:    # under the picture, in the left column
             tree_h = 0.36 * (left_bottom - top)
             boxes["tree"] = (m, left_bottom - tree_h, lx1, left_bottom)
