@@ -178,7 +178,9 @@ def test_transparent_frame_over_white_matches_the_opaque_frame(renderer):
 # ---------------------------------------------------------------- colours and text
 
 def test_hit_shape_and_best_hit_have_their_colours(renderer):
-    dl = lesson_frame("bvh-ordering", -1)   # C is hit: the ray's closest hit
+    import dataclasses
+
+    dl = dataclasses.replace(lesson_frame("bvh-ordering", -1), layout="picture")   # C is hit: the ray's closest hit
     assert any(s.state is State.HIT for s in dl.shapes) and dl.ray.hit is not None
     scene = draw_box(renderer.render(dl, SIZE), dl)
     assert near(scene, style.look(State.HIT).color).sum() > 100
@@ -300,11 +302,12 @@ def test_a_compact_frame_is_the_drawing_alone(renderer):
     assert small.scale > full.scale and small.unit == pytest.approx(COMPACT_ZOOM * full.unit)
     image = np.asarray(renderer.render(compact, SIZE).convert("RGB"), dtype=int)
     background = np.array(style.BACKGROUND[:3]) * 255
-    x0, y0, x1, y1 = (round(v) for v in full.legend)
+    x0, y0, x1, y1 = (round(v) for v in full.legend)   # the slide's legend, left of the compact scene
+    x1 = min(x1, round(float(small.to_pixels(np.array(dl.view.lo[:2]))[0, 0])) - 2)
     legend_ink = np.abs(image[y0:y1, x0:x1] - background).sum(axis=2) > 60
     full_ink = np.abs(np.asarray(renderer.render(dl, SIZE).convert("RGB"), dtype=int)[y0:y1, x0:x1]
                       - background).sum(axis=2) > 60
-    assert legend_ink.mean() < 0.5 * full_ink.mean()   # the scene may reach there, the legend is gone
+    assert legend_ink.mean() < 0.5 * full_ink.mean()   # the scene may reach there, the panels are gone
     words = dataclasses.replace(compact, title="A TITLE", narration="Some narration", caption="A caption")
     assert np.array_equal(np.asarray(renderer.render(words, SIZE)), np.asarray(renderer.render(
         dataclasses.replace(compact, title="", narration="", caption="", counter=""), SIZE)))   # no text around it

@@ -83,7 +83,7 @@ def _swatch(out: Glyphs, dl: DrawList, kind: object, box: BoxPx, size: float, u:
             out.add(Rect(sx0, sy0, sx1, sy1, fill=style.mesh_color(kind), stroke=style.GREY, width=u, group=gid))
         else:
             out.add(Rect(sx0, sy0, sx1, sy1, fill=lk.color if lk.fill_alpha > 0 else None, fill_alpha=lk.fill_alpha,
-                         stroke=lk.color, width=lk.width * u, dash=lk.dash, group=gid))
+                         stroke=lk.color, width=max(lk.width * u, 1.5), dash=lk.dash, group=gid))
     elif kind == "ray":
         out.add(Polyline(((sx0, cy), (sx1, cy)), style.RAY_COLOR, style.RAY_WIDTH * u, arrow=True, group=gid))
     elif kind == "part":
