@@ -10,9 +10,10 @@ checked here without rendering.
 
 from __future__ import annotations
 
+import importlib
 import importlib.util
 from dataclasses import dataclass
-from typing import Iterable
+from typing import Callable, Iterable
 
 from viz.drawlist import style
 from viz.drawlist.glyphs import Glyphs, Label, Rect
@@ -60,14 +61,23 @@ def compose(drawlist: DrawList, width: int, height: int, layout: str | None = No
     return Slide(lay, glyphs)
 
 
+def tree_painter() -> Callable[[object, BoxPx, float], Glyphs] | None:
+    """``tree_glyphs(model, box, unit)`` of the tree diagram's module, where it is built."""
+    for name in ("viz.drawlist.tree_layout", "viz.drawlist.tree"):
+        if importlib.util.find_spec(name) is not None:
+            module = importlib.import_module(name)
+            if hasattr(module, "tree_glyphs"):
+                return module.tree_glyphs  # type: ignore[no-any-return]
+    return None
+
+
 def tree_panel(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
     """The tree diagram in ``box`` (:func:`viz.drawlist.tree.tree_glyphs` of ``dl.tree``), or, where
     no tree model is built yet, an empty frame the diagram will fill."""
     model = getattr(dl, "tree", None)
-    if model is not None and importlib.util.find_spec("viz.drawlist.tree") is not None:
-        from viz.drawlist.tree import tree_glyphs   # the tree helper's module
-
-        return tree_glyphs(model, box, u)
+    draw = tree_painter() if model is not None else None
+    if draw is not None:
+        return draw(model, box, u)
     out = Glyphs()
     x0, y0, x1, y1 = box
     out.add(Rect(x0, y0, x1, y1, stroke=style.LIGHT_GREY, width=1.5 * u, dash="dashed", radius=6 * u, group="tree"))
