@@ -51,7 +51,7 @@ def compose(drawlist: DrawList, width: int, height: int, layout: str | None = No
     boxes, u = lay.boxes, lay.unit
     if drawlist.compact or not boxes:
         return Slide(lay, glyphs)
-    glyphs.extend(header_glyphs(drawlist, boxes["title"], boxes["counters"], u))
+    glyphs.extend(header_glyphs(drawlist, boxes["title"], boxes["counters"], width - 2 * style.MARGIN * u, u))
     if "tree" in boxes:
         glyphs.extend(tree_panel(drawlist, boxes["tree"], u))
     if "code" in boxes:

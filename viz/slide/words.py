@@ -17,10 +17,11 @@ from viz.drawlist.layout import LINE, BoxPx, counter_texts, header_lines, legend
     narration_lines
 
 
-def header_glyphs(dl: DrawList, title_box: BoxPx, counters_box: BoxPx, u: float) -> Glyphs:
-    """The title (bold, top left) and, on the right, the step counter over the counters."""
+def header_glyphs(dl: DrawList, title_box: BoxPx, counters_box: BoxPx, width: float, u: float) -> Glyphs:
+    """The title (bold, top left) and, on the right, the step counter over the counters
+    (``width``: the frame's width less its margins, as the layout measured the header)."""
     out = Glyphs()
-    lines, size, *_ = header_lines(dl, title_box[2] - title_box[0] + counters_box[2] - counters_box[0], u)
+    lines, size, *_ = header_lines(dl, width, u)
     for k, line in enumerate(lines):
         out.add(Label(line, title_box[0], title_box[1] + k * LINE * size, size, style.TEXT, "la", bold=True,
                       group="title"))
