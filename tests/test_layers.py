@@ -15,7 +15,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 PACKAGES = ("raycaster", "lessons", "viz", "benchmarks")
 #: ``viz``'s packages, lowest first: each may import only those before it (and the model).
-FLOORS = ("viz.drawlist", "viz.gl", "viz.vector", "viz.export", "viz.bench", "viz.viewer", "viz.cli")
+FLOORS = ("viz.drawlist", "viz.slide", "viz.gl", "viz.vector", "viz.export", "viz.bench", "viz.viewer", "viz.cli")
 
 
 def _modules() -> dict[str, Path]:
