@@ -196,5 +196,8 @@ def test_every_lesson_exports_in_every_layout(lesson_id: str, layout: str, tmp_p
             assert first.replace("<", "&lt;") in texts
         else:
             assert current == [] and not any(g.startswith("code-line-") for g in groups)
+        if getattr(dl, "tree", None) is not None and layout in ("slide", "picture+tree"):   # the tree diagram
+            nodes = [tag for gid, tag in groups.items() if re.fullmatch(r"node-\d+", gid)]
+            assert nodes and all("data-state=" in tag for tag in nodes)
         if layout == "picture":
             assert "narration" not in groups and not any(g.startswith("legend-") for g in groups)
