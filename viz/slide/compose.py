@@ -18,7 +18,8 @@ from typing import Callable, Iterable
 from viz.drawlist import style
 from viz.drawlist.glyphs import Glyphs, Label, Rect
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.layout import BoxPx, Layout, layout as frame_layout, legend_rows
+from viz.drawlist.layout import BoxPx, Layout, layout as frame_layout
+from viz.drawlist.legend_rows import legend_rows
 from viz.slide.code import code_glyphs
 from viz.slide.words import header_glyphs, legend_glyphs, words_glyphs
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Iterable, Sequence
 
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.layout import STATE_LABELS
+from viz.drawlist.legend_rows import STATE_LABELS
 
 
 def states_used(drawlists: Iterable[DrawList]) -> list[State]:

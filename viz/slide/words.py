@@ -13,8 +13,8 @@ from typing import Sequence
 from viz.drawlist import style
 from viz.drawlist.glyphs import Disc, Glyphs, Label, Polyline, Rect
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.layout import LINE, BoxPx, counter_texts, header_lines, legend_flow, legend_item_width, \
-    narration_lines
+from viz.drawlist.layout import LINE, BoxPx, counter_texts, header_lines, narration_lines
+from viz.drawlist.legend_rows import legend_flow, legend_item_width
 
 
 def header_glyphs(dl: DrawList, title_box: BoxPx, counters_box: BoxPx, width: float, u: float) -> Glyphs:
