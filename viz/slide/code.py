@@ -13,7 +13,8 @@ from __future__ import annotations
 from viz.drawlist import style
 from viz.drawlist.glyphs import Glyphs, Label, Rect
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.codewrap import CODE_LINE, NOTE_LINE, BoxPx, code_fit, code_note, note_rows
+from viz.drawlist.codewrap import ADDED_MARK, CODE_LINE, NOTE_LINE, BoxPx, code_fit, code_note, note_rows
+from viz.drawlist.glyphs import measure
 
 #: The panel's paper, the current line's bar, and the ink and bar of added lines.
 PAPER = (0.975, 0.975, 0.975)
@@ -61,5 +62,15 @@ def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
     lines = note_rows(note, x1 - x0 - 2 * pad, u)
     ny = y1 - pad - len(lines) * NOTE_LINE * small
     for k, line in enumerate(lines):
-        out.add(Label(line, x0 + pad, ny + k * NOTE_LINE * small, small, style.GREY, "la", group="code-note"))
+        y = ny + k * NOTE_LINE * small
+        before, mark, after = line.partition(ADDED_MARK)
+        if not mark:
+            out.add(Label(line, x0 + pad, y, small, style.GREY, "la", group="code-note"))
+            continue
+        x = x0 + pad   # the mark drawn as the bar the added lines have
+        if before.strip():
+            out.add(Label(before.rstrip(), x, y, small, style.GREY, "la", group="code-note"))
+            x += measure(before, small)
+        out.add(Rect(x, y + 0.05 * small, x + 0.22 * size, y + 1.0 * small, fill=ADDED_BAR, group="code-note"))
+        out.add(Label(after.lstrip(), x + 0.22 * size + 0.4 * small, y, small, style.GREY, "la", group="code-note"))
     return out
