@@ -1,8 +1,8 @@
 """Where things go in a frame: the same rectangles for PNG, SVG, PDF and the viewer.
 
 A frame is a *slide* in one of four layouts (:data:`LAYOUTS`): ``slide``
-(title and step counter on top; the picture, its legend under it; the tree
-diagram and the pseudocode in the right column; the narration and caption
+(title and step counter on top; the picture, its legend under it; the
+pseudocode and under it the tree diagram in the right column; the narration and caption
 across the bottom), ``picture+code``, ``picture+tree`` and ``picture`` (the
 picture alone, edge to edge).  :func:`layout` measures the words (with the
 faces every output draws with) and returns the picture's rectangle with its
@@ -32,8 +32,10 @@ BoxPx = tuple[float, float, float, float]
 #: The layouts of a frame, the first the default.
 LAYOUTS = ("slide", "picture+code", "picture+tree", "picture")
 
-#: The least share of the right column's height a tree panel under the code may have.
+#: The least share of the right column's height a tree panel under the code may have; and the share it
+#: keeps above code that fits beside it (a tree of four levels stays readable).
 TREE_SHARE = 0.28
+TREE_ROOM = 0.4
 #: The line height of words, in font sizes.
 LINE = 1.22
 
@@ -115,7 +117,7 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
     if code:
         note = code_note(drawlist.code, drawlist.code_added)
         fit_h = code_height(drawlist.code, width - m - rx0, u, note=note)
-        room = mid_bottom - top - (style.MIN_TEXT * 8 * u if tree else 0)
+        room = mid_bottom - top - (TREE_ROOM * (mid_bottom - top) if tree else 0)
         full = fit_h > room
         if full:   # widen the code's column until the code fits the frame's height, if it can
             for more in (0.04, 0.08, 0.12, 0.16):
@@ -133,7 +135,7 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
         else:
             want = code_height(drawlist.code, width - m - rx0, u, style.CODE_SIZE, note)
             code_h = min(max(fit_h, want), room) if tree else mid_bottom - top
-            boxes["code"] = (rx0, mid_bottom - code_h, width - m, mid_bottom)
+            boxes["code"] = (rx0, top, width - m, top + code_h)
     left_bottom = bottom - words_h - (g if words_h else 0)
     boxes["words"] = (m, bottom - words_h, (lx1 if full else width - m), bottom)
     if tree and "tree" not in boxes:
@@ -142,8 +144,8 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
             boxes["tree"] = (m, left_bottom - tree_h, lx1, left_bottom)
             left_bottom -= tree_h + g
         else:
-            tree_bottom = boxes["code"][1] - g if code else mid_bottom
-            boxes["tree"] = (rx0, top, width - m, tree_bottom)
+            tree_top = boxes["code"][3] + g if code else top   # under the code
+            boxes["tree"] = (rx0, tree_top, width - m, mid_bottom)
     rows = legend_rows(drawlist, legend)
     legend_h = legend_height(rows, lx1 - m, u)
     boxes["legend"] = (m, left_bottom - legend_h, lx1, left_bottom)

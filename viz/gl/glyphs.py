@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
-import numpy as np
+import math
+from functools import lru_cache
 
-from viz.drawlist.glyphs import Disc, Glyphs, Label, Polyline, Rect
+import numpy as np
+from PIL import Image, ImageDraw
+
+from viz.drawlist.glyphs import Disc, Glyphs, Label, Polyline, Rect, font
 from viz.gl.tessellate import Batch, arrow, circle_points, fill_triangles, rgba, rounded_rect, stroke
 from viz.gl.text import Text
 
@@ -38,3 +42,33 @@ def _fill_and_stroke(batch: Batch, points: np.ndarray, fill: tuple | None, alpha
         batch.add(fill_triangles(points), rgba(fill, alpha))
     if color is not None and width > 0 and len(points) >= 2:
         batch.add(stroke(points, width, dash, closed=closed), rgba(color))
+
+
+@lru_cache(maxsize=4096)
+def _ink(text: str, size: int, bold: bool, mono: bool, anchor: str) -> tuple[Image.Image, tuple[int, int]] | None:
+    """The coverage mask of one label and the offset of its top-left from the anchor point (None if blank).
+
+    Remembered: a slide draws the same code lines, legend and title on every frame.
+    """
+    face = font(size, bold, mono)
+    x0, y0, x1, y1 = (int(math.floor(v)) for v in face.getbbox(text, anchor=anchor))
+    if x1 <= x0 or y1 <= y0:
+        return None
+    mask = Image.new("L", (x1 - x0 + 1, y1 - y0 + 1), 0)
+    ImageDraw.Draw(mask).text((-x0, -y0), text, font=face, fill=255, anchor=anchor)
+    return mask, (x0, y0)
+
+
+def draw_labels(image: Image.Image, texts: list[Text]) -> Image.Image:
+    """``texts`` (labels without a halo) painted onto the opaque ``image`` from remembered masks:
+    the same letters :func:`viz.gl.text.draw_texts` draws, at whole-pixel positions."""
+    for t in texts:
+        if not t.text.strip():
+            continue
+        ink = _ink(t.text, round(t.size), t.bold, t.mono, t.anchor)
+        if ink is None:
+            continue
+        mask, (dx, dy) = ink
+        x, y = round(t.xy[0]) + dx, round(t.xy[1]) + dy
+        image.paste(tuple(round(255 * c) for c in t.color) + (255,), (x, y, x + mask.width, y + mask.height), mask)
+    return image

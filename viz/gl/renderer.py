@@ -11,6 +11,7 @@ PNGs carry straight alpha and no dark fringes.
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +21,7 @@ from viz.drawlist import style
 from viz.drawlist.items import DrawList
 from viz.gl.camera import camera_3d
 from viz.gl.flat import paint_scene
-from viz.gl.glyphs import paint_glyphs
+from viz.gl.glyphs import draw_labels, paint_glyphs
 from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
 from viz.gl.solid import SolidPainter, overlay
 from viz.gl.tessellate import Batch, rgba
@@ -164,7 +165,10 @@ class FrameRenderer:
         clip = (int(x0 - pad), int(height - y1 - pad), int(x1 - x0 + 2 * pad + 1), int(y1 - y0 + 2 * pad + 1))
         texts = [t for t in texts if x0 - pad <= t.xy[0] <= x1 + pad and y0 - pad <= t.xy[1] <= y1 + pad]
         pending_boxes(scene, texts, lay.unit)   # on top of the scene, under the names
-        paint_glyphs(slide.glyphs, batch, texts)   # the panels round the picture (none when compact)
+        panel_texts: list[Text] = []
+        paint_glyphs(slide.glyphs, batch, panel_texts)   # the panels round the picture (none when compact)
+        if transparent or any(t.halo for t in panel_texts):   # drawn as the scene's labels, at the same whole pixels
+            texts, panel_texts = texts + [replace(t, xy=(round(t.xy[0]), round(t.xy[1]))) for t in panel_texts], []
         ctx.viewport = (0, 0, width, height)
         ctx.disable(gl.DEPTH_TEST)
         self._flat["u_size"].value = (float(width), float(height))
@@ -186,7 +190,7 @@ class FrameRenderer:
             rgba_pixels = unpremultiply(rgba_pixels)
         else:
             rgba_pixels[..., 3] = 255
-        return draw_texts(Image.fromarray(rgba_pixels, "RGBA"), texts)
+        return draw_labels(draw_texts(Image.fromarray(rgba_pixels, "RGBA"), texts), panel_texts)
 
 
 def unpremultiply(pixels: np.ndarray) -> np.ndarray:
