@@ -221,5 +221,5 @@ def render_png(drawlist: DrawList, path: str | Path, size: tuple[int, int] = (19
         if own:
             renderer.close()
     path = Path(path)
-    image.save(path, format="PNG", dpi=(dpi, dpi))
+    image.save(path, format="PNG", dpi=(dpi, dpi), compress_level=4)   # as viz.export.frames.PNG_LEVEL
     return path
