@@ -120,7 +120,8 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
         room = mid_bottom - top - (TREE_ROOM * (mid_bottom - top) if tree else 0)
         full = fit_h > room
         if full:   # widen the code's column until the code fits the frame's height, if it can
-            for more in (0.04, 0.08, 0.12, 0.16):
+            widest = 0.16 if width >= 1.6 * height else 0.04   # a 4:3 frame keeps room for its picture
+            for more in (x for x in (0.04, 0.08, 0.12, 0.16) if x <= widest):
                 if code_height(drawlist.code, width - m - rx0, u, note=note) <= bottom - top:
                     break
                 rx0, lx1 = _columns(m, inner, share + more, g)
