@@ -138,6 +138,13 @@ class DrawList:
     marks: list[Mark] = field(default_factory=list)
     #: Labels and strokes this much larger than at 1080p (0: the layout's default; small multiples set it).
     zoom: float = 0.0
+    #: The slide's layout (:data:`viz.drawlist.layout.LAYOUTS`); the frame's aspect comes from its size.
+    layout: str = "slide"
+    #: The traversal's pseudocode, the line this step stands on (1-based, or None) and the
+    #: lines that are not the slide's own (added to make the code complete).
+    code: tuple[str, ...] = ()
+    code_line: int | None = None
+    code_added: frozenset[int] = frozenset()
 
     # A draw list is not changed once made: what every 3D frame of it asks is computed once.
 
@@ -308,7 +315,9 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                     triangles=triangles, triangle_states=triangle_states,
                     camera=(camera or default_camera(view)) if scene.dim == 3 else None,
                     tree=tree_model(structure, event, volume_states, built),
-                    marks=marks_for(scene, structure, trace, step))
+                    marks=marks_for(scene, structure, trace, step),
+                    code=tuple(trace.pseudocode), code_line=event.line if trace.pseudocode else None,
+                    code_added=frozenset(trace.added_lines))
 
 
 def step_counter(trace: Trace, step: int) -> str:

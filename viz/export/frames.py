@@ -12,19 +12,26 @@ import re
 import shutil
 import sys
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Iterable
+
 
 from lessons.loader import Lesson
 from lessons.runner import LessonRun, run_lesson
 from viz.export.atomic import commit
 from viz.drawlist.items import DrawList, draw_list
+from viz.drawlist.layout import LAYOUTS
+from viz.slide.legend import with_legend
 from viz.export import options
 from raycaster.events import EventKind
 
 FORMATS = ("png", "svg", "pdf", "gif", "mp4")
 MAX_SIZE = (3840, 2160)
+#: zlib level of PNG frames: 4 encodes a slide about 20% faster than Pillow's default 6, for 2% more bytes.
+PNG_LEVEL = 4
+#: ``--aspect``: the frame size each aspect gives by default.
+ASPECTS = {"16:9": (1920, 1080), "4:3": (1440, 1080)}
 
 
 class ExportError(ValueError):
@@ -34,6 +41,15 @@ class ExportError(ValueError):
 def parse_size(text: str) -> tuple[int, int]:
     """``"1920x1080"`` -> ``(1920, 1080)``, within 16x16 .. 3840x2160."""
     return options.parse_size(text, (16, 16), MAX_SIZE, "1920x1080", ExportError)
+
+
+def frame_size(size: str | None, aspect: str = "16:9") -> tuple[int, int]:
+    """The frame size: ``--size`` if given, else the default size of ``--aspect``."""
+    if size is not None:
+        return parse_size(size)
+    if aspect not in ASPECTS:
+        raise ExportError(f"--aspect: expected {' or '.join(ASPECTS)}, got {aspect!r}")
+    return ASPECTS[aspect]
 
 
 def parse_steps(text: str | None, count: int, first: int = 1) -> list[int]:
@@ -63,9 +79,12 @@ class Frame:
 
 
 def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = False,
-                  query: int | None = None) -> list[Frame]:
+                  query: int | None = None, layout: str = "slide") -> list[Frame]:
     """The frames of every query of a lesson (or of query ``query``, 1-based):
-    its key steps (the slide's), or every event."""
+    its key steps (the slide's), or every event, in slide layout ``layout``;
+    each query's legend lists the states it uses."""
+    if layout not in LAYOUTS:
+        raise ExportError(f"--layout: unknown layout {layout!r} (expected: {', '.join(LAYOUTS)})")
     lesson = run.lesson
     frames: list[Frame] = []
     camera = lesson.spec.camera.to_camera() if lesson.spec.camera else None
@@ -90,7 +109,8 @@ def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = Fa
             caption = caption_for(lesson, query_run.number, number)
             dl = draw_list(run.scene, query_run.structure_of(run), query_run.trace, events[number], title=title,
                            caption=caption, camera=camera)
-            frames.append(Frame(dl, stem, number))
+            frames.append(Frame(replace(dl, layout=layout), stem, number))
+    with_legend([[f.drawlist for f in frames if f.stem == stem] for stem in dict.fromkeys(f.stem for f in frames)])
     return frames
 
 
@@ -134,8 +154,9 @@ def targets(frames: list[Frame], fmt: str) -> dict[str, list[Frame]]:
 def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = (1920, 1080),
            transparent: bool = False, steps: str | None = None, force: bool = False,
            frame_ms: int = 1200, all_steps: bool = False, dpi: int = 144,
-           progress: bool = True, query: int | None = None, renderer: object | None = None) -> list[Path]:
-    """Write the lesson's frames into ``out``; return the files written.
+           progress: bool = True, query: int | None = None, renderer: object | None = None,
+           layout: str = "slide") -> list[Path]:
+    """Write the lesson's frames into ``out`` in slide layout ``layout``; return the files written.
 
     ``renderer`` is a :class:`viz.gl.FrameRenderer` to draw with (the viewer
     passes its window's); by default a headless one is made."""
@@ -156,7 +177,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         frames = [Frame(f, stem, k) for stem, k, f in export_frames(run, steps, query, all_steps)]  # type: ignore[arg-type]
         renderer = MultiplesRenderer(renderer)
     else:
-        frames = lesson_frames(run, steps, all_steps, query)
+        frames = lesson_frames(run, steps, all_steps, query, layout)
     if not frames:
         raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
     files = targets(frames, fmt)
@@ -224,7 +245,8 @@ def _writer(fmt: str, size: tuple[int, int], transparent: bool, frame_ms: int, d
     renderer = given if given is not None else FrameRenderer()
     if fmt == "png":
         def write_png(path: Path, dls: list[DrawList], tick: Callable[[], None]) -> None:
-            renderer.render(dls[0], size=size, transparent=transparent).save(path, dpi=(dpi, dpi))
+            renderer.render(dls[0], size=size, transparent=transparent).save(path, dpi=(dpi, dpi),
+                                                                              compress_level=PNG_LEVEL)
             tick()
         return write_png
 

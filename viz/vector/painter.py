@@ -64,7 +64,8 @@ def paint_volumes(c: Canvas) -> None:
         y, h = (y - (thin - h) / 2, thin) if h < thin else (y, h)
         _stated(c, c.add(Rectangle((x, y), w, h, facecolor=(*lk.color, lk.fill_alpha if filled else 0.0),
                                    edgecolor=lk.color, lw=c.pt(lk.width), linestyle=DASHES[lk.dash],
-                                   joinstyle="miter"), gid("volume", v.name), z=1 + 0.01 * v.depth), v.state)
+                                   joinstyle="miter"), gid("cell" if v.name.startswith("(") else "volume", v.name),
+                                   z=1 + 0.01 * v.depth), v.state)
 
 
 def paint_planes(c: Canvas) -> None:
