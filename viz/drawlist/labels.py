@@ -27,6 +27,7 @@ way by :func:`place_at_points`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -34,6 +35,9 @@ from viz.drawlist import style
 from viz.drawlist.items import DrawList
 from viz.drawlist.label_spots import Box, Want, dense, element_id, free_spot, marker_boxes, outline_boxes, \
     plane_label_at, relative_box, shape_label_at, wants
+
+if TYPE_CHECKING:
+    from viz.drawlist.layout import Layout
 
 __all__ = ["PlacedLabel", "place_labels", "place_at_points", "shape_label_at", "plane_label_at", "element_id", "free_spot",
            "LEADER_COLOR", "LEADER_WIDTH"]

@@ -21,7 +21,6 @@ from viz.drawlist import style
 from viz.drawlist.items import DrawList
 from viz.drawlist.marks import mark_glyphs
 from viz.gl.camera import camera_3d
-from viz.gl.glyphs import paint_glyphs
 from viz.gl.flat import paint_scene
 from viz.gl.glyphs import draw_labels, paint_glyphs
 from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
