@@ -88,8 +88,8 @@ def code_fit(lines: Sequence[str], box: BoxPx, u: float, note: str = "") -> tupl
 
     The code is as large as fits, up to ``CODE_SIZE``: it shrinks first so that
     no line wraps, down to ``MIN_TEXT`` (at 1080p); below that, lines wrap
-    with a hanging indent.  Code still too long at the least size shrinks
-    further (a small frame), never below half of it.
+    with a hanging indent.  Code still too long at the least size keeps that
+    size: the panel shows a window of its rows (:func:`code_window`).
     """
     x0, y0, x1, y1 = box
     width, height = code_room(box, u, note)
@@ -97,7 +97,7 @@ def code_fit(lines: Sequence[str], box: BoxPx, u: float, note: str = "") -> tupl
     widest = max((len(line.rstrip()) for line in lines), default=1) or 1
     size = min(style.CODE_SIZE * u, height / max(len(lines) * CODE_LINE, 1.0), width / (widest * char))
     size = max(size, style.MIN_TEXT * u)
-    floor = 0.5 * style.MIN_TEXT * u
+    floor = style.MIN_TEXT * u
     while True:
         rows = wrap_code(lines, size, width)
         if len(rows) * CODE_LINE * size <= height or size <= floor:
@@ -124,3 +124,21 @@ def note_height(note: str, width: float, u: float) -> float:
     """The room under the code for its note, ``width`` wide (nothing without one)."""
     rows = len(note_rows(note, width, u))
     return (rows * NOTE_LINE + 0.3) * style.SMALL_SIZE * u if rows else 0.0
+
+
+def code_window(rows: list[tuple[int, str]], capacity: int, current: int | None) -> tuple[int, int]:
+    """The rows ``[first, last)`` a panel of ``capacity`` rows shows: all of them if they fit; else a
+    window of whole lines round the current line, leaving a row above and/or below for "⋮ n lines"."""
+    if len(rows) <= capacity:
+        return 0, len(rows)
+    mine = [k for k, (number, _) in enumerate(rows) if number == current] or [0]
+    shown = max(capacity - 2, len(mine))
+    first = max(0, min(mine[0] - (shown - len(mine)) // 2, len(rows) - shown))
+    while first > 0 and rows[first - 1][0] == rows[first][0]:   # start at the first row of a line
+        first -= 1
+    last = min(len(rows), first + shown + (1 if first == 0 else 0))
+    if last >= len(rows) - 1:   # the marker row would hide a single row: show it instead
+        last = len(rows)
+    while last < len(rows) and last > mine[-1] + 1 and rows[last][0] == rows[last - 1][0]:
+        last -= 1   # end after the last row of a line
+    return first, last

@@ -34,7 +34,6 @@ LAYOUTS = ("slide", "picture+code", "picture+tree", "picture")
 
 #: The least share of the right column's height a tree panel under the code may have; and the share it
 #: keeps above code that fits beside it (a tree of four levels stays readable).
-TREE_SHARE = 0.28
 TREE_ROOM = 0.4
 #: The line height of words, in font sizes.
 LINE = 1.22
@@ -112,41 +111,21 @@ def layout(drawlist: DrawList, width: int, height: int, name: str | None = None,
     bottom = height - m
     words_h = words_height(drawlist, width - 2 * m, u)
     mid_bottom = bottom - words_h - (g if words_h else 0)
-    full = False   # the code takes the right column down to the bottom edge
     rx0, lx1 = _columns(m, inner, share, g)
     if code:
+        # The code keeps to its panel (a long one shows a window of lines round the current one,
+        # :func:`viz.slide.code.code_glyphs`), so the picture keeps its room.
         note = code_note(drawlist.code, drawlist.code_added)
         fit_h = code_height(drawlist.code, width - m - rx0, u, note=note)
         room = mid_bottom - top - (TREE_ROOM * (mid_bottom - top) if tree else 0)
-        full = fit_h > room
-        if full:   # widen the code's column until the code fits the frame's height, if it can
-            widest = 0.16 if width >= 1.6 * height else 0.04   # a 4:3 frame keeps room for its picture
-            for more in (x for x in (0.04, 0.08, 0.12, 0.16) if x <= widest):
-                if code_height(drawlist.code, width - m - rx0, u, note=note) <= bottom - top:
-                    break
-                rx0, lx1 = _columns(m, inner, share + more, g)
-            words_h = words_height(drawlist, lx1 - m, u)
-            code_h = code_height(drawlist.code, width - m - rx0, u, note=note)
-            below = bottom - top - code_h - g   # room left under the code for the tree
-            if tree and below >= TREE_SHARE * (bottom - top):
-                boxes["tree"] = (rx0, top + code_h + g, width - m, bottom)
-            else:
-                code_h = bottom - top
-            boxes["code"] = (rx0, top, width - m, top + code_h)
-        else:
-            want = code_height(drawlist.code, width - m - rx0, u, style.CODE_SIZE, note)
-            code_h = min(max(fit_h, want), room) if tree else mid_bottom - top
-            boxes["code"] = (rx0, top, width - m, top + code_h)
+        want = code_height(drawlist.code, width - m - rx0, u, style.CODE_SIZE, note)
+        code_h = min(max(fit_h, want), room) if tree else mid_bottom - top
+        boxes["code"] = (rx0, top, width - m, top + code_h)
     left_bottom = bottom - words_h - (g if words_h else 0)
-    boxes["words"] = (m, bottom - words_h, (lx1 if full else width - m), bottom)
-    if tree and "tree" not in boxes:
-        if full:    # under the picture, in the left column
-            tree_h = 0.36 * (left_bottom - top)
-            boxes["tree"] = (m, left_bottom - tree_h, lx1, left_bottom)
-            left_bottom -= tree_h + g
-        else:
-            tree_top = boxes["code"][3] + g if code else top   # under the code
-            boxes["tree"] = (rx0, tree_top, width - m, mid_bottom)
+    boxes["words"] = (m, bottom - words_h, width - m, bottom)
+    if tree:
+        tree_top = boxes["code"][3] + g if code else top   # under the code
+        boxes["tree"] = (rx0, tree_top, width - m, mid_bottom)
     rows = legend_rows(drawlist, legend)
     legend_h = legend_height(rows, lx1 - m, u)
     boxes["legend"] = (m, left_bottom - legend_h, lx1, left_bottom)

@@ -107,7 +107,7 @@ def focus(structure: Structure, event: Event) -> tuple[int | None, int | None]:
     node = event.node
     if _is_setup(event) or event.kind is EventKind.DONE or node is None or not 0 <= node < len(nodes):
         return None, None
-    if event.kind is EventKind.BOX_TEST:
+    if event.kind in (EventKind.BOX_TEST, EventKind.SLAB):   # (a slab test is a box test, axis by axis)
         return nodes[node].parent, node
     if event.kind is EventKind.PRUNE:
         return nodes[node].parent, None
@@ -204,7 +204,9 @@ def volume_codes(structure: Structure, event: Event) -> np.ndarray:
     if current is not None:
         codes[current] = CODE[State.CURRENT]
     if testing is not None and 0 <= testing < count:
-        codes[testing] = CODE[State.TESTING]
+        # A key box test says its verdict ("Missed volume 4"): the picture says it too.
+        verdict = event.key and event.kind is EventKind.BOX_TEST and testing in event.rejected
+        codes[testing] = CODE[State.MISSED if verdict else State.TESTING]
     return codes
 
 
@@ -214,7 +216,7 @@ def shape_codes(structure: Structure, event: Event) -> np.ndarray:
     In a BVH the shapes under a missed box are *skipped* and those under a
     pruned one *pruned*; then the tested shapes are *hit* or *missed*, the
     closest hit so far (``event.best``) is *closest*, and the shape under test
-    is *testing*.  At DONE the shapes never tested are *skipped*; at the setup
+    is *testing* (at a key step, which states the verdict, it shows the verdict).  At DONE the shapes never tested are *skipped*; at the setup
     step all are *untested*.
     """
     codes = np.full(len(structure.scene), CODE[State.UNTESTED], dtype=np.int8)
@@ -232,7 +234,10 @@ def shape_codes(structure: Structure, event: Event) -> np.ndarray:
         codes[tested] = np.where(hit, CODE[State.HIT], CODE[State.MISSED])
     if event.best is not None and 0 <= event.best[1] < len(codes):
         codes[event.best[1]] = CODE[State.CLOSEST]
-    if event.kind is EventKind.PRIM_TEST and event.primitive is not None:
+    if event.kind is EventKind.PRIM_TEST and event.primitive is not None and \
+            (not event.key or event.primitive not in event.tested):
+        # A key shape test says its verdict ("Test shape D: missed"): the picture shows the verdict;
+        # a bookkeeping one (its verdict said at the next key step) shows the shape under test.
         codes[event.primitive] = CODE[State.TESTING]
     if event.kind is EventKind.DONE:
         codes[codes == CODE[State.UNTESTED]] = CODE[State.SKIPPED]

@@ -90,6 +90,7 @@ def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = Fa
     camera = lesson.spec.camera.to_camera() if lesson.spec.camera else None
     if query is not None and not 1 <= query <= len(run.queries):
         raise ExportError(f"--query: lesson {lesson.id} has queries 1 to {len(run.queries)}")
+    wholes: dict[str, list[DrawList]] = {}
     for query_run in run.queries:
         if query is not None and query_run.number != query:
             continue
@@ -110,7 +111,12 @@ def lesson_frames(run: LessonRun, steps: str | None = None, all_steps: bool = Fa
             dl = draw_list(run.scene, query_run.structure_of(run), query_run.trace, events[number], title=title,
                            caption=caption, camera=camera)
             frames.append(Frame(replace(dl, layout=layout), stem, number))
-    with_legend([[f.drawlist for f in frames if f.stem == stem] for stem in dict.fromkeys(f.stem for f in frames)])
+        if steps is not None:   # the legend is the whole query's, whichever steps are exported
+            wholes[stem] = [draw_list(run.scene, query_run.structure_of(run), query_run.trace, k)
+                            for k in events if k >= 0]
+    stems = list(dict.fromkeys(f.stem for f in frames))
+    with_legend([[f.drawlist for f in frames if f.stem == stem] for stem in stems],
+                [wholes.get(stem) or [f.drawlist for f in frames if f.stem == stem] for stem in stems])
     return frames
 
 

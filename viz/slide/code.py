@@ -13,7 +13,8 @@ from __future__ import annotations
 from viz.drawlist import style
 from viz.drawlist.glyphs import Glyphs, Label, Rect
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.codewrap import ADDED_MARK, CODE_LINE, NOTE_LINE, BoxPx, code_fit, code_note, note_rows
+from viz.drawlist.codewrap import ADDED_MARK, CODE_LINE, NOTE_LINE, BoxPx, code_fit, code_note, code_room, \
+    code_window, note_rows
 from viz.drawlist.glyphs import measure
 
 #: The panel's paper, the current line's bar, and the ink and bar of added lines.
@@ -48,7 +49,11 @@ def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
             attrs["data_added"] = "true"
         out.group(f"code-line-{number}", **attrs)
     y = y0 + pad
-    for number, text in rows:
+    capacity = int(code_room(box, u, note)[1] // lh)
+    first, last = code_window(rows, capacity, dl.code_line)   # a long code: the rows round the current line
+    if first:
+        y = _more(out, f"⋮ {len({n for n, _ in rows[:first]})} lines above", text_x, y, lh, small)
+    for number, text in rows[first:last]:
         gid = f"code-line-{number}"
         current, added = number == dl.code_line, number in dl.code_added
         if current:
@@ -59,6 +64,9 @@ def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
         out.add(Label(text, text_x, y + lh / 2, size, ADDED_INK if added else style.TEXT, "lm", bold=current,
                       mono=True, group=gid))
         y += lh
+    if last < len(rows):
+        _more(out, f"⋮ {len({n for n, _ in rows[last:]} - {n for n, _ in rows[:last]})} lines below", text_x, y, lh,
+              small)
     lines = note_rows(note, x1 - x0 - 2 * pad, u)
     ny = y1 - pad - len(lines) * NOTE_LINE * small
     for k, line in enumerate(lines):
@@ -74,3 +82,9 @@ def code_glyphs(dl: DrawList, box: BoxPx, u: float) -> Glyphs:
         out.add(Rect(x, y + 0.05 * small, x + 0.22 * size, y + 1.0 * small, fill=ADDED_BAR, group="code-note"))
         out.add(Label(after.lstrip(), x + 0.22 * size + 0.4 * small, y, small, style.GREY, "la", group="code-note"))
     return out
+
+
+def _more(out: Glyphs, words: str, x: float, y: float, lh: float, size: float) -> float:
+    """A grey "⋮ n lines above/below" row at ``y`` (group ``code-more``); returns the next row's ``y``."""
+    out.add(Label(words, x, y + lh / 2, size, style.GREY, "lm", group=out.group("code-more")))
+    return y + lh
