@@ -8,7 +8,6 @@ moved into place only when all of them are done.
 
 from __future__ import annotations
 
-import re
 import shutil
 import sys
 import tempfile
@@ -24,6 +23,7 @@ from viz.drawlist.items import DrawList, draw_list
 from viz.drawlist.layout import LAYOUTS
 from viz.slide.legend import with_legend
 from viz.export import options
+from viz.export.options import ExportError, parse_steps
 from raycaster.events import EventKind
 
 FORMATS = ("png", "svg", "pdf", "gif", "mp4")
@@ -32,10 +32,6 @@ MAX_SIZE = (3840, 2160)
 PNG_LEVEL = 4
 #: ``--aspect``: the frame size each aspect gives by default.
 ASPECTS = {"16:9": (1920, 1080), "4:3": (1440, 1080)}
-
-
-class ExportError(ValueError):
-    """A problem with the export request; ``str(error)`` is the one line to show."""
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -50,23 +46,6 @@ def frame_size(size: str | None, aspect: str = "16:9") -> tuple[int, int]:
     if aspect not in ASPECTS:
         raise ExportError(f"--aspect: expected {' or '.join(ASPECTS)}, got {aspect!r}")
     return ASPECTS[aspect]
-
-
-def parse_steps(text: str | None, count: int, first: int = 1) -> list[int]:
-    """``"3-10"``, ``"2,5,7-9"`` or ``None`` (all) -> step numbers within ``first..count``
-    (``first`` 0 where the trace opens with its setup frame, step 0)."""
-    if text is None:
-        return list(range(first, count + 1))
-    chosen: list[int] = []
-    for part in text.split(","):
-        match = re.fullmatch(r"\s*(\d+)\s*(?:-\s*(\d+)\s*)?", part)
-        if not match:
-            raise ExportError(f"--steps: expected ranges like 3-10 or 2,5, got {text!r}")
-        low, high = int(match.group(1)), int(match.group(2) or match.group(1))
-        if low < first or high > count or low > high:
-            raise ExportError(f"--steps: {part.strip()} is outside the lesson's steps {first}-{count}")
-        chosen += [k for k in range(low, high + 1) if k not in chosen]
-    return chosen
 
 
 @dataclass

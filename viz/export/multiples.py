@@ -158,7 +158,7 @@ def export_frames(run: LessonRun, steps: str | None = None, query: int | None = 
     """``(file stem, number, frame)`` for ``rayviz export``: every part of every ray query (or of query
     ``query``), numbered on from 0 (the setup frame, where the traces open with one) through the part after
     the move; ``steps`` picks numbers as ``--steps`` does."""
-    from viz.export.frames import ExportError, parse_steps
+    from viz.export.options import ExportError, parse_steps
 
     parts = multiples_frames(run, all_steps)
     numbers = [q.number for q in run.queries if not q.spec.build]

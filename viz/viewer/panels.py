@@ -21,12 +21,7 @@ from viz.viewer.actions.query import node_at, select_query, set_ray, structure_s
 from viz.drawlist.items import node_views, step_counter
 from viz.viewer.state import CANVAS_LAYOUTS
 
-#: Colour of the current pseudocode line and of the selected node's text.
-CURRENT = imgui.ImVec4(1.0, 0.78, 0.2, 1.0)
-COUNTER_NAMES = (("node_visits", "node visits"), ("box_tests", "box tests"), ("cell_visits", "cell visits"),
-                 ("primitive_tests", "primitive tests"), ("early_exits", "early exits"))
-#: Pixels around the ray's origin that grab it for dragging.
-GRAB_RADIUS = 14.0
+from viz.viewer.look import COUNTER_NAMES, CURRENT, GRAB_RADIUS  # noqa: F401 (shared by the panels)
 
 
 def gui_canvas(state: AppState) -> None:

@@ -27,7 +27,7 @@ from viz.viewer.canvas import upload
 from viz.viewer.outcome import hit_line, revealed
 from viz.drawlist.items import draw_list, step_counter
 from viz.drawlist.layout import Layout, layout
-from viz.viewer.panels import COUNTER_NAMES, CURRENT, GRAB_RADIUS
+from viz.viewer.look import COUNTER_NAMES, CURRENT, GRAB_RADIUS
 
 #: Colour of a pane's "done" mark.
 DONE = imgui.ImVec4(0.35, 0.85, 0.45, 1.0)

@@ -12,7 +12,7 @@ from imgui_bundle import imgui
 
 from raycaster.events import Counters
 from viz.viewer.outcome import hit_line, revealed
-from viz.viewer.panels import COUNTER_NAMES
+from viz.viewer.look import COUNTER_NAMES
 from viz.viewer.state import AppState
 
 

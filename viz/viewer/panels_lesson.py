@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from imgui_bundle import imgui
 
-from viz.viewer.panels import CURRENT
+from viz.viewer.look import CURRENT
 from viz.viewer.state import AppState
 
 HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step"), ("Space", "play / pause"),
