@@ -176,6 +176,11 @@ def test_every_lesson_exports_in_every_layout(lesson_id: str, layout: str, tmp_p
     if run.scene.dim != 2:  # type: ignore[attr-defined]
         return
     svgs = export(run, tmp_path / "svg", fmt="svg", size=(960, 540), progress=False, layout=layout)  # type: ignore
+    if run.comparisons:   # small multiples, one pane per structure (tests/test_multiples.py)
+        from viz.export.multiples import export_frames
+
+        assert len(svgs) == len(export_frames(run))
+        return
     frames = lesson_frames(run, layout=layout)  # type: ignore[arg-type]
     assert len(svgs) == len(frames)
     for path, frame in zip(svgs, frames):
@@ -188,16 +193,26 @@ def test_every_lesson_exports_in_every_layout(lesson_id: str, layout: str, tmp_p
         current = [gid for gid, tag in groups.items() if 'data-current="true"' in tag]
         if code_shown:
             assert current == ([f"code-line-{dl.code_line}"] if dl.code_line else [])
-            for number, line in enumerate(dl.code, start=1):
-                if line.strip():
-                    assert f"code-line-{number}" in groups
+            # every line, or (a long code) a window of whole lines round the current one, the rest counted
+            shown = sorted(int(g.rsplit("-", 1)[1]) for g in groups if re.fullmatch(r"code-line-\d+(-\d+)?", g)
+                           and g.count("-") == 2)
             texts = " ".join(re.findall(r"<text[^>]*>([^<]*)</text>", svg))
-            first = dl.code[0].split("(")[0].strip()
-            assert first.replace("<", "&lt;") in texts
+            hidden = [n for n, line in enumerate(dl.code, start=1) if line.strip() and n not in shown]
+            if hidden:
+                assert shown == list(range(shown[0], shown[-1] + 1)) and (dl.code_line or shown[0]) in shown
+                above, below = [n for n in hidden if n < shown[0]], [n for n in hidden if n > shown[-1]]
+                assert not above or re.search(r"⋮ \d+ lines above", texts)
+                assert not below or re.search(r"⋮ \d+ lines below", texts)
+            if 1 in shown:
+                first = dl.code[0].split("(")[0].strip()
+                assert first.replace("<", "&lt;") in texts
         else:
             assert current == [] and not any(g.startswith("code-line-") for g in groups)
         if getattr(dl, "tree", None) is not None and layout in ("slide", "picture+tree"):   # the tree diagram
             nodes = [tag for gid, tag in groups.items() if re.fullmatch(r"node-\d+", gid)]
-            assert nodes and all("data-state=" in tag for tag in nodes)
+            if dl.tree.nodes:
+                assert nodes and all("data-state=" in tag for tag in nodes)
+            else:   # a build's setup frame, a grid before its first cell: one line says so
+                assert "tree-empty" in groups and not nodes
         if layout == "picture":
             assert "narration" not in groups and not any(g.startswith("legend-") for g in groups)
