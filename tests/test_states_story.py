@@ -167,7 +167,8 @@ def test_the_svg_says_the_draw_lists_states(lesson_id: str, tmp_path) -> None:  
         said = dict(re.findall(r'<g id="([^"]+)" data-state="([a-z]+)"', svg))
         expected = {gid("shape", s.label): s.state.value for s in dl.shapes if s.label}
         expected |= {gid("plane", p.name): p.state.value for p in dl.planes}
-        expected |= {gid("region" if v.polygon else "volume", v.name): v.state.value for v in dl.volumes}
+        expected |= {gid("region" if v.polygon else "cell" if v.name.startswith("(") else "volume", v.name):
+                     v.state.value for v in dl.volumes}   # grid cells are named "(1, 0)": ids cell-1-0
         assert {key: said.get(key) for key in expected} == expected, f"{lesson_id} step {k}"
 
 
@@ -218,5 +219,6 @@ def renderer():  # type: ignore[no-untyped-def]
 def test_no_area_of_a_colour_outside_the_legend(renderer, lesson_id: str, query: int, step: int) -> None:  # type: ignore[no-untyped-def]
     run = _run(lesson_id)
     dl = draw_list(run.scene, run.structure, run.queries[query].trace, step)
+    dl = dataclasses.replace(dl, layout="picture")   # the picture alone (the slide's panels have their own inks)
     pixels = np.asarray(renderer.render(dl, (960, 540)).convert("RGB"))
     assert foreign_area(pixels) < 50, f"{lesson_id} query {query + 1} step {step}"

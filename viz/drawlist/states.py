@@ -216,7 +216,7 @@ def shape_codes(structure: Structure, event: Event) -> np.ndarray:
     In a BVH the shapes under a missed box are *skipped* and those under a
     pruned one *pruned*; then the tested shapes are *hit* or *missed*, the
     closest hit so far (``event.best``) is *closest*, and the shape under test
-    is *testing* (at a key step, which states the verdict, it shows the verdict).  At DONE the shapes never tested are *skipped*; at the setup
+    is *testing* (its verdict shows from the next step on).  At DONE the shapes never tested are *skipped*; at the setup
     step all are *untested*.
     """
     codes = np.full(len(structure.scene), CODE[State.UNTESTED], dtype=np.int8)
@@ -234,10 +234,7 @@ def shape_codes(structure: Structure, event: Event) -> np.ndarray:
         codes[tested] = np.where(hit, CODE[State.HIT], CODE[State.MISSED])
     if event.best is not None and 0 <= event.best[1] < len(codes):
         codes[event.best[1]] = CODE[State.CLOSEST]
-    if event.kind is EventKind.PRIM_TEST and event.primitive is not None and \
-            (not event.key or event.primitive not in event.tested):
-        # A key shape test says its verdict ("Test shape D: missed"): the picture shows the verdict;
-        # a bookkeeping one (its verdict said at the next key step) shows the shape under test.
+    if event.kind is EventKind.PRIM_TEST and event.primitive is not None:
         codes[event.primitive] = CODE[State.TESTING]
     if event.kind is EventKind.DONE:
         codes[codes == CODE[State.UNTESTED]] = CODE[State.SKIPPED]

@@ -198,11 +198,16 @@ def bv_t_marks(structure: Structure, ray: Ray, events: list) -> list[Mark]:
     nodes = node_views(structure)
     parent = bv_t_array(structure, events)
     marks: list[Mark] = []
+    sorted_ = any("bv_t" in e.data and e.data["bv_t"] for e in events)   # the sort step has happened
+    order = 0
     for node, t in sorted(bv_t(events).items(), key=lambda item: item[1]):
         if parent is None or nodes[node].parent != parent or not math.isfinite(t):
             continue
+        order += 1
         at = ray.at(max(t, ray.t_min))
-        marks.append(TickMark(f"bv_t-{nodes[node].name}", f"bv_t[{nodes[node].name}] = {fmt(t)}", _t(at),
+        rank = f"{order}{'st' if order == 1 else 'nd' if order == 2 else 'rd' if order == 3 else 'th'}: " \
+            if sorted_ else ""   # once sorted, the order in which the children are processed
+        marks.append(TickMark(f"bv_t-{nodes[node].name}", f"{rank}bv_t[{nodes[node].name}] = {fmt(t)}", _t(at),
                               _t(ray.direction), role="bv_t"))
     best = events[-1].best
     if best is not None:
@@ -260,6 +265,8 @@ def image_marks(data: dict) -> list[Mark]:
                     for sx, sy in ((-1, 1), (1, 1), (1, -1), (-1, -1)))
     pixel = tuple(int(v) for v in data["pixel"]) if "pixel" in data else None
     colors = tuple(tuple(int(c) for c in rgb) for rgb in data.get("image", ()))
+    if data.get("stage") == "setup":   # step 0: the scene and the camera; the image comes at the next step
+        return [PointMark("eye", "eye", _t(camera.eye))]
     return [PointMark("eye", "eye", _t(camera.eye)),
             GridMark("image-plane", "image plane", corners, width, height, pixel, colors),  # type: ignore[arg-type]
             ImageMark("image", "image", width, height, colors, pixel)]  # type: ignore[arg-type]
