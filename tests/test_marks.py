@@ -120,7 +120,10 @@ def test_bv_t_from_box_tests_or_the_sort_step() -> None:
     trace = run.queries[0].trace
     last = len(trace.events) - 1
     ticks = {m.name: m.label for m in marks_for(run.scene, run.structure, trace, last) if isinstance(m, TickMark)}
-    assert ticks == {"bv_t-2": "bv_t[2] = 2", "bv_t-3": "bv_t[3] = 4.5", "min_t": "min_t = 2"}
+    assert ticks == {"bv_t-2": "1st: bv_t[2] = 2", "bv_t-3": "2nd: bv_t[3] = 4.5", "min_t": "min_t = 2"}
+    sort = next(e for e in trace.events if e.kind is EventKind.SORT)
+    before = {m.name: m.label for m in marks_for(run.scene, run.structure, trace, sort.step - 1)}
+    assert before["bv_t-2"] == "bv_t[2] = 2"   # numbered in processing order only once sorted
     first = {m.name for m in marks_for(run.scene, run.structure, trace, 0)}
     assert not any(name.startswith(("bv_t", "min_t")) for name in first)   # nothing before its box test
     prune = next(e for e in trace.events if e.kind is EventKind.PRUNE)

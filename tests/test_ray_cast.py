@@ -104,6 +104,9 @@ def test_image_panel_shows_exactly_the_pixels_done(run) -> None:
     for step in range(0, len(trace.events), 7):
         dl = draw_list(run.scene, run.structure, trace, step)
         lay = layout(dl, *SIZE)
+        if step == 0:   # the setup frame: the scene and the camera, no image yet
+            assert not any(isinstance(m, (ImageMark, GridMark)) for m in dl.marks)
+            continue
         image = next(m for m in dl.marks if isinstance(m, ImageMark))
         done = [e for e in trace.events[: step + 1] if e.data.get("stage") == "color"]
         assert len(image.colors) == len(done)

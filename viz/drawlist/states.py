@@ -204,9 +204,7 @@ def volume_codes(structure: Structure, event: Event) -> np.ndarray:
     if current is not None:
         codes[current] = CODE[State.CURRENT]
     if testing is not None and 0 <= testing < count:
-        # A key box test says its verdict ("Missed volume 4"): the picture says it too.
-        verdict = event.key and event.kind is EventKind.BOX_TEST and testing in event.rejected
-        codes[testing] = CODE[State.MISSED if verdict else State.TESTING]
+        codes[testing] = CODE[State.TESTING]   # its verdict shows from the next step on
     return codes
 
 
