@@ -68,23 +68,6 @@ def plane_label_at(a: np.ndarray, b: np.ndarray, arrow_from: np.ndarray, arrow_t
     return b - _unit(b - a) * 0.9 * size - _unit(arrow_to - arrow_from) * 0.75 * size
 
 
-def free_spot(placed: list[Box], x: float, y: float, w: float, h: float, left: float = 0.0,
-              top: float = 0.0) -> float:
-    """The old placement (kept for callers not yet on :func:`place_labels`): the ``y`` at which a
-    ``w`` x ``h`` label anchored at ``(x, y)`` overlaps no label in ``placed``, moving down by its
-    height at most eight times; remembers it."""
-    def box(y: float) -> Box:
-        return x - left * w, y - top * h, x - left * w + w, y - top * h + h
-
-    for _ in range(8):
-        b = box(y)
-        if not any(b[0] < t[2] and t[0] < b[2] and b[1] < t[3] and t[1] < b[3] for t in placed):
-            break
-        y += h
-    placed.append(box(y))
-    return y
-
-
 def element_id(kind: str, name: str) -> str:
     """The SVG id of an element: ``shape-A``, ``plane-2``, ``volume-3``; a grid cell ``(1, 0)`` is ``cell-1-0``."""
     if kind == "volume" and re.fullmatch(r"\(\s*\d+(\s*,\s*\d+)*\s*\)", name):

@@ -33,13 +33,13 @@ import numpy as np
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList
-from viz.drawlist.label_spots import Box, Want, dense, element_id, free_spot, marker_boxes, outline_boxes, \
+from viz.drawlist.label_spots import Box, Want, dense, element_id, marker_boxes, outline_boxes, \
     plane_label_at, relative_box, shape_label_at, wants
 
 if TYPE_CHECKING:
     from viz.drawlist.layout import Layout
 
-__all__ = ["PlacedLabel", "place_labels", "place_at_points", "shape_label_at", "plane_label_at", "element_id", "free_spot",
+__all__ = ["PlacedLabel", "place_labels", "place_at_points", "shape_label_at", "plane_label_at", "element_id",
            "LEADER_COLOR", "LEADER_WIDTH"]
 
 Point = tuple[float, float]

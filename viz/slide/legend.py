@@ -4,16 +4,9 @@ from __future__ import annotations
 
 from typing import Iterable, Sequence
 
-from viz.drawlist.items import DrawList, State
+from viz.drawlist.items import DrawList
 from viz.drawlist.legend_rows import STATE_LABELS
-
-
-def states_used(drawlists: Iterable[DrawList]) -> list[State]:
-    """The states that occur in ``drawlists`` (shapes, volumes, planes, triangles), in the vocabulary's order
-    (:func:`viz.drawlist.states.states_used`)."""
-    from viz.drawlist.states import states_used as shared
-
-    return list(shared(list(drawlists)))
+from viz.drawlist.states import states_used
 
 
 def with_legend(groups: Sequence[Sequence[DrawList]], wholes: Sequence[Iterable[DrawList]] | None = None) -> None:

@@ -11,7 +11,7 @@ from matplotlib.patches import Circle, Polygon, Rectangle
 
 from viz.drawlist import style
 from viz.drawlist.items import DrawList, State
-from viz.drawlist.labels import LEADER_COLOR, LEADER_WIDTH, place_labels
+from viz.drawlist.labels import LEADER_COLOR, LEADER_WIDTH, element_id, place_labels
 from viz.vector.canvas import DASHES, Canvas, gid
 
 FLAT_BOX = 8.0   # the least width of a drawn box, pixels at 1080p (a flat box is drawn thickened)
@@ -64,7 +64,7 @@ def paint_volumes(c: Canvas) -> None:
         y, h = (y - (thin - h) / 2, thin) if h < thin else (y, h)
         _stated(c, c.add(Rectangle((x, y), w, h, facecolor=(*lk.color, lk.fill_alpha if filled else 0.0),
                                    edgecolor=lk.color, lw=c.pt(lk.width), linestyle=DASHES[lk.dash],
-                                   joinstyle="miter"), gid("cell" if v.name.startswith("(") else "volume", v.name),
+                                   joinstyle="miter"), element_id("volume", v.name),
                                    z=1 + 0.01 * v.depth), v.state)
 
 
