@@ -131,6 +131,21 @@ class Scene:
     # --- Computed once, on first use: a scene does not change once made (the viewer and exporter read these) ---
 
     @cached_property
+    def box_lo(self) -> np.ndarray:
+        """The primitives' bounding boxes' low corners, one ``(n, dim)`` array in primitive order."""
+        return np.array([b.lo for b in self._bounds], dtype=np.float64).reshape(len(self), self.dim)
+
+    @cached_property
+    def box_hi(self) -> np.ndarray:
+        """The primitives' bounding boxes' high corners, one ``(n, dim)`` array in primitive order."""
+        return np.array([b.hi for b in self._bounds], dtype=np.float64).reshape(len(self), self.dim)
+
+    @cached_property
+    def centroids(self) -> np.ndarray:
+        """Each primitive's :meth:`~raycaster.primitives.Primitive.centroid`, one ``(n, dim)`` array."""
+        return np.array([p.centroid() for p in self.primitives], dtype=np.float64).reshape(len(self), self.dim)
+
+    @cached_property
     def is_triangle(self) -> np.ndarray:
         """A mask over the primitives: the triangles."""
         return np.array([p.kind == "triangle" for p in self.primitives], dtype=bool)

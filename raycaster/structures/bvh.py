@@ -172,9 +172,7 @@ class BVH(Structure):
         elif n == 0:
             self._nodes = [BuildNode()]
         else:
-            lo = np.array([scene.primitive_bounds(i).lo for i in range(n)])
-            hi = np.array([scene.primitive_bounds(i).hi for i in range(n)])
-            self._nodes = build_tree(lo, hi, self.params["split"], leaf_size, bins, self.params["stop"])
+            self._nodes = build_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size, bins, self.params["stop"])
         self.boxes = self._compute_boxes(thickness(scene) if self.params["thicken"] else 0.0)
         self.flat_axes = [tuple(_flat_axes(self, node)) for node in range(len(self._nodes))]
 
@@ -194,8 +192,7 @@ class BVH(Structure):
         dim, count, n = self.scene.dim, len(self._nodes), len(self.scene)
         lo, hi = np.full((count, dim), np.inf), np.full((count, dim), -np.inf)
         if n:
-            prim_lo = np.array([self.scene.primitive_bounds(i).lo for i in range(n)])
-            prim_hi = np.array([self.scene.primitive_bounds(i).hi for i in range(n)])
+            prim_lo, prim_hi = self.scene.box_lo, self.scene.box_hi
             owner = np.array([k for k, node in enumerate(self._nodes) for _ in node.primitives], dtype=np.int64)
             stored = np.array([i for node in self._nodes for i in node.primitives], dtype=np.int64)
             np.minimum.at(lo, owner, prim_lo[stored])        # each node around its own shapes...

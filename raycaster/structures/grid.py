@@ -198,10 +198,9 @@ class Grid(Structure):
         n = len(self.scene)
         if n == 0:
             return
-        bounds = [self.scene.primitive_bounds(i) for i in range(n)]
-        firsts = self._cells_of(np.array([b.lo for b in bounds]) - 2 * self.pad)
-        lasts = self._cells_of(np.array([b.hi for b in bounds]) + 2 * self.pad)
-        homes = self._cells_of(np.array([self.scene[i].centroid() for i in range(n)]))
+        firsts = self._cells_of(self.scene.box_lo - 2 * self.pad)
+        lasts = self._cells_of(self.scene.box_hi + 2 * self.pad)
+        homes = self._cells_of(self.scene.centroids)
         for i in range(n):
             home = tuple(homes[i].tolist())
             for offset in np.ndindex(*(lasts[i] - firsts[i] + 1)):

@@ -202,10 +202,8 @@ class KdTree(Structure):
         self.max_prims, self.max_depth = int(self.params["max_prims"]), int(self.params["max_depth"])
         self.split: str = self.params["split"]
         self.pad = thickness(scene)
-        count, dim = len(scene), scene.dim
-        self._lo = np.array([scene.primitive_bounds(i).lo for i in range(count)]).reshape(count, dim)
-        self._hi = np.array([scene.primitive_bounds(i).hi for i in range(count)]).reshape(count, dim)
-        self._centroids = np.array([scene[i].centroid() for i in range(count)]).reshape(count, dim)
+        count = len(scene)
+        self._lo, self._hi, self._centroids = scene.box_lo, scene.box_hi, scene.centroids
         self._nodes: list[_Node] = []
         self._build(scene.bounds.padded(self.pad), tuple(range(count)), 0, None)
         self._views = [self._view(i) for i in range(len(self._nodes))]

@@ -239,9 +239,7 @@ class Octree(Structure):
     def _build(self) -> None:
         """Refine breadth first, so node ids come out in breadth-first order."""
         n = len(self.scene)
-        self._lo = np.array([self.scene.primitive_bounds(i).lo for i in range(n)])
-        self._hi = np.array([self.scene.primitive_bounds(i).hi for i in range(n)])
-        self._centroids = np.array([self.scene[i].centroid() for i in range(n)])
+        self._lo, self._hi, self._centroids = self.scene.box_lo, self.scene.box_hi, self.scene.centroids
         self._slack = 4 * np.spacing(np.maximum(np.abs(self._lo), np.abs(self._hi)))
         self._add(root_cell(self.scene, self.pad), tuple(range(n)), None, 0)
         node = 0
