@@ -231,22 +231,26 @@ def test_show_without_display_prints_one_line():
 
 
 def test_a_mesh_that_fails_to_load_is_reported(tmp_path):
+    from viz.viewer.actions.mesh import wait_for_load
     from viz.viewer.sources import open_source
 
     bad = tmp_path / "broken.obj"
     bad.write_text("this is not a mesh\n")
-    state = open_source(str(bad))
+    state = open_source(str(bad))   # the window opens at once; the mesh loads in the background
+    assert not wait_for_load(state, timeout=60)
     assert "broken.obj" in state.view.status and state.query.lesson is not None   # the first lesson, still running
 
 
 def test_a_mesh_loads_into_a_bvh_with_a_camera_ray(tmp_path):
     import trimesh
 
+    from viz.viewer.actions.mesh import wait_for_load
     from viz.viewer.sources import open_source
 
     path = tmp_path / "ball.ply"
     trimesh.creation.icosphere(subdivisions=1).export(path)
     state = open_source(str(path))
+    assert wait_for_load(state, timeout=120)
     assert state.kind == "bvh" and state.query.scene.dim == 3 and state.query.trace.hit is not None
     assert state.query.naive is not None and state.query.naive.primitive_tests == len(state.query.scene)
 

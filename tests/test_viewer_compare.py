@@ -385,6 +385,10 @@ def drive(out: Path) -> None:
             ctx.item_input_value("//Build/##mesh path", path)
             ctx.item_click("//Build/Load")
             ctx.yield_(3)
+            deadline = time.monotonic() + 120   # the mesh loads in the background (viz.viewer.loading)
+            while state.window.loading is not None and time.monotonic() < deadline:
+                ctx.yield_(1)
+            ctx.yield_(2)
             return {"loaded": state.query.scene is not scene, "same_scene": state.query.scene is scene, "size": len(state.query.scene),
                     "dim": state.query.scene.dim, "kind": state.kind, "status": state.view.status}
 

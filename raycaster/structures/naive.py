@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from raycaster.events import NO_RECORDER, NullRecorder
+from raycaster.events import NO_RECORDER, Counters, NullRecorder
 from raycaster.geometry import Ray
 from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words, fmt
@@ -76,3 +76,9 @@ class Naive(Structure):
                 best = hit
                 self.record_best(best, rec, line="closer")
         return self.finish(best, rec, line="return")             # return { min_t , first_shape }
+
+    def counters_for(self, ray: Ray) -> Counters:
+        """What :meth:`intersect` counts for ``ray``, without running it: the loop tests
+        every primitive once and does nothing else (no nodes, boxes or cells, no early exit)."""
+        self.check_ray(ray)
+        return Counters(primitive_tests=len(self.scene))

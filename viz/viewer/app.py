@@ -22,10 +22,11 @@ from imgui_bundle import hello_imgui, imgui, immapp
 from viz.viewer.actions import compare
 from viz.viewer.state import AppState
 from viz.viewer.display import NO_DISPLAY, has_display, window_error
-from viz.viewer.actions.mesh import poll_dialog
+from viz.viewer.actions.mesh import poll_dialog, poll_load
 from viz.viewer.panels import gui_blank, gui_canvas, gui_narration, gui_status, gui_structure, gui_timeline
 from viz.viewer.panels_counters import gui_counters
 from viz.viewer.panels_lesson import gui_help
+from viz.viewer.panels_loading import gui_loading
 from viz.viewer.panels_compare import close_compare_views, gui_compare
 from viz.viewer.panels_edit import gui_build, gui_ray
 from viz.viewer.panels_image import close_image_views, gui_image
@@ -203,12 +204,14 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         handle_keys(state)
         compare.timeline(state).tick(imgui.get_io().delta_time)
         poll_dialog(state)
+        poll_load(state)
         if on_frame is not None:
             on_frame(state)
         gui_presenter(state)
         gui_compare(state)
         gui_image(state)
         gui_help(state)
+        gui_loading(state)
         gui_blank(state)
 
     theme_style = params.callbacks.setup_imgui_style

@@ -146,4 +146,4 @@ def gui_open_mesh(state: AppState) -> None:
                                                       imgui.InputTextFlags_.enter_returns_true)
     imgui.same_line()
     if imgui.button("Load") or entered:
-        load_mesh_into(state, dialog.path)
+        load_mesh_into(state, dialog.path, background=True)

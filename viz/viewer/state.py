@@ -154,6 +154,8 @@ class Window:
         The open-mesh dialog and path field (:mod:`viz.viewer.mesh_dialog`).
     canvas : Canvas or None
         The window's canvas (GL texture and renderer), set by the app once the window exists.
+    loading : MeshLoad or None
+        A mesh being read and built in the background (:mod:`viz.viewer.loading`), until it is shown.
     shown : dict
         What the panels drew in the last frame (``narration``, ``caption``,
         ``line``, ``counters``...), for tests and screen readers.
@@ -168,6 +170,7 @@ class Window:
     image: ImageView = field(default_factory=ImageView)
     mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
     canvas: Any = None
+    loading: Any = None
     shown: dict[str, Any] = field(default_factory=dict)
 
 

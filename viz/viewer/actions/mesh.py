@@ -1,20 +1,24 @@
-"""Open a mesh from the viewer: the file dialog's start and poll, and loading a typed path.
+"""Open a mesh from the viewer: the file dialog's start and poll, loading a typed path,
+and taking a mesh loaded in the background onto the screen.
 
-The model is :mod:`viz.viewer.mesh_dialog` (see there how the dialog works).
+The models are :mod:`viz.viewer.mesh_dialog` (see there how the dialog works) and
+:mod:`viz.viewer.loading` (the background read, build and trace).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from viz.viewer.actions.query import replace_with
+from lessons.loader import builtin_lessons
+from viz.viewer.actions.query import from_lesson, replace_with
 from viz.viewer.mesh_dialog import DIALOG_PROGRAMS, FILTERS, dialog_available, one_line
-from viz.viewer.sources import from_mesh
+from viz.viewer.sources import from_mesh, load_in_background
 from viz.viewer.state import AppState
 
 
-def load_mesh_into(state: AppState, path: str | Path) -> bool:
-    """Show the mesh file ``path`` in a BVH, as ``rayviz show MESH`` does; True when it loaded.
+def load_mesh_into(state: AppState, path: str | Path, background: bool = False) -> bool:
+    """Show the mesh file ``path`` in a BVH, as ``rayviz show MESH`` does; True when it loaded
+    (or, with ``background``, when its load started: :func:`poll_load` shows it when ready).
 
     A missing, unreadable or empty file (or one that is no mesh) leaves the scene
     as it was and says why on the status line, in one line naming the file.
@@ -23,6 +27,13 @@ def load_mesh_into(state: AppState, path: str | Path) -> bool:
     if not text:
         state.view.status = "rayviz: type the path of a mesh file (OBJ, PLY, STL, GLB, OFF) first"
         return False
+    if background:
+        if state.window.loading is not None and not state.window.loading.finished:
+            state.view.status = f"rayviz: still opening {state.window.loading.path.name}; wait for it first"
+            return False
+        state.window.loading = load_in_background(Path(text).expanduser())
+        state.view.status = f"opening {Path(text).name}…"
+        return True
     try:
         loaded = from_mesh(Path(text).expanduser())
     except (ValueError, OSError) as error:
@@ -61,4 +72,48 @@ def poll_dialog(state: AppState) -> bool:
     if not chosen:
         return False   # cancelled
     dialog.path = chosen[0]
-    return load_mesh_into(state, chosen[0])
+    return load_mesh_into(state, chosen[0], background=True)
+
+
+def poll_load(state: AppState) -> bool:
+    """Take a background load's progress onto the screen (call once a frame); True when its
+    finished state was shown.
+
+    The mesh alone is shown as soon as it is read; the finished state (structure
+    built, ray traced) replaces it, keeping the view the user may have moved
+    meanwhile.  A failed load says why on the status line and leaves what was
+    shown; an empty window (``rayviz show`` on a mesh that does not load) shows
+    the first lesson instead, so the window always has something to step.
+    """
+    load = state.window.loading
+    if load is None:
+        return False
+    if load.stage == "failed":
+        state.window.loading = None
+        if not len(state.query.scene) and state.query.lesson is None:
+            replace_with(state, from_lesson(builtin_lessons()[0]))
+        state.view.status = one_line(f"rayviz: {load.error}")
+        return False
+    if load.stage == "done":
+        state.window.loading = None
+        if load.previewed:   # the same scene is on screen: keep its view (camera, selection)
+            state.query = load.result.query
+            state.view.status = load.result.view.status
+            state.version += 1
+        else:
+            replace_with(state, load.result)
+        return True
+    if load.preview is not None and not load.previewed:
+        replace_with(state, load.preview)
+        load.previewed = True
+    return False
+
+
+def wait_for_load(state: AppState, timeout: float | None = None) -> bool:
+    """Wait for the background load (if any) to end, then :func:`poll_load`; True when a mesh was shown."""
+    load = state.window.loading
+    if load is None:
+        return False
+    if load.thread is not None:
+        load.thread.join(timeout)
+    return poll_load(state)

@@ -100,16 +100,23 @@ def structure_stats(structure: Structure) -> dict[str, Any]:
     return structure.summary
 
 
+#: Scenes up to this many primitives count the naive loop with the reference itself.
+NAIVE_BY_HAND = 256
+
+
 def naive_counters(state: AppState) -> Counters | None:
     """The naive loop's counters for the current ray (``None`` for build and point queries)."""
     if state.query.ray is None or state.query.build_query or state.query.point is not None:
         return None
-    recorder = CountingRecorder()
     try:
-        state.query.naive_structure.intersect(Ray(state.query.ray[0], state.query.ray[1]), recorder)
+        ray = Ray(state.query.ray[0], state.query.ray[1])
+        if len(state.query.scene) <= NAIVE_BY_HAND:
+            recorder = CountingRecorder()
+            state.query.naive_structure.intersect(ray, recorder)
+            return recorder.counters
+        return state.query.naive_structure.counters_for(ray)   # a mesh: the same counts, without the loop
     except ValueError:
         return None
-    return recorder.counters
 
 
 def build_params(state: AppState, kind: str) -> dict[str, Any]:

@@ -1,0 +1,210 @@
+"""Opening a mesh in the background: the window opens at once, shows the mesh, keeps drawing
+frames while the structure builds, then can be stepped (:mod:`viz.viewer.loading`).
+
+The window test runs the viewer in a child process under Xvfb (as ``tests/test_viewer.py``
+does) on a mesh of 102,400 triangles and counts the frames drawn while it builds.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from raycaster.events import CountingRecorder
+from raycaster.geometry import Ray
+from raycaster.scene import Scene
+from raycaster.structures import build
+from tests.strategies import rays, scenes
+from tests.test_viewer import display_env, read_results, run_driver  # noqa: F401  (a fixture)
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: Copies of a 20,480-triangle icosphere side by side: 102,400 triangles.
+COPIES = 5
+
+
+def big_mesh(path: Path) -> int:
+    """Write a mesh of about 100k triangles to ``path``; returns its triangle count."""
+    ball = trimesh.creation.icosphere(subdivisions=5)
+    parts = [ball.copy().apply_translation([2.5 * k, 0.0, 0.0]) for k in range(COPIES)]
+    mesh = trimesh.util.concatenate(parts)
+    mesh.export(path)
+    return len(mesh.faces)
+
+
+# --- without a window ----------------------------------------------------------------------------
+
+def test_a_mesh_opens_at_once_and_loads_in_the_background(tmp_path):
+    from viz.viewer.actions.mesh import wait_for_load
+    from viz.viewer.sources import open_source
+
+    path = tmp_path / "ball.ply"
+    trimesh.creation.icosphere(subdivisions=2).export(path)
+    state = open_source(str(path))
+    assert state.window.loading is not None and state.query.title == "ball.ply"
+    assert wait_for_load(state, timeout=120)
+    assert state.window.loading is None
+    assert state.kind == "bvh" and len(state.query.scene) == 320 and state.query.trace.hit is not None
+    assert state.query.naive is not None and state.query.naive.primitive_tests == 320
+
+
+def test_the_mesh_is_shown_before_its_structure_is_built(tmp_path):
+    from viz.viewer.actions.mesh import poll_load
+    from viz.viewer.loading import MeshLoad
+    from viz.viewer.sources import mesh_state, open_source, scene_only
+
+    path = tmp_path / "ball.ply"
+    trimesh.creation.icosphere(subdivisions=1).export(path)
+    state = open_source(str(path))
+    state.window.loading.thread.join(120)
+    # Replay the load's stages by hand: read (the preview), then done (the result).
+    from raycaster import meshes
+
+    scene = meshes.load_scene(path)
+    load = MeshLoad(path, stage="building", message="building the BVH over 80 triangles")
+    load.preview = scene_only(scene, "ball.ply: 80 triangles; building the BVH…", "ball.ply")
+    state.window.loading = load
+    assert not poll_load(state)
+    assert state.query.scene is scene and state.kind == "naive" and len(state.query.trace.events) == 1
+    assert "building the BVH" in state.query.trace.events[0].narration
+    state.view.selected = 3   # the user looks around meanwhile: the view is kept
+    load.result, load.stage = mesh_state(scene, build("bvh", scene), "ball.ply"), "done"
+    assert poll_load(state)
+    assert state.kind == "bvh" and state.query.scene is scene and state.view.selected == 3
+    assert state.window.loading is None and "80 triangles" in state.view.status
+
+
+def test_a_mesh_that_fails_in_the_background_leaves_the_first_lesson(tmp_path):
+    from viz.viewer.actions.mesh import wait_for_load
+    from viz.viewer.sources import open_source
+
+    bad = tmp_path / "broken.obj"
+    bad.write_text("this is not a mesh\n")
+    state = open_source(str(bad))
+    assert not wait_for_load(state, timeout=60)
+    assert state.query.lesson is not None and "broken.obj" in state.view.status
+    assert "\n" not in state.view.status and state.window.loading is None
+
+
+def test_a_typed_path_loads_in_the_background_and_keeps_the_scene_until_read(tmp_path):
+    from lessons.loader import find_lesson
+    from viz.viewer.actions.mesh import load_mesh_into, wait_for_load
+    from viz.viewer.actions.query import from_lesson
+
+    state = from_lesson(find_lesson("bsp-example-3"))
+    scene = state.query.scene
+    path = tmp_path / "ball.obj"
+    trimesh.creation.icosphere(subdivisions=1).export(path)
+    assert load_mesh_into(state, str(path), background=True)
+    assert state.query.scene is scene and "ball.obj" in state.view.status   # nothing replaced yet
+    assert wait_for_load(state, timeout=120)
+    assert state.kind == "bvh" and len(state.query.scene) == 80 and state.query.lesson is None
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from([2, 3]).flatmap(lambda dim: st.tuples(scenes(dim), rays(dim))))
+def test_the_naive_counts_without_the_loop_equal_the_loops(case):
+    scene, ray = case
+    naive = build("naive", scene)
+    recorder = CountingRecorder()
+    naive.intersect(ray, recorder)
+    assert naive.counters_for(ray) == recorder.counters
+
+
+def test_the_naive_counts_refuse_a_bad_ray():
+    scene = Scene.from_triangles(np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]]], float))
+    with pytest.raises(ValueError):
+        build("naive", scene).counters_for(Ray([0, 0, 1], [0, 0, 0]))
+
+
+# --- in a window ---------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def loading_session(display_env, tmp_path_factory) -> dict:  # noqa: F811
+    out = tmp_path_factory.mktemp("loading")
+    run_driver(__file__, out, display_env, 300, "loading")
+    return read_results(out)
+
+
+def test_the_window_keeps_drawing_while_a_100k_mesh_builds(loading_session):
+    frames = loading_session["frames"]
+    assert loading_session["triangles"] >= 100_000
+    assert frames["before_read"] >= 1                     # the window was up before the mesh was read
+    assert frames["building"] >= 3, frames                 # frames kept coming during the build
+    assert loading_session["preview_triangles"] == loading_session["triangles"]   # the mesh shown meanwhile
+    assert "loading" not in loading_session["final_shown"]   # the progress window is gone
+
+
+def test_the_progress_window_says_what_it_does(loading_session):
+    texts = loading_session["progress_texts"]
+    assert any(text.startswith("building the BVH over 102,400 triangles") for text in texts), texts
+    assert all(text.endswith(" s") for text in texts)
+    fractions = loading_session["fractions"]
+    assert fractions == sorted(fractions) and 0.0 <= fractions[0] < fractions[-1] <= 1.0
+
+
+def test_once_built_the_mesh_can_be_stepped(loading_session):
+    end = loading_session["end"]
+    assert end["kind"] == "bvh" and end["hit"] is not None and end["steps"] > 2
+    assert end["position_after_next"] > end["position_at_start"]
+
+
+def drive(out: Path) -> None:
+    """Open the viewer on a 100k-triangle mesh and record each frame's stage until it is built."""
+    from imgui_bundle import imgui
+    from imgui_bundle.immapp import testing
+
+    from viz.viewer.app import runner_params
+    from viz.viewer.sources import open_source
+
+    path = out / "balls.ply"
+    triangles = big_mesh(path)
+    state = open_source(str(path))
+    results: dict = {"triangles": triangles, "progress_texts": [], "fractions": [],
+                     "frames": {"before_read": 0, "building": 0, "tracing": 0}, "preview_triangles": None}
+
+    def on_frame(_: object) -> None:
+        load = state.window.loading
+        if load is None:
+            return
+        if load.stage == "reading":
+            results["frames"]["before_read"] += 1
+        elif load.stage in results["frames"]:
+            results["frames"][load.stage] += 1
+        if load.preview is not None and len(state.query.scene):
+            results["preview_triangles"] = len(state.query.scene)
+        shown = state.window.shown.get("loading")
+        if shown:
+            results["progress_texts"].append(shown["text"])
+            results["fractions"].append(shown["fraction"])
+
+    def test(ctx) -> None:
+        ctx.yield_(2)
+        for _ in range(20000):   # each yield is a frame; the load ends long before
+            if state.window.loading is None:
+                break
+            ctx.yield_(1)
+        ctx.yield_(3)
+        results["final_shown"] = sorted(state.window.shown)
+        start = state.query.player.position[0]
+        ctx.key_press(imgui.Key.right_arrow)
+        ctx.yield_(2)
+        results["end"] = {"kind": state.kind, "steps": len(state.query.trace.events),
+                          "hit": state.query.trace.hit.label if state.query.trace.hit else None,
+                          "position_at_start": start, "position_after_next": state.query.player.position[0]}
+        testing.capture(ctx, str(out / "loaded.png"))
+
+    testing.run(test_function=test, runner_params=runner_params(state, on_frame))
+    (out / "results.json").write_text(json.dumps(results, indent=1))
+
+
+if __name__ == "__main__":
+    sys.path.insert(0, str(ROOT))
+    drive(Path(sys.argv[1]))

@@ -1,0 +1,135 @@
+"""Opening a mesh without freezing the window: read, build and trace in a background thread.
+
+``rayviz show bunny.obj`` (and the Build window's open-mesh controls) start a
+:class:`MeshLoad`; the window opens at once and shows the stages with a
+progress bar (:mod:`viz.viewer.panels_loading`).  As soon as the mesh is read,
+the canvas shows it (:attr:`MeshLoad.preview`: the scene, nothing built yet, one
+step); when the structure is built and the ray traced, the finished
+:class:`~viz.viewer.state.AppState` (:attr:`MeshLoad.result`) replaces it and can
+be stepped.  :func:`viz.viewer.actions.mesh.poll_load`, called once a frame,
+does the swapping, so the worker thread never touches the window's state.
+
+Plain data and one worker function here: no imgui, no GL.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from raycaster import meshes
+from raycaster.scene import Scene
+from raycaster.structures import build, structure_class
+
+#: The stages of a load, each with the share of the bar it fills when done.
+STAGES: tuple[tuple[str, float], ...] = (("reading", 0.15), ("building", 0.85), ("tracing", 1.0))
+
+
+@dataclass
+class MeshLoad:
+    """One mesh being opened in the background.
+
+    Attributes
+    ----------
+    path : Path
+    kind : str
+        The structure built over it.
+    stage : str
+        What the worker is doing: ``"reading"``, ``"building"``, ``"tracing"``, then ``"done"``
+        or ``"failed"``.
+    message : str
+        The stage in words, for the progress bar ("building the BVH over 69,451 triangles").
+    started : float
+        ``time.monotonic()`` when the load started (for the elapsed time shown).
+    preview : AppState or None
+        The scene alone, once read (nothing built, one step), until ``result`` is ready.
+    result : AppState or None
+        The finished state: scene, structure, traced ray.
+    error : str or None
+        One line when the load failed (the window keeps what it showed).
+    previewed : bool
+        Set by the poller once ``preview`` is on screen.
+    """
+
+    path: Path
+    kind: str = "bvh"
+    stage: str = "reading"
+    message: str = ""
+    started: float = field(default_factory=time.monotonic)
+    preview: object | None = None
+    result: object | None = None
+    error: str | None = None
+    previewed: bool = False
+    thread: threading.Thread | None = None
+
+    @property
+    def fraction(self) -> float:
+        """How much of the bar is filled: the stages done so far."""
+        done = 0.0
+        for name, upto in STAGES:
+            if name == self.stage:
+                return done
+            done = upto
+        return 1.0
+
+    @property
+    def elapsed(self) -> float:
+        """Seconds since the load started."""
+        return time.monotonic() - self.started
+
+    @property
+    def finished(self) -> bool:
+        """True once the worker has stopped (done or failed)."""
+        return self.stage in ("done", "failed")
+
+
+def _noun(kind: str) -> str:
+    return {"bvh": "the BVH", "grid": "the grid", "octree": "the octree", "kdtree": "the k-d tree",
+            "bsp": "the BSP tree", "naive": "the naive loop"}.get(kind, kind)
+
+
+def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
+             finish: Callable[[Scene, object], object]) -> None:
+    """The worker: read ``load.path``, show it, build ``load.kind``, trace; every outcome is recorded on ``load``.
+
+    ``preview(scene, words)`` makes the state showing the scene alone and
+    ``finish(scene, structure)`` the finished one (the viewer's
+    :func:`viz.viewer.sources.scene_only` and :func:`~viz.viewer.sources.mesh_state`).  A mesh that cannot be read, or a
+    build that is refused, ends in ``stage == "failed"`` with one line in ``error``.
+    """
+    name = load.path.name
+    try:
+        load.message = f"reading {name}"
+        scene = meshes.load_scene(load.path)
+        count = f"{len(scene):,} triangle{'s' if len(scene) != 1 else ''}"
+        load.message = f"building {_noun(load.kind)} over {count}"
+        load.preview = preview(scene, f"{name}: {count}; building {_noun(load.kind)}…")
+        load.stage = "building"
+        structure = build(load.kind, scene, **structure_class(load.kind).defaults)
+        load.message = "tracing the ray"
+        load.stage = "tracing"
+        load.result = finish(scene, structure)
+        load.message = f"{name}: {count}"
+        load.stage = "done"
+    except (ValueError, OSError, MemoryError) as error:
+        load.error = " ".join(str(error).split()) or type(error).__name__
+        load.stage = "failed"
+    except Exception as error:  # a bug must not leave the window waiting for ever: say it in one line
+        load.error = f"{name}: {type(error).__name__}: {' '.join(str(error).split())}"
+        load.stage = "failed"
+
+
+def start_load(path: str | Path, kind: str, preview: Callable[[Scene, str], object],
+               finish: Callable[[Scene, object], object], background: bool = True) -> MeshLoad:
+    """Start opening ``path`` (in a daemon thread unless ``background`` is False); returns at once."""
+    load = MeshLoad(Path(path), kind)
+    if background:
+        load.thread = threading.Thread(target=run_load, args=(load, preview, finish), name=f"load {load.path.name}",
+                                       daemon=True)
+        load.thread.start()
+    else:
+        run_load(load, preview, finish)
+    return load
