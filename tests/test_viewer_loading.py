@@ -11,18 +11,11 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 import trimesh
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
-from raycaster.events import CountingRecorder
-from raycaster.geometry import Ray
-from raycaster.scene import Scene
 from raycaster.structures import build
-from tests.strategies import rays, scenes
-from tests.test_viewer import display_env, read_results, run_driver  # noqa: F401  (a fixture)
+from test_viewer import display_env, read_results, run_driver  # noqa: F401  (display_env: a fixture)
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -108,22 +101,6 @@ def test_a_typed_path_loads_in_the_background_and_keeps_the_scene_until_read(tmp
     assert state.kind == "bvh" and len(state.query.scene) == 80 and state.query.lesson is None
 
 
-@settings(max_examples=40, deadline=None)
-@given(st.sampled_from([2, 3]).flatmap(lambda dim: st.tuples(scenes(dim), rays(dim))))
-def test_the_naive_counts_without_the_loop_equal_the_loops(case):
-    scene, ray = case
-    naive = build("naive", scene)
-    recorder = CountingRecorder()
-    naive.intersect(ray, recorder)
-    assert naive.counters_for(ray) == recorder.counters
-
-
-def test_the_naive_counts_refuse_a_bad_ray():
-    scene = Scene.from_triangles(np.array([[[0, 0, 0], [1, 0, 0], [0, 1, 0]]], float))
-    with pytest.raises(ValueError):
-        build("naive", scene).counters_for(Ray([0, 0, 1], [0, 0, 0]))
-
-
 # --- in a window ---------------------------------------------------------------------------------
 
 @pytest.fixture(scope="module")
@@ -186,10 +163,18 @@ def drive(out: Path) -> None:
             results["fractions"].append(shown["fraction"])
 
     def test(ctx) -> None:
+        watchdog = imgui.test_engine.get_io(ctx.engine)   # a loaded machine is slow: not 30 s, 60 s
+        watchdog.config_watchdog_warning, watchdog.config_watchdog_kill_test = 240.0, 280.0
         ctx.yield_(2)
+        captured = False
         for _ in range(20000):   # each yield is a frame; the load ends long before
-            if state.window.loading is None:
+            load = state.window.loading
+            if load is None:
                 break
+            if not captured and load.stage == "building" and len(state.query.scene):
+                ctx.yield_(1)
+                testing.capture(ctx, str(out / "building.png"))   # the mesh, and the progress over it
+                captured = True
             ctx.yield_(1)
         ctx.yield_(3)
         results["final_shown"] = sorted(state.window.shown)

@@ -22,6 +22,7 @@ from raycaster import meshes
 from raycaster.scene import Scene
 from raycaster.shading import hit_normals, shade
 from raycaster.structures import Structure, build, structure_class
+from viz.export.stages import stage, structure_words
 from viz.export.atomic import commit, staged_name
 from viz.export import options
 
@@ -221,8 +222,10 @@ def run_render(source: str, kind: str, size: str, out: str, heatmap: str | None 
         structure_class(kind)
     except ValueError as error:
         raise RenderError(f"--structure: {error}") from None
-    loaded = load_source(source, mesh_dirs)
-    structure = make_structure(loaded, kind)
+    with stage(f"reading {Path(source).name}", progress):
+        loaded = load_source(source, mesh_dirs)
+    with stage(structure_words(kind, len(loaded.scene)), progress):
+        structure = make_structure(loaded, kind)
     camera = loaded.camera or Camera.fit(loaded.scene.bounds)
     start = time.perf_counter()
     result = render(structure, camera, width, height, shading, progress)

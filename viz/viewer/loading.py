@@ -23,6 +23,7 @@ from typing import Callable
 from raycaster import meshes
 from raycaster.scene import Scene
 from raycaster.structures import build, structure_class
+from viz.export.stages import structure_words
 
 #: The stages of a load, each with the share of the bar it fills when done.
 STAGES: tuple[tuple[str, float], ...] = (("reading", 0.15), ("building", 0.85), ("tracing", 1.0))
@@ -86,11 +87,6 @@ class MeshLoad:
         return self.stage in ("done", "failed")
 
 
-def _noun(kind: str) -> str:
-    return {"bvh": "the BVH", "grid": "the grid", "octree": "the octree", "kdtree": "the k-d tree",
-            "bsp": "the BSP tree", "naive": "the naive loop"}.get(kind, kind)
-
-
 def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
              finish: Callable[[Scene, object], object]) -> None:
     """The worker: read ``load.path``, show it, build ``load.kind``, trace; every outcome is recorded on ``load``.
@@ -105,8 +101,8 @@ def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
         load.message = f"reading {name}"
         scene = meshes.load_scene(load.path)
         count = f"{len(scene):,} triangle{'s' if len(scene) != 1 else ''}"
-        load.message = f"building {_noun(load.kind)} over {count}"
-        load.preview = preview(scene, f"{name}: {count}; building {_noun(load.kind)}…")
+        load.message = structure_words(load.kind, len(scene), "triangle")
+        load.preview = preview(scene, f"{name}: {load.message}…")
         load.stage = "building"
         structure = build(load.kind, scene, **structure_class(load.kind).defaults)
         load.message = "tracing the ray"
