@@ -1,0 +1,93 @@
+"""How long ``rayviz show MESH`` takes from launch to the first frame that can be stepped.
+
+Run from the repository root (under a display, or it starts ``xvfb-run`` itself)::
+
+    .venv/bin/python benchmarks/show_launch.py ../shared/meshes/stanford-bunny.obj --runs 3
+
+Each run is a fresh process (``python -m benchmarks.show_launch --probe MESH``): the
+viewer opens on the mesh as ``rayviz show`` does, and the probe notes the wall-clock
+times when the window drew its first frame, when the mesh was on screen, and when
+the structure was built and the ray traced (the first frame that can be stepped);
+then it closes the window.  The times count from just before the process was
+started, so they include Python's start-up and every import.  Prints min, median
+and max over the runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def probe(mesh: str) -> int:
+    """In the child: open the viewer on ``mesh``, print the times (``time.time()``) of its milestones as JSON."""
+    sys.path.insert(0, str(ROOT))
+    from imgui_bundle import hello_imgui, immapp
+
+    from viz.viewer.app import runner_params
+    from viz.viewer.sources import open_source
+
+    state = open_source(mesh)
+    seen: dict[str, float] = {}
+
+    def on_frame(_: object) -> None:
+        now = time.time()
+        seen.setdefault("window", now)
+        if len(state.query.scene):
+            seen.setdefault("mesh_shown", now)
+        if state.window.loading is None and state.kind != "naive":
+            seen.setdefault("steppable", now)
+            hello_imgui.get_runner_params().app_shall_exit = True
+
+    immapp.run(runner_params(state, on_frame))
+    print(json.dumps({**seen, "status": state.view.status}))
+    return 0
+
+
+def one_run(mesh: str) -> dict[str, float]:
+    """Launch one probe; the seconds from launch to each milestone."""
+    command = [sys.executable, "-m", "benchmarks.show_launch", "--probe", mesh]
+    if not os.environ.get("DISPLAY"):
+        xvfb = shutil.which("xvfb-run")
+        if xvfb is None:
+            raise SystemExit("show_launch: no display and no xvfb-run (apt-get install xvfb)")
+        command = [xvfb, "-a", "-s", "-screen 0 1920x1080x24"] + command
+    start = time.time()
+    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True, check=False, timeout=600)
+    if done.returncode != 0:
+        raise SystemExit(f"show_launch: the probe failed:\n{done.stderr[-2000:]}")
+    seen = json.loads(done.stdout.strip().splitlines()[-1])
+    return {k: v - start for k, v in seen.items() if isinstance(v, float)} | {"status": seen["status"]}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("mesh", help="a mesh file (e.g. ../shared/meshes/stanford-bunny.obj)")
+    parser.add_argument("--runs", type=int, default=3, help="fresh launches (default 3)")
+    parser.add_argument("--probe", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args(argv)
+    if args.probe:
+        return probe(args.mesh)
+    if args.runs < 1:
+        parser.error("--runs must be at least 1")
+    runs = [one_run(args.mesh) for _ in range(args.runs)]
+    print(f"rayviz show {args.mesh}: {runs[-1]['status']}")
+    for milestone in ("window", "mesh_shown", "steppable"):
+        values = [r[milestone] for r in runs if milestone in r]
+        if values:
+            print(f"  launch to {milestone:<11} min {min(values):6.2f} s  median {statistics.median(values):6.2f} s"
+                  f"  max {max(values):6.2f} s  ({len(values)} runs)")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
