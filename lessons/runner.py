@@ -140,7 +140,7 @@ def make_structure(lesson: Lesson, scene: Scene, kind: str | None = None,
         message = str(error).removeprefix(f"{spec.kind}: ")
         field_name = "structure.params"
         head = message.split(":", 1)[0]
-        if head.startswith(("planes[", "groups")) or head in spec.params:
+        if head.startswith(("planes[", "groups", "splits[")) or head in spec.params:
             field_name += "." + head
             message = message.split(":", 1)[1].strip() if ":" in message else message
         raise lesson.error(field_name, message) from None

@@ -388,7 +388,7 @@ def test_parameters_are_validated() -> None:
             build("kdtree", scene, **params)
     with pytest.raises(ValueError, match="3D ray"):
         build("kdtree", scene).intersect(Ray((0, 0, 0), (1, 0, 0)))
-    assert KdTree.defaults == {"max_prims": 1, "max_depth": 16, "split": "median"}
+    assert KdTree.defaults == {"max_prims": 1, "max_depth": 16, "split": "median", "splits": None}
 
 
 def test_max_depth_bounds_the_tree() -> None:

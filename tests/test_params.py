@@ -48,7 +48,7 @@ def test_defaults_and_variants_come_from_the_declarations(kind: str) -> None:
         assert p.doc.strip() and cls.parameter(p.name) is p
         assert (p.type == "choice") == bool(p.choices)
         if p.default is None:
-            assert p.auto or p.type in ("planes", "groups")
+            assert p.auto or p.type in ("planes", "groups", "splits")
         if p.type in ("int", "number", "resolution"):
             assert p.maximum is not None, f"{kind}.{p.name} needs a limit"
 
@@ -180,7 +180,7 @@ def test_good_values_pass_unchanged(kind: str, params: dict) -> None:
 
 
 def test_unknown_parameter_names_it_and_the_expected_ones() -> None:
-    with pytest.raises(ParamError, match=r"^kdtree: unknown parameter 'leaf_size' \(expected: max_prims, max_depth, split\)$"):
+    with pytest.raises(ParamError, match=r"^kdtree: unknown parameter 'leaf_size' \(expected: max_prims, max_depth, split, splits\)$"):
         build("kdtree", scene_2d(), leaf_size=1)
     with pytest.raises(ParamError, match="unknown parameter"):     # constructing the class checks too
         structure_class("kdtree")(scene_2d(), leaf_size=1)

@@ -25,6 +25,7 @@ from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit, closer
 from raycaster.narration import AXES, Script, Words, fmt, names
 from raycaster.scene import Scene
+from raycaster.structures.kdtree_given import parse_splits
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
 
@@ -177,6 +178,12 @@ class KdTree(Structure):
         count the middle shape is not cut).  ``"sah"``: every axis, candidate
         planes between the shapes' bound edges, priced by the surface area heuristic
         ``1 + (SA_left N_left + SA_right N_right) / SA_node`` against ``N`` for a leaf.
+    splits : list of dict or None
+        The splits given by hand (a lesson's, or one a student built in the viewer),
+        numbered from 1 as in the BSP lessons: ``{axis = "x", at = 2.0}`` cuts the
+        root; each later one cuts the ``side`` (``"left"`` or ``"right"``) of an
+        earlier split ``parent``; an empty side is a leaf.  ``[]``: the root alone.
+        Given, ``max_prims``, ``max_depth`` and ``split`` are not used.
 
     Raises
     ------
@@ -193,6 +200,7 @@ class KdTree(Structure):
         Param("max_depth", "int", 16, "No split below this depth.", minimum=0, maximum=MAX_DEPTH_LIMIT),
         Param("split", "choice", "median", "Median of the centroids on alternating axes, or the SAH.",
               choices=("median", "sah")),
+        Param("splits", "splits", None, "The splits given by hand; None: chosen by the build."),
     )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2}, {"split": "sah"},
                 {"split": "sah", "max_prims": 2})
@@ -205,28 +213,50 @@ class KdTree(Structure):
         count = len(scene)
         self._lo, self._hi, self._centroids = scene.box_lo, scene.box_hi, scene.centroids
         self._nodes: list[_Node] = []
-        self._build(scene.bounds.padded(self.pad), tuple(range(count)), 0, None)
+        given = self.params["splits"]
+        self.given = None if given is None else parse_splits(given, scene.dim)
+        self._build(scene.bounds.padded(self.pad), tuple(range(count)), 0, None, 0 if self.given else None)
         self._views = [self._view(i) for i in range(len(self._nodes))]
 
     # Build ---------------------------------------------------------------
 
-    def _build(self, region: AABB, prims: tuple[int, ...], depth: int, parent: int | None) -> int:
-        """Make the node of ``region`` holding ``prims`` and, unless it stops, its two children."""
+    def _build(self, region: AABB, prims: tuple[int, ...], depth: int, parent: int | None,
+               given: int | None = None) -> int:
+        """Make the node of ``region`` holding ``prims`` and, unless it stops, its two children
+        (split by the given split number ``given + 1``, when the splits are given by hand)."""
         node_id = len(self._nodes)  # preorder: a node's id comes before its children's
         node = _Node(region, depth, parent, prims)
         self._nodes.append(node)
-        if len(prims) <= self.max_prims or depth >= self.max_depth:
+        if self.given is not None:   # given by hand: a split where one is given, else a leaf
+            found = None if given is None else self._given_split(region, prims, given)
+        elif len(prims) <= self.max_prims or depth >= self.max_depth:
             return node_id
-        found = self._median_split(region, prims, depth) if self.split == "median" \
-            else self._sah_split(region, prims)
+        else:
+            found = self._median_split(region, prims, depth) if self.split == "median" \
+                else self._sah_split(region, prims)
         if found is None:  # no plane reduces the count on both sides
             return node_id
         node.axis, node.position, left_prims, right_prims = found
         node.primitives = ()
         left_region, right_region = halves(region, node.axis, node.position)
-        node.left = self._build(left_region, left_prims, depth + 1, node_id)
-        node.right = self._build(right_region, right_prims, depth + 1, node_id)
+        node.left = self._build(left_region, left_prims, depth + 1, node_id, self._given_child(given, "left"))
+        node.right = self._build(right_region, right_prims, depth + 1, node_id, self._given_child(given, "right"))
         return node_id
+
+    def _given_split(self, region: AABB, prims: tuple[int, ...], given: int) -> Split:
+        """The given split number ``given + 1``; it must cut its region."""
+        axis, position = self.given[given].axis, self.given[given].at  # type: ignore[index]
+        lo, hi = float(region.lo[axis]), float(region.hi[axis])
+        if not lo < position < hi:
+            raise ValueError(f"kdtree: splits[{given}].at: must lie inside its region "
+                             f"({AXES[axis]} from {fmt(lo)} to {fmt(hi)}), got {fmt(position)}")
+        return (axis, position, *self._distribute(region, prims, axis, position))
+
+    def _given_child(self, given: int | None, side: str) -> int | None:
+        """The index of the given split on ``side`` of split ``given``, or None (a leaf there)."""
+        if given is None:
+            return None
+        return next((k for k, s in enumerate(self.given or ()) if s.parent == given + 1 and s.side == side), None)
 
     def _median_split(self, region: AABB, prims: tuple[int, ...], depth: int) -> Split | None:
         """Split along ``depth % dim`` (or the next axis that separates) at the median centroid."""

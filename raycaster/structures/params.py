@@ -26,8 +26,9 @@ from raycaster.geometry import Plane
 
 #: What a parameter holds: ``"bool"``, ``"int"``, ``"number"`` (a finite float),
 #: ``"choice"`` (one of ``choices``), ``"resolution"`` (an int, or one per axis),
-#: ``"planes"`` (BSP planes given by hand), ``"groups"`` (a BVH given by hand).
-ParamType = Literal["bool", "int", "number", "choice", "resolution", "planes", "groups"]
+#: ``"planes"`` (BSP planes given by hand), ``"groups"`` (a BVH given by hand),
+#: ``"splits"`` (a k-d tree's splits given by hand).
+ParamType = Literal["bool", "int", "number", "choice", "resolution", "planes", "groups", "splits"]
 
 #: The largest coordinate a plane given by hand may use: a lesson's scenes are
 #: a few units across, and beyond this, products of coordinates lose all precision.
@@ -38,6 +39,8 @@ MAX_PLANES = 64
 MAX_GROUP_DEPTH = 32
 #: The keys a plane given by hand may have (see ``bsp_build.parse_planes``).
 PLANE_KEYS = ("through", "normal", "d", "point", "parent", "side")
+#: The keys a k-d split given by hand may have (see ``KdTree``'s ``splits``).
+SPLIT_KEYS = ("axis", "at", "parent", "side")
 
 
 class ParamError(ValueError):
@@ -96,7 +99,7 @@ class Param:
 
     def check(self, kind: str, value: Any) -> None:
         """Raise :class:`ParamError` unless ``value`` is legal for this parameter."""
-        if value is None and (self.auto or self.type in ("planes", "groups")):
+        if value is None and (self.auto or self.type in ("planes", "groups", "splits")):
             return
         if self.type == "bool":
             if not isinstance(value, (bool, np.bool_)):
@@ -113,6 +116,8 @@ class Param:
             check_resolution(kind, self.name, value, self.minimum, self.maximum)
         elif self.type == "planes":
             check_planes(kind, self.name, value)
+        elif self.type == "splits":
+            check_splits(kind, self.name, value)
         else:
             check_groups(kind, self.name, value, 0)
 
@@ -238,6 +243,28 @@ def check_planes(kind: str, field: str, value: Any) -> None:
             check_number(kind, f"{where}.d", spec["d"], -MAX_COORDINATE, MAX_COORDINATE)
         if isinstance(spec.get("parent"), bool):
             raise ParamError(kind, f"{where}.parent", f"must be the number of an earlier plane, got {spec['parent']!r}")
+
+
+def check_splits(kind: str, field: str, value: Any) -> None:
+    """A list (empty: the root alone) of at most :data:`MAX_PLANES` tables of
+    :data:`SPLIT_KEYS`: ``axis`` ``"x"``, ``"y"`` or ``"z"``, ``at`` a finite number.
+    How the splits hang together (``parent``, ``side``) is checked by the k-d tree's build."""
+    if not isinstance(value, (list, tuple)):
+        raise ParamError(kind, field, f"must be a list of splits, got {value!r}")
+    if len(value) > MAX_PLANES:
+        raise ParamError(kind, field, f"must have at most {MAX_PLANES} splits, got {len(value)}")
+    for k, spec in enumerate(value):
+        where = f"{field}[{k}]"
+        if not isinstance(spec, dict) or "axis" not in spec or "at" not in spec:
+            raise ParamError(kind, where, f"must be a table with 'axis' and 'at', got {spec!r}")
+        extra = [key for key in spec if key not in SPLIT_KEYS]
+        if extra:
+            raise ParamError(kind, f"{where}.{extra[0]}", f"is not a split field (expected: {', '.join(SPLIT_KEYS)})")
+        if spec["axis"] not in ("x", "y", "z"):
+            raise ParamError(kind, f"{where}.axis", f"must be one of x, y, z, got {spec['axis']!r}")
+        check_number(kind, f"{where}.at", spec["at"], -MAX_COORDINATE, MAX_COORDINATE)
+        if isinstance(spec.get("parent"), bool):
+            raise ParamError(kind, f"{where}.parent", f"must be the number of an earlier split, got {spec['parent']!r}")
 
 
 def check_groups(kind: str, field: str, value: Any, depth: int) -> None:
