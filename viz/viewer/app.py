@@ -29,6 +29,7 @@ from viz.viewer.panels_lesson import gui_help
 from viz.viewer.panels_compare import close_compare_views, gui_compare
 from viz.viewer.panels_edit import gui_build, gui_ray
 from viz.viewer.panels_image import close_image_views, gui_image
+from viz.viewer.panels_build_yourself import gui_build_yourself, handle_keys as build_yourself_keys
 from viz.viewer.presenter import gui_presenter, set_presenter, toggle_presenter
 from viz.viewer.sources import open_source
 
@@ -201,6 +202,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
 
     def show_gui() -> None:
         handle_keys(state)
+        build_yourself_keys(state)
         compare.timeline(state).tick(imgui.get_io().delta_time)
         poll_dialog(state)
         if on_frame is not None:
@@ -208,6 +210,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         gui_presenter(state)
         gui_compare(state)
         gui_image(state)
+        gui_build_yourself(state)
         gui_help(state)
         gui_blank(state)
 

@@ -68,6 +68,11 @@ def _canvas_mouse(state: AppState, top_left: imgui.ImVec2) -> None:
     if world is None:
         return
     hovered = imgui.is_item_hovered()
+    if state.window.build_yourself.active:   # the canvas places the student's splits instead
+        from viz.viewer.panels_build_yourself import canvas_mouse
+
+        canvas_mouse(state, world, hovered, top_left)
+        return
     if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.left):
         origin_px = canvas.to_pixel(tuple(state.query.ray[0])) if state.query.ray is not None else None
         if origin_px is not None and (origin_px[0] - local[0]) ** 2 + (origin_px[1] - local[1]) ** 2 <= GRAB_RADIUS ** 2:

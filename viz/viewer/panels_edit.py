@@ -53,6 +53,11 @@ def gui_build(state: AppState) -> None:
     imgui.same_line()
     if imgui.button("Image..."):
         state.window.image.on = not state.window.image.on
+    imgui.same_line()
+    if imgui.button("Build it yourself (Y)"):
+        from viz.viewer.build_yourself import toggle
+
+        toggle(state)
     gui_open_mesh(state)
 
 

@@ -21,6 +21,7 @@ from raycaster.events import Counters, EventKind
 from raycaster.scene import Scene
 from raycaster.structures import Structure, build
 from raycaster.trace import Trace
+from viz.viewer.build_yourself import BuildYourself
 from viz.viewer.compare import Compare
 from viz.drawlist.items import DrawList, draw_list
 from viz.export.frames import caption_for
@@ -152,6 +153,8 @@ class Window:
         (:mod:`viz.viewer.heatmap_view`).
     mesh_dialog : MeshDialog
         The open-mesh dialog and path field (:mod:`viz.viewer.mesh_dialog`).
+    build_yourself : BuildYourself
+        Build it yourself: the student's tree and its cost (:mod:`viz.viewer.build_yourself`).
     canvas : Canvas or None
         The window's canvas (GL texture and renderer), set by the app once the window exists.
     shown : dict
@@ -167,6 +170,7 @@ class Window:
     compare: Compare = field(default_factory=Compare)
     image: ImageView = field(default_factory=ImageView)
     mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
+    build_yourself: BuildYourself = field(default_factory=BuildYourself)
     canvas: Any = None
     shown: dict[str, Any] = field(default_factory=dict)
 

@@ -1,0 +1,225 @@
+"""The viewer's "Build it yourself" mode: the student places the splits, sees the tree and its cost.
+
+For the 2D lessons of the k-d tree, the BSP tree and the BVH (key Y, or the
+Build window's button).  The model is a :class:`~raycaster.handmade.HandTree`;
+after each placement the viewer shows the hand tree as it shows any structure
+(the picture, the Structure window's tree, the ray's trace), and the Build it
+yourself window (:mod:`viz.viewer.panels_build_yourself`) its cost beside the
+automatic builder's (:mod:`raycaster.handmade.cost`).
+
+On the canvas: k-d, a click splits the region under the cursor through it; BSP,
+a drag places a line; BVH, a dragged box groups the shapes wholly inside it.
+Undo drops the last split.  Save writes the tree as a lesson file
+(:mod:`lessons.save_tree`), asking before it replaces a file.  Leaving the mode
+gives the lesson its own tree back.
+
+:class:`BuildYourself` is plain data (it lives in ``state.window``); the
+functions below change it and the query, as :mod:`viz.viewer.actions` does.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from raycaster.geometry import Ray
+from raycaster.handmade import HAND_KINDS, HandError, HandTree, TreeCost, tree_cost
+from raycaster.structures import Structure, build
+
+#: What each kind's canvas gesture is, as the window says it.
+HOW = {"kdtree": "Click in a region to split it through that point (the axis alternates, or choose one).",
+       "bsp": "Drag a line across a region to split it by that line (the arrow side is on your right).",
+       "bvh": "Drag a box around whole shapes to group them into a volume."}
+
+
+@dataclass
+class BuildYourself:
+    """The mode's state.
+
+    Attributes
+    ----------
+    active : bool
+    hand : HandTree or None
+    hand_cost, auto_cost : TreeCost or None
+        The figures of the student's tree and of the automatic builder's.
+    auto : Structure or None
+        The automatic builder's tree over the same scene.
+    lesson_structure : Structure or None
+        The lesson's own tree, given back when the mode ends.
+    scene_id : int
+        ``id`` of the scene the mode started on (another lesson opened ends it).
+    drag_from, drag_to : (float, float) or None
+        The world points of a BSP or BVH drag in progress.
+    save_path : str
+    confirm : str or None
+        The path of an existing file the student is asked to confirm replacing.
+    message : str
+        The last placement's, undo's or save's outcome.
+    """
+
+    active: bool = False
+    hand: HandTree | None = None
+    hand_cost: TreeCost | None = None
+    auto_cost: TreeCost | None = None
+    auto: Structure | None = None
+    lesson_structure: Structure | None = None
+    scene_id: int = 0
+    drag_from: tuple[float, float] | None = None
+    drag_to: tuple[float, float] | None = None
+    save_path: str = ""
+    confirm: str | None = None
+    message: str = ""
+
+
+def available(state: Any) -> str | None:
+    """Why the mode cannot start on what the viewer shows, or None if it can."""
+    kind = state.query.structure.kind if state.window.build_yourself.lesson_structure is None \
+        else state.window.build_yourself.lesson_structure.kind
+    if state.query.lesson is None or state.query.scene.dim != 2:
+        return "Build it yourself works on the 2D lessons"
+    if kind not in HAND_KINDS:
+        return f"Build it yourself needs a k-d tree, BSP tree or BVH lesson (this is a {kind})"
+    return None
+
+
+def cost_ray(state: Any) -> Ray | None:
+    """The ray the costs count: the query's, else the lesson's first ray."""
+    if state.query.ray is not None:
+        return Ray(*state.query.ray)
+    for query in state.query.lesson.spec.queries if state.query.lesson is not None else ():
+        if query.ray is not None:
+            return Ray(query.ray.origin, query.ray.direction)
+    return None
+
+
+def start(state: Any) -> bool:
+    """Enter the mode: an empty hand tree of the lesson's kind; False (status set) where it cannot."""
+    mode = state.window.build_yourself
+    why = available(state)
+    if why is not None:
+        state.view.status = why
+        return False
+    lesson = state.query.structure
+    try:
+        mode.hand = HandTree(lesson.kind, state.query.scene, dict(lesson.params))
+        given = {"kdtree": "splits", "bsp": "planes", "bvh": "groups"}[lesson.kind]
+        mode.auto = build(lesson.kind, state.query.scene, **{**lesson.params, given: None})
+    except (HandError, ValueError) as error:
+        state.view.status = f"rayviz: {error}"
+        return False
+    mode.active, mode.lesson_structure, mode.scene_id = True, lesson, id(state.query.scene)
+    mode.auto_cost = tree_cost(mode.auto, cost_ray(state))
+    mode.message = HOW[lesson.kind]
+    if not mode.save_path:
+        mode.save_path = f"{state.query.lesson.id}-by-hand.toml"
+    return _show(state)
+
+
+def stop(state: Any) -> None:
+    """Leave the mode: the lesson's own tree again."""
+    from viz.viewer.actions.query import retrace
+
+    mode = state.window.build_yourself
+    if mode.active and mode.lesson_structure is not None and id(state.query.scene) == mode.scene_id:
+        state.query.structure = mode.lesson_structure
+        state.view.max_depth = type(state.view)().max_depth
+        retrace(state)
+    mode.active, mode.hand, mode.lesson_structure = False, None, None
+    mode.drag_from = mode.drag_to = mode.confirm = None
+
+
+def toggle(state: Any) -> None:
+    """Key Y: enter or leave the mode."""
+    if state.window.build_yourself.active:
+        stop(state)
+    else:
+        start(state)
+
+
+def forget_if_stale(state: Any) -> None:
+    """Another lesson or mesh was opened: the mode ends (its lesson is gone)."""
+    mode = state.window.build_yourself
+    if mode.active and id(state.query.scene) != mode.scene_id:
+        mode.lesson_structure = None
+        stop(state)
+
+
+def place(state: Any, at: tuple[float, float], to: tuple[float, float] | None = None) -> bool:
+    """One placement: a k-d click ``at``, or a BSP line / BVH box from ``at`` to ``to``; False if refused."""
+    mode = state.window.build_yourself
+    hand = mode.hand
+    if not mode.active or hand is None:
+        return False
+    try:
+        if hand.kind == "kdtree":
+            step = hand.split_at(at)
+            mode.message = f"split {len(hand.steps)}: {step['axis']} = {step['at']:g}"
+        elif to is None:
+            raise HandError("drag (press, move, release) to place it")
+        elif hand.kind == "bsp":
+            hand.plane_through(at, to)
+            mode.message = f"plane {len(hand.steps)} placed"
+        else:
+            labels = hand.group_box(at, to)
+            mode.message = f"grouped {', '.join(labels)}"
+    except HandError as error:
+        mode.message = str(error)
+        return False
+    return _show(state)
+
+
+def undo(state: Any) -> bool:
+    """Drop the last split (or group); False when there is none."""
+    mode = state.window.build_yourself
+    if not mode.active or mode.hand is None or mode.hand.undo() is None:
+        mode.message = "nothing to undo"
+        return False
+    mode.message = f"undone: {len(mode.hand.steps)} left"
+    return _show(state)
+
+
+def save(state: Any, overwrite: bool = False) -> Path | None:
+    """Save the hand tree as a lesson file at ``save_path``; an existing file only with ``overwrite``
+    (else ``confirm`` is set, for the window to ask).  The path written, or None."""
+    from lessons.loader import LessonError
+    from lessons.save_tree import save_tree_lesson
+
+    mode = state.window.build_yourself
+    if not mode.active or mode.hand is None or state.query.lesson is None:
+        return None
+    path = Path(mode.save_path.strip() or "by-hand.toml").expanduser()
+    if path.suffix != ".toml":
+        path = path.with_name(path.name + ".toml")
+    if mode.hand.kind == "bsp" and not mode.hand.steps:
+        mode.message = "place a plane first: a BSP lesson needs one"
+        return None
+    try:
+        save_tree_lesson(state.query.lesson, mode.hand.kind, mode.hand.params(), path, overwrite)
+    except FileExistsError:
+        mode.confirm = str(path)
+        mode.message = f"{path} exists: replace it?"
+        return None
+    except (OSError, LessonError, ValueError) as error:
+        mode.message = f"not saved: {error}"
+        return None
+    mode.confirm = None
+    mode.message = f"saved {path} (rayviz trace {path})"
+    return path
+
+
+def _show(state: Any) -> bool:
+    """Show the hand tree: the query re-traced in it, at its last step; its cost counted."""
+    from viz.viewer.actions.query import retrace
+
+    mode = state.window.build_yourself
+    old = state.query.structure
+    state.query.structure = mode.hand.structure()
+    if not retrace(state):
+        state.query.structure = old
+        return False
+    state.query.player.last()
+    state.view.selected = None
+    state.view.max_depth = type(state.view)().max_depth   # the tree's depth filter: the whole tree, as it grows
+    mode.hand_cost = tree_cost(state.query.structure, cost_ray(state))
+    return True
