@@ -110,9 +110,8 @@ def start(state: Any) -> bool:
         return False
     mode.active, mode.lesson_structure, mode.scene_id = True, lesson, id(state.query.scene)
     mode.auto_cost = tree_cost(mode.auto, cost_ray(state))
-    mode.message = HOW[lesson.kind]
-    if not mode.save_path:
-        mode.save_path = f"{state.query.lesson.id}-by-hand.toml"
+    mode.message = ""
+    mode.save_path = f"{state.query.lesson.id}-by-hand.toml"
     return _show(state)
 
 
