@@ -93,7 +93,7 @@ def _param_widget(kind: str, name: str, value: Any, default: Any) -> Any:
             return None
         return int(min(max(new, max(low, 1) if param.auto else low), high))
     if value is not None:   # BSP planes, BVH groups, a grid's (nx, ny, nz): shown, not edited
-        text = f"{len(value)} given" if isinstance(value, (list, tuple)) and name in ("planes", "groups") else value
+        text = f"{len(value)} given" if isinstance(value, (list, tuple)) and name in ("planes", "groups", "splits") else value
         imgui.text(f"{name}: {text}")
     return _UNCHANGED
 

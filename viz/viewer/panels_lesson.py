@@ -16,6 +16,7 @@ HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step
              ("Home / End", "first / last step"), ("B", "blank screen (any key to come back)"),
              ("F", "presenter mode: the slide on the whole screen (F or Esc to leave)"),
              ("C", "compare mode: 2 to 4 structures in step"), ("H", "this help"),
+             ("Y", "build it yourself (k-d, BSP, BVH lessons); U or Ctrl+Z undoes a split"),
              ("Esc", "close help, leave presenter mode or the blank screen"))
 #: Width of the help window's wrapped lesson text, in font heights.
 HELP_TEXT_EMS = 34.0

@@ -138,7 +138,7 @@ def rebuild(state: AppState, kind: str, params: dict[str, Any] | None = None) ->
         return False
     state.view.selected = None
     state.view.status = f"rebuilt: {kind} " + ", ".join(f"{k}={v}" for k, v in params.items()
-                                                   if k not in ("planes", "groups"))
+                                                   if k not in ("planes", "groups", "splits"))
     return True
 
 
