@@ -218,3 +218,20 @@ def test_saving_never_clobbers_an_existing_file_unless_asked(tmp_path):
     save_tree_lesson(lesson, "kdtree", {"splits": [{"axis": "x", "at": 3.5}]}, path, overwrite=True)
     assert load_lesson(path).spec.structure.params == {"splits": [{"axis": "x", "at": 3.5}]}
     assert not list(tmp_path.glob("*.part"))
+
+
+def test_the_lesson_writer_round_trips_through_tomllib():
+    import tomllib
+
+    from lessons.save_tree import to_toml
+
+    data = {"id": "x", "title": 'quotes " and \\ back — “unicode” →\nnew line', "order": 3, "ok": True,
+            "scene": {"shapes": [{"kind": "circle", "center": [0.5, -1e-7], "radius": 2}]},
+            "structure": {"kind": "bsp", "params": {"planes": [{"through": [[0.0, 1.0], [2.0, 3.0]]},
+                                                               {"normal": [1.0, 0.0], "d": 2.5, "parent": 1,
+                                                                "side": "left"}]}},
+            "queries": [{"ray": {"origin": [0.0, 0.0], "direction": [1.0, 0.0]}, "groups": [["A"], "B"]}],
+            "odd key": {"a.b": 1}}
+    assert tomllib.loads(to_toml(data)) == data
+    with pytest.raises(ValueError, match="finite"):
+        to_toml({"x": float("nan")})

@@ -21,11 +21,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from raycaster.geometry import Ray
 from raycaster.handmade import HAND_KINDS, HandError, HandTree, TreeCost, tree_cost
 from raycaster.structures import Structure, build
+
+if TYPE_CHECKING:   # the state holds this module's data: no import at run time
+    from viz.viewer.state import AppState
 
 #: What each kind's canvas gesture is, as the window says it.
 HOW = {"kdtree": "Click in a region to split it through that point (the axis alternates, or choose one).",
@@ -72,7 +75,7 @@ class BuildYourself:
     message: str = ""
 
 
-def available(state: Any) -> str | None:
+def available(state: "AppState") -> str | None:
     """Why the mode cannot start on what the viewer shows, or None if it can."""
     kind = state.query.structure.kind if state.window.build_yourself.lesson_structure is None \
         else state.window.build_yourself.lesson_structure.kind
@@ -83,7 +86,7 @@ def available(state: Any) -> str | None:
     return None
 
 
-def cost_ray(state: Any) -> Ray | None:
+def cost_ray(state: "AppState") -> Ray | None:
     """The ray the costs count: the query's, else the lesson's first ray."""
     if state.query.ray is not None:
         return Ray(*state.query.ray)
@@ -93,7 +96,7 @@ def cost_ray(state: Any) -> Ray | None:
     return None
 
 
-def start(state: Any) -> bool:
+def start(state: "AppState") -> bool:
     """Enter the mode: an empty hand tree of the lesson's kind; False (status set) where it cannot."""
     mode = state.window.build_yourself
     why = available(state)
@@ -115,7 +118,7 @@ def start(state: Any) -> bool:
     return _show(state)
 
 
-def stop(state: Any) -> None:
+def stop(state: "AppState") -> None:
     """Leave the mode: the lesson's own tree again."""
     from viz.viewer.actions.query import retrace
 
@@ -128,7 +131,7 @@ def stop(state: Any) -> None:
     mode.drag_from = mode.drag_to = mode.confirm = None
 
 
-def toggle(state: Any) -> None:
+def toggle(state: "AppState") -> None:
     """Key Y: enter or leave the mode."""
     if state.window.build_yourself.active:
         stop(state)
@@ -136,7 +139,7 @@ def toggle(state: Any) -> None:
         start(state)
 
 
-def forget_if_stale(state: Any) -> None:
+def forget_if_stale(state: "AppState") -> None:
     """Another lesson or mesh was opened: the mode ends (its lesson is gone)."""
     mode = state.window.build_yourself
     if mode.active and id(state.query.scene) != mode.scene_id:
@@ -144,7 +147,7 @@ def forget_if_stale(state: Any) -> None:
         stop(state)
 
 
-def place(state: Any, at: tuple[float, float], to: tuple[float, float] | None = None) -> bool:
+def place(state: "AppState", at: tuple[float, float], to: tuple[float, float] | None = None) -> bool:
     """One placement: a k-d click ``at``, or a BSP line / BVH box from ``at`` to ``to``; False if refused."""
     mode = state.window.build_yourself
     hand = mode.hand
@@ -168,7 +171,7 @@ def place(state: Any, at: tuple[float, float], to: tuple[float, float] | None = 
     return _show(state)
 
 
-def undo(state: Any) -> bool:
+def undo(state: "AppState") -> bool:
     """Drop the last split (or group); False when there is none."""
     mode = state.window.build_yourself
     if not mode.active or mode.hand is None or mode.hand.undo() is None:
@@ -178,7 +181,7 @@ def undo(state: Any) -> bool:
     return _show(state)
 
 
-def save(state: Any, overwrite: bool = False) -> Path | None:
+def save(state: "AppState", overwrite: bool = False) -> Path | None:
     """Save the hand tree as a lesson file at ``save_path``; an existing file only with ``overwrite``
     (else ``confirm`` is set, for the window to ask).  The path written, or None."""
     from lessons.loader import LessonError
@@ -207,7 +210,7 @@ def save(state: Any, overwrite: bool = False) -> Path | None:
     return path
 
 
-def _show(state: Any) -> bool:
+def _show(state: "AppState") -> bool:
     """Show the hand tree: the query re-traced in it, at its last step; its cost counted."""
     from viz.viewer.actions.query import retrace
 

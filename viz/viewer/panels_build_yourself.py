@@ -9,12 +9,15 @@ to ``state.window.shown["build_yourself"]`` for tests.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from imgui_bundle import imgui
 
 from raycaster.handmade.cost import RANDOM_RAYS
 from viz.viewer import build_yourself as by
+
+if TYPE_CHECKING:
+    from viz.viewer.state import AppState
 
 #: Where the window opens the first time (over the Build, Ray and Counters windows, clear of the canvas), and its size.
 FIRST_POS, FIRST_SIZE = (2.0, 24.0), (305.0, 640.0)
@@ -49,7 +52,7 @@ def _rows(hand: Any, auto: Any) -> list[tuple[str, str, str]]:
     return rows
 
 
-def gui_build_yourself(state: Any) -> None:
+def gui_build_yourself(state: "AppState") -> None:
     """The window, while the mode is on."""
     mode = state.window.build_yourself
     by.forget_if_stale(state)
@@ -98,7 +101,7 @@ def gui_build_yourself(state: Any) -> None:
         by.stop(state)
 
 
-def _gui_save(state: Any) -> None:
+def _gui_save(state: "AppState") -> None:
     mode = state.window.build_yourself
     imgui.set_next_item_width(-110)
     _, mode.save_path = imgui.input_text("##save path", mode.save_path)
@@ -115,7 +118,7 @@ def _gui_save(state: Any) -> None:
             mode.confirm, mode.message = None, "not saved"
 
 
-def handle_keys(state: Any) -> None:
+def handle_keys(state: "AppState") -> None:
     """Y enters or leaves the mode; Ctrl+Z (or U) undoes, while it is on."""
     if imgui.get_io().want_text_input:
         return
@@ -127,7 +130,7 @@ def handle_keys(state: Any) -> None:
         by.undo(state)
 
 
-def canvas_mouse(state: Any, world: tuple[float, float], hovered: bool, top_left: Any) -> None:
+def canvas_mouse(state: "AppState", world: tuple[float, float], hovered: bool, top_left: Any) -> None:
     """The canvas's mouse while the mode is on: place splits instead of picking nodes and moving the ray."""
     mode = state.window.build_yourself
     canvas = state.window.canvas
