@@ -235,3 +235,24 @@ def test_the_lesson_writer_round_trips_through_tomllib():
     assert tomllib.loads(to_toml(data)) == data
     with pytest.raises(ValueError, match="finite"):
         to_toml({"x": float("nan")})
+
+
+@pytest.mark.parametrize("kind", ["kdtree", "bsp"])
+def test_random_hand_trees_answer_like_naive(kind):
+    run = run_lesson(find_lesson("kd-tree" if kind == "kdtree" else "bsp-example-3"))
+    scene, rng = run.scene, np.random.default_rng(7)
+    naive = build("naive", scene)
+    origins, directions = random_rays(scene, 120, seed=3)
+    want = [-1 if h is None else h.primitive for h in (naive.intersect(Ray(o, d)) for o, d in zip(origins, directions))]
+    lo, hi = scene.bounds.lo, scene.bounds.hi
+    for _ in range(4):
+        hand = HandTree(kind, scene)
+        while len(hand.steps) < 6:
+            a, b = lo + rng.uniform(0, 1, 2) * (hi - lo), lo + rng.uniform(0, 1, 2) * (hi - lo)
+            hand.axis = str(rng.choice(["alternate", "x", "y"]))
+            try:
+                hand.split_at(a) if kind == "kdtree" else hand.plane_through(a, b)
+            except HandError:
+                continue
+        got = hand.structure().intersect_many(origins, directions)
+        assert list(map(int, got.primitive)) == want, hand.steps

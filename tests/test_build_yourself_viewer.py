@@ -79,7 +79,7 @@ def test_leaving_gives_the_lesson_its_tree_back(session):
 def test_a_bvh_group_by_dragging_a_box(session):
     bvh = session["bvh"]
     assert bvh["kind"] == "bvh" and bvh["groups"] == ["A", "B", "D", "E", "F", ["C"]]
-    assert bvh["structure_groups"] == bvh["groups"]
+    assert bvh["structure_groups"] == bvh["groups"] and bvh["shown"] == "volumes: (A B D E F (C))"
 
 
 # --- the driver (run in a child) --------------------------------------------------------------
@@ -177,7 +177,8 @@ def drive(out: Path) -> None:
         ctx.mouse_up(0)
         ctx.yield_(3)
         results["bvh"] = {"kind": state.kind, "groups": mode.hand.groups() if mode.hand else None,
-                          "structure_groups": state.query.structure.params.get("groups")}
+                          "structure_groups": state.query.structure.params.get("groups"),
+                          "shown": state.window.shown["build_yourself"].get("groups")}
         testing.capture(ctx, str(out / "bvh.png"))
 
     params = runner_params(state)

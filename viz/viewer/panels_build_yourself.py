@@ -52,6 +52,11 @@ def _rows(hand: Any, auto: Any) -> list[tuple[str, str, str]]:
     return rows
 
 
+def nested(group: list) -> str:
+    """A BVH's groups as text: ``["A", ["C"], ["D", "E"]]`` -> ``"(A (C) (D E))"``."""
+    return "(" + " ".join(entry if isinstance(entry, str) else nested(entry) for entry in group) + ")"
+
+
 def gui_build_yourself(state: "AppState") -> None:
     """The window, while the mode is on."""
     mode = state.window.build_yourself
@@ -77,6 +82,9 @@ def gui_build_yourself(state: "AppState") -> None:
         imgui.same_line()
         imgui.text(f"{len(mode.hand.steps)} placed")
         imgui.text_wrapped(mode.message)
+        if mode.hand.kind == "bvh":   # the root's own shapes too (the Structure window lists a volume's children)
+            shown["groups"] = f"volumes: {nested(mode.hand.groups())}"
+            imgui.text_wrapped(shown["groups"])
         imgui.separator()
         if mode.hand_cost is not None and mode.auto_cost is not None:
             rows = _rows(mode.hand_cost, mode.auto_cost)
