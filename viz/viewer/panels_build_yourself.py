@@ -117,8 +117,9 @@ def _gui_save(state: "AppState") -> None:
     if imgui.button("Save lesson"):
         by.save(state)
     if mode.confirm is not None:
-        imgui.text_colored(imgui.ImVec4(1.0, 0.6, 0.2, 1.0), f"{mode.confirm} exists.")
-        imgui.same_line()
+        imgui.push_style_color(imgui.Col_.text, imgui.ImVec4(1.0, 0.6, 0.2, 1.0))
+        imgui.text_wrapped(f"{mode.confirm} exists already.")
+        imgui.pop_style_color()
         if imgui.button("Replace it"):
             by.save(state, overwrite=True)
         imgui.same_line()
