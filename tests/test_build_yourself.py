@@ -256,3 +256,25 @@ def test_random_hand_trees_answer_like_naive(kind):
                 continue
         got = hand.structure().intersect_many(origins, directions)
         assert list(map(int, got.primitive)) == want, hand.steps
+
+
+def test_the_viewer_mode_without_a_window_places_recounts_and_gives_the_tree_back():
+    from viz.viewer import build_yourself as by
+    from viz.viewer.actions.query import select_query, set_ray
+    from viz.viewer.sources import open_source
+
+    state = open_source("kd-tree")
+    select_query(state, 2)
+    assert by.start(state) and state.query.structure.params["splits"] == []
+    assert by.place(state, (3.5, 3.0)) and not by.place(state, (50.0, 3.0))
+    mode = state.window.build_yourself
+    assert "inside the scene" in mode.message and len(mode.hand.steps) == 1
+    set_ray(state, [0.0, 4.5], [1.0, 0.0])
+    by.recount_ray(state)
+    ray = Ray([0.0, 4.5], [1.0, 0.0])
+    assert mode.hand_cost.ray == tree_cost(state.query.structure, ray).ray
+    assert mode.auto_cost.ray == tree_cost(mode.auto, ray).ray and mode.auto_cost.ray["hit"] == "D"
+    by.stop(state)
+    assert state.query.structure.params["splits"] is None and not mode.active
+    naive = open_source("naive-loop")
+    assert not by.start(naive) and "k-d tree, BSP tree or BVH" in naive.view.status

@@ -19,12 +19,15 @@ functions below change it and the query, as :mod:`viz.viewer.actions` does.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from raycaster.geometry import Ray
 from raycaster.handmade import HAND_KINDS, HandError, HandTree, TreeCost, tree_cost
+from raycaster.handmade.cost import ray_costs
 from raycaster.structures import Structure, build
 
 if TYPE_CHECKING:   # the state holds this module's data: no import at run time
@@ -59,6 +62,8 @@ class BuildYourself:
         The path of an existing file the student is asked to confirm replacing.
     message : str
         The last placement's, undo's or save's outcome.
+    counted_ray : (origin, direction) or None
+        The query's ray the costs' "lesson's ray" figures were counted for.
     """
 
     active: bool = False
@@ -73,6 +78,7 @@ class BuildYourself:
     save_path: str = ""
     confirm: str | None = None
     message: str = ""
+    counted_ray: Any = None
 
 
 def available(state: "AppState") -> str | None:
@@ -113,6 +119,7 @@ def start(state: "AppState") -> bool:
         return False
     mode.active, mode.lesson_structure, mode.scene_id = True, lesson, id(state.query.scene)
     mode.auto_cost = tree_cost(mode.auto, cost_ray(state))
+    mode.counted_ray = state.query.ray
     mode.message = ""
     mode.save_path = f"{state.query.lesson.id}-by-hand.toml"
     return _show(state)
@@ -210,6 +217,19 @@ def save(state: "AppState", overwrite: bool = False) -> Path | None:
     return path
 
 
+def recount_ray(state: "AppState") -> None:
+    """The ray was moved (Ray window): count both trees' figures for the new ray (the random rays' stay)."""
+    mode = state.window.build_yourself
+    if not mode.active or mode.hand_cost is None or mode.auto_cost is None or state.query.ray == mode.counted_ray:
+        return
+    mode.counted_ray = state.query.ray
+    ray = cost_ray(state)
+    no_rays = (np.zeros((0, 2)), np.zeros((0, 2)))
+    for name, structure in (("hand_cost", state.query.structure), ("auto_cost", mode.auto)):
+        one, _ = ray_costs(structure, ray, no_rays)
+        setattr(mode, name, replace(getattr(mode, name), ray=one))
+
+
 def _show(state: "AppState") -> bool:
     """Show the hand tree: the query re-traced in it, at its last step; its cost counted."""
     from viz.viewer.actions.query import retrace
@@ -224,4 +244,5 @@ def _show(state: "AppState") -> bool:
     state.view.selected = None
     state.view.max_depth = type(state.view)().max_depth   # the tree's depth filter: the whole tree, as it grows
     mode.hand_cost = tree_cost(state.query.structure, cost_ray(state))
+    mode.counted_ray = state.query.ray
     return True

@@ -64,6 +64,7 @@ def gui_build_yourself(state: "AppState") -> None:
     if not mode.active or mode.hand is None:
         state.window.shown.pop("build_yourself", None)
         return
+    by.recount_ray(state)
     imgui.set_next_window_pos(imgui.ImVec2(*FIRST_POS), imgui.Cond_.first_use_ever)
     imgui.set_next_window_size(imgui.ImVec2(*FIRST_SIZE), imgui.Cond_.first_use_ever)
     imgui.set_next_window_bg_alpha(1.0)
