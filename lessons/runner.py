@@ -29,6 +29,9 @@ class QueryRun:
     #: The query's own build where its ``params`` differ from the lesson's (else ``None``:
     #: the lesson's structure); draw the query's steps with :meth:`structure_of`.
     structure: Structure | None = None
+    #: The lesson's structure, which answers this query where ``structure`` is ``None``
+    #: (set by :func:`run_lesson`, so a query's steps can be read without its lesson run).
+    lesson_structure: Structure | None = field(default=None, repr=False, compare=False)
 
     def structure_of(self, run: "LessonRun") -> Structure:
         """The structure this query was traced in."""
@@ -197,7 +200,7 @@ def _run_queries(lesson: Lesson, scene: Scene, structure: Structure) -> list[Que
                 own = make_structure(lesson, scene, query=n)
             except LessonError as error:
                 raise LessonError(str(error).replace("structure.params", f"queries[{n - 1}].params")) from None
-        runs.append(QueryRun(n, q, run_query(lesson, own or structure, q, n), own))
+        runs.append(QueryRun(n, q, run_query(lesson, own or structure, q, n), own, structure))
     return runs
 
 

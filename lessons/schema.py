@@ -11,6 +11,7 @@ from typing import Annotated, Any, Literal, Union
 
 from pydantic import BaseModel, BeforeValidator, ConfigDict, Field, field_validator, model_validator
 
+from lessons.quiz_spec import QuizSpec
 from raycaster.camera import Camera
 from raycaster.structures import kinds, structure_class
 from raycaster.structures.params import validate
@@ -179,6 +180,7 @@ class QuerySpec(Strict):
     params: dict[str, Any] = Field(default_factory=dict)
     expect: ExpectSpec | None = None
     expect_after_moves: ExpectSpec | None = None
+    quiz: QuizSpec | None = None    # predict mode: kinds switched off, the lesson's own questions
 
     @model_validator(mode="after")
     def _one_kind(self) -> "QuerySpec":

@@ -1,0 +1,231 @@
+"""The question set of a query, made from its recorded trace.
+
+Every traversal step that decides something (a box test, a shape test, which
+node comes next, which side of a plane first, an early exit, the closest hit)
+becomes a question asked *before* the step that answers it is shown, with the
+step's narration and pseudocode line as the reason.  Nothing is written by
+hand: a lesson may add its own questions or switch kinds off
+(``[queries.quiz]``, :mod:`lessons.quiz_spec`).
+
+Steps are numbered as ``rayviz trace`` and the viewer number them (the key
+steps from 1); a question about a bookkeeping step between two key steps is
+answered by the key step after it.  What a question may say is what the
+student has seen: the key step before the answering one.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from lessons.quiz_spec import QUESTION_KINDS
+from raycaster.events import Event, EventKind
+from raycaster.structures import Structure
+from raycaster.trace import Trace
+
+if TYPE_CHECKING:
+    from lessons.runner import QueryRun
+
+__all__ = ["QUESTION_KINDS", "Question", "QuizError", "Seen", "questions_for"]
+
+
+class QuizError(ValueError):
+    """A lesson's own question that cannot be asked; ``str(error)`` names the field."""
+
+
+@dataclass(frozen=True)
+class Question:
+    """One prediction the student makes before a step is shown.
+
+    Attributes
+    ----------
+    step : int
+        The 1-based key step that answers it (as ``rayviz trace`` numbers it);
+        it is asked before that step is shown.
+    kind : str
+        One of :data:`QUESTION_KINDS`, or ``"lesson"`` for a lesson's own question.
+    prompt : str
+    choices : tuple of str
+    answer : str
+        One of ``choices``.
+    targets : dict
+        Choice -> the SVG element id a student can click for it (``"volume-3"``,
+        ``"cell-1-0"``, ``"region-left-of-2"``, ``"shape-A"``), where one exists.
+    reason : str
+        The answering step's narration.
+    line : int or None
+        The answering step's pseudocode line (1-based).
+    tree : dict
+        Choice -> the tree diagram's node id (``"node-2"``: structure node 2), where one exists.
+    event : int
+        The index in ``trace.events`` of the event the question is about (-1: a lesson's own).
+    """
+
+    step: int
+    kind: str
+    prompt: str
+    choices: tuple[str, ...]
+    answer: str
+    targets: dict[str, str] = field(default_factory=dict)
+    reason: str = ""
+    line: int | None = None
+    tree: dict[str, str] = field(default_factory=dict)
+    event: int = -1
+
+    def __post_init__(self) -> None:
+        if self.answer not in self.choices:
+            raise ValueError(f"answer {self.answer!r} is not one of the choices {self.choices}")
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``step``, ``kind``, ``prompt``, ``choices`` (a list), ``answer``,
+        ``targets``, ``reason``, ``line``, ``tree``, ``event``."""
+        return {"step": self.step, "kind": self.kind, "prompt": self.prompt, "choices": list(self.choices),
+                "answer": self.answer, "targets": dict(self.targets), "reason": self.reason, "line": self.line,
+                "tree": dict(self.tree), "event": self.event}
+
+    def choice_for(self, reply: str) -> str | None:
+        """The choice a student's reply names: its text (case and surrounding spaces ignored),
+        else its 1-based number, else an element id of ``targets``/``tree``; ``None`` if none.
+        (Where the choices are numbers, as a count's are, a number is the choice's text.)"""
+        text = reply.strip()
+        folded = text.casefold()
+        for choice in self.choices:
+            if choice.casefold() == folded:
+                return choice
+        if text.isdigit() and not self.numeric:
+            k = int(text)
+            return self.choices[k - 1] if 1 <= k <= len(self.choices) else None
+        for ids in (self.targets, self.tree):
+            for choice, element in ids.items():
+                if element == text:
+                    return choice
+        return None
+
+    @property
+    def numeric(self) -> bool:
+        """True where the choices are numbers (then a reply's number is a choice's text, not its position)."""
+        return all(re.fullmatch(r"-?\d+", c) for c in self.choices)
+
+
+@dataclass(frozen=True)
+class Seen:
+    """What the student has seen before the answering step, and what is asked about.
+
+    Attributes
+    ----------
+    structure : Structure
+    trace : Trace
+    index : int
+        The event asked about (index in ``trace.events``).
+    step : int
+        The key step that shows it.
+    shown : Event or None
+        The last event shown before that step (``None``: nothing yet).
+    """
+
+    structure: Structure
+    trace: Trace
+    index: int
+    step: int
+    shown: Event | None
+
+    @property
+    def event(self) -> Event:
+        return self.trace.events[self.index]
+
+    @property
+    def answering(self) -> Event:
+        """The key step's own event (its narration and line are the reason)."""
+        return self.trace.events[self.trace.key_steps[self.step]]
+
+    def ask(self, kind: str, prompt: str, choices: list[str], answer: str,
+            targets: dict[str, str] | None = None, tree: dict[str, str] | None = None) -> Question:
+        """A question about this event, answered by its key step."""
+        event = self.answering
+        reason = event.narration
+        if self.event is not event and self.event.narration not in reason:
+            reason = f"{self.event.narration}; {reason}"   # a bookkeeping step: its own words first
+        keep = set(choices)
+        return Question(self.step, kind, prompt, tuple(choices), answer,
+                        {c: v for c, v in (targets or {}).items() if c in keep}, reason, event.line,
+                        {c: v for c, v in (tree or {}).items() if c in keep}, self.index)
+
+
+def questions_for(run: "QueryRun", structure: Structure | None = None) -> list[Question]:
+    """The question set of one lesson query, in the order they are asked.
+
+    Parameters
+    ----------
+    run : QueryRun
+        A query of :func:`lessons.runner.run_lesson` (its trace and, through it, its structure).
+    structure : Structure, optional
+        The structure the query was traced in, where ``run`` does not carry it.
+
+    Raises
+    ------
+    QuizError
+        A lesson's own question asked at a step the query does not have.
+    """
+    from viz.quiz.asks import asks_for
+
+    structure = structure or run.structure or run.lesson_structure
+    if structure is None:
+        raise TypeError("questions_for: the query's structure is unknown (pass structure=)")
+    spec = run.spec.quiz
+    off = set(spec.off) if spec is not None else set()
+    found = [q for q in trace_questions(structure, run.trace, asks_for) if q.kind not in off]
+    if spec is not None and spec.questions:
+        found = _with_own(found, run, spec.questions)
+    return found
+
+
+def trace_questions(structure: Structure, trace: Trace, asks: Any = None) -> list[Question]:
+    """Every generated question of ``trace`` (traced in ``structure``), in the order asked."""
+    if asks is None:
+        from viz.quiz.asks import asks_for as asks
+    keys = trace.key_steps
+    if len(keys) < 2:
+        return []
+    out: list[Question] = []
+    k = 1
+    for index in range(len(trace.events)):
+        while k < len(keys) and keys[k] < index:
+            k += 1
+        if k >= len(keys) or index <= (keys[0] if keys[0] is not None else -1):
+            continue
+        before = keys[k - 1]
+        shown = trace.events[before] if before is not None else None
+        for question in asks(Seen(structure, trace, index, k, shown), out):
+            if not _repeats(question, out):
+                out.append(question)
+    return out
+
+
+def _repeats(question: Question, asked: list[Question]) -> bool:
+    """The same question at the same step (a bookkeeping step and its key step asking alike)."""
+    return any(q.step == question.step and q.kind == question.kind and q.prompt == question.prompt
+               for q in asked)
+
+
+def _with_own(found: list[Question], run: "QueryRun", own: list[Any]) -> list[Question]:
+    """The generated questions with the lesson's own ones, each first among its step's."""
+    trace = run.trace
+    keys = trace.key_steps
+    last = len(keys) - 1
+    where = f"queries[{run.number - 1}].quiz.questions"
+    out = list(found)
+    for j, spec in enumerate(own):
+        if spec.step > last:
+            raise QuizError(f"{where}[{j}].step: query {run.number} has only {last} steps, got {spec.step}")
+        event = trace.events[keys[spec.step]]
+        question = Question(spec.step, "lesson", spec.prompt, tuple(spec.choices), spec.answer,
+                            reason=spec.reason or event.narration, line=event.line)
+        at = next((i for i, q in enumerate(out) if q.step >= spec.step), len(out))
+        out.insert(at, question)
+    return out
+
+
+def is_key_event(event: Event) -> bool:
+    """A step the viewer stops at by default (the setup frame excluded)."""
+    return event.key and event.kind is not EventKind.SETUP
