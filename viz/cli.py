@@ -123,6 +123,13 @@ def _print_comparison(run: object, heading: str) -> None:
                   f"{c.primitive_tests:>8}{c.early_exits:>13}")
 
 
+def cmd_quiz(args: argparse.Namespace) -> int:
+    """A lesson as an exercise on stdin (``--key``: the teacher's key), see :mod:`viz.quiz.terminal`."""
+    from viz.quiz import terminal
+
+    return terminal.main(args, mesh_dirs(args), printable)
+
+
 def cmd_export(args: argparse.Namespace) -> int:
     """Write a lesson's frames into a folder."""
     from pathlib import Path
@@ -265,6 +272,14 @@ def make_parser() -> argparse.ArgumentParser:
     export.add_argument("--dpi", type=int, default=144, help="DPI written into PNG files")
     _add_mesh_dir(export)
     export.set_defaults(func=cmd_export)
+    quiz = sub.add_parser("quiz", help="take a lesson as an exercise: predict each step, graded by its trace")
+    quiz.add_argument("lesson", help="a lesson id or a path to a .toml file")
+    quiz.add_argument("--query", type=int, help="only this query (1-based; default: every query that asks)")
+    quiz.add_argument("--seed", type=int, help="your own exercise: a new ray (and scene) drawn from this number")
+    quiz.add_argument("--key", action="store_true", help="print the questions with their answers (the teacher's key)")
+    quiz.add_argument("--json", action="store_true", help="with --key: as a JSON list, one object per question")
+    _add_mesh_dir(quiz)
+    quiz.set_defaults(func=cmd_quiz)
     show = sub.add_parser("show", help="open the interactive viewer on a lesson or a mesh")
     show.add_argument("source", nargs="?", default=None,
                       help="a lesson id, a .toml lesson, or a mesh file (OBJ/PLY/STL/GLB/OFF); "
