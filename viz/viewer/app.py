@@ -30,6 +30,7 @@ from viz.viewer.panels_compare import close_compare_views, gui_compare
 from viz.viewer.panels_edit import gui_build, gui_ray
 from viz.viewer.panels_image import close_image_views, gui_image
 from viz.viewer.presenter import gui_presenter, set_presenter, toggle_presenter
+from viz.viewer.panels_predict import gui_predict, hold, next_or_reveal, predict_keys
 from viz.viewer.sources import open_source
 
 __all__ = ["AppState", "has_display", "runner_params", "handle_keys", "toggle_fullscreen", "show", "NO_DISPLAY"]
@@ -40,7 +41,7 @@ WINDOW_SIZE = (1280, 800)
 
 def handle_keys(state: AppState) -> None:
     """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
-    B blank, F presenter mode, H help, C compare mode, Esc closes help, blank and presenter mode.  Ignored while a text
+    B blank, F presenter mode, H help, C compare mode, P predict mode (1-9 answer), Esc closes help, blank and presenter mode.  Ignored while a text
     field has focus.  In compare mode the timeline keys step every pane (:mod:`viz.viewer.compare`)."""
     io = imgui.get_io()
     if io.want_text_input:
@@ -53,8 +54,9 @@ def handle_keys(state: AppState) -> None:
             state.window.blank = False
         return
     player = compare.timeline(state)
+    predict_keys(state)   # P, and 1-9 answering in Predict mode
     if pressed(key.right_arrow) or pressed(key.page_down):
-        player.next()
+        next_or_reveal(state, player)   # in Predict mode, with a question open: reveal it
     if pressed(key.left_arrow) or pressed(key.page_up):
         player.back()
     if pressed(key.space, False):
@@ -201,6 +203,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
 
     def show_gui() -> None:
         handle_keys(state)
+        hold(state)   # Predict mode: playing stops before a question
         compare.timeline(state).tick(imgui.get_io().delta_time)
         poll_dialog(state)
         if on_frame is not None:
@@ -209,6 +212,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         gui_compare(state)
         gui_image(state)
         gui_help(state)
+        gui_predict(state)
         gui_blank(state)
 
     theme_style = params.callbacks.setup_imgui_style

@@ -20,6 +20,7 @@ from viz.viewer.state import JUMP_KINDS, AppState
 from viz.viewer.actions.query import node_at, select_query, set_ray, structure_stats
 from viz.drawlist.items import node_views, step_counter
 from viz.viewer.state import CANVAS_LAYOUTS
+from viz.viewer.panels_predict import gui_predict_switch, next_or_reveal, predict_click, predict_pick
 
 from viz.viewer.look import COUNTER_NAMES, CURRENT, GRAB_RADIUS  # noqa: F401 (shared by the panels)
 
@@ -74,7 +75,7 @@ def _canvas_mouse(state: AppState, top_left: imgui.ImVec2) -> None:
             state.view.dragging = "origin"
         elif state.query.ray is not None and io.key_shift:
             state.view.dragging = "aim"
-        else:
+        elif not predict_click(state, world, node_at(state, world)):   # Predict mode: a click answers
             state.view.selected = node_at(state, world)
             state.view.reveal = True
     if hovered and imgui.is_mouse_clicked(imgui.MouseButton_.right) and state.query.ray is not None:
@@ -106,13 +107,15 @@ def gui_timeline(state: AppState) -> None:
         player.toggle()
     imgui.same_line()
     if imgui.button("Next >"):
-        player.next()
+        next_or_reveal(state, player)
     imgui.same_line()
     if imgui.button("Last >|"):
         player.last()
     imgui.same_line()
     imgui.set_next_item_width(120)
     _, player.speed = imgui.slider_float("speed", player.speed, 0.25, 8.0, "%.2f steps/s")
+    imgui.same_line()
+    gui_predict_switch(state)
     imgui.same_line()
     changed, key_only = imgui.checkbox("key steps only", player.key_only)
     if changed:   # stay on the same step, or on the last key step before it
@@ -261,7 +264,7 @@ def _tree_node(state: AppState, nodes: list, node_id: int, now: int | None, reve
         imgui.set_next_item_open(True)
     mark = "   <- now" if node_id == now else ""
     opened = imgui.tree_node_ex(f"{node_outline(state.query.scene, node)}{mark}###node{node_id}", flags)
-    if imgui.is_item_clicked() and not imgui.is_item_toggled_open():
+    if imgui.is_item_clicked() and not imgui.is_item_toggled_open() and not predict_pick(state, node_id):
         state.view.selected = None if state.view.selected == node_id else node_id
     if opened and children:
         for child in children[:500]:

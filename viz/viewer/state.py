@@ -26,6 +26,7 @@ from viz.drawlist.items import DrawList, draw_list
 from viz.export.frames import caption_for
 from viz.viewer.heatmap_view import ImageView
 from viz.viewer.mesh_dialog import MeshDialog
+from viz.viewer.predict import Predict
 from viz.viewer.timeline import Player
 
 #: The layouts the canvas can show beside the panels (``viz.drawlist.layout.LAYOUTS``, once it has them).
@@ -154,6 +155,8 @@ class Window:
         The open-mesh dialog and path field (:mod:`viz.viewer.mesh_dialog`).
     canvas : Canvas or None
         The window's canvas (GL texture and renderer), set by the app once the window exists.
+    predict : Predict
+        Predict mode (P): the questions of the trace shown, the answers, the score (:mod:`viz.viewer.predict`).
     shown : dict
         What the panels drew in the last frame (``narration``, ``caption``,
         ``line``, ``counters``...), for tests and screen readers.
@@ -167,6 +170,7 @@ class Window:
     compare: Compare = field(default_factory=Compare)
     image: ImageView = field(default_factory=ImageView)
     mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
+    predict: Predict = field(default_factory=Predict)
     canvas: Any = None
     shown: dict[str, Any] = field(default_factory=dict)
 
