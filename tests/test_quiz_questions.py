@@ -11,7 +11,7 @@ import pytest
 from lessons.loader import LessonError, builtin_lessons, find_lesson, load_lesson
 from lessons.runner import LessonRun, run_lesson
 from raycaster.events import EventKind
-from viz.quiz.asks import noun
+from viz.quiz.choices import noun
 from viz.quiz.grade import KIND_NAMES, Score, grade
 from viz.quiz.questions import QUESTION_KINDS, Question, QuizError, questions_for
 

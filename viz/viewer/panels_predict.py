@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 from imgui_bundle import imgui
 
-from viz.quiz.asks import noun
+from viz.quiz.choices import noun
 from viz.viewer.predict import Predict
 from viz.viewer.state import AppState
 
