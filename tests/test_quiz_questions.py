@@ -145,6 +145,9 @@ def test_a_reply_is_a_number_a_text_or_an_element() -> None:
     assert q.choice_for("  VOLUME 2 ") == "volume 2"
     assert q.choice_for("volume-3") == "volume 3" and q.choice_for("node-2") == "volume 3"
     assert q.choice_for("3") is None and q.choice_for("0") is None and q.choice_for("blue") is None
+    grid = Question(2, "next", "Which cell?", ("cell (0, 1)", "cell (1, 0)"), "cell (1, 0)")
+    assert grid.choice_for("(1,0)") == "cell (1, 0)" and grid.choice_for("Cell(0, 1)") == "cell (0, 1)"
+    assert grid.choice_for("(1,") is None
     with pytest.raises(ValueError):
         Question(1, "box-hit", "?", ("yes", "no"), "maybe")
     assert q.to_dict()["choices"] == ["volume 2", "volume 3"] and q.to_dict()["answer"] == "volume 3"

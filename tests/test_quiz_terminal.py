@@ -105,3 +105,16 @@ def test_bad_input_is_one_line_and_exit_1(argv: list[str], words: str, capsys, m
     out, err = capsys.readouterr()
     assert code == 1
     assert out == "" and len(err.strip().splitlines()) == 1 and words in err
+
+
+def test_picture_writes_the_setup_frame_to_predict_from(tmp_path, capsys, monkeypatch) -> None:
+    from PIL import Image
+
+    code, out, _ = quiz(capsys, monkeypatch, ["uniform-grid", "--query", "2", "--seed", "3", "--picture",
+                                              str(tmp_path)], "")
+    frame = tmp_path / "uniform-grid-q2-000.png"
+    assert code == 0 and f"the picture of query 2: {frame}" in out
+    assert Image.open(frame).size == (1920, 1080)
+    assert "rayviz quiz uniform-grid --query 2 --seed 3 gives this exercise again" in out
+    code, out, err = quiz(capsys, monkeypatch, ["uniform-grid", "--query", "2", "--picture", str(tmp_path)], "")
+    assert code == 1 and "already exists" in err and len(err.strip().splitlines()) == 1   # never overwritten

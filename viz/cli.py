@@ -278,6 +278,8 @@ def make_parser() -> argparse.ArgumentParser:
     quiz.add_argument("--seed", type=int, help="your own exercise: a new ray (and scene) drawn from this number")
     quiz.add_argument("--key", action="store_true", help="print the questions with their answers (the teacher's key)")
     quiz.add_argument("--json", action="store_true", help="with --key: as a JSON list, one object per question")
+    quiz.add_argument("--picture", metavar="DIR", help="first write the setup frame (step 0) of each query asked, "
+                                                       "as PNG, into DIR: the picture to predict from")
     _add_mesh_dir(quiz)
     quiz.set_defaults(func=cmd_quiz)
     show = sub.add_parser("show", help="open the interactive viewer on a lesson or a mesh")

@@ -100,12 +100,18 @@ class Question:
             for choice, element in ids.items():
                 if element == text:
                     return choice
-        return None
+        squeezed = _squeeze(text)   # "(1,1)" for "cell (1, 1)", "right of 2" for "cell right of 2"
+        named = [c for c in self.choices if squeezed and squeezed in (_squeeze(c), _squeeze(c.partition(" ")[2]))]
+        return named[0] if len(named) == 1 else None
 
     @property
     def numeric(self) -> bool:
         """True where the choices are numbers (then a reply's number is a choice's text, not its position)."""
         return all(re.fullmatch(r"-?\d+", c) for c in self.choices)
+
+
+def _squeeze(text: str) -> str:
+    return re.sub(r"\s+", "", text).casefold()
 
 
 @dataclass(frozen=True)

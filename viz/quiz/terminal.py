@@ -46,13 +46,14 @@ def key_text(queries: list[QueryRun], say: Say) -> None:
 
 
 def run_quiz(run: LessonRun, queries: list[QueryRun], ask: Callable[[str], str | None], say: Say,
-             seed: int | None = None) -> Score:
+             seed: int | None = None, query: int | None = None) -> Score:
     """Ask every question of ``queries`` in step order; ``ask(prompt)`` returns the student's
     line, or ``None`` at the end of input (the quiz stops there)."""
     score = Score()
     say(f"# {run.lesson.spec.title}")
     if seed is not None:
-        say(f"seed: {seed} (rayviz quiz {run.lesson.id} --seed {seed} gives this exercise again)")
+        again = f"rayviz quiz {run.lesson.id}" + (f" --query {query}" if query is not None else "") + f" --seed {seed}"
+        say(f"seed: {seed} ({again} gives this exercise again)")
     for query in queries:
         if not _one_query(query, ask, say, score):
             break
@@ -163,6 +164,15 @@ def main(args: object, mesh_dirs: tuple, printable: Callable[[object], str]) -> 
     def say(text: str) -> None:
         print(printable(text))
 
+    picture = getattr(args, "picture", None)
+    if picture is not None:   # the setup frame of each query asked: what the student predicts from
+        from pathlib import Path
+
+        from viz.export.frames import export
+
+        for q in queries:
+            for path in export(run, Path(picture), "png", steps="0", query=q.number, progress=False):
+                say(f"the picture of query {q.number}: {path}")
     if getattr(args, "key"):
         if getattr(args, "json"):
             print(key_json(run, queries, seed))
@@ -174,5 +184,5 @@ def main(args: object, mesh_dirs: tuple, printable: Callable[[object], str]) -> 
         sys.stdout.write(prompt)
         sys.stdout.flush()
 
-    run_quiz(run, queries, stdin_asker(sys.stdin, echo), say, seed)
+    run_quiz(run, queries, stdin_asker(sys.stdin, echo), say, seed, getattr(args, "query"))
     return 0
