@@ -45,7 +45,7 @@ def test_answering_with_the_key_gives_full_marks(capsys, monkeypatch) -> None:
     code, out, _ = quiz(capsys, monkeypatch, ["kd-tree"], "".join(r["answer"] + "\n" for r in rows))
     assert code == 0
     assert out.rstrip().splitlines()[-1] == f"score: {len(rows)}/{len(rows)}"
-    assert out.count("  right") == len(rows) and "wrong" not in out
+    assert out.count("  => right") == len(rows) and "wrong" not in out
     # the steps play as `rayviz trace` numbers them, the last one the answer
     assert "16. Intersection with B. Done!" in out
 
@@ -58,7 +58,7 @@ def test_right_wrong_garbage_and_the_end_of_input(capsys, monkeypatch) -> None:
     code, out, err = quiz(capsys, monkeypatch, ["bvh-ordering"], f"{number}\nblue\n\n99\n{wrong}\n")
     assert code == 0 and err == ""
     lines = out.splitlines()
-    assert "  right" in lines
+    assert "  => right" in lines
     assert out.count("is not one of the choices") == 3          # blue, the empty line, 99: asked again
     assert f"wrong: the answer is {second['answer']!r}. Why: {second['reason']}" in out
     assert f"(pseudocode line {second['line']}:" in out            # the reason's line of pseudocode

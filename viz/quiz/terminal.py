@@ -116,12 +116,12 @@ def _ask_one(question: Question, pseudocode: tuple[str, ...], ask: Callable[[str
             break
         say(f"  '{reply.strip()[:40]}' is not one of the choices: {hint}.")
     if score.record(question, choice):
-        say("  right")
+        say("  => right")
         return True
     code = ""
     if question.line is not None and 1 <= question.line <= len(pseudocode):
         code = f" (pseudocode line {question.line}: {pseudocode[question.line - 1].strip()})"
-    say(f"  wrong: the answer is {question.answer!r}. Why: {question.reason}{code}")
+    say(f"  => wrong: the answer is {question.answer!r}. Why: {question.reason}{code}")
     return True
 
 
