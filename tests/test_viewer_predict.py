@@ -102,6 +102,14 @@ def test_predict_off_steps_as_before(session):
     assert off["window"] is False
 
 
+def test_in_presenter_mode_the_question_shows_and_the_clicker_reveals(session):
+    shown = session["presenter"]
+    assert shown["presenter"] is True
+    assert shown["before"]["question"]["step"] == 2 and shown["before"]["position"][0] == 1
+    assert shown["after"]["position"][0] == 2 and shown["after"]["feedback"]["right"] is None
+    assert shown["restarted"] == {"score": "score: 0/0", "position": [0, 14]}   # "Start over"
+
+
 def drive(out: Path) -> None:
     """Open the viewer on ``LESSON``, answer through Predict mode, and record what it showed."""
     import numpy as np
@@ -178,6 +186,19 @@ def drive(out: Path) -> None:
         press(ctx, imgui.Key.right_arrow)
         results["off"] = {"on": state.window.predict.on, "position": list(state.query.player.position),
                           "window": "predict" in state.window.shown}
+        # in class: presenter mode, Predict on, the clicker reveals
+        press(ctx, imgui.Key.p)
+        ctx.item_click("//Predict/Start over")
+        ctx.yield_(2)
+        restarted = {"score": state.window.predict.score.line(), "position": list(state.query.player.position)}
+        press(ctx, imgui.Key.f, 6)
+        press(ctx, imgui.Key.page_down)              # step 1 asks nothing
+        before = seen()
+        testing.capture(ctx, str(out / "predict_presenter.png"))
+        press(ctx, imgui.Key.page_down)              # the clicker reveals step 2's question
+        results["presenter"] = {"presenter": state.window.presenter, "before": before, "after": seen(),
+                                "restarted": restarted}
+        press(ctx, imgui.Key.f, 6)
 
     params = runner_params(state)
     testing.run(test_function=test, runner_params=params)

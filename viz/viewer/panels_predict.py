@@ -171,9 +171,14 @@ def gui_predict(state: AppState) -> None:
     player = state.query.player
     question = predict.question(player)
     viewport = imgui.get_main_viewport()
-    # Over the Build window (not needed while predicting), clear of the picture
-    imgui.set_next_window_pos(imgui.ImVec2(viewport.pos.x + 6, viewport.pos.y + 26), imgui.Cond_.first_use_ever)
-    imgui.set_next_window_size_constraints(imgui.ImVec2(300, 0), imgui.ImVec2(300, viewport.size.y * 0.8))
+    if state.window.presenter:   # the slide's bottom right, under the tree: clear of the picture and the words
+        width = 0.3 * viewport.size.x
+        imgui.set_next_window_pos(imgui.ImVec2(viewport.pos.x + viewport.size.x - 12, viewport.pos.y + viewport.size.y - 12),
+                                  imgui.Cond_.always, imgui.ImVec2(1.0, 1.0))
+    else:                        # over the Build window (not needed while predicting), clear of the picture
+        width = 300
+        imgui.set_next_window_pos(imgui.ImVec2(viewport.pos.x + 6, viewport.pos.y + 26), imgui.Cond_.first_use_ever)
+    imgui.set_next_window_size_constraints(imgui.ImVec2(width, 0), imgui.ImVec2(width, viewport.size.y * 0.8))
     imgui.set_next_window_bg_alpha(1.0)
     imgui.begin(WINDOW_NAME, None, imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_saved_settings)
     feedback = predict.feedback
@@ -197,6 +202,9 @@ def gui_predict(state: AppState) -> None:
         imgui.text_disabled("No question before the next step: Next plays it.")
     imgui.separator()
     imgui.text_wrapped(predict.summary())
+    if imgui.small_button("Start over"):   # every question again, from the setup frame
+        predict.restart()
+        player.first()
     imgui.end()
     state.window.shown["predict"] = {
         "question": question.to_dict() if question is not None else None,

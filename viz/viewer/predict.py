@@ -60,6 +60,10 @@ class Predict:
             return
         self._trace = trace
         self.questions = [q for q in trace_questions(structure, trace) if q.kind not in off]
+        self.restart()
+
+    def restart(self) -> None:
+        """Every question open again, the score back to nothing."""
         self.answers, self.feedback, self.score = {}, None, Score()
 
     def open_question(self, player: Any) -> int | None:
