@@ -41,7 +41,7 @@ WINDOW_SIZE = (1280, 800)
 
 def handle_keys(state: AppState) -> None:
     """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
-    B blank, F presenter mode, H help, C compare mode, P predict mode (1-9 answer), Esc closes help, blank and presenter mode.  Ignored while a text
+    B blank, F presenter mode, H help, C compare mode, P predict mode (1-9 answer, Right reveals), Esc closes help, blank and presenter mode.  Ignored while a text
     field has focus.  In compare mode the timeline keys step every pane (:mod:`viz.viewer.compare`)."""
     io = imgui.get_io()
     if io.want_text_input:

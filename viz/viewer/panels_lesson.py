@@ -15,7 +15,8 @@ from viz.viewer.state import AppState
 HELP_KEYS = (("Right / PageDown", "next step"), ("Left / PageUp", "previous step"), ("Space", "play / pause"),
              ("Home / End", "first / last step"), ("B", "blank screen (any key to come back)"),
              ("F", "presenter mode: the slide on the whole screen (F or Esc to leave)"),
-             ("C", "compare mode: 2 to 4 structures in step"), ("H", "this help"),
+             ("C", "compare mode: 2 to 4 structures in step"),
+             ("P", "predict mode: answer before each step (1-9, or click); Right reveals"), ("H", "this help"),
              ("Esc", "close help, leave presenter mode or the blank screen"))
 #: Width of the help window's wrapped lesson text, in font heights.
 HELP_TEXT_EMS = 34.0
