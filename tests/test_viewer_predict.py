@@ -86,6 +86,12 @@ def test_a_button_and_a_tree_click_answer(session):
     assert tree["feedback"]["right"] is True and tree["position"][0] == 7
 
 
+def test_a_click_on_the_shape_answers_which_is_closest(session):
+    click = session["shape_click"]
+    assert click["asked"]["kind"] == "closest" and click["asked"]["answer"] == "C" and click["kind"] == "circle"
+    assert click["feedback"]["right"] is True
+
+
 def test_the_score_at_the_end(session):
     _, questions = _reference()
     end = session["end"]
@@ -175,6 +181,13 @@ def drive(out: Path) -> None:
                 if state.query.player.position[0] >= state.query.player.position[1]:
                     break
                 press(ctx, imgui.Key.right_arrow)
+                continue
+            if question["kind"] == "closest" and "shape_click" not in results:   # click the shape itself
+                scene = state.query.scene
+                shape = scene[scene.index_of(question["answer"])]
+                box = shape.bounds()
+                click_world(ctx, (np.asarray(box.lo) + np.asarray(box.hi)) / 2)
+                results["shape_click"] = {**seen(), "asked": question, "kind": shape.kind}
                 continue
             number = question["choices"].index(question["answer"]) + 1
             press(ctx, getattr(imgui.Key, f"_{number}"))

@@ -54,6 +54,9 @@ def run_quiz(run: LessonRun, queries: list[QueryRun], ask: Callable[[str], str |
     if seed is not None:
         again = f"rayviz quiz {run.lesson.id}" + (f" --query {query}" if query is not None else "") + f" --seed {seed}"
         say(f"seed: {seed} ({again} gives this exercise again)")
+    if not queries:
+        say("Nothing to predict here: no query of this lesson asks anything (a build shows how the structure "
+            "is made). Try a lesson with a ray, e.g. `rayviz quiz kd-tree`.")
     for query in queries:
         if not _one_query(query, ask, say, score):
             break
