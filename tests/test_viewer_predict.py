@@ -116,6 +116,18 @@ def test_in_presenter_mode_the_question_shows_and_the_clicker_reveals(session):
     assert shown["restarted"] == {"score": "score: 0/0", "position": [0, 14]}   # "Start over"
 
 
+def test_your_own_ray_is_the_quizs_seeded_exercise(session):
+    from lessons.loader import find_lesson
+    from viz.quiz.questions import questions_for
+    from viz.quiz.seeds import seeded_run
+
+    query = seeded_run(find_lesson(LESSON), 7).queries[0]
+    shown = session["seeded"]
+    assert shown["ray"] == [query.spec.ray.origin, query.spec.ray.direction]
+    assert shown["questions"] == [q.to_dict() for q in questions_for(query)]
+    assert shown["position"][0] == 0 and shown["question"] is None or shown["question"]["step"] >= 1
+
+
 def drive(out: Path) -> None:
     """Open the viewer on ``LESSON``, answer through Predict mode, and record what it showed."""
     import numpy as np
@@ -205,6 +217,13 @@ def drive(out: Path) -> None:
         ctx.yield_(2)
         restarted = {"score": state.window.predict.score.line(), "position": list(state.query.player.position)}
         press(ctx, imgui.Key.f, 6)
+        ctx.item_input_value("//Predict/seed", 7)     # a ray of the student's own
+        ctx.item_click("//Predict/Your own ray")
+        ctx.yield_(3)
+        results["seeded"] = {"ray": [list(state.query.ray[0]), list(state.query.ray[1])],
+                             "questions": [q.to_dict() for q in state.window.predict.questions],
+                             "position": list(state.query.player.position), "question": seen()["question"]}
+        testing.capture(ctx, str(out / "predict_seeded.png"))
         press(ctx, imgui.Key.page_down)              # step 1 asks nothing
         before = seen()
         testing.capture(ctx, str(out / "predict_presenter.png"))
@@ -212,6 +231,13 @@ def drive(out: Path) -> None:
         results["presenter"] = {"presenter": state.window.presenter, "before": before, "after": seen(),
                                 "restarted": restarted}
         press(ctx, imgui.Key.f, 6)
+        ctx.item_input_value("//Predict/seed", 7)     # a ray of the student's own
+        ctx.item_click("//Predict/Your own ray")
+        ctx.yield_(3)
+        results["seeded"] = {"ray": [list(state.query.ray[0]), list(state.query.ray[1])],
+                             "questions": [q.to_dict() for q in state.window.predict.questions],
+                             "position": list(state.query.player.position), "question": seen()["question"]}
+        testing.capture(ctx, str(out / "predict_seeded.png"))
 
     params = runner_params(state)
     testing.run(test_function=test, runner_params=params)

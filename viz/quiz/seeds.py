@@ -55,19 +55,26 @@ def seeded_run(lesson: Lesson, seed: int) -> LessonRun:
     drawn = []
     for q in run.queries:
         structure = q.structure_of(run)
-        rng = np.random.default_rng([seed, q.number])
         update: dict = {"name": f"seed {seed}: your own {'point' if q.spec.point is not None else 'ray'}"}
         if q.spec.ray is not None:
-            ray = best_ray(structure, rng)
-            update["ray"] = q.spec.ray.model_copy(update={"origin": _round(ray.origin), "direction": _round(ray.direction),
+            origin, direction = seeded_ray(structure, seed, q.number)
+            update["ray"] = q.spec.ray.model_copy(update={"origin": origin, "direction": direction,
                                                           "t_min": 0.0, "t_max": math.inf})
         elif q.spec.point is not None:
-            update["point"] = best_point(structure, rng)
+            update["point"] = best_point(structure, np.random.default_rng([seed, q.number]))
         else:
             update = {}
         drawn.append(q.spec.model_copy(update=update))
     final = bare.model_copy(update={"queries": drawn})
     return run_lesson(Lesson(final, lesson.path, lesson.text, lesson.mesh_dirs))
+
+
+def seeded_ray(structure: Structure, seed: int, query: int = 1) -> tuple[list[float], list[float]]:
+    """The ray (origin, direction) of exercise ``seed`` for query ``query`` (1-based) of ``structure``:
+    what ``rayviz quiz --seed`` asks, and the viewer's "your own ray"."""
+    check_seed(seed)
+    ray = best_ray(structure, np.random.default_rng([seed, query]))
+    return _round(ray.origin), _round(ray.direction)
 
 
 def _round(values: np.ndarray) -> list[float]:

@@ -153,6 +153,43 @@ def _shapes_at(state: AppState, world: tuple[float, float]) -> list[int]:
     return [i for i, shape in enumerate(state.query.scene.primitives) if shape.contains_point(point, tolerance=near)]
 
 
+def _gui_seed(state: AppState, predict: Predict) -> None:
+    """Your own ray: the exercise of a seed, the same ray ``rayviz quiz LESSON --query N --seed S`` asks."""
+    if state.query.ray is None:
+        return
+    imgui.set_next_item_width(80)
+    _, predict.seed = imgui.input_int("seed", predict.seed, 0)
+    imgui.same_line()
+    if imgui.small_button("Your own ray"):
+        draw_seeded_ray(state, predict.seed)
+    if predict.seeded_trace is state.query.trace:
+        _quiet(f"seed {predict.seed}, as rayviz quiz ... --query {state.query.number} --seed {predict.seed}")
+
+
+def _quiet(text: str) -> None:
+    imgui.push_style_color(imgui.Col_.text, imgui.get_style().color_(imgui.Col_.text_disabled))
+    imgui.text_wrapped(text)
+    imgui.pop_style_color()
+
+
+def draw_seeded_ray(state: AppState, seed: int) -> bool:
+    """Cast the ray of exercise ``seed`` (its questions start over); False with a status line if it cannot."""
+    from viz.quiz.seeds import seeded_ray
+    from viz.viewer.actions.query import set_ray
+
+    try:
+        origin, direction = seeded_ray(state.query.structure, seed, state.query.number)
+    except ValueError as error:
+        state.view.status = f"rayviz: {error}"
+        return False
+    if not set_ray(state, origin, direction):
+        return False
+    predict = state.window.predict
+    predict.seed, predict.seeded_trace = seed, state.query.trace
+    state.query.player.first()
+    return True
+
+
 def gui_predict_switch(state: AppState) -> None:
     """The Predict checkbox (in the Timeline window)."""
     changed, on = imgui.checkbox("Predict (P)", state.window.predict.on)
@@ -171,16 +208,23 @@ def gui_predict(state: AppState) -> None:
     player = state.query.player
     question = predict.question(player)
     viewport = imgui.get_main_viewport()
+    moved = state.window.shown.get("predict_presenter") != state.window.presenter   # placed again on F
+    state.window.shown["predict_presenter"] = state.window.presenter
     if state.window.presenter:   # the slide's bottom right, under the tree: clear of the picture and the words
         width = 0.3 * viewport.size.x
         imgui.set_next_window_pos(imgui.ImVec2(viewport.pos.x + viewport.size.x - 12, viewport.pos.y + viewport.size.y - 12),
                                   imgui.Cond_.always, imgui.ImVec2(1.0, 1.0))
     else:                        # over the Build window (not needed while predicting), clear of the picture
         width = 300
-        imgui.set_next_window_pos(imgui.ImVec2(viewport.pos.x + 6, viewport.pos.y + 26), imgui.Cond_.first_use_ever)
+        imgui.set_next_window_pos(imgui.ImVec2(viewport.pos.x + 6, viewport.pos.y + 26),
+                                  imgui.Cond_.always if moved else imgui.Cond_.first_use_ever)
     imgui.set_next_window_size_constraints(imgui.ImVec2(width, 0), imgui.ImVec2(width, viewport.size.y * 0.8))
     imgui.set_next_window_bg_alpha(1.0)
+    title = imgui.get_style().color_(imgui.Col_.title_bg_active)
+    imgui.push_style_color(imgui.Col_.title_bg, imgui.ImVec4(title.x, title.y, title.z, 1.0))   # opaque over the panels
+    imgui.push_style_color(imgui.Col_.title_bg_active, imgui.ImVec4(title.x, title.y, title.z, 1.0))
     imgui.begin(WINDOW_NAME, None, imgui.WindowFlags_.always_auto_resize | imgui.WindowFlags_.no_saved_settings)
+    imgui.pop_style_color(2)
     feedback = predict.feedback
     if feedback is not None:   # the last answer first: what the step now shown did
         colour = RIGHT if feedback.right else WRONG if feedback.right is False else imgui.ImVec4(0.34, 0.71, 0.91, 1.0)
@@ -195,16 +239,17 @@ def gui_predict(state: AppState) -> None:
         for number, choice in enumerate(question.choices, start=1):
             if imgui.button(f"{number}  {choice}###choice{number}"):
                 answer(state, choice)
-        imgui.text_disabled("a number key, or a click on the picture or the tree")
+        _quiet("a number key, or a click on the picture or the tree")
     elif predict.finished(player):
         imgui.text_colored(RIGHT, "Done: every question answered.")
     else:
-        imgui.text_disabled("No question before the next step: Next plays it.")
+        _quiet("No question before the next step: Next plays it.")
     imgui.separator()
     imgui.text_wrapped(predict.summary())
     if imgui.small_button("Start over"):   # every question again, from the setup frame
         predict.restart()
         player.first()
+    _gui_seed(state, predict)
     imgui.end()
     state.window.shown["predict"] = {
         "question": question.to_dict() if question is not None else None,

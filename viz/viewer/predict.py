@@ -47,6 +47,9 @@ class Predict:
     """
 
     on: bool = False
+    #: The seed typed in the Predict window, and the trace its ray made (to show "seed N" while it is shown).
+    seed: int = 1
+    seeded_trace: Any = None
     questions: list[Question] = field(default_factory=list)
     answers: dict[int, str | None] = field(default_factory=dict)
     feedback: Feedback | None = None
