@@ -37,16 +37,16 @@ def ask_enter(seen: Seen, asked: list[Question]) -> list[Question]:
         return []
     if event.data.get("stage") is not None:
         return []
-    out: list[Question] = []
+    pruned = _prune_choice(seen, event.node, "tested")
+    if pruned is not None:   # a waiting node comes up with a hit known: is it still tested? ("next" would tell)
+        return [pruned]
     sorted_first = asked and asked[-1].kind == "next" and asked[-1].answer == noun(st, event.node) \
         and asked[-1].event == seen.index - 1
-    if not sorted_first:
-        q = node_question(seen, "next", f"Which {_noun_word(st)} does the traversal enter next?",
-                          frontier(seen), event.node)
-        if q is not None:
-            out.append(q)
-    pruned = _prune_choice(seen, event.node, "tested")
-    return out + ([pruned] if pruned else [])
+    if sorted_first:         # the sort just asked which comes first
+        return []
+    q = node_question(seen, "next", f"Which {_noun_word(st)} does the traversal enter next?",
+                      frontier(seen), event.node)
+    return [q] if q is not None else []
 
 
 def _noun_word(st: Structure) -> str:
