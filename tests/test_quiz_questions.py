@@ -211,7 +211,7 @@ def test_a_lesson_switches_kinds_off_and_adds_its_own(tmp_path: Path) -> None:
     assert grade(questions, [q.answer for q in questions]).total == (len(questions), len(questions))
 
 
-def test_a_bad_own_question_is_one_line_naming_the_field(tmp_path: Path) -> None:
+def test_a_bad_own_question_is_one_line_naming_the_field(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     with pytest.raises(LessonError, match=r"quiz\.questions\[0\]\.answer|quiz\.questions\[0\]"):
         load_lesson(_with_quiz(tmp_path, LESSON_QUIZ.replace('answer = "volume 2"', 'answer = "volume 9"')))
     with pytest.raises(LessonError, match=r"quiz\.off"):
@@ -219,3 +219,9 @@ def test_a_bad_own_question_is_one_line_naming_the_field(tmp_path: Path) -> None
     run = run_lesson(load_lesson(_with_quiz(tmp_path, LESSON_QUIZ.replace("step = 6", "step = 60"))))
     with pytest.raises(QuizError, match=r"queries\[0\]\.quiz\.questions\[0\]\.step: query 1 has only 11 steps"):
         questions_for(run.queries[0])
+    from viz.cli import main
+
+    path = _with_quiz(tmp_path, LESSON_QUIZ.replace("step = 6", "step = 60"))
+    assert main(["quiz", str(path), "--key"]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and str(path) in err and "quiz.questions[0].step" in err

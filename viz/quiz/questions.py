@@ -31,7 +31,12 @@ __all__ = ["QUESTION_KINDS", "Question", "QuizError", "Seen", "questions_for"]
 
 
 class QuizError(ValueError):
-    """A lesson's own question that cannot be asked; ``str(error)`` names the field."""
+    """A lesson's own question that cannot be asked; ``str(error)`` names the field
+    (``field``: its dotted path in the lesson, ``rule``: what is wrong)."""
+
+    def __init__(self, field: str, rule: str) -> None:
+        super().__init__(f"{field}: {rule}")
+        self.field, self.rule = field, rule
 
 
 @dataclass(frozen=True)
@@ -223,7 +228,7 @@ def _with_own(found: list[Question], run: "QueryRun", own: list[Any]) -> list[Qu
     out = list(found)
     for j, spec in enumerate(own):
         if spec.step > last:
-            raise QuizError(f"{where}[{j}].step: query {run.number} has only {last} steps, got {spec.step}")
+            raise QuizError(f"{where}[{j}].step", f"query {run.number} has only {last} steps, got {spec.step}")
         event = trace.events[keys[spec.step]]
         question = Question(spec.step, "lesson", spec.prompt, tuple(spec.choices), spec.answer,
                             reason=spec.reason or event.narration, line=event.line)

@@ -15,7 +15,7 @@ from typing import Callable, TextIO
 
 from lessons.runner import LessonRun, QueryRun
 from viz.quiz.grade import Score
-from viz.quiz.questions import Question, questions_for
+from viz.quiz.questions import Question, QuizError, questions_for
 
 Say = Callable[[str], None]
 
@@ -162,7 +162,10 @@ def main(args: object, mesh_dirs: tuple, printable: Callable[[object], str]) -> 
         check_seed(seed)
     lesson = find_lesson(getattr(args, "lesson"), mesh_dirs)
     run = seeded_run(lesson, seed) if seed is not None else run_lesson(lesson)
-    queries = quiz_queries(run, getattr(args, "query"))
+    try:
+        queries = quiz_queries(run, getattr(args, "query"))
+    except QuizError as error:   # a lesson's own question: the file, its line and the field
+        raise lesson.error(error.field, error.rule) from None
 
     def say(text: str) -> None:
         print(printable(text))
