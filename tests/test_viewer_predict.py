@@ -11,11 +11,13 @@ and screenshots to ``OUT``.
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 
 import pytest
 from test_viewer import display_env, read_results, run_driver  # noqa: F401  (display_env: a fixture)
+from test_viewer_compare import _only_one_worker
 
 ROOT = Path(__file__).resolve().parent.parent
 LESSON = "bvh-rejection"
@@ -23,8 +25,15 @@ LESSON = "bvh-rejection"
 
 @pytest.fixture(scope="module")
 def session(display_env, tmp_path_factory) -> dict:  # noqa: F811
-    out = tmp_path_factory.mktemp("viewer-predict")
-    run_driver(__file__, out, display_env, 180, "predict")
+    """Run the driver once (once for all xdist workers); its observations, keyed by scenario."""
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent   # the run's folder, shared by the workers
+    out = root / "viewer-predict"
+    with _only_one_worker(root / "viewer-predict.lock"):
+        if not (out / "results.json").is_file():
+            out.mkdir(exist_ok=True)
+            run_driver(__file__, out, display_env, 240, "predict")
     return read_results(out)
 
 
