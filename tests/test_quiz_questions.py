@@ -55,6 +55,17 @@ def test_the_key_gives_full_marks_and_a_wrong_answer_shows_the_right_one(lesson_
         other = next(c for c in q.choices if c != q.answer)
         assert wrong.record(q, other) is False
     assert wrong.total == (0, len(questions))
+    # the quiz itself, every answer wrong: each shows the right answer and its reason, and goes on
+    from viz.quiz.terminal import run_quiz
+
+    replies = iter([next(c for c in q.choices if c != q.answer) for q in questions])
+    lines: list[str] = []
+    score = run_quiz(run, [query], lambda prompt: next(replies, None), lines.append)
+    text = "\n".join(lines)
+    for q in questions:
+        assert f"=> wrong: the answer is {q.answer!r}. Why: {q.reason}" in text
+    assert score.total == (0, len(questions)) and lines[-1] == f"score: 0/{len(questions)}"
+    assert text.count("=> wrong") == len(questions)
 
 
 def test_most_ray_queries_are_quizzes() -> None:
