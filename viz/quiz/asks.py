@@ -33,13 +33,13 @@ SIDE_KINDS = ("bsp", "kdtree")
 
 def ask_enter(seen: Seen, asked: list[Question]) -> list[Question]:
     st, event = seen.structure, seen.event
-    if event.node is None or st.kind in SIDE_KINDS or st.kind == "grid" or not st.node_list:
-        return []
-    if event.data.get("stage") is not None:
+    if event.node is None or st.kind == "grid" or not st.node_list:
         return []
     pruned = _prune_choice(seen, event.node, "tested")
     if pruned is not None:   # a waiting node comes up with a hit known: is it still tested? ("next" would tell)
         return [pruned]
+    if st.kind in SIDE_KINDS:   # which child next is asked as the side of the plane
+        return []
     sorted_first = asked and asked[-1].kind == "next" and asked[-1].answer == noun(st, event.node) \
         and asked[-1].event == seen.index - 1
     if sorted_first:         # the sort just asked which comes first
