@@ -66,13 +66,18 @@ def test_the_same_seed_gives_the_same_exercise_and_another_seed_another(lesson_i
 
 
 def test_seeded_rays_make_good_exercises() -> None:
-    """They hit something, and in a tree they pass through several nodes."""
+    """They hit something, and in a tree they pass through several nodes; with one or two shapes
+    (a ray-primitive lesson) some seeds miss, so hit or not is a question."""
     hits = rays = 0
+    small: set[bool] = set()
     for lesson_id in LESSONS:
         for seed in SEEDS:
             run = exercise(lesson_id, seed)
             for q in run.queries:
                 if q.spec.ray is None:
+                    continue
+                if len(run.scene) <= 2:
+                    small.add(q.trace.hit is not None)
                     continue
                 rays += 1
                 hits += q.trace.hit is not None
@@ -81,6 +86,14 @@ def test_seeded_rays_make_good_exercises() -> None:
                 if q.structure_of(run).kind == "grid":
                     assert q.trace.counters.cell_visits >= 2
     assert hits >= 0.9 * rays
+    assert small == {True, False}
+
+
+def test_seeded_points_differ_and_both_answers_come_up() -> None:
+    points = [tuple(exercise("bsp-example-1", seed).queries[0].spec.point) for seed in range(6)]
+    assert len(set(points)) == len(points)
+    inside = {exercise("bsp-example-1", seed).queries[0].trace.hit is not None for seed in range(6)}
+    assert inside == {True, False}
 
 
 def test_a_generated_scene_gets_the_seed(tmp_path: Path) -> None:

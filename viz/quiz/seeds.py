@@ -103,12 +103,12 @@ def candidate_rays(structure: Structure, rng: np.random.Generator, count: int = 
     return out
 
 
-def exercise_score(trace: Trace) -> float:
-    """How good an exercise a trace makes: a hit, several nodes or cells, an early exit or two,
-    and not too long to answer."""
+def exercise_score(trace: Trace, want_hit: bool = True) -> float:
+    """How good an exercise a trace makes: a hit (or, where ``want_hit`` is False, a miss),
+    several nodes or cells, an early exit or two, and not too long to answer."""
     c = trace.counters
     steps = len(trace.key_steps) - 1
-    score = (10.0 if trace.hit is not None else 0.0) + min(c.node_visits + c.cell_visits, 8) \
+    score = (10.0 if (trace.hit is not None) == want_hit else 0.0) + min(c.node_visits + c.cell_visits, 8) \
         + min(c.primitive_tests, 4) + 2.0 * min(c.early_exits, 2)
     return score - max(0, steps - 40) * 0.5
 
@@ -127,12 +127,14 @@ def meets_invariants(structure: Structure, trace: Trace) -> bool:
 
 
 def best_ray(structure: Structure, rng: np.random.Generator) -> Ray:
-    """The best exercise of :func:`candidate_rays` that meets the invariants."""
+    """The best exercise of :func:`candidate_rays` that meets the invariants.  In a scene of one
+    or two shapes (a ray-primitive lesson) half the seeds ask for a miss: hit or not is the question."""
+    want_hit = len(structure.scene) > 2 or bool(rng.random() < 0.5)
     best: tuple[float, int, Ray] | None = None
     for k, ray in enumerate(candidate_rays(structure, rng)):
         trace = structure.trace(ray)
         if meets_invariants(structure, trace):
-            score = exercise_score(trace)
+            score = exercise_score(trace, want_hit)
             if best is None or score > best[0]:
                 best = (score, -k, ray)
     if best is None:
@@ -141,10 +143,12 @@ def best_ray(structure: Structure, rng: np.random.Generator) -> Ray:
 
 
 def best_point(structure: Structure, rng: np.random.Generator) -> list[float]:
-    """A point for a BSP point query: inside a shape's box half the time, the deepest walk kept."""
+    """A point for a BSP point query: inside a shape or not (the seed decides, inside more often),
+    a walk of several nodes, chosen among the good ones by the seed."""
     scene = structure.scene
     lo, hi = np.asarray(scene.bounds.lo, float), np.asarray(scene.bounds.hi, float)
-    best: tuple[float, list[float]] | None = None
+    want_inside = bool(rng.random() < 0.6)
+    good: list[tuple[float, list[float]]] = []
     for k in range(CANDIDATES):
         if k % 2 == 0:
             box = scene.primitive_bounds(int(rng.integers(len(scene))))
@@ -155,12 +159,13 @@ def best_point(structure: Structure, rng: np.random.Generator) -> list[float]:
         trace = structure.trace_point(where)  # type: ignore[attr-defined]
         if not meets_invariants(structure, trace) or not _located(structure, trace, where):
             continue
-        score = trace.counters.node_visits + (3.0 if trace.hit is not None else 0.0)
-        if best is None or score > best[0]:
-            best = (score, where)
-    if best is None:
+        good.append((min(trace.counters.node_visits, 3) + (3.0 if (trace.hit is not None) == want_inside else 0.0),
+                     where))
+    if not good:
         raise ValueError("--seed: no point of this seed makes an exercise of this lesson; try another seed")
-    return best[1]
+    top = max(score for score, _ in good)
+    chosen = [where for score, where in good if score == top]
+    return chosen[int(rng.integers(len(chosen)))]
 
 
 def _located(structure: Structure, trace: Trace, point: list[float]) -> bool:
