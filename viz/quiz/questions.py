@@ -20,14 +20,14 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from lessons.quiz_spec import QUESTION_KINDS
-from raycaster.events import Event, EventKind
+from raycaster.events import Event
 from raycaster.structures import Structure
 from raycaster.trace import Trace
 
 if TYPE_CHECKING:
     from lessons.runner import QueryRun
 
-__all__ = ["QUESTION_KINDS", "Question", "QuizError", "Seen", "questions_for"]
+__all__ = ["QUESTION_KINDS", "Question", "QuizError", "Seen", "questions_for", "trace_questions"]
 
 
 class QuizError(ValueError):
@@ -235,8 +235,3 @@ def _with_own(found: list[Question], run: "QueryRun", own: list[Any]) -> list[Qu
         at = next((i for i, q in enumerate(out) if q.step >= spec.step), len(out))
         out.insert(at, question)
     return out
-
-
-def is_key_event(event: Event) -> bool:
-    """A step the viewer stops at by default (the setup frame excluded)."""
-    return event.key and event.kind is not EventKind.SETUP
