@@ -27,6 +27,7 @@ from viz.drawlist.items import DrawList, draw_list
 from viz.export.frames import caption_for
 from viz.viewer.heatmap_view import ImageView
 from viz.viewer.mesh_dialog import MeshDialog
+from viz.viewer.predict import Predict
 from viz.viewer.timeline import Player
 
 #: The layouts the canvas can show beside the panels (``viz.drawlist.layout.LAYOUTS``, once it has them).
@@ -159,6 +160,8 @@ class Window:
         The window's canvas (GL texture and renderer), set by the app once the window exists.
     loading : MeshLoad or None
         A mesh being read and built in the background (:mod:`viz.viewer.loading`), until it is shown.
+    predict : Predict
+        Predict mode (P): the questions of the trace shown, the answers, the score (:mod:`viz.viewer.predict`).
     shown : dict
         What the panels drew in the last frame (``narration``, ``caption``,
         ``line``, ``counters``...), for tests and screen readers.
@@ -173,6 +176,7 @@ class Window:
     image: ImageView = field(default_factory=ImageView)
     mesh_dialog: MeshDialog = field(default_factory=MeshDialog)
     build_yourself: BuildYourself = field(default_factory=BuildYourself)
+    predict: Predict = field(default_factory=Predict)
     canvas: Any = None
     loading: Any = None
     shown: dict[str, Any] = field(default_factory=dict)
