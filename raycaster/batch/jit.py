@@ -14,9 +14,10 @@ Set ``RAYVIZ_NO_NUMBA=1`` to run without numba even where it is installed.
 from __future__ import annotations
 
 import os
+from contextlib import contextmanager
 from fractions import Fraction
 from functools import lru_cache
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 import numpy as np
 
@@ -62,6 +63,22 @@ else:  # pragma: no cover - depends on the environment
         return float(Fraction(a) * Fraction(b) + Fraction(c))
 
     prange = range
+
+
+@contextmanager
+def dynamic_schedule(chunk: int = 1) -> Iterator[None]:
+    """Within it, a ``prange`` loop hands its iterations to the threads ``chunk`` at a
+    time, as each thread finishes (numba's ``parallel_chunksize``), instead of one
+    equal share each up front: a thread slowed down (a busy machine, a costly part
+    of the image) does not keep the others waiting.  A no-op without numba."""
+    if not HAVE_NUMBA:
+        yield
+        return
+    previous = numba.set_parallel_chunksize(chunk)
+    try:
+        yield
+    finally:
+        numba.set_parallel_chunksize(previous)
 
 
 def _fused(a: np.ndarray, b: np.ndarray) -> float:

@@ -101,6 +101,18 @@ def slab3(lo: np.ndarray, hi: np.ndarray, info: np.ndarray, node: int, ray: tupl
 
 
 @njit(inline="always")
+def slab3_row(box: np.ndarray, node: int, ray: tuple) -> tuple[bool, float]:
+    """:func:`slab3` of a packed node row ``box[node] = (lo, hi, empty, ...)`` (one array, one
+    cache line a node): ``(hit, t_near)``, a miss if ``box[node, 6]`` (an empty box) is set."""
+    if box[node, 6] != 0.0:
+        return False, 0.0
+    t_near, t_far = _slab_axis(ray[0], ray[3], ray[6], box[node, 0], box[node, 3], ray[9], ray[10], ray[11])
+    t_near, t_far = _slab_axis(ray[1], ray[4], ray[7], box[node, 1], box[node, 4], t_near, t_far, ray[11])
+    t_near, t_far = _slab_axis(ray[2], ray[5], ray[8], box[node, 2], box[node, 5], t_near, t_far, ray[11])
+    return t_near <= t_far, t_near
+
+
+@njit(inline="always")
 def slab3_span(lo: np.ndarray, hi: np.ndarray, ray: tuple) -> tuple[bool, float, float]:
     """The slab test of one (non-empty) 3D box ``[lo, hi]``, the ray as for :func:`slab3`:
     ``(hit, t_near, t_far)``, the interval ``AABB.intersect`` returns when it hits."""
@@ -131,9 +143,13 @@ def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside:
     ax, ay, az = row[3] - px, row[4] - py, row[5] - pz
     bx, by, bz = row[6] - row[3], row[7] - row[4], row[8] - row[5]
     alpha = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
+    if alpha < -inside:                     # min(weights) <= alpha: outside, whatever beta and gamma are
+        return np.nan
     ax, ay, az = row[6] - px, row[7] - py, row[8] - pz
     bx, by, bz = row[0] - row[6], row[1] - row[7], row[2] - row[8]
     beta = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
+    if beta < -inside and alpha == alpha:   # then min(weights) <= beta (a NaN alpha would stay the min)
+        return np.nan
     ax, ay, az = row[0] - px, row[1] - py, row[2] - pz
     bx, by, bz = row[3] - row[0], row[4] - row[1], row[5] - row[2]
     gamma = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
