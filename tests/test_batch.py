@@ -389,3 +389,99 @@ def test_a_copy_with_another_ordering_is_not_stale() -> None:
     other.params = {**bvh.params, "ordering": False}
     assert other.packed is bvh.packed
     assert not trace(other, rays_).early_exits.any()
+
+
+# The batch BVH's own paths: kernels, threads, chunks ---------------------------------------------
+
+def _bvh_and_rays(count: int, seed: int = 3) -> tuple[Any, tuple]:
+    scene = Scene.from_trimesh(meshes.displaced_icosphere(2))
+    rng = np.random.default_rng(seed)
+    origins = rng.normal(size=(count, 3)) * 4
+    return build("bvh", scene), as_rays(origins, rng.normal(size=(count, 3)) * 0.2 - origins)
+
+
+@needs_numba
+def test_bvh_binary_trees_take_the_nearer_first_kernel_others_the_sorted_one() -> None:
+    """A built BVH has two children a node (the kernel without a sort); hand-made groups have three."""
+    from raycaster.batch.bvh_traversal import CHILDREN, FIRST_CHILD
+
+    bvh, _ = _bvh_and_rays(1)
+    packed = bvh.packed
+    assert packed.max_children == 2
+    inner = packed.link[:, CHILDREN] > 0
+    assert set(packed.link[inner, CHILDREN].tolist()) == {2} and (packed.link[~inner, FIRST_CHILD] == -1).all()
+    rows = packed.link[inner, FIRST_CHILD]               # children side by side, after their parent
+    assert (rows > np.flatnonzero(inner)).all() and len(set(rows.tolist())) == len(rows)
+    tris = [Triangle((k, 0, 0), (k + 1, 0, 0), (k, 1, 0), label=name) for k, name in enumerate("ABCD")]
+    grouped = build("bvh", Scene(tris), groups=["D", ["A"], ["B"], ["C"]])
+    assert grouped.packed.max_children == 3
+
+
+@needs_numba
+@pytest.mark.parametrize("count", [0, 1, 127, 128, 129, 3 * 128 + 7])
+def test_bvh_chunks_and_threads_give_the_same_answers(count: int) -> None:
+    """Batches below, at and above a chunk (:data:`raycaster.batch.bvh.CHUNK` rays), on one
+    thread and on every thread: the very same arrays, equal to the reference."""
+    import numba
+
+    from raycaster.batch.bvh import CHUNK
+
+    assert CHUNK == 128
+    bvh, rays_ = _bvh_and_rays(count)
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = trace(bvh, rays_)
+        numba.set_num_threads(threads)
+        every = trace(bvh, rays_)
+    finally:
+        numba.set_num_threads(threads)
+    for name in FIELDS:
+        assert np.array_equal(getattr(one, name), getattr(every, name)), name
+    if count > 100:
+        assert (one.primitive >= 0).any() and (one.primitive < 0).any() and one.early_exits.any()
+
+
+@needs_numba
+@pytest.mark.parametrize("ordering", [True, False])
+def test_bvh_rays_that_miss_everything(ordering: bool) -> None:
+    """Rays past the mesh and rays pointing away from it: no hit, and the reference's counts
+    (with ordering, a ray missing the root's box is one box test and no visit)."""
+    bvh, _ = _bvh_and_rays(1)
+    bvh.params = {**bvh.params, "ordering": ordering}
+    rng = np.random.default_rng(8)
+    origins = rng.normal(size=(300, 3))
+    origins = 5 * origins / np.linalg.norm(origins, axis=1, keepdims=True)
+    away = origins + rng.uniform(-0.3, 0.3, (300, 3))                      # outward from a sphere of radius 5
+    result = trace(bvh, as_rays(origins, away))
+    assert (result.primitive == -1).all() and np.isinf(result.t).all()
+    assert (result.box_tests == 1).all() and (result.node_visits == (0 if ordering else 1)).all()
+    past = np.cross(origins, rng.normal(size=(300, 3)))                    # tangent-ish: some boxes, no triangle
+    result = trace(bvh, as_rays(origins, past, t_max=0.5))
+    assert (result.primitive == -1).all()
+
+
+@needs_numba
+@pytest.mark.parametrize("bad", ["origin", "direction", "t_max"])
+def test_bvh_nan_rays_are_refused_before_tracing(bad: str) -> None:
+    """A NaN anywhere in a big batch: one clear error naming the ray, and nothing traced."""
+    bvh, (origins, directions, t_min, t_max) = _bvh_and_rays(3 * 128 + 7)
+    row = 2 * 128 + 5
+    if bad == "t_max":
+        t_max[row] = np.nan
+    else:
+        (origins if bad == "origin" else directions)[row, 1] = np.nan
+    with pytest.raises(ValueError, match=f"ray {row}: {'t_max is NaN' if bad == 't_max' else bad}"):
+        bvh.intersect_many(origins, directions, t_min, t_max)
+
+
+@needs_numba
+def test_dynamic_schedule_restores_the_chunk_size() -> None:
+    import numba
+
+    from raycaster.batch.jit import dynamic_schedule
+
+    before = numba.get_parallel_chunksize()
+    with dynamic_schedule(3):
+        assert numba.get_parallel_chunksize() == 3
+    assert numba.get_parallel_chunksize() == before

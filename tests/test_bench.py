@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from viz.bench.engines import have_embreex
-from viz.bench.report import growth
+from viz.bench.raybench import TARGET, thread_counts
+from viz.bench.report import DEFAULT, growth, targets
 from raycaster import meshes
 from viz.cli import main
 
@@ -48,8 +49,10 @@ def test_every_figure_is_there(result: dict) -> None:
                 assert row["reference_agrees"] and row["reference_checked_rays"] > 0
                 for key in ("build_s", "sah_cost", "nodes", "leaves", "depth", "empty_leaves", "references_per_primitive",
                             "memory_bytes", "rays_per_s", "node_visits_mean", "node_visits_max", "box_tests_mean",
-                            "cell_visits_mean", "primitive_tests_max"):
+                            "cell_visits_mean", "primitive_tests_max", "rays_per_s_1_thread", "threads",
+                            "thread_scaling"):
                     assert key in row, key
+                assert row["thread_scaling"] == pytest.approx(row["rays_per_s"] / row["rays_per_s_1_thread"])
     torus = result["meshes"][-1]
     assert len([r for r in torus["structures"] if r["structure"] == "bvh"]) == 14   # every option on a given mesh
     assert Path(result["_plot"]).stat().st_size > 0
@@ -73,3 +76,38 @@ def test_growth_naive_linear_bvh_not(result: dict) -> None:
 def test_bench_bad_mesh_is_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "--max-triangles", "0", str(tmp_path / "missing.obj")]) == 1
     assert "no such mesh file" in capsys.readouterr().err
+
+
+def test_bench_bad_threads_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "--threads", "999", "--max-triangles", "1300"]) == 1
+    err = capsys.readouterr().err
+    assert "--threads: 999 is not between 0 and" in err and "Traceback" not in err
+
+
+def test_thread_counts_one_and_the_rest() -> None:
+    numba = pytest.importorskip("numba")
+    most = numba.config.NUMBA_NUM_THREADS
+    assert thread_counts(1) == (1,)
+    assert thread_counts(0) == ((1,) if most == 1 else (1, most))
+
+
+def test_targets_report_the_ratio_the_scaling_and_the_counters() -> None:
+    """The traversal targets on the anchor mesh, from the figures of a (made-up) run."""
+    ours = {"structure": "bvh", "params": dict(DEFAULT), "rays_per_s_1_thread": 400_000.0, "rays_per_s": 720_000.0,
+            "threads": 2, "thread_scaling": 1.8, "node_visits_mean": 30.5, "primitive_tests_mean": 6.0,
+            "box_tests_mean": 55.0, "early_exits_mean": 2.0, "sah_cost": 80.0, "build_s": 0.5}
+    embree = {"engine": "embreex", "rays": 100, "rays_per_s": 1_000_000.0, "agree_same_triangle": 1.0,
+              "agree_or_tie": 1.0}
+    found = {t["target"]: t for t in targets({"meshes": [{"mesh": TARGET, "structures": [ours], "engines": [embree]}]})}
+    ratio = found["batch BVH >= 0.3x embreex rays/s, one thread each"]
+    assert ratio["value"] == pytest.approx(0.4) and ratio["met"] is True
+    scaling = found["batch BVH scales >= 1.7x from 1 to 2 threads"]
+    assert scaling["value"] == 1.8 and scaling["met"] is True
+    counters = found["counters per ray next to the C++ builder's"]
+    assert counters["met"] is None and "node visits 30.5 (C++ 27.6)" in counters["detail"]
+    assert "triangle tests 6.0 (C++ 5.4)" in counters["detail"]
+    ours.update(rays_per_s=600_000.0, thread_scaling=1.5)
+    embree["rays_per_s"] = 2_000_000.0
+    found = {t["target"]: t for t in targets({"meshes": [{"mesh": TARGET, "structures": [ours], "engines": [embree]}]})}
+    assert found["batch BVH >= 0.3x embreex rays/s, one thread each"]["met"] is False
+    assert found["batch BVH scales >= 1.7x from 1 to 2 threads"]["met"] is False

@@ -122,6 +122,26 @@ def slab3_span(lo: np.ndarray, hi: np.ndarray, ray: tuple) -> tuple[bool, float,
     return t_near <= t_far, t_near, t_far
 
 
+#: Below this, a product may have lost relative precision (subnormal): :func:`weight_below` divides.
+NORMAL = 2.0 ** -1000
+
+
+@njit(inline="always")
+def weight_below(x: float, area: float, limit: float, low: float) -> bool:
+    """Is ``x / area < low`` (``area > 0``, ``low < 0``), as the rounded division compares, and
+    false for a NaN ``x``; without dividing unless ``x`` is within about ``2 |low| area`` of 0.
+
+    ``limit`` is ``2 * low * area`` rounded: if ``x <= limit`` (a normal number), then
+    ``x / area <= 2 low (1 - u) < low``, by far more than the division's rounding; if
+    ``x >= 0`` then ``x / area >= 0 > low``.  Rounding is monotone, so both answers are
+    those of the rounded quotient; only between them is it computed."""
+    if x <= limit and limit < -NORMAL:
+        return True
+    if x >= 0.0:
+        return False
+    return x / area < low
+
+
 @njit
 def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Triangle.intersect_area`` of row ``k``: the hit's ``t``, or NaN on a miss.
@@ -139,26 +159,27 @@ def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside:
         return np.nan
     px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
     nx, ny, nz = row[12], row[13], row[14]
-    # alpha = <(v2 - p) x (v3 - v2), n> / whole, and so on round the triangle.
+    # alpha = <(v2 - p) x (v3 - v2), n> / whole, and so on round the triangle; the test is
+    # min(weights) < -inside, each weight <(v_i - p) x (v_j - v_i), n> / area rounded as the reference
+    # divides, but (nearly always) without dividing: see weight_below.
+    low = -inside
+    limit = 2.0 * low * area
     ax, ay, az = row[3] - px, row[4] - py, row[5] - pz
     bx, by, bz = row[6] - row[3], row[7] - row[4], row[8] - row[5]
-    alpha = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
-    if alpha < -inside:                     # min(weights) <= alpha: outside, whatever beta and gamma are
+    alpha = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused)
+    if alpha != alpha:                      # a NaN weight first stays min(weights): inside
+        return t
+    if weight_below(alpha, area, limit, low):
         return np.nan
     ax, ay, az = row[6] - px, row[7] - py, row[8] - pz
     bx, by, bz = row[0] - row[6], row[1] - row[7], row[2] - row[8]
-    beta = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
-    if beta < -inside and alpha == alpha:   # then min(weights) <= beta (a NaN alpha would stay the min)
+    beta = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused)
+    if weight_below(beta, area, limit, low):    # a NaN one later is passed over by min()
         return np.nan
     ax, ay, az = row[0] - px, row[1] - py, row[2] - pz
     bx, by, bz = row[3] - row[0], row[4] - row[1], row[5] - row[2]
-    gamma = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused) / area
-    smallest = alpha                        # min(weights), as Python's min compares
-    if beta < smallest:
-        smallest = beta
-    if gamma < smallest:
-        smallest = gamma
-    if smallest < -inside:
+    gamma = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused)
+    if weight_below(gamma, area, limit, low):
         return np.nan
     return t
 

@@ -21,6 +21,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Callable, Mapping, NamedTuple, TypeVar
+from weakref import WeakKeyDictionary
 
 import numpy as np
 from numpy.typing import NDArray
@@ -120,9 +121,16 @@ def offsets(counts: list[int] | NDArray[np.int64]) -> NDArray[np.int64]:
     return np.concatenate([[0], np.cumsum(np.asarray(counts, dtype=np.int64))]).astype(np.int64)
 
 
+#: :func:`triangles_only` of each scene seen (a scene does not change; every batch call asks).
+_TRIANGLES_ONLY: WeakKeyDictionary[Scene, bool] = WeakKeyDictionary()
+
+
 def triangles_only(scene: Scene) -> bool:
-    """True if every primitive of ``scene`` is a (non-degenerate) :class:`Triangle`."""
-    return all(type(p) is Triangle and not p.is_degenerate for p in scene.primitives)
+    """True if every primitive of ``scene`` is a (non-degenerate) :class:`Triangle` (found once a scene)."""
+    known = _TRIANGLES_ONLY.get(scene)
+    if known is None:
+        known = _TRIANGLES_ONLY[scene] = all(type(p) is Triangle and not p.is_degenerate for p in scene.primitives)
+    return known
 
 
 def pack_triangles(scene: Scene) -> NDArray[np.float64]:

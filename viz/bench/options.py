@@ -21,3 +21,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trimesh-rays", type=int, default=2048, help="rays fed to trimesh (0: skip it)")
     parser.add_argument("--brute-rays", type=int, default=32, help="rays for the numpy brute force (0: skip)")
     parser.add_argument("--repeats", type=int, default=3, help="timed runs of each traversal (the best counts)")
+    parser.add_argument("--threads", type=int, default=0,
+                        help="threads of the all-cores figure, timed against one thread, interleaved "
+                             "(default 0: every thread numba has)")

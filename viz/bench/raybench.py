@@ -87,9 +87,10 @@ def _best_time(run: Callable[[], Any], repeats: int) -> tuple[float, Any]:
 
 
 def bench_batch(kind: str, scene: Scene, params: dict[str, Any], origins: np.ndarray, directions: np.ndarray,
-                repeats: int, tree: Any = None) -> tuple[dict[str, Any], Any]:
+                repeats: int, tree: Any = None, threads: int = 0) -> tuple[dict[str, Any], Any]:
     """One structure and build option: build (unless ``tree`` is the same tree), trace
-    every ray with ``intersect_many``, count, time, check against the reference."""
+    every ray with ``intersect_many`` on one thread and on ``threads`` (0: every one
+    numba has), count, time, check against the reference."""
     row: dict[str, Any] = {"structure": kind, "params": dict(params)}
     if tree is None:
         start = time.perf_counter()
@@ -104,21 +105,14 @@ def bench_batch(kind: str, scene: Scene, params: dict[str, Any], origins: np.nda
     row["memory_bytes"] = packed_bytes(structure)
     row["path"] = "compiled" if compiled_path(structure) else "reference"
     structure.intersect_many(origins[:64], directions[:64])          # compile (or load the cache) first
-    if _threads():
-        import numba
-
-        total = numba.get_num_threads()
-        numba.set_num_threads(1)
-        seconds, result = _best_time(lambda: structure.intersect_many(origins, directions), repeats)
-        row["rays_per_s_1_thread"] = len(origins) / seconds
-        numba.set_num_threads(total)
-        seconds, result = _best_time(lambda: structure.intersect_many(origins, directions), repeats)
-        row["threads"] = total
-    else:
-        seconds, result = _best_time(lambda: structure.intersect_many(origins, directions), 1)
-        row["rays_per_s_1_thread"] = len(origins) / seconds
-        row["threads"] = 1
-    row["rays_per_s"] = len(origins) / seconds
+    compiled = row["path"] == "compiled"            # the reference runs on one thread, slowly: once
+    counts = thread_counts(threads) if compiled else (1,)
+    best, result = timed_by_threads(lambda: structure.intersect_many(origins, directions), counts,
+                                    repeats if compiled else 1)
+    row["threads"] = counts[-1]
+    row["rays_per_s_1_thread"] = len(origins) / best[0]
+    row["rays_per_s"] = len(origins) / best[-1]
+    row["thread_scaling"] = best[0] / best[-1]
     _counters(row, {k: getattr(result, k) for k in ("node_visits", "box_tests", "cell_visits", "primitive_tests",
                                                     "early_exits")})
     row["reference_checked_rays"], row["reference_agrees"] = check_against_reference(structure, origins, directions,
@@ -138,12 +132,40 @@ def check_against_reference(structure: Any, origins: np.ndarray, directions: np.
     return len(rows), True
 
 
-def _threads() -> bool:
+def thread_counts(threads: int = 0) -> tuple[int, ...]:
+    """The thread counts to time: ``(1, threads)`` (0: every thread numba has), or ``(1,)``
+    without numba or with a single thread."""
     try:
-        import numba  # noqa: F401
+        import numba
     except ImportError:
-        return False
-    return True
+        return (1,)
+    most = numba.config.NUMBA_NUM_THREADS
+    if threads < 0 or threads > most:
+        raise ValueError(f"--threads: {threads} is not between 0 and {most} (numba's threads here)")
+    threads = threads or most
+    return (1,) if threads == 1 else (1, threads)
+
+
+def timed_by_threads(run: Callable[[], Any], threads: tuple[int, ...], repeats: int) -> tuple[list[float], Any]:
+    """The best time of ``run`` on each thread count, the counts interleaved repeat by repeat
+    (1, n, 1, n...: a busy spell of the machine falls on both alike); numba's thread count
+    is restored after.  Returns the best seconds per count and the last result."""
+    best, value = [math.inf] * len(threads), None
+    if threads == (1,):
+        seconds, value = _best_time(run, repeats)
+        return [seconds], value
+    import numba
+
+    before = numba.get_num_threads()
+    try:
+        for _ in range(repeats):
+            for k, count in enumerate(threads):
+                numba.set_num_threads(count)
+                seconds, value = _best_time(run, 1)
+                best[k] = min(best[k], seconds)
+    finally:
+        numba.set_num_threads(before)
+    return best, value
 
 
 def bvh_options(case: MeshCase, given: bool) -> list[dict[str, Any]]:
@@ -157,7 +179,7 @@ def bvh_options(case: MeshCase, given: bool) -> list[dict[str, Any]]:
 
 
 def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max: int, bsp_max: int,
-               trimesh_rays: int, brute_rays: int, log: Callable[[str], None]) -> dict[str, Any]:
+               trimesh_rays: int, brute_rays: int, log: Callable[[str], None], threads: int = 0) -> dict[str, Any]:
     """Everything measured on one mesh."""
     mesh = case.make()
     start = time.perf_counter()
@@ -171,7 +193,7 @@ def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max:
     for params in bvh_options(case, given):
         key = (params["split"], params["leaf_size"], params["stop"])
         log(f"{case.name}: bvh {params}")
-        row, (bvh, result) = bench_batch("bvh", scene, params, origins, directions, repeats, trees.get(key))
+        row, (bvh, result) = bench_batch("bvh", scene, params, origins, directions, repeats, trees.get(key), threads)
         trees.setdefault(key, bvh)
         rows.append(row)
         if params == {"split": "sah", "leaf_size": 1, "ordering": True, "stop": "size"}:
@@ -181,7 +203,7 @@ def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max:
                                 ("kdtree", {"split": "sah"}, others_max), ("bsp", {}, bsp_max)):
         if len(scene) <= limit:
             log(f"{case.name}: {kind} {params or ''}")
-            rows.append(bench_batch(kind, scene, params, origins, directions, repeats)[0])
+            rows.append(bench_batch(kind, scene, params, origins, directions, repeats, threads=threads)[0])
     rows.append({"structure": "naive", "params": {}, "build_s": 0.0, "path": "model: every primitive, every ray",
                  "primitive_tests_mean": float(len(scene)), "primitive_tests_max": len(scene),
                  "node_visits_mean": 0.0, "box_tests_mean": 0.0})
@@ -231,6 +253,7 @@ def cpu_info() -> dict[str, Any]:
 
         info["numba"] = numba.__version__
         info["numba_threads"] = numba.get_num_threads()
+        info["numba_threading_layer"] = numba.config.THREADING_LAYER
     except ImportError:
         info["numba"] = None
     try:

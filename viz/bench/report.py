@@ -13,10 +13,14 @@ import numpy as np
 
 from viz.bench.options import add_arguments
 from viz.export.options import check_new_file
-from viz.bench.raybench import TARGET, bench_mesh, cpu_info, file_mesh, procedural_meshes
+from viz.bench.raybench import TARGET, bench_mesh, cpu_info, file_mesh, procedural_meshes, thread_counts
 
 #: The issue's reference figures, measured on the target mesh with a well-known C++ library.
 REFERENCE_SAH = 77.5
+#: The C++ builder's mean node visits and triangle tests per ray on the target mesh (issue 16).
+REFERENCE_VISITS, REFERENCE_TRIANGLE_TESTS = 27.6, 5.4
+#: The issue's traversal targets: rays/s on one thread against embreex's, and from 1 to 2 threads.
+EMBREEX_RATIO, THREAD_SCALING = 0.3, 1.7
 DEFAULT = {"split": "sah", "leaf_size": 1, "ordering": True, "stop": "size"}
 
 
@@ -45,7 +49,7 @@ def table(result: dict[str, Any]) -> str:
                      + (f", {100 * hits:.1f}% hit" if hits is not None else ""))
         lines.append(f"  {'structure':<10}{'options':<42}{'build s':>8}{'SAH':>8}{'nodes':>9}{'depth':>6}"
                      f"{'refs':>6}{'empty':>9}{'MB':>7}{'visits':>13}{'boxes':>13}{'cells':>11}{'prims':>15}"
-                     f"{'exits':>7}{'rays/s 1T':>11}{'rays/s':>10}")
+                     f"{'exits':>7}{'rays/s 1T':>11}{'rays/s':>10}{'xT':>6}")
         for row in mesh["structures"]:
             pair = (lambda name: f"{_fmt(row.get(name + '_mean'))}/{_fmt(row.get(name + '_max'))}")
             memory = row.get("memory_bytes")
@@ -56,7 +60,7 @@ def table(result: dict[str, Any]) -> str:
                          f"{pair('node_visits'):>13}{pair('box_tests'):>13}{pair('cell_visits'):>11}"
                          f"{pair('primitive_tests'):>15}"
                          f"{_fmt(row.get('early_exits_mean')):>7}{_fmt(row.get('rays_per_s_1_thread')):>11}"
-                         f"{_fmt(row.get('rays_per_s')):>10}")
+                         f"{_fmt(row.get('rays_per_s')):>10}{_fmt(row.get('thread_scaling'), 2):>6}")
         ours = _default_row(mesh)
         for engine in mesh["engines"]:
             ratio = ours["rays_per_s_1_thread"] / engine["rays_per_s"] if ours else float("nan")
@@ -116,12 +120,25 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
     if ours and "embreex" in engines:
         e = engines["embreex"]
         ratio1, ratio = ours["rays_per_s_1_thread"] / e["rays_per_s"], ours["rays_per_s"] / e["rays_per_s"]
-        add("batch BVH >= 1/10 of embreex rays/s", ratio1, ratio1 >= 0.1,
-            f"{_fmt(ours['rays_per_s_1_thread'])} rays/s on 1 thread ({ratio:.3f} of embreex with "
-            f"{ours['threads']} threads) vs embreex {_fmt(e['rays_per_s'])}: ratio {ratio1:.3f}")
+        add(f"batch BVH >= {EMBREEX_RATIO}x embreex rays/s, one thread each", ratio1, ratio1 >= EMBREEX_RATIO,
+            f"{_fmt(ours['rays_per_s_1_thread'])} rays/s on 1 thread vs embreex {_fmt(e['rays_per_s'])} "
+            f"(its one thread): ratio {ratio1:.3f}; on {ours['threads']} threads {_fmt(ours['rays_per_s'])}, "
+            f"{ratio:.3f} of embreex")
         add("first hits agree with embreex on >= 99.99%", e["agree_same_triangle"],
             e["agree_same_triangle"] >= 0.9999,
             f"{100 * e['agree_same_triangle']:.4f}% same triangle, {100 * e['agree_or_tie']:.4f}% counting ties")
+    if ours:
+        scaling, threads = ours.get("thread_scaling"), ours.get("threads", 1)
+        add(f"batch BVH scales >= {THREAD_SCALING}x from 1 to 2 threads", scaling,
+            scaling >= THREAD_SCALING if threads == 2 else None,
+            f"{_fmt(ours['rays_per_s_1_thread'])} rays/s on 1 thread, {_fmt(ours['rays_per_s'])} on {threads}: "
+            f"{scaling:.2f}x (timed interleaved, best of each)"
+            + ("" if threads == 2 else f"; measured on {threads} threads, the target is for 2 (--threads 2)"))
+        add("counters per ray next to the C++ builder's", ours["node_visits_mean"], None,
+            f"node visits {ours['node_visits_mean']:.1f} (C++ {REFERENCE_VISITS}), triangle tests "
+            f"{ours['primitive_tests_mean']:.1f} (C++ {REFERENCE_TRIANGLE_TESTS}), box tests "
+            f"{ours['box_tests_mean']:.1f}, early exits {ours['early_exits_mean']:.1f}; "
+            f"{_fmt(ours['rays_per_s_1_thread'])} rays/s on 1 thread")
     if ours and "trimesh" in engines:
         e = engines["trimesh"]
         add("batch BVH > 1,000x trimesh's engine", ours["rays_per_s_1_thread"] / e["rays_per_s"],
@@ -187,6 +204,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the benchmark and print the tables (or JSON); the plot goes to ``args.plot``."""
     if args.plot:
         check_plot(Path(args.plot), getattr(args, "force", False))
+    thread_counts(args.threads)                         # a bad --threads fails before any work
     cases = [(c, False) for c in procedural_meshes(args.max_triangles)] + [(file_mesh(m), True) for m in args.meshes]
     if not cases:
         raise ValueError("nothing to benchmark: give a mesh, or raise --max-triangles")
@@ -194,7 +212,7 @@ def run(args: argparse.Namespace) -> int:
     result: dict[str, Any] = {"machine": cpu_info(), "size": [args.size, args.size], "meshes": []}
     for case, given in cases:
         result["meshes"].append(bench_mesh(case, given, args.size, args.repeats, args.others_max, args.bsp_max,
-                                           args.trimesh_rays, args.brute_rays, log))
+                                           args.trimesh_rays, args.brute_rays, log, args.threads))
     result["growth"], growth_text = growth(result)
     result["targets"] = targets(result)
     if args.plot:
@@ -208,7 +226,8 @@ def run(args: argparse.Namespace) -> int:
     if result["targets"]:
         print("\nThe issue's targets, on the 81,920-triangle displaced icosphere:")
         for t in result["targets"]:
-            print(f"  [{'met' if t['met'] else 'NOT met'}] {t['target']}: {t['detail']}")
+            verdict = "info" if t["met"] is None else "met" if t["met"] else "NOT met"
+            print(f"  [{verdict}] {t['target']}: {t['detail']}")
     if args.plot:
         print(f"\nlog-log plot: {args.plot}")
     return 0
