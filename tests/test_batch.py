@@ -397,7 +397,7 @@ def _bvh_and_rays(count: int, seed: int = 3) -> tuple[Any, tuple]:
     scene = Scene.from_trimesh(meshes.displaced_icosphere(2))
     rng = np.random.default_rng(seed)
     origins = rng.normal(size=(count, 3)) * 4
-    return build("bvh", scene), as_rays(origins, rng.normal(size=(count, 3)) * 0.2 - origins)
+    return build("bvh", scene), as_rays(origins, rng.normal(size=(count, 3)) - origins)   # some miss
 
 
 @needs_numba
