@@ -3,13 +3,16 @@
 Procedural meshes from 1k to 300k triangles (displaced icospheres, among them
 the 81,920-triangle target, and two triangle soups) plus any mesh given; one
 256x256 pinhole image of primary rays each.  Per structure and build option:
-build time, size, SAH cost, mean/max counters per ray, rays per second.  On
-the same rays, when installed (extra ``bench``): embreex and trimesh's default
-engine, their speed, our ratio to them, and how often the first hits agree.
+build time, size, SAH cost, mean/max counters per ray, rays per second on one
+thread and on ``--threads`` (every thread numba has unless given; the two timed
+in turn, repeat after repeat) and the scaling between them.  On the same rays,
+when installed (extra ``bench``): embreex and trimesh's default engine, their
+speed, our ratio to them, and how often the first hits agree.
 
     rayviz bench                     # the table; the log-log plot in out/bench/
     rayviz bench --json > bench.json
     rayviz bench bunny.obj --max-triangles 0   # only the given mesh
+    rayviz bench --max-triangles 81920 --threads 2   # up to the anchor mesh: issue 16's figures
 """
 
 from __future__ import annotations
