@@ -24,7 +24,8 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import AXES, Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
-from raycaster.structures.bvh_build import BuildNode, build_groups, build_tree
+from raycaster.structures.bvh_build import SWEEP_ABOVE, BuildNode, build_groups
+from raycaster.structures.bvh_store import RowView, box_table, flat_axes_table, node_table, store_of_nodes, store_of_tree
 from raycaster.slab import slab_steps, textbook_intersect
 
 #: The most primitives a leaf may hold, and the most SAH bins: far above what
@@ -166,15 +167,20 @@ class BVH(Structure):
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
         leaf_size, bins = int(self.params["leaf_size"]), int(self.params["bins"])
-        n = len(scene)
+        dim = scene.dim
         if self.params["groups"] is not None:
-            self._nodes = build_groups(self.params["groups"], scene.labels)
-        elif n == 0:
-            self._nodes = [BuildNode()]
+            self.arrays = store_of_nodes(build_groups(self.params["groups"], scene.labels), scene.box_lo,
+                                         scene.box_hi, dim)
+        elif len(scene) == 0:
+            self.arrays = store_of_nodes([BuildNode()], np.empty((0, dim)), np.empty((0, dim)), dim)
         else:
-            self._nodes = build_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size, bins, self.params["stop"])
-        self.boxes = self._compute_boxes(thickness(scene) if self.params["thicken"] else 0.0)
-        self.flat_axes = [tuple(_flat_axes(self, node)) for node in range(len(self._nodes))]
+            self.arrays = store_of_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size, bins,
+                                        self.params["stop"], SWEEP_ABOVE)
+        lo, hi = self.arrays.lo, self.arrays.hi
+        self._nodes = node_table(self.arrays)                 # node i: its primitives, children, parent, depth
+        self.tight_boxes = box_table(lo, hi)                  # around its shapes and children
+        self.boxes = box_table(lo, hi, thickness(scene) if self.params["thicken"] else 0.0)
+        self.flat_axes = flat_axes_table(lo, hi)
 
     @property
     def pseudocode(self) -> tuple[str, ...]:  # type: ignore[override]
@@ -184,42 +190,34 @@ class BVH(Structure):
     def added_lines(self) -> frozenset[int]:  # type: ignore[override]
         return ORDERING_SCRIPT.added if self.params["ordering"] else REJECTION_SCRIPT.added
 
-    def _compute_boxes(self, min_extent: float) -> list[AABB]:
-        """Each node's box encloses its shapes and children, bottom up, and is
-        thickened by a small amount in each dimension (the slide's WARNING:
-        a box around flat, axis-aligned geometry would otherwise be singular;
-        the margin also covers the primitive tests' own tolerance)."""
-        dim, count, n = self.scene.dim, len(self._nodes), len(self.scene)
-        lo, hi = np.full((count, dim), np.inf), np.full((count, dim), -np.inf)
-        if n:
-            prim_lo, prim_hi = self.scene.box_lo, self.scene.box_hi
-            owner = np.array([k for k, node in enumerate(self._nodes) for _ in node.primitives], dtype=np.int64)
-            stored = np.array([i for node in self._nodes for i in node.primitives], dtype=np.int64)
-            np.minimum.at(lo, owner, prim_lo[stored])        # each node around its own shapes...
-            np.maximum.at(hi, owner, prim_hi[stored])
-        depth = np.array([node.depth for node in self._nodes])
-        parent = np.array([-1 if node.parent is None else node.parent for node in self._nodes])
-        for level in range(int(depth.max()), 0, -1):         # ... then around its children, bottom up
-            ids = np.flatnonzero(depth == level)
-            np.minimum.at(lo, parent[ids], lo[ids])
-            np.maximum.at(hi, parent[ids], hi[ids])
-        self.tight_boxes = [AABB(lo[i], hi[i]) for i in range(count)]
-        empty = (lo > hi).any(axis=1)
-        lo_p, hi_p = lo - min_extent, hi + min_extent
-        return [self.tight_boxes[i] if empty[i] else AABB(lo_p[i], hi_p[i]) for i in range(count)]
+    def nodes(self) -> RowView[NodeView]:  # type: ignore[override]
+        """The nodes as :class:`NodeView` s, each made when first read (a big tree has millions)."""
+        store = self.arrays
+        return RowView(len(store), lambda i: NodeView(i, str(i + 1), int(store.depth[i]), self.boxes[i],
+                                                      store.children_of(i), store.primitives_of(i),
+                                                      store.parent_of(i)))
 
-    def nodes(self) -> list[NodeView]:
-        return [NodeView(i, str(i + 1), n.depth, self.boxes[i], tuple(n.children),
-                         tuple(n.primitives), n.parent) for i, n in enumerate(self._nodes)]
+    def stats(self) -> dict[str, Any]:
+        """:meth:`Structure.stats`, from the arrays."""
+        store, n = self.arrays, len(self.scene)
+        leaves = store.child_count == 0
+        return {"nodes": len(store), "leaves": int(leaves.sum()), "depth": int(store.depth.max(initial=0)),
+                "empty_leaves": int((leaves & (store.prim_count == 0)).sum()),
+                "references_per_primitive": int(store.prim_count.sum()) / n if n else 0.0}
 
     def sah_cost(self) -> float:
         """SAH cost with traversal and intersection cost 1, over SA(root):
         (sum of SA(interior) + sum of SA(leaf) x primitives(leaf)) / SA(root)."""
-        areas = [b.surface_area() if not b.is_empty else 0.0 for b in self.tight_boxes]
+        store = self.arrays
+        extent = np.maximum(store.hi - store.lo, 0.0)       # an empty box: area 0
+        if extent.shape[1] == 2:
+            areas = 2.0 * (extent[:, 0] + extent[:, 1])
+        else:
+            areas = 2.0 * (extent[:, 0] * extent[:, 1] + extent[:, 1] * extent[:, 2] + extent[:, 2] * extent[:, 0])
         if not areas[0]:
             return 0.0
-        total = sum(a * (len(n.primitives) if not n.children else 1) for a, n in zip(areas, self._nodes))
-        return total / areas[0]
+        weight = np.where(store.child_count > 0, 1, store.prim_count)
+        return float(np.dot(areas, weight) / areas[0])
 
     # Traversal -------------------------------------------------------------
 

@@ -6,7 +6,8 @@ Three ways, all on the primitives' bounding-box centroids along the widest axis:
 - ``midpoint``: split the centroids' extent in the middle (spatial median);
 - ``sah``: the binned surface area heuristic, choosing among ``bins - 1``
   planes per axis the one minimising ``SA(left) N(left) + SA(right) N(right)``
-  (groups of a few primitives try every split, not bins).
+  (groups of a few primitives, and the big groups at the top of the tree,
+  try every split between sorted centroids instead: a full sweep).
 
 A group of at most ``leaf_size`` primitives becomes a leaf.  With
 ``stop="sah"`` it becomes a leaf only if the SAH says a leaf is cheaper than
@@ -14,6 +15,9 @@ its best split: ``N <= 1 + (SA(left) N(left) + SA(right) N(right)) / SA(node)``
 (traversal and intersection cost 1, as :meth:`BVH.sah_cost` counts).
 
 A lesson may also give the hierarchy by hand (``groups``), to mirror a slide.
+
+This module is the reference, one node at a time; :mod:`raycaster.structures.bvh_kernels`
+makes the same tree in flat arrays (what :class:`~raycaster.structures.bvh.BVH` uses).
 """
 
 from __future__ import annotations
@@ -86,14 +90,15 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
               hi: NDArray[np.float64], bins: int) -> tuple[IndexArray, IndexArray]:
     """Binned SAH: the cheapest of ``bins - 1`` candidate planes on each axis.
 
-    Groups of :data:`_SMALL_SAH` or fewer try every split between sorted
-    centroids (:func:`_split_sah_small`), which is exact and, in plain Python,
-    cheaper than binning them.
+    Groups of :data:`_SMALL_SAH` or fewer, and of more than :data:`SWEEP_ABOVE`,
+    try every split between sorted centroids (:func:`_split_sah_small`), which is
+    exact (for a few, also cheaper than binning them; at the top of the tree,
+    where a node's split matters most, it buys a tighter tree).
 
     All axes are binned at once: bin ``b`` of axis ``a`` is row ``a * bins + b``
     of one table, and the cheapest plane is the first minimum in axis order,
     then plane order (ties go to the earlier axis, then the lower plane)."""
-    if len(items) <= _SMALL_SAH:
+    if len(items) <= _SMALL_SAH or len(items) > SWEEP_ABOVE:
         return _split_sah_small(items, centroids, lo, hi)
     c, blo, bhi = centroids[items], lo[items], hi[items]
     n, dim = c.shape
@@ -133,8 +138,10 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
     return items[best], items[~best]
 
 
-#: Groups this small try every split (:func:`_split_sah_small`) instead of bins.
+#: Groups this small try every split (:func:`_split_sah_small`) instead of bins...
 _SMALL_SAH = 6
+#: ... and so do groups bigger than this (the top of a mesh's tree; a lesson's scenes are far smaller).
+SWEEP_ABOVE = 1024
 
 
 def _sweep_areas(order: list[int], blo: list[list[float]], bhi: list[list[float]]) -> list[float]:
