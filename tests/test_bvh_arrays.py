@@ -96,13 +96,14 @@ def test_views_read_as_nodes():
     scene = Scene.from_trimesh(meshes.icosphere(1))
     bvh = build("bvh", scene, leaf_size=3)
     nodes = bvh.nodes()
-    assert len(nodes) == len(bvh.arrays) and nodes[-1] is nodes[len(nodes) - 1]
+    assert len(nodes) == len(bvh.arrays) and nodes[-1].id == len(nodes) - 1
+    assert [n.id for n in bvh.node_list] == list(range(len(nodes)))
     assert [n.id for n in nodes[:3]] == [0, 1, 2] and nodes[0].parent is None
     with pytest.raises(IndexError):
         nodes[len(nodes)]
     for node in nodes:
         assert node.children == bvh._nodes[node.id].children and node.primitives == bvh._nodes[node.id].primitives
-        assert node.bounds is bvh.boxes[node.id]
+        assert (node.bounds.lo == bvh.boxes[node.id].lo).all() and (node.bounds.hi == bvh.boxes[node.id].hi).all()
         np.testing.assert_array_less(node.bounds.lo, bvh.tight_boxes[node.id].lo + 1e-300)
     stats = bvh.stats()
     leaves = [n for n in nodes if n.is_leaf]

@@ -14,6 +14,7 @@ As on the slides, each call keeps its own ``min_t``.
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -196,6 +197,11 @@ class BVH(Structure):
         return RowView(len(store), lambda i: NodeView(i, str(i + 1), int(store.depth[i]), self.boxes[i],
                                                       store.children_of(i), store.primitives_of(i),
                                                       store.parent_of(i)))
+
+    @cached_property
+    def node_list(self) -> list[NodeView]:  # type: ignore[override]
+        """:meth:`nodes` as a list, made once (the viewer reads them again and again)."""
+        return list(self.nodes())
 
     def stats(self) -> dict[str, Any]:
         """:meth:`Structure.stats`, from the arrays."""

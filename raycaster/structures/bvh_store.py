@@ -73,10 +73,11 @@ class NodeRecord(NamedTuple):
 
 
 class RowView(Sequence[T], Generic[T]):
-    """A read-only sequence whose item ``i`` is ``make(i)``, made on first use and kept."""
+    """A read-only sequence whose item ``i`` is ``make(i)``, made each time it is read
+    (nothing kept: reading all of a big tree's nodes once costs no memory after)."""
 
     def __init__(self, count: int, make: Callable[[int], T]) -> None:
-        self._count, self._make, self._made = count, make, {}  # type: dict[int, T]  # noqa
+        self._count, self._make = count, make
 
     def __len__(self) -> int:
         return self._count
@@ -95,13 +96,10 @@ class RowView(Sequence[T], Generic[T]):
             k += self._count
         if not 0 <= k < self._count:
             raise IndexError(f"node {i} out of range (0 to {self._count - 1})")
-        made = self._made.get(k)
-        if made is None:
-            made = self._made[k] = self._make(k)
-        return made
+        return self._make(k)
 
     def __iter__(self) -> Iterator[T]:
-        return (self[k] for k in range(self._count))
+        return map(self._make, range(self._count))
 
 
 def node_table(store: BVHArrays) -> RowView[NodeRecord]:
