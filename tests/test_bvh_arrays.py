@@ -119,3 +119,14 @@ def test_groups_keep_shapes_in_inner_nodes():
     assert [n.primitives for n in bvh.nodes()] == [(2,), (1, 0), (3,)]
     assert [n.children for n in bvh.nodes()] == [(1, 2), (), ()]
     assert list(bvh.tight_boxes[0].lo) == [0, 0] and list(bvh.tight_boxes[0].hi) == [4, 1]
+
+
+def test_small_and_big_scenes_build_alike():
+    """A lesson-sized scene is built by the reference builder, a bigger one by the kernels: the same tree."""
+    from raycaster.structures.bvh import SMALL_SCENE
+    small = Scene.from_trimesh(meshes.displaced_icosphere(2))
+    assert len(small) <= SMALL_SCENE
+    for params in ({"split": "sah", "leaf_size": 4}, {"split": "midpoint"}, {"stop": "sah", "leaf_size": 8}):
+        built = build("bvh", small, **params)
+        p = built.params
+        assert_same_tree(built.arrays, fast(small, p["split"], p["leaf_size"], p["stop"], p["bins"]))

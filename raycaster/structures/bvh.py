@@ -25,7 +25,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import AXES, Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
-from raycaster.structures.bvh_build import SWEEP_ABOVE, BuildNode, build_groups
+from raycaster.structures.bvh_build import SWEEP_ABOVE, BuildNode, build_groups, build_tree
 from raycaster.structures.bvh_store import RowView, box_table, flat_axes_table, node_table, store_of_nodes, store_of_tree
 from raycaster.slab import slab_steps, textbook_intersect
 
@@ -33,6 +33,9 @@ from raycaster.slab import slab_steps, textbook_intersect
 #: a lesson or the benchmark uses (a leaf of 8, 16 bins).
 MAX_LEAF_SIZE = 1_000_000
 MAX_BINS = 256
+#: Scenes of at most this many shapes (every lesson's) are built by the reference builder, one
+#: node at a time; bigger ones by the same rules in flat arrays (:mod:`raycaster.structures.bvh_kernels`).
+SMALL_SCENE = 400
 
 LABELED_REJECTION = (
     ("enter", "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )"),
@@ -174,6 +177,9 @@ class BVH(Structure):
                                          scene.box_hi, dim)
         elif len(scene) == 0:
             self.arrays = store_of_nodes([BuildNode()], np.empty((0, dim)), np.empty((0, dim)), dim)
+        elif len(scene) <= SMALL_SCENE:       # the reference builder: the same tree, no compiled code to load
+            self.arrays = store_of_nodes(build_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size,
+                                                    bins, self.params["stop"]), scene.box_lo, scene.box_hi, dim)
         else:
             self.arrays = store_of_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size, bins,
                                         self.params["stop"], SWEEP_ABOVE)

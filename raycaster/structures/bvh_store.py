@@ -147,21 +147,27 @@ def store_of_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, 
 def store_of_nodes(nodes: Sequence["BuildNode"], lo: NDArray[np.float64], hi: NDArray[np.float64],
                    dim: int) -> BVHArrays:
     """Store a hierarchy made node by node (:func:`~raycaster.structures.bvh_build.build_groups`,
-    or the reference :func:`~raycaster.structures.bvh_build.build_tree`): children side by side."""
-    from raycaster.structures import bvh_kernels as k
-
+    or the reference :func:`~raycaster.structures.bvh_build.build_tree`): children side by side.
+    Plain numpy (no compiled code: a lesson's few shapes need none)."""
     for node in nodes:
         if node.children and node.children != list(range(node.children[0], node.children[0] + len(node.children))):
             raise ValueError("bvh: a node's children must be numbered side by side")
+    count = len(nodes)
     prim_count = np.array([len(n.primitives) for n in nodes], dtype=np.int64)
-    prim_start = np.concatenate([[0], np.cumsum(prim_count)[:-1]]).astype(np.int64)
     perm = np.array([i for n in nodes for i in n.primitives], dtype=np.int64)
-    first_child = np.array([n.children[0] if n.children else -1 for n in nodes], dtype=np.int64)
-    child_count = np.array([len(n.children) for n in nodes], dtype=np.int64)
-    parent = np.array([-1 if n.parent is None else n.parent for n in nodes], dtype=np.int64)
     depth = np.array([n.depth for n in nodes], dtype=np.int64)
-    lo = np.ascontiguousarray(lo, dtype=np.float64).reshape(-1, dim)
-    hi = np.ascontiguousarray(hi, dtype=np.float64).reshape(-1, dim)
-    box_lo, box_hi = k.node_boxes(perm, prim_start, prim_count, first_child, child_count, lo, hi)
-    return BVHArrays(_index(prim_start), _index(prim_count), _index(first_child), _index(child_count),
-                     _index(parent), _index(depth), _index(perm), box_lo, box_hi)
+    parent = np.array([-1 if n.parent is None else n.parent for n in nodes], dtype=np.int64)
+    lo = np.asarray(lo, dtype=np.float64).reshape(-1, dim)
+    hi = np.asarray(hi, dtype=np.float64).reshape(-1, dim)
+    box_lo, box_hi = np.full((count, dim), np.inf), np.full((count, dim), -np.inf)
+    owner = np.repeat(np.arange(count), prim_count)
+    np.minimum.at(box_lo, owner, lo[perm])                 # each node around its own shapes...
+    np.maximum.at(box_hi, owner, hi[perm])
+    for level in range(int(depth.max()), 0, -1):          # ... then around its children, bottom up
+        ids = np.flatnonzero(depth == level)
+        np.minimum.at(box_lo, parent[ids], box_lo[ids])
+        np.maximum.at(box_hi, parent[ids], box_hi[ids])
+    return BVHArrays(_index(np.concatenate([[0], np.cumsum(prim_count)[:-1]])), _index(prim_count),
+                     _index([n.children[0] if n.children else -1 for n in nodes]),
+                     _index([len(n.children) for n in nodes]), _index(parent), _index(depth), _index(perm),
+                     box_lo, box_hi)
