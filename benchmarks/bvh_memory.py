@@ -43,7 +43,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     scene = Scene.from_trimesh(meshes.displaced_icosphere(args.subdivisions))
     scene.box_lo, scene.box_hi, scene.centroids  # noqa: B018  (the scene's arrays, made before measuring)
-    build("bvh", Scene.from_trimesh(meshes.icosphere(1)))          # the compiled builder, loaded
+    build("bvh", Scene.from_trimesh(meshes.icosphere(3)))          # the compiled builder, loaded
     gc.collect()
     before, _ = rss()
     reset_peak()

@@ -110,11 +110,10 @@ def node_table(store: BVHArrays) -> RowView[NodeRecord]:
 
 def box_table(lo: NDArray[np.float64], hi: NDArray[np.float64], margin: float = 0.0) -> RowView[AABB]:
     """``table[i]``: the box ``[lo[i] - margin, hi[i] + margin]`` (an empty box stays as it is)."""
-    def make(i: int) -> AABB:
-        if (lo[i] > hi[i]).any():
-            return AABB(lo[i].copy(), hi[i].copy())
-        return AABB(lo[i] - margin, hi[i] + margin)
-    return RowView(int(lo.shape[0]), make)
+    if margin:
+        empty = (lo > hi).any(axis=1, keepdims=True)
+        lo, hi = np.where(empty, lo, lo - margin), np.where(empty, hi, hi + margin)
+    return RowView(int(lo.shape[0]), lambda i: AABB(lo[i], hi[i]))
 
 
 def flat_axes_table(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> RowView[tuple[int, ...]]:
