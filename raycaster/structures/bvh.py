@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from raycaster.events import NO_RECORDER, NullRecorder
-from raycaster.geometry import AABB, Ray
+from raycaster.geometry import Ray
 from raycaster.hit import Hit, closer
 from raycaster.narration import AXES, Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
@@ -198,7 +198,7 @@ class BVH(Structure):
         return ORDERING_SCRIPT.added if self.params["ordering"] else REJECTION_SCRIPT.added
 
     def nodes(self) -> RowView[NodeView]:  # type: ignore[override]
-        """The nodes as :class:`NodeView` s, each made when first read (a big tree has millions)."""
+        """The nodes as :class:`NodeView` s, each made from the arrays when read (a big tree has millions)."""
         store = self.arrays
         return RowView(len(store), lambda i: NodeView(i, str(i + 1), int(store.depth[i]), self.boxes[i],
                                                       store.children_of(i), store.primitives_of(i),
