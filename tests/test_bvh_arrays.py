@@ -28,9 +28,12 @@ def assert_same_tree(got: BVHArrays, expected: BVHArrays) -> None:
         assert got.primitives_of(node) == expected.primitives_of(node), f"node {node}"
 
 
-def reference(scene: Scene, split: str, leaf: int, stop: str, bins: int = 16) -> BVHArrays:
-    return store_of_nodes(build_tree(scene.box_lo, scene.box_hi, split, leaf, bins, stop),
-                          scene.box_lo, scene.box_hi, scene.dim)
+def reference(scene: Scene, split: str, leaf: int, stop: str, bins: int = 16,
+              sweep_above: int = SWEEP_ABOVE) -> BVHArrays:
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(bvh_build, "SWEEP_ABOVE", sweep_above)
+        return store_of_nodes(build_tree(scene.box_lo, scene.box_hi, split, leaf, bins, stop),
+                              scene.box_lo, scene.box_hi, scene.dim)
 
 
 def fast(scene: Scene, split: str, leaf: int, stop: str, bins: int = 16, sweep_above: int = SWEEP_ABOVE) -> BVHArrays:
@@ -66,29 +69,27 @@ def test_full_sweep_is_the_references(data):
     if not len(scene):
         return
     leaf, stop = data.draw(st.sampled_from([(1, "size"), (4, "sah")]))
-    with pytest.MonkeyPatch.context() as patch:
-        patch.setattr(bvh_build, "SWEEP_ABOVE", 6)
-        expected = reference(scene, "sah", leaf, stop)
-    assert_same_tree(fast(scene, "sah", leaf, stop, sweep_above=6), expected)
+    assert_same_tree(fast(scene, "sah", leaf, stop, sweep_above=6), reference(scene, "sah", leaf, stop, sweep_above=6))
 
 
-@pytest.mark.parametrize("split, leaf, stop", [("sah", 1, "size"), ("sah", 8, "sah"), ("median", 1, "size"),
-                                               ("midpoint", 4, "size")])
-def test_fast_build_on_a_mesh(split, leaf, stop):
-    """5,120 triangles: the top of the SAH tree is swept in full, the rest binned."""
+@pytest.mark.parametrize("split, leaf, stop, sweep", [("sah", 1, "size", SWEEP_ABOVE), ("sah", 8, "sah", SWEEP_ABOVE),
+                                                      ("sah", 1, "size", 1024), ("median", 1, "size", SWEEP_ABOVE),
+                                                      ("midpoint", 4, "size", SWEEP_ABOVE)])
+def test_fast_build_on_a_mesh(split, leaf, stop, sweep):
+    """5,120 triangles (``sweep`` 1024: the top of the SAH tree is swept in full, the rest binned)."""
     scene = Scene.from_trimesh(meshes.displaced_icosphere(4))
-    got = fast(scene, split, leaf, stop)
-    assert_same_tree(got, reference(scene, split, leaf, stop))
+    got = fast(scene, split, leaf, stop, sweep_above=sweep)
+    assert_same_tree(got, reference(scene, split, leaf, stop, sweep_above=sweep))
     assert_invariants(got, len(scene))
 
 
 def test_the_sweep_lowers_the_sah_cost():
-    """The default's full sweep at the top makes a cheaper tree than bins everywhere (20,480 triangles)."""
+    """A full sweep above 1,024 primitives makes a cheaper tree than the default, bins (20,480 triangles)."""
     scene = Scene.from_trimesh(meshes.displaced_icosphere(5))
-    swept, binned = build("bvh", scene), fast(scene, "sah", 1, "size", sweep_above=1 << 60)
-    e = np.maximum(binned.hi - binned.lo, 0.0)
+    binned, swept = build("bvh", scene), fast(scene, "sah", 1, "size", sweep_above=1024)
+    e = np.maximum(swept.hi - swept.lo, 0.0)
     areas = 2 * (e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0])
-    assert swept.sah_cost() < float(areas.sum() / areas[0])
+    assert float(areas.sum() / areas[0]) < binned.sah_cost()
 
 
 def test_views_read_as_nodes():

@@ -6,8 +6,8 @@ Three ways, all on the primitives' bounding-box centroids along the widest axis:
 - ``midpoint``: split the centroids' extent in the middle (spatial median);
 - ``sah``: the binned surface area heuristic, choosing among ``bins - 1``
   planes per axis the one minimising ``SA(left) N(left) + SA(right) N(right)``
-  (groups of a few primitives, and the big groups at the top of the tree,
-  try every split between sorted centroids instead: a full sweep).
+  (groups of a few primitives try every split between sorted centroids
+  instead, a full sweep; so can big groups, above :data:`SWEEP_ABOVE`).
 
 A group of at most ``leaf_size`` primitives becomes a leaf.  With
 ``stop="sah"`` it becomes a leaf only if the SAH says a leaf is cheaper than
@@ -92,8 +92,8 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
 
     Groups of :data:`_SMALL_SAH` or fewer, and of more than :data:`SWEEP_ABOVE`,
     try every split between sorted centroids (:func:`_split_sah_small`), which is
-    exact (for a few, also cheaper than binning them; at the top of the tree,
-    where a node's split matters most, it buys a tighter tree).
+    exact (for a few, also cheaper than binning them; for many, a slightly
+    tighter tree at a higher price).
 
     All axes are binned at once: bin ``b`` of axis ``a`` is row ``a * bins + b``
     of one table, and the cheapest plane is the first minimum in axis order,
@@ -140,8 +140,10 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
 
 #: Groups this small try every split (:func:`_split_sah_small`) instead of bins...
 _SMALL_SAH = 6
-#: ... and so do groups bigger than this (the top of a mesh's tree; a lesson's scenes are far smaller).
-SWEEP_ABOVE = 1024
+#: ... and so do groups bigger than this: by default none.  (A full sweep above 1,024 primitives
+#: lowers the 82k icosphere's SAH cost from 83.38 to 82.82, but makes the build 1.6 times slower
+#: at 82k triangles and 3 times slower at 1.3M: see benchmarks/build_times.py.)
+SWEEP_ABOVE = 2**62
 
 
 def _sweep_areas(order: list[int], blo: list[list[float]], bhi: list[list[float]]) -> list[float]:
