@@ -56,7 +56,7 @@ def _structure(kind: str, scene: Callable[[], Scene], **params: Any) -> Callable
     return run
 
 
-def cases() -> list[Case]:
+def cases(bunny_path: Path = BUNNY) -> list[Case]:
     """Every case this machine can run (the bunny's only where the file is there)."""
     found: list[Case] = []
     memo: dict[str, Any] = {}
@@ -68,8 +68,8 @@ def cases() -> list[Case]:
             return memo[key]
         return get
 
-    if BUNNY.exists():
-        bunny_mesh = once("bunny-mesh", lambda: trimesh.load(BUNNY, force="mesh"))
+    if bunny_path.exists():
+        bunny_mesh = once("bunny-mesh", lambda: trimesh.load(bunny_path, force="mesh"))
         bunny = once("bunny", lambda: Scene.from_trimesh(bunny_mesh()))
         found.append(Case("Scene.from_trimesh, bunny", "scene", 0.3,
                           lambda: {"triangles": len(Scene.from_trimesh(bunny_mesh()))}))
@@ -78,7 +78,7 @@ def cases() -> list[Case]:
         found.append(Case("octree build, bunny", "octree", 1.0, _structure("octree", bunny)))
         found.append(Case("k-d tree build (SAH), bunny", "kdtree", 2.0, _structure("kdtree", bunny, split="sah")))
     else:
-        print(f"note: {BUNNY} not found; the bunny's cases are skipped", file=sys.stderr)
+        print(f"note: {bunny_path} not found; the bunny's cases are skipped (--bunny PATH)", file=sys.stderr)
     ico = once("ico", lambda: Scene.from_trimesh(meshes.displaced_icosphere(6)))
     found.append(Case("BVH build (binned SAH), 82k icosphere", "bvh", 1.0, _structure("bvh", ico)))
     found.append(Case("BVH stop=sah leaf 8, 82k icosphere", "bvh", 1.0, _structure("bvh", ico, split="sah", stop="sah", leaf_size=8)))
@@ -106,11 +106,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", help="time only this structure (scene, bvh, grid, octree, kdtree, bsp)")
     parser.add_argument("--repeats", type=int, default=3, help="warm runs per case, the best is kept (default 3)")
     parser.add_argument("--json", type=Path, help="also write the rows as JSON to this file")
+    parser.add_argument("--bunny", type=Path, default=BUNNY, help=f"the Stanford bunny (default {BUNNY})")
     args = parser.parse_args(argv)
     if args.repeats < 1:
         parser.error("--repeats must be at least 1")
     rows = []
-    for case in cases():
+    for case in cases(args.bunny):
         if args.only and case.structure != args.only:
             continue
         row = time_case(case, args.repeats)

@@ -87,9 +87,60 @@ def layout(nodes: list[NodeView]) -> list[int]:
     return order
 
 
+@njit
+def layout_rows(first_child: NDArray[np.int64], child_count: NDArray[np.int64]) -> NDArray[np.int64]:
+    """:func:`layout` over the hierarchy's arrays (node ``i``'s children are
+    ``first_child[i] ..`` ``+ child_count[i]``): packed position -> node id."""
+    n = first_child.shape[0]
+    order = np.empty(n, dtype=np.int64)
+    stack = np.empty(n, dtype=np.int64)
+    order[0], stack[0], filled, top = 0, 0, 1, 1
+    while top > 0:
+        top -= 1
+        node = stack[top]
+        first, count = first_child[node], child_count[node]
+        for k in range(count):
+            order[filled + k] = first + k
+        filled += count
+        for k in range(count - 1, -1, -1):
+            stack[top] = first + k
+            top += 1
+    return order
+
+
 @packer("bvh", "BVH traversal")
 def pack(bvh: BVH) -> PackedBVH:
-    """The arrays of a built 3D :class:`~raycaster.structures.bvh.BVH` (either ordering), from its ``nodes()``."""
+    """The arrays of a built 3D :class:`~raycaster.structures.bvh.BVH` (either ordering),
+    straight from its node arrays (``bvh.arrays``), in the order of :func:`layout`."""
+    from raycaster.structures.base import thickness
+
+    a = bvh.arrays
+    first_child, child_count = a.first_child.astype(np.int64), a.child_count.astype(np.int64)
+    order = layout_rows(first_child, child_count)            # packed position -> node id
+    position = np.empty(len(order), dtype=np.int64)
+    position[order] = np.arange(len(order))
+    empty = (a.lo > a.hi).any(axis=1)
+    margin = thickness(bvh.scene) if bvh.params["thicken"] else 0.0
+    lo = np.where(empty[:, None], a.lo, a.lo - margin) if margin else a.lo
+    hi = np.where(empty[:, None], a.hi, a.hi + margin) if margin else a.hi
+    box = np.zeros((len(order), 8))
+    box[:, 0:3], box[:, 3:6], box[:, 6], box[:, 7] = lo[order], hi[order], empty[order], order
+    link = np.empty((len(order), 4), dtype=np.int64)
+    kids = child_count[order]
+    link[:, 0] = np.where(kids > 0, position[np.clip(first_child[order], 0, len(order) - 1)], -1)
+    link[:, 1] = kids
+    counts = a.prim_count.astype(np.int64)[order]
+    prim_start = offsets(counts.tolist()) if len(counts) < 64 else np.concatenate([[0], np.cumsum(counts)])
+    link[:, 2], link[:, 3] = prim_start[:-1], prim_start[1:]
+    total = int(prim_start[-1])
+    within = np.arange(total) - np.repeat(prim_start[:-1], counts)   # each shape's place in its node's range
+    shapes = a.primitives.astype(np.int64)[np.repeat(a.prim_start.astype(np.int64)[order], counts) + within]
+    return PackedBVH(box, link, rows_of(bvh.scene, shapes), shapes, depth=int(a.depth.max(initial=0)),
+                     max_children=max(int(kids.max(initial=0)), 1))
+
+
+def pack_from_nodes(bvh: BVH) -> PackedBVH:
+    """:func:`pack` read node by node from ``bvh.nodes()`` (the plain form of the same layout; the tests' oracle)."""
     nodes = bvh.nodes()
     order = layout(nodes)                       # packed position -> node id
     position = np.empty(len(nodes), dtype=np.int64)
