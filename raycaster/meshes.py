@@ -70,10 +70,8 @@ def load_scene(path: str | Path) -> Scene:
     """A mesh file (OBJ, PLY, STL, GLB, OFF ... anything trimesh reads, optionally
     ``.gz``/``.bz2``/``.xz``-compressed) as a scene of triangles.
 
-    The file is read with limits checked before the mesh is parsed: at most
-    :data:`MAX_MESH_BYTES` bytes after decompression and
-    :data:`MAX_MESH_TRIANGLES` triangles.  Only the file itself is read
-    (no material or texture files beside it).
+    The file is read by :func:`read_mesh` (limits checked before the mesh is
+    parsed), then made a scene by :meth:`Scene.from_trimesh`.
 
     Raises
     ------
@@ -82,6 +80,27 @@ def load_scene(path: str | Path) -> Scene:
     """
     from raycaster.scene import Scene  # (scene imports nothing from here; kept local for clarity)
 
+    path = Path(path)
+    mesh = read_mesh(path)
+    try:
+        scene = Scene.from_trimesh(mesh)
+    except ValueError as error:
+        raise ValueError(f"mesh {str(path)!r}: {error}") from None
+    if not len(scene):
+        raise ValueError(f"mesh {str(path)!r} has no usable triangles")
+    return scene
+
+
+def read_mesh(path: str | Path) -> trimesh.Trimesh:
+    """The mesh in file ``path``, read with limits checked before it is parsed: at most
+    :data:`MAX_MESH_BYTES` bytes after decompression and :data:`MAX_MESH_TRIANGLES`
+    triangles.  Only the file itself is read (no material or texture files beside it).
+
+    Raises
+    ------
+    ValueError
+        One line naming the file: missing, unreadable, over a limit, or without triangles.
+    """
     path = Path(path)
     try:
         data = read_bytes(path, MAX_MESH_BYTES, "mesh")
@@ -103,13 +122,7 @@ def load_scene(path: str | Path) -> Scene:
     if len(mesh.faces) > MAX_MESH_TRIANGLES:
         raise ValueError(f"mesh {str(path)!r}: {len(mesh.faces):,} triangles is over the limit of "
                          f"{MAX_MESH_TRIANGLES:,}")
-    try:
-        scene = Scene.from_trimesh(mesh)
-    except ValueError as error:
-        raise ValueError(f"mesh {str(path)!r}: {error}") from None
-    if not len(scene):
-        raise ValueError(f"mesh {str(path)!r} has no usable triangles")
-    return scene
+    return mesh
 
 
 def count_triangles(data: bytes, suffix: str) -> int | None:

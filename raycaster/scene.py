@@ -104,7 +104,10 @@ class Scene:
     @classmethod
     def from_trimesh(cls, mesh: Any, label_prefix: str | None = None) -> "Scene":
         """A scene of the triangles of a ``trimesh.Trimesh`` (or anything with
-        ``vertices`` and ``faces``); zero-area faces are dropped and counted."""
+        ``vertices`` and ``faces``); zero-area faces are dropped and counted.
+
+        The scene is a :class:`~raycaster.mesh_scene.MeshScene`: arrays, with each
+        ``Triangle`` (labelled ``T0``, ``T1``, ... by face) made when first asked for."""
         vertices = np.asarray(mesh.vertices, dtype=np.float64)
         faces = np.asarray(mesh.faces, dtype=np.int64)
         if vertices.ndim != 2 or vertices.shape[1] != 3:
@@ -115,14 +118,19 @@ class Scene:
             raise ValueError("mesh has NaN or infinite vertex coordinates")
         if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
             raise ValueError("mesh faces refer to vertices that do not exist")
-        triangles = [Triangle(*vertices[face], label=f"{label_prefix or 'T'}{i}")
-                     for i, face in enumerate(faces)]
-        return cls(triangles)
+        from raycaster.mesh_scene import MeshScene  # (it builds on this module)
+
+        return MeshScene(vertices[faces.reshape(-1, 3)], label_prefix or "T")
 
     @classmethod
     def from_triangles(cls, triangles: Sequence[Sequence[Sequence[float]]] | np.ndarray) -> "Scene":
-        """A scene from an ``(m, 3, 3)`` array of triangle vertices."""
-        return cls(Triangle(*tri, label=f"T{i}") for i, tri in enumerate(np.asarray(triangles, float)))
+        """A scene from an ``(m, 3, 3)`` array of triangle vertices (labelled ``T0``, ``T1``, ...)."""
+        corners = np.asarray(triangles, float)
+        if corners.ndim == 3 and corners.shape[1:] == (3, 3) and np.all(np.isfinite(corners)):
+            from raycaster.mesh_scene import MeshScene
+
+            return MeshScene(corners, "T")
+        return cls(Triangle(*tri, label=f"T{i}") for i, tri in enumerate(corners))
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready form: the primitives' own descriptions."""

@@ -84,6 +84,9 @@ def hit_normals(scene: object, primitive: NDArray[np.int64], origins: NDArray[np
     hit = primitive >= 0
     if not hit.any():
         return out
+    if getattr(scene, "scaled_normals", None) is not None:  # a MeshScene: every normal in one array
+        out[hit] = scene.normals[primitive[hit]]  # type: ignore[attr-defined]
+        return out
     kinds = np.array([0 if hasattr(p, "vertices") else 1 if hasattr(p, "radius") else 2 for p in prims])
     per_prim = np.zeros((len(prims), origins.shape[1]))
     centers = np.zeros((len(prims), origins.shape[1]))

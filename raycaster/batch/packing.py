@@ -122,6 +122,8 @@ def offsets(counts: list[int] | NDArray[np.int64]) -> NDArray[np.int64]:
 
 def triangles_only(scene: Scene) -> bool:
     """True if every primitive of ``scene`` is a (non-degenerate) :class:`Triangle`."""
+    if getattr(scene, "scaled_normals", None) is not None:  # a MeshScene: nothing else, by construction
+        return True
     return all(type(p) is Triangle and not p.is_degenerate for p in scene.primitives)
 
 
@@ -131,6 +133,11 @@ def pack_triangles(scene: Scene) -> NDArray[np.float64]:
     count = len(scene)
     table = np.zeros((count, 17))
     if not count:
+        return table
+    if getattr(scene, "scaled_normals", None) is not None:  # a MeshScene's arrays: the same numbers, no objects
+        table[:, 0:9] = scene.triangles.reshape(count, 9)
+        table[:, 9:12], table[:, 12:15] = scene.scaled_normals, scene.normals  # type: ignore[attr-defined]
+        table[:, 15], table[:, 16] = scene.double_areas, AREA  # type: ignore[attr-defined]
         return table
     prims: list[Triangle] = scene.primitives  # type: ignore[assignment]
     table[:, 0:9] = np.array([p.vertices for p in prims]).reshape(count, 9)

@@ -21,6 +21,19 @@ def _point3(values: ArrayLike, what: str) -> Vector:
     return point
 
 
+def scaled_normals(corners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(v2 - v1) x (v3 - v1)`` and its length (twice the area) of every triangle of an
+    ``(m, 3, 3)`` array of corners, with the very operations :class:`Triangle` uses, so
+    bit for bit the same numbers (a length of 0 or infinity: a degenerate triangle)."""
+    v1, v2, v3 = corners[:, 0], corners[:, 1], corners[:, 2]
+    with np.errstate(over="ignore", invalid="ignore"):
+        a, b = v2 - v1, v3 - v1
+        scaled = np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1], a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+                           a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+        length = np.sqrt(scaled[:, 0] * scaled[:, 0] + scaled[:, 1] * scaled[:, 1] + scaled[:, 2] * scaled[:, 2])
+    return scaled, length
+
+
 class Triangle(Primitive):
     """The triangle with vertices ``v1, v2, v3`` (given as ``a, b, c``).
 
@@ -48,7 +61,8 @@ class Triangle(Primitive):
         self.method: TriangleMethod = method
         v1, v2, v3 = self.vertices
         scaled_normal = cross3(v2 - v1, v3 - v1)
-        length = math.sqrt(dot(scaled_normal, scaled_normal))
+        sx, sy, sz = (float(x) for x in scaled_normal)  # |n|^2 in this order, as a mesh scene sums it
+        length = math.sqrt(sx * sx + sy * sy + sz * sz)
         self._degenerate = not (length > 0.0 and math.isfinite(length))
         # n = (v2 - v1) x (v3 - v1) / |(v2 - v1) x (v3 - v1)|, and the plane <p, n> = d.
         self.normal = scaled_normal / length if not self._degenerate else np.zeros(3)
