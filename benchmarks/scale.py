@@ -14,8 +14,10 @@ Python process, taken through the stages of ``rayviz render FILE --size 64x64``:
 - ``read``: :func:`raycaster.meshes.read_mesh` (the file's bytes, within limits, parsed);
 - ``scene``: :meth:`raycaster.scene.Scene.from_trimesh`;
 - ``bvh``: the BVH's default build (the *bvh* structure's own figures);
+- ``pack``: ``structure.packed``, the BVH as the flat arrays its compiled traversal reads
+  (paid once, on the first batch of rays);
 - ``cast+shade``: :func:`viz.export.render.render` of a 64x64 image through a fitted camera
-  (the batch traversal, its packing included, and the shading).
+  (the compiled traversal of every pixel's ray, and the shading).
 
 For each stage it prints the wall time (and microseconds per triangle) and the
 process's peak resident memory once the stage is done (``ru_maxrss``, a
@@ -39,7 +41,7 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
-STAGES = ("read", "scene", "bvh", "cast+shade")
+STAGES = ("read", "scene", "bvh", "pack", "cast+shade")
 SIDE = 64
 
 
@@ -83,6 +85,7 @@ def worker(path: Path) -> dict[str, Any]:
     scene = stage("scene", lambda: Scene.from_trimesh(mesh))
     del mesh
     structure = stage("bvh", lambda: build("bvh", scene))
+    stage("pack", lambda: structure.packed)
     result = stage("cast+shade", lambda: render(structure, Camera.fit(scene.bounds), SIDE, SIDE, progress=False))
     hits = int((result.primitive >= 0).sum())
     return {"triangles": triangles, "primitives": len(scene), "hits": hits, "stages": rows}

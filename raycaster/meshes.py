@@ -12,6 +12,7 @@ import numpy as np
 import trimesh
 
 from raycaster.files import COMPRESSED, inner_suffix, read_bytes
+from raycaster.plain_obj import read_plain_obj
 
 if TYPE_CHECKING:
     from raycaster.scene import Scene
@@ -95,6 +96,8 @@ def read_mesh(path: str | Path) -> trimesh.Trimesh:
     """The mesh in file ``path``, read with limits checked before it is parsed: at most
     :data:`MAX_MESH_BYTES` bytes after decompression and :data:`MAX_MESH_TRIANGLES`
     triangles.  Only the file itself is read (no material or texture files beside it).
+    A plain OBJ (``v`` and ``f`` lines) is read by :func:`~raycaster.plain_obj.read_plain_obj`,
+    anything else by trimesh; both give the same mesh.
 
     Raises
     ------
@@ -114,7 +117,11 @@ def read_mesh(path: str | Path) -> trimesh.Trimesh:
     try:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
-            mesh = trimesh.load(io.BytesIO(data), file_type=suffix.lstrip("."), force="mesh")
+            plain = read_plain_obj(data) if suffix == ".obj" else None
+            if plain is not None:  # the mesh trimesh would make of it, without its reader's per-line work
+                mesh = trimesh.Trimesh(*plain, process=True)
+            else:
+                mesh = trimesh.load(io.BytesIO(data), file_type=suffix.lstrip("."), force="mesh")
     except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
         raise ValueError(f"cannot read mesh {str(path)!r}: {_one_line(error)}") from None
     if not hasattr(mesh, "faces") or len(mesh.faces) == 0:

@@ -152,3 +152,56 @@ def test_hit_normals_from_the_arrays() -> None:
     got = hit_normals(new, primitive, origins, directions, t)
     assert np.array_equal(got, hit_normals(old, primitive, origins, directions, t))
     assert np.all(got[primitive < 0] == 0) and np.allclose(np.linalg.norm(got[primitive >= 0], axis=1), 1)
+
+
+def test_load_scene_gives_the_same_scene(tmp_path) -> None:
+    import trimesh
+
+    path = tmp_path / "quads.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nf 1 2 3\nf 1 2 5\nf 1 3 4\n")
+    scene = meshes.load_scene(path)
+    loaded = trimesh.load(path, force="mesh")
+    assert_same(scene, object_scene(loaded.vertices, loaded.faces))
+    assert scene.labels == ["T0", "T2"] and [d.reason for d in scene.dropped] == ["degenerate triangle T1"]
+
+
+PLAIN = ["v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n",
+         "# a comment\n\nv 0.5 -1e-3 2E+5\r\nv 1.25 0 0\r\nv 0 1 0\r\nv 9 9 9\r\n\r\nf 1 2 3\r\nf 3 2 1\r\n",
+         "f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 4 2 3\n# done",
+         "v 1 2 3\nv 1 2 3.000000001\nv 4 5 6\nv 7 8 1\nf 1 3 4\nf 2 3 4\n"]
+NOT_PLAIN = ["v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3 4\n",       # a quad
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\n",  # normals
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nf -3 -2 -1\n",                 # relative indices
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n",       # a material
+             "v 0 0 0\nv 1 0 0 1 0 0\nv 0 1 0\nf 1 2 3\n",             # a colour
+             "v 0 0 0\nv 1 0\nv 0 1 0 0\nf 1 2 3\n",                    # 2 and 4 numbers
+             "v 0 0 0\nv 1 0 0\nv 0 1 nan\nf 1 2 3\n",
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n",                    # out of range
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n",
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\n  f 1 2 3\n",
+             "v 0 0 0\nv 1 0 0\nv 0 1 0\n"]
+
+
+@pytest.mark.parametrize("text", PLAIN + NOT_PLAIN)
+def test_plain_obj_reader_gives_trimesh_s_mesh(text: str, tmp_path) -> None:
+    """A plain OBJ read by numpy is the mesh trimesh reads; anything else is left to trimesh."""
+    import io
+
+    import trimesh
+
+    from raycaster.plain_obj import read_plain_obj
+
+    plain = read_plain_obj(text.encode())
+    assert (plain is not None) == (text in PLAIN)
+    path = tmp_path / "mesh.obj"
+    path.write_text(text, newline="")
+    try:
+        scene = meshes.load_scene(path)
+    except ValueError as error:
+        assert plain is None and str(path) in str(error)
+        return
+    if plain is not None:
+        reference = trimesh.load(io.BytesIO(text.encode()), file_type="obj", force="mesh")
+        made = trimesh.Trimesh(*plain, process=True)
+        assert np.array_equal(made.vertices, reference.vertices) and np.array_equal(made.faces, reference.faces)
+        assert_same(scene, object_scene(reference.vertices, reference.faces))
