@@ -205,3 +205,14 @@ def test_plain_obj_reader_gives_trimesh_s_mesh(text: str, tmp_path) -> None:
         made = trimesh.Trimesh(*plain, process=True)
         assert np.array_equal(made.vertices, reference.vertices) and np.array_equal(made.faces, reference.faces)
         assert_same(scene, object_scene(reference.vertices, reference.faces))
+
+
+def test_packed_rows_of_a_mesh_scene() -> None:
+    from raycaster.batch.packing import rows_of
+
+    m = meshes.displaced_icosphere(2)
+    new, old = Scene.from_trimesh(m), object_scene(m.vertices, m.faces)
+    shapes = np.array([5, 0, 5, len(new) - 1, 17], dtype=np.int64)
+    got = rows_of(new, shapes)
+    assert got.flags.c_contiguous and np.array_equal(got, rows_of(old, shapes))
+    assert rows_of(new, np.zeros(0, dtype=np.int64)).shape == (0, 17)

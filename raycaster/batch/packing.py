@@ -135,10 +135,7 @@ def pack_triangles(scene: Scene) -> NDArray[np.float64]:
     if not count:
         return table
     if getattr(scene, "scaled_normals", None) is not None:  # a MeshScene's arrays: the same numbers, no objects
-        table[:, 0:9] = scene.triangles.reshape(count, 9)
-        table[:, 9:12], table[:, 12:15] = scene.scaled_normals, scene.normals  # type: ignore[attr-defined]
-        table[:, 15], table[:, 16] = scene.double_areas, AREA  # type: ignore[attr-defined]
-        return table
+        return _mesh_rows(scene, slice(None))
     prims: list[Triangle] = scene.primitives  # type: ignore[assignment]
     table[:, 0:9] = np.array([p.vertices for p in prims]).reshape(count, 9)
     table[:, 9:12] = [p.scaled_normal for p in prims]
@@ -150,4 +147,19 @@ def pack_triangles(scene: Scene) -> NDArray[np.float64]:
 
 def rows_of(scene: Scene, shapes: NDArray[np.int64]) -> NDArray[np.float64]:
     """The triangle rows of ``shapes`` (scene indices), in that order: a structure's references."""
+    if getattr(scene, "scaled_normals", None) is not None:  # a MeshScene: only the rows asked for
+        return _mesh_rows(scene, shapes)
     return np.ascontiguousarray(pack_triangles(scene)[shapes])
+
+
+def _mesh_rows(scene: Scene, rows: slice | NDArray[np.int64]) -> NDArray[np.float64]:
+    """:func:`pack_triangles`' rows ``rows`` of a :class:`~raycaster.mesh_scene.MeshScene`, from its arrays
+    (its triangles are all ``method="area"``, as ``Scene.from_trimesh`` makes them)."""
+    corners = scene.triangles[rows]
+    table = np.empty((len(corners), 17))
+    table[:, 0:9] = corners.reshape(-1, 9)
+    table[:, 9:12] = scene.scaled_normals[rows]  # type: ignore[attr-defined]
+    table[:, 12:15] = scene.normals[rows]  # type: ignore[attr-defined]
+    table[:, 15] = scene.double_areas[rows]  # type: ignore[attr-defined]
+    table[:, 16] = AREA
+    return table
