@@ -5,6 +5,7 @@ Run from the repository root::
     .venv/bin/python benchmarks/scale.py                   # 82k, 330k and 1.3M triangles
     .venv/bin/python benchmarks/scale.py --sizes 6 7       # icosphere subdivisions 6 and 7 only
     prlimit --as=9000000000 .venv/bin/python benchmarks/scale.py --sizes 8 --json out.json
+    .venv/bin/python benchmarks/scale.py --until scene    # only reading the file and making the scene
 
 Each case is the displaced icosphere of :func:`raycaster.meshes.displaced_icosphere`
 (subdivision 6, 7, 8: 81,920, 327,680 and 1,310,720 triangles) written once to an
@@ -62,8 +63,9 @@ def mesh_file(subdivisions: int, fmt: str, cache_dir: Path) -> Path:
     return path
 
 
-def worker(path: Path) -> dict[str, Any]:
-    """The stages on ``path`` in this process; one row per stage."""
+def worker(path: Path, until: str = "cast+shade") -> dict[str, Any]:
+    """The stages on ``path`` in this process, up to ``until`` (``"scene"``: only reading and the scene);
+    one row per stage."""
     sys.path.insert(0, str(ROOT))
     start = time.perf_counter()
     from raycaster import meshes
@@ -84,6 +86,8 @@ def worker(path: Path) -> dict[str, Any]:
     triangles = len(mesh.faces)
     scene = stage("scene", lambda: Scene.from_trimesh(mesh))
     del mesh
+    if until == "scene":
+        return {"triangles": triangles, "primitives": len(scene), "hits": None, "stages": rows}
     structure = stage("bvh", lambda: build("bvh", scene))
     stage("pack", lambda: structure.packed)
     result = stage("cast+shade", lambda: render(structure, Camera.fit(scene.bounds), SIDE, SIDE, progress=False))
@@ -91,10 +95,10 @@ def worker(path: Path) -> dict[str, Any]:
     return {"triangles": triangles, "primitives": len(scene), "hits": hits, "stages": rows}
 
 
-def run_case(path: Path) -> dict[str, Any]:
+def run_case(path: Path, until: str) -> dict[str, Any]:
     """One case: the worker in a child process, its peak memory read here."""
-    done = subprocess.run([sys.executable, __file__, "--worker", str(path)], capture_output=True, text=True,
-                          cwd=ROOT)
+    done = subprocess.run([sys.executable, __file__, "--worker", str(path), "--until", until],
+                          capture_output=True, text=True, cwd=ROOT)
     if done.returncode != 0:
         return {"file": str(path), "error": (done.stderr.strip().splitlines() or ["exit %d" % done.returncode])[-1]}
     case = json.loads(done.stdout.strip().splitlines()[-1])
@@ -109,8 +113,8 @@ def report(case: dict[str, Any]) -> None:
         print(f"{case['file']}: FAILED: {case['error']}", flush=True)
         return
     n = case["triangles"]
-    print(f"\n{Path(case['file']).name}: {n:,} triangles ({case['primitives']:,} kept), "
-          f"{SIDE}x{SIDE} render, {case['hits']} pixels hit")
+    shown = f"{SIDE}x{SIDE} render, {case['hits']} pixels hit" if case["hits"] is not None else "no render"
+    print(f"\n{Path(case['file']).name}: {n:,} triangles ({case['primitives']:,} kept), {shown}")
     print(f"  {'stage':<11} {'seconds':>8} {'us/tri':>8} {'peak MB':>8} {'+bytes/tri':>11}")
     previous = None
     work = 0.0
@@ -132,21 +136,24 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cache-dir", type=Path, default=Path("/tmp/rayviz-scale"),
                         help="where the mesh files are written once (default /tmp/rayviz-scale)")
     parser.add_argument("--json", type=Path, help="also write the cases as JSON to this file")
+    parser.add_argument("--until", choices=("scene", "cast+shade"), default="cast+shade",
+                        help="the last stage run (scene: only reading the file and making the scene)")
     parser.add_argument("--worker", type=Path, help=argparse.SUPPRESS)
     parser.add_argument("--case", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker:
-        print(json.dumps(worker(args.worker)))
+        print(json.dumps(worker(args.worker, args.until)))
         return 0
     if args.case:  # one case in its own parent, so RUSAGE_CHILDREN is this case's alone
-        print(json.dumps(run_case(args.case)))
+        print(json.dumps(run_case(args.case, args.until)))
         return 0
     cases = []
     for subdivisions in args.sizes:
         if not 1 <= subdivisions <= 9:
             parser.error("--sizes: each subdivision must be 1 .. 9")
         path = mesh_file(subdivisions, args.format, args.cache_dir)
-        done = subprocess.run([sys.executable, __file__, "--case", str(path)], capture_output=True, text=True)
+        done = subprocess.run([sys.executable, __file__, "--case", str(path), "--until", args.until],
+                              capture_output=True, text=True)
         case = json.loads(done.stdout.strip().splitlines()[-1]) if done.returncode == 0 else \
             {"file": str(path), "error": done.stderr.strip()[-300:]}
         report(case)
