@@ -48,6 +48,7 @@ def read_plain_obj(data: bytes) -> tuple[NDArray[np.float64], NDArray[np.int64]]
     token[1:] &= space[:-1]  # a token's first byte
     tokens = np.bincount(np.searchsorted(starts, np.flatnonzero(token), side="right") - 1,
                          minlength=len(starts))
+    del space, token  # (a few bytes a byte of the file: let them go before the next)
     first = text[starts]
     second = np.where(lengths > 1, text[np.minimum(starts + 1, len(text) - 1)], ord("\n"))
     spaced = _SPACE[second]
@@ -61,15 +62,18 @@ def read_plain_obj(data: bytes) -> tuple[NDArray[np.float64], NDArray[np.int64]]
     letters[starts[kind != _SKIP]] = ord(" ")  # the "v" and "f" themselves
     of_byte = np.repeat(kind, lengths)
     vertex_text, face_text = letters[of_byte == _VERTEX], letters[of_byte == _FACE]
+    del letters, of_byte
     if not _NUMBER[vertex_text].all() or not _INDEX[face_text].all():
         return None
-    if b"-e" in vertex_text.tobytes() or b"+e" in vertex_text.tobytes():
+    vertex_bytes, face_bytes = vertex_text.tobytes(), face_text.tobytes()
+    del vertex_text, face_text
+    if b"-e" in vertex_bytes or b"+e" in vertex_bytes:
         return None  # trimesh rewrites these; leave them to it
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         try:
-            vertices = np.fromstring(vertex_text.tobytes(), sep=" ", dtype=np.float64)
-            faces = np.fromstring(face_text.tobytes(), sep=" ", dtype=np.int64)
+            vertices = np.fromstring(vertex_bytes, sep=" ", dtype=np.float64)
+            faces = np.fromstring(face_bytes, sep=" ", dtype=np.int64)
         except (ValueError, DeprecationWarning):
             return None
     count = int(np.count_nonzero(kind == _VERTEX))
