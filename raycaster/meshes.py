@@ -12,6 +12,7 @@ import numpy as np
 import trimesh
 
 from raycaster.files import COMPRESSED, inner_suffix, read_bytes
+from raycaster.plain_obj import read_plain_obj
 
 if TYPE_CHECKING:
     from raycaster.scene import Scene
@@ -70,10 +71,8 @@ def load_scene(path: str | Path) -> Scene:
     """A mesh file (OBJ, PLY, STL, GLB, OFF ... anything trimesh reads, optionally
     ``.gz``/``.bz2``/``.xz``-compressed) as a scene of triangles.
 
-    The file is read with limits checked before the mesh is parsed: at most
-    :data:`MAX_MESH_BYTES` bytes after decompression and
-    :data:`MAX_MESH_TRIANGLES` triangles.  Only the file itself is read
-    (no material or texture files beside it).
+    The file is read by :func:`read_mesh` (limits checked before the mesh is
+    parsed), then made a scene by :meth:`Scene.from_trimesh`.
 
     Raises
     ------
@@ -82,6 +81,29 @@ def load_scene(path: str | Path) -> Scene:
     """
     from raycaster.scene import Scene  # (scene imports nothing from here; kept local for clarity)
 
+    path = Path(path)
+    mesh = read_mesh(path)
+    try:
+        scene = Scene.from_trimesh(mesh)
+    except ValueError as error:
+        raise ValueError(f"mesh {str(path)!r}: {error}") from None
+    if not len(scene):
+        raise ValueError(f"mesh {str(path)!r} has no usable triangles")
+    return scene
+
+
+def read_mesh(path: str | Path) -> trimesh.Trimesh:
+    """The mesh in file ``path``, read with limits checked before it is parsed: at most
+    :data:`MAX_MESH_BYTES` bytes after decompression and :data:`MAX_MESH_TRIANGLES`
+    triangles.  Only the file itself is read (no material or texture files beside it).
+    A plain OBJ (``v`` and ``f`` lines) is read by :func:`~raycaster.plain_obj.read_plain_obj`,
+    anything else by trimesh; both give the same mesh.
+
+    Raises
+    ------
+    ValueError
+        One line naming the file: missing, unreadable, over a limit, or without triangles.
+    """
     path = Path(path)
     try:
         data = read_bytes(path, MAX_MESH_BYTES, "mesh")
@@ -95,7 +117,11 @@ def load_scene(path: str | Path) -> Scene:
     try:
         with warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore")
-            mesh = trimesh.load(io.BytesIO(data), file_type=suffix.lstrip("."), force="mesh")
+            plain = read_plain_obj(data) if suffix == ".obj" else None
+            if plain is not None:  # the mesh trimesh would make of it, without its reader's per-line work
+                mesh = trimesh.Trimesh(*plain, process=True)
+            else:
+                mesh = trimesh.load(io.BytesIO(data), file_type=suffix.lstrip("."), force="mesh")
     except Exception as error:  # trimesh raises many kinds; all mean "unreadable"
         raise ValueError(f"cannot read mesh {str(path)!r}: {_one_line(error)}") from None
     if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
@@ -103,13 +129,7 @@ def load_scene(path: str | Path) -> Scene:
     if len(mesh.faces) > MAX_MESH_TRIANGLES:
         raise ValueError(f"mesh {str(path)!r}: {len(mesh.faces):,} triangles is over the limit of "
                          f"{MAX_MESH_TRIANGLES:,}")
-    try:
-        scene = Scene.from_trimesh(mesh)
-    except ValueError as error:
-        raise ValueError(f"mesh {str(path)!r}: {error}") from None
-    if not len(scene):
-        raise ValueError(f"mesh {str(path)!r} has no usable triangles")
-    return scene
+    return mesh
 
 
 def count_triangles(data: bytes, suffix: str) -> int | None:
