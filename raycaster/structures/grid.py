@@ -9,6 +9,7 @@ only the primitives of the cells the ray goes through are tested.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any, Sequence
 
@@ -21,6 +22,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words
 from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
+from raycaster.structures.cell_overlap import OverlapTest, candidate_cells
 from raycaster.structures.params import Param, ParamError
 
 Index = tuple[int, ...]
@@ -148,7 +150,7 @@ class Grid(Structure):
         self.cell_size = self.box.extent / np.array(self.resolution, dtype=np.float64)
         #: A ray crosses at most this many cells: each step moves one axis one cell.
         self.max_visits = sum(self.resolution)
-        self.cells: dict[Index, list[int]] = {index: [] for index in np.ndindex(*self.resolution)}
+        self.cells: dict[Index, list[int]] = {index: [] for index in itertools.product(*map(range, self.resolution))}
         self._fill_cells()
         self._nodes: list[NodeView] | None = None
 
@@ -190,10 +192,12 @@ class Grid(Structure):
     def _fill_cells(self) -> None:
         """List each primitive in every cell whose padded box it overlaps.
 
-        A quick preselection (for all primitives at once, with numpy) takes the
-        cells its padded bounding box covers; the exact ``overlaps_box`` test
-        then decides, except in the cell holding its centroid (a point of the
-        shape), where the answer is known to be yes.
+        A quick preselection takes the cells its padded bounding box covers;
+        the exact ``overlaps_box`` test then decides, except in the cell
+        holding its centroid (a point of the shape), where the answer is known
+        to be yes.  All (primitive, cell) pairs are made and tested at once
+        with numpy (:mod:`~raycaster.structures.cell_overlap`); each cell lists
+        its primitives in increasing order, as a loop over the primitives would.
         """
         n = len(self.scene)
         if n == 0:
@@ -201,12 +205,20 @@ class Grid(Structure):
         firsts = self._cells_of(self.scene.box_lo - 2 * self.pad)
         lasts = self._cells_of(self.scene.box_hi + 2 * self.pad)
         homes = self._cells_of(self.scene.centroids)
-        for i in range(n):
-            home = tuple(homes[i].tolist())
-            for offset in np.ndindex(*(lasts[i] - firsts[i] + 1)):
-                index = tuple(int(f + o) for f, o in zip(firsts[i], offset))
-                if index == home or self.scene[i].overlaps_box(self.cell_bounds(index).padded(self.pad)):
-                    self.cells[index].append(i)
+        prims, index = candidate_cells(firsts, lasts)
+        cell_lo = self.box.lo + index * self.cell_size        # cell_bounds(index), for every pair
+        cell_hi = self.box.lo + (index + 1) * self.cell_size
+        home = np.all(index == homes[prims], axis=1)
+        keep = home.copy()
+        test = np.flatnonzero(~home)
+        keep[test] = OverlapTest(self.scene)(prims[test], cell_lo[test] - self.pad, cell_hi[test] + self.pad)
+        linear = np.ravel_multi_index(tuple(index[keep].T), self.resolution)
+        order = np.lexsort((prims[keep], linear))              # by cell, then by primitive
+        cells, members = linear[order], prims[keep][order]
+        starts = np.flatnonzero(np.r_[True, cells[1:] != cells[:-1]]).tolist()
+        keys, ids = list(self.cells), members.tolist()         # keys: row-major, as ``linear`` counts
+        for start, end in zip(starts, starts[1:] + [len(ids)]):
+            self.cells[keys[int(cells[start])]] = ids[start:end]
 
     # Cells --------------------------------------------------------------
 

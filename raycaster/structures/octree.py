@@ -31,6 +31,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words, fmt, names
 from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
+from raycaster.structures.cell_overlap import OverlapTest, box_members
 from raycaster.structures.params import Param, ParamError
 
 LABELED_PSEUDOCODE = (
@@ -134,6 +135,15 @@ def subdivide(box: AABB) -> list[AABB]:
     return children
 
 
+def subdivide_all(lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`subdivide` for ``r`` boxes at once (``(r, dim)`` corners):
+    the children's corners as ``(r, 2**dim, dim)`` arrays, child ``k`` as there."""
+    dim = lo.shape[1]
+    mid = (lo + hi) / 2
+    upper = np.array([[(k >> axis) & 1 == 1 for axis in range(dim)] for k in range(2 ** dim)])[None]
+    return np.where(upper, mid[:, None], lo[:, None]), np.where(upper, hi[:, None], mid[:, None])
+
+
 def root_cell(scene: Scene, pad: float) -> AABB:
     """The root region: the scene's bounds made a cube (a square in 2D) around
     their centre and padded slightly, so even a flat scene gets a real cube."""
@@ -214,49 +224,48 @@ class Octree(Structure):
         self._depth.append(depth)
         return len(self._cells) - 1
 
-    def _members(self, boxes: list[AABB], candidates: tuple[int, ...]) -> list[tuple[int, ...]]:
-        """For each box, the candidates that overlap it, as ``overlaps_box`` says.
-
-        Two sure answers skip the exact test: a shape whose bounding box misses
-        the box is out; one whose bounding box or centroid (an interior point)
-        lies in the box is in.
-        """
-        ids = np.asarray(candidates, dtype=np.intp)
-        # A bounding box computed in floating point (a circle's centre +- radius)
-        # can end an ulp short of what the exact test finds; so "surely out" is
-        # only said a few ulps (relative to the coordinates) beyond the box.
-        slack = self._slack[ids]
-        lo, hi, centers = (self._lo[ids] - slack)[None], (self._hi[ids] + slack)[None], self._centroids[ids][None]
-        box_lo = np.array([box.lo for box in boxes])[:, None]       # (boxes, 1, dim)
-        box_hi = np.array([box.hi for box in boxes])[:, None]
-        near = np.all((lo <= box_hi) & (hi >= box_lo), axis=2)       # (boxes, candidates)
-        sure = np.all((lo >= box_lo) & (hi <= box_hi), axis=2) | \
-            np.all((centers >= box_lo) & (centers <= box_hi), axis=2)
-        return [tuple(int(i) for i, is_sure in zip(ids[near[k]], sure[k][near[k]])
-                      if is_sure or self.scene[int(i)].overlaps_box(box))
-                for k, box in enumerate(boxes)]
-
     def _build(self) -> None:
-        """Refine breadth first, so node ids come out in breadth-first order."""
+        """Refine breadth first, a whole level at a time, so node ids come out in
+        breadth-first order: a level's children are numbered parent by parent."""
         n = len(self.scene)
         self._lo, self._hi, self._centroids = self.scene.box_lo, self.scene.box_hi, self.scene.centroids
         self._slack = 4 * np.spacing(np.maximum(np.abs(self._lo), np.abs(self._hi)))
+        self._overlap = OverlapTest(self.scene)
         self._add(root_cell(self.scene, self.pad), tuple(range(n)), None, 0)
-        node = 0
-        while node < len(self._cells):            # each node is looked at once: bounded
-            if node == 0 or self._depth[node] != self._depth[node - 1]:
-                self._check_next_level(node)
-            prims = self._prims[node]
-            adaptive = self.params["adaptive"]
-            if (len(prims) > self.max_prims or not adaptive) and self._depth[node] < self.max_depth:
-                cells = subdivide(self._cells[node])
-                lists = self._members([cell.padded(self.pad) for cell in cells], prims)
-                if not adaptive or not self.refinement_is_useless(prims, lists):
-                    self._children[node] = tuple(self._add(cell, members, node, self._depth[node] + 1)
-                                                 for cell, members in zip(cells, lists))
-                    self._prims[node] = ()        # leaves only hold primitives
-                    self._steps.append(node)
-            node += 1
+        first = 0
+        while first < len(self._cells):           # one level a pass: at most max_depth + 1 passes
+            self._check_next_level(first)
+            level = range(first, len(self._cells))
+            first = len(self._cells)
+            self._refine([node for node in level if self._wants_refining(node)])
+
+    def _wants_refining(self, node: int) -> bool:
+        """A crowded cell (or any cell of a non-adaptive tree) above ``max_depth``."""
+        return ((len(self._prims[node]) > self.max_prims or not self.params["adaptive"])
+                and self._depth[node] < self.max_depth)
+
+    def _refine(self, nodes: list[int]) -> None:
+        """Subdivide each of ``nodes`` (one level's, in id order) unless that is
+        useless; the overlap tests of all their children run at once."""
+        if not nodes:
+            return
+        k = 2 ** self.scene.dim
+        lo, hi = subdivide_all(np.array([self._cells[i].lo for i in nodes]),
+                               np.array([self._cells[i].hi for i in nodes]))
+        candidates = [self._prims[i] for i in nodes]
+        # A shape is in a child if it overlaps the child's padded box, as ``overlaps_box`` says.
+        lists = box_members(self._overlap, self._lo - self._slack, self._hi + self._slack, self._centroids,
+                            lo - self.pad, hi + self.pad, candidates)
+        adaptive = self.params["adaptive"]
+        for j, node in enumerate(nodes):
+            prims, members = candidates[j], lists[j * k:(j + 1) * k]
+            if adaptive and all(len(m) in (0, len(prims)) for m in members) \
+                    and self.refinement_is_useless(prims, members):
+                continue
+            self._children[node] = tuple(self._add(AABB(lo[j, c], hi[j, c]), members[c], node,
+                                                   self._depth[node] + 1) for c in range(k))
+            self._prims[node] = ()        # leaves only hold primitives
+            self._steps.append(node)
 
     def _check_next_level(self, first: int) -> None:
         """Before refining the level that starts at node ``first`` (breadth first:
