@@ -82,6 +82,8 @@ def cases() -> list[Case]:
     ico = once("ico", lambda: Scene.from_trimesh(meshes.displaced_icosphere(6)))
     found.append(Case("BVH build (binned SAH), 82k icosphere", "bvh", 1.0, _structure("bvh", ico)))
     found.append(Case("BVH stop=sah, 82k icosphere", "bvh", 1.0, _structure("bvh", ico, split="sah", stop="sah")))
+    found.append(Case("grid build, 82k icosphere", "grid", 1.0, _structure("grid", ico)))
+    found.append(Case("octree build, 82k icosphere", "octree", 1.0, _structure("octree", ico)))
     soup = once("soup", lambda: Scene.from_trimesh(meshes.soup(10000, size=0.6 / 100 * 3, seed=1)))
     found.append(Case("BSP autopartition, 10k triangles", "bsp", 2.0, _structure("bsp", soup)))
     return found

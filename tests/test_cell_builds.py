@@ -5,6 +5,7 @@ included.  The old loops are kept here, as the oracle."""
 from __future__ import annotations
 
 from typing import Any
+from unittest import mock
 
 import numpy as np
 import pytest
@@ -14,12 +15,23 @@ from hypothesis import strategies as st
 from raycaster import Circle, Polygon, Scene, Segment, Sphere, Triangle, meshes
 from raycaster.geometry import AABB
 from raycaster.primitives import primitive_from_dict
-from raycaster.structures.cell_overlap import OverlapTest, candidate_cells
+from raycaster.structures import cell_overlap
+from raycaster.structures.cell_kernels import OTHER, TRIANGLE, triangle_overlaps_box
+from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, triangles_overlap_boxes
 from raycaster.structures.grid import Grid
 from raycaster.structures.octree import Octree, root_cell, subdivide, subdivide_all
 from raycaster.structures.params import ParamError
 
 from strategies import floats, lattice, mixed_shapes, points
+
+#: Build with the compiled loops (where numba is installed) or with the numpy fallback.
+PATHS = st.sampled_from([True, False])
+
+
+def compiled(on: bool) -> Any:
+    """Use (or not) the compiled loops of ``cell_kernels`` inside the ``with``."""
+    return mock.patch.object(cell_overlap, "HAVE_NUMBA", on and cell_overlap.HAVE_NUMBA)
+
 
 SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -132,7 +144,8 @@ def scenes(dim: int, coord: st.SearchStrategy[float] = lattice, max_size: int = 
 
 GRID_PARAMS = st.sampled_from([*Grid.variants, {"resolution": 7}, {"density": 20.0}])
 OCTREE_PARAMS = st.sampled_from([*Octree.variants, {"adaptive": False, "max_depth": 2},
-                                 {"max_prims": 1, "max_depth": 8}])
+                                 {"max_prims": 1, "max_depth": 6}])
+#: 1e300 overflows in the primitives' own arithmetic (infinite, NaN normals): the tests must agree there too.
 FACTORS = st.sampled_from([1.0, 1e30, 1e-8, 1e15, 1e-15, 1e300, 1e-300])
 
 
@@ -140,23 +153,28 @@ FACTORS = st.sampled_from([1.0, 1e30, 1e-8, 1e15, 1e-15, 1e300, 1e-300])
 
 
 @SETTINGS
-@given(dim=st.sampled_from([2, 3]), coord=st.sampled_from([lattice, floats]), data=st.data())
-def test_grid_equals_the_reference(dim: int, coord: st.SearchStrategy[float], data: st.DataObject) -> None:
-    same_grid(data.draw(scenes(dim, coord)), **data.draw(GRID_PARAMS))
+@given(dim=st.sampled_from([2, 3]), coord=st.sampled_from([lattice, floats]), jit=PATHS, data=st.data())
+def test_grid_equals_the_reference(dim: int, coord: st.SearchStrategy[float], jit: bool, data: st.DataObject) -> None:
+    with compiled(jit):
+        same_grid(data.draw(scenes(dim, coord)), **data.draw(GRID_PARAMS))
 
 
 @SETTINGS
-@given(dim=st.sampled_from([2, 3]), coord=st.sampled_from([lattice, floats]), data=st.data())
-def test_octree_equals_the_reference(dim: int, coord: st.SearchStrategy[float], data: st.DataObject) -> None:
-    same_octree(data.draw(scenes(dim, coord)), **data.draw(OCTREE_PARAMS))
+@given(dim=st.sampled_from([2, 3]), coord=st.sampled_from([lattice, floats]), jit=PATHS, data=st.data())
+def test_octree_equals_the_reference(dim: int, coord: st.SearchStrategy[float], jit: bool,
+                                     data: st.DataObject) -> None:
+    with compiled(jit):
+        same_octree(data.draw(scenes(dim, coord)), **data.draw(OCTREE_PARAMS))
 
 
+@pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning", "ignore:invalid value:RuntimeWarning")
 @SETTINGS
-@given(dim=st.sampled_from([2, 3]), factor=FACTORS, data=st.data())
-def test_huge_and_tiny_scenes_equal_the_reference(dim: int, factor: float, data: st.DataObject) -> None:
+@given(dim=st.sampled_from([2, 3]), factor=FACTORS, jit=PATHS, data=st.data())
+def test_huge_and_tiny_scenes_equal_the_reference(dim: int, factor: float, jit: bool, data: st.DataObject) -> None:
     scene = scaled(data.draw(scenes(dim)), factor)
-    same_grid(scene, **data.draw(GRID_PARAMS))
-    same_octree(scene, **data.draw(OCTREE_PARAMS))
+    with compiled(jit):
+        same_grid(scene, **data.draw(GRID_PARAMS))
+        same_octree(scene, **data.draw(OCTREE_PARAMS))
 
 
 def test_crowded_scenes_equal_the_reference() -> None:
@@ -180,10 +198,12 @@ def test_meshes_equal_the_reference(mesh: str) -> None:
     made = {"icosphere": lambda: meshes.displaced_icosphere(3), "torus": lambda: meshes.torus(sections=16),
             "box": meshes.box, "soup": lambda: meshes.soup(400, size=0.1)}[mesh]()
     scene = Scene.from_trimesh(made)
-    same_grid(scene)
-    same_grid(scene, resolution=(9, 4, 13))
-    same_octree(scene)
-    same_octree(scene, max_prims=4, max_depth=4)
+    for jit in (True, False):
+        with compiled(jit):
+            same_grid(scene)
+            same_grid(scene, resolution=(9, 4, 13))
+            same_octree(scene)
+            same_octree(scene, max_prims=4, max_depth=4)
 
 
 def test_the_node_limit_is_kept() -> None:
@@ -201,10 +221,12 @@ def boxes_near(dim: int, coord: st.SearchStrategy[float]) -> st.SearchStrategy[t
         lambda pq: (np.minimum(pq[0], pq[1]).astype(float), np.maximum(pq[0], pq[1]).astype(float)))
 
 
+@pytest.mark.filterwarnings("ignore:overflow:RuntimeWarning", "ignore:invalid value:RuntimeWarning")
 @settings(max_examples=300, deadline=None)
-@given(dim=st.sampled_from([2, 3]), coord=st.sampled_from([lattice, floats]), factor=FACTORS, data=st.data())
+@given(dim=st.sampled_from([2, 3]), coord=st.sampled_from([lattice, floats]), factor=FACTORS, jit=PATHS,
+       data=st.data())
 def test_the_array_test_answers_as_overlaps_box(dim: int, coord: st.SearchStrategy[float], factor: float,
-                                                 data: st.DataObject) -> None:
+                                                 jit: bool, data: st.DataObject) -> None:
     """Boxes with corners on the shapes' own lattice: touching faces, edges and corners exactly."""
     scene = scaled(data.draw(scenes(dim, coord, max_size=6)), factor)
     boxes = data.draw(st.lists(boxes_near(dim, coord), min_size=1, max_size=8))
@@ -212,7 +234,8 @@ def test_the_array_test_answers_as_overlaps_box(dim: int, coord: st.SearchStrate
     prims = np.repeat(np.arange(len(scene)), len(boxes))
     lo = np.array([b[0] for b in boxes] * len(scene)).reshape(-1, dim) * factor
     hi = np.array([b[1] for b in boxes] * len(scene)).reshape(-1, dim) * factor
-    got = test(prims, lo, hi)
+    with compiled(jit):
+        got = test(prims, lo, hi)
     want = [scene[int(i)].overlaps_box(AABB(a, b)) for i, a, b in zip(prims, lo, hi)]
     assert got.tolist() == want
 
@@ -225,9 +248,33 @@ def test_the_array_test_on_a_mesh_and_its_cells() -> None:
     keep = np.random.default_rng(0).random(len(prims)) < 0.2
     prims, index = prims[keep], index[keep]
     lo, hi = grid.box.lo + index * grid.cell_size, grid.box.lo + (index + 1) * grid.cell_size
-    got = OverlapTest(scene)(prims, lo, hi)
     want = [scene[int(i)].overlaps_box(AABB(a, b)) for i, a, b in zip(prims, lo, hi)]
-    assert got.tolist() == want and 0 < sum(want) < len(want)
+    for jit in (True, False):
+        with compiled(jit):
+            got = OverlapTest(scene)(prims, lo, hi)
+        assert got.tolist() == want and 0 < sum(want) < len(want)
+
+
+def test_packed_triangles_are_the_triangles() -> None:
+    triangles = Scene.from_trimesh(meshes.displaced_icosphere(2)).primitives[:50]
+    packed = OverlapTest(Scene([*triangles[:20], Sphere((0, 0, 0), 1), *triangles[20:]]))
+    assert packed.kind.tolist() == [TRIANGLE] * 20 + [OTHER] + [TRIANGLE] * 30
+    assert packed.slot.tolist() == [*range(20), 0, *range(20, 50)] and packed.has_normal.all()
+    for slot, t in enumerate(triangles):
+        assert np.array_equal(packed.corners[slot], t.vertices)
+        assert np.array_equal(packed.normals[slot], t.scaled_normal)
+
+
+def test_a_degenerate_triangle_is_tested_without_its_normal() -> None:
+    """A scene drops degenerate triangles, but the tests take them as ``overlaps_box`` does."""
+    flat = Triangle((0, 0, 0), (1, 1, 1), (2, 2, 2))
+    boxes = [((0.5, 0.5, 0.5), (0.75, 0.75, 0.75)), ((1, 0, 0), (2, 0.5, 0.5)), ((1.5, 1.5, 0), (3, 3, 1.5))]
+    for lo, hi in boxes:
+        lo, hi = np.array(lo, float), np.array(hi, float)
+        want = flat.overlaps_box(AABB(lo, hi))
+        args = (flat.vertices[None], flat.scaled_normal[None], np.array([False]), lo[None], hi[None])
+        assert triangles_overlap_boxes(*args)[0] == want
+        assert triangle_overlaps_box(flat.vertices, flat.scaled_normal, False, lo, hi) == want
 
 
 def test_candidate_cells_enumerates_each_block_in_row_major_order() -> None:

@@ -17,13 +17,36 @@ is fused), so every pair gets the very answer the scalar test gives.
 
 from __future__ import annotations
 
+import gc
+import itertools
+from contextlib import contextmanager
+from typing import Iterator
+
 import numpy as np
 
+from raycaster.batch.jit import HAVE_NUMBA
 from raycaster.geometry import AABB
 from raycaster.scene import Scene
+from raycaster.structures.cell_kernels import ASK, OTHER, SEGMENT, TRIANGLE, YES, member_verdicts, pair_verdicts
 
 #: Pairs tested per numpy pass: bounds the temporary arrays (a few MB each).
 CHUNK = 1 << 17
+
+
+@contextmanager
+def collector_paused() -> Iterator[None]:
+    """Pause Python's cycle collector inside the ``with``.
+
+    A build makes a hundred thousand small lists and tuples (a grid's cells),
+    none of them in a cycle; the collector would otherwise scan every live
+    object again and again while they are made (most of a grid's build time)."""
+    was_on = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was_on:
+            gc.enable()
 
 
 def _min3(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -108,7 +131,6 @@ def segments_overlap_boxes(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.
     return overlap
 
 
-OTHER, TRIANGLE, SEGMENT = 0, 1, 2
 
 
 class OverlapTest:
@@ -124,18 +146,20 @@ class OverlapTest:
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        n = len(scene)
-        self.kind = np.zeros(n, dtype=np.int8)
-        self.slot = np.zeros(n, dtype=np.intp)          # the row in ``corners`` or ``ends``
-        triangles = [i for i in range(n) if scene[i].kind == "triangle"]
-        segments = [i for i in range(n) if scene[i].kind == "segment"]
+        kinds = np.array([p.kind for p in scene.primitives], dtype=object)
+        triangles, segments = np.flatnonzero(kinds == "triangle"), np.flatnonzero(kinds == "segment")
+        self.kind = np.full(len(scene), OTHER, dtype=np.int8)
+        self.slot = np.zeros(len(scene), dtype=np.intp)          # the row in ``corners`` or ``ends``
         self.kind[triangles], self.slot[triangles] = TRIANGLE, np.arange(len(triangles))
         self.kind[segments], self.slot[segments] = SEGMENT, np.arange(len(segments))
-        tris = [scene[i] for i in triangles]
-        self.corners = np.array([t.vertices for t in tris], dtype=np.float64).reshape(-1, 3, 3)
-        self.normals = np.array([t.scaled_normal for t in tris], dtype=np.float64).reshape(-1, 3)
-        self.has_normal = np.array([not t.is_degenerate for t in tris], dtype=bool)
-        self.ends = np.array([(scene[i].a, scene[i].b) for i in segments], dtype=np.float64).reshape(-1, 2, 2)
+        self.corners = scene.triangles                            # (triangles, 3, 3), in primitive order
+        # Each triangle's scaled_normal (v2 - v1) x (v3 - v1), with the same float operations as cross3.
+        e1, e2 = self.corners[:, 1] - self.corners[:, 0], self.corners[:, 2] - self.corners[:, 0]
+        self.normals = np.stack([e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1], e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2],
+                                 e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]], axis=1)
+        self.has_normal = np.ones(len(triangles), dtype=bool)       # a scene drops degenerate triangles
+        self.ends = np.array([(scene[i].a, scene[i].b) for i in segments.tolist()],
+                             dtype=np.float64).reshape(-1, 2, 2)
 
     def __call__(self, prims: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         """``scene[prims[k]].overlaps_box(AABB(lo[k], hi[k]))`` for every ``k``.
@@ -151,11 +175,23 @@ class OverlapTest:
         -------
         (m,) bool ndarray
         """
+        if HAVE_NUMBA:
+            return self.settle(pair_verdicts(prims, lo, hi, *self.packed()), prims, lo, hi)
         result = np.zeros(len(prims), dtype=bool)
         for start in range(0, len(prims), CHUNK):
             part = slice(start, start + CHUNK)
             result[part] = self._test(prims[part], lo[part], hi[part])
         return result
+
+    def packed(self) -> tuple[np.ndarray, ...]:
+        """What the compiled loops of :mod:`~raycaster.structures.cell_kernels` read."""
+        return self.kind, self.slot, self.corners, self.normals, self.has_normal, self.ends
+
+    def settle(self, verdicts: np.ndarray, prims: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """The compiled loops' verdicts as booleans, asking the shapes they leave open."""
+        for k in np.flatnonzero(verdicts == ASK).tolist():
+            verdicts[k] = self.scene[int(prims[k])].overlaps_box(AABB(lo[k], hi[k]))
+        return verdicts == YES
 
     def _test(self, ids: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
         kind = self.kind[ids]
@@ -232,21 +268,36 @@ def box_members(test: OverlapTest, lo: np.ndarray, hi: np.ndarray, centroids: np
     """
     groups, k, dim = box_lo.shape
     sizes = np.repeat(np.array([len(c) for c in candidates], dtype=np.intp), k)   # pairs per box
-    flat = np.fromiter((i for c in candidates for i in c), dtype=np.intp)
+    flat = np.fromiter(itertools.chain.from_iterable(candidates), dtype=np.intp, count=int(sizes[::k].sum()))
     starts = np.cumsum(sizes) - sizes
     box = np.repeat(np.arange(groups * k), sizes)
     group_start = np.repeat(np.cumsum(sizes[::k]) - sizes[::k], k)          # where box's group's ids begin
     prims = flat[np.repeat(group_start, sizes) + np.arange(len(box)) - np.repeat(starts, sizes)]
-    b_lo, b_hi = box_lo.reshape(-1, dim)[box], box_hi.reshape(-1, dim)[box]
-    p_lo, p_hi, points = lo[prims], hi[prims], centroids[prims]
-    near = np.all((p_lo <= b_hi) & (p_hi >= b_lo), axis=1)
-    sure = np.all((p_lo >= b_lo) & (p_hi <= b_hi), axis=1) | np.all((points >= b_lo) & (points <= b_hi), axis=1)
-    keep = near & sure
-    exact = np.flatnonzero(near & ~sure)
-    keep[exact] = test(prims[exact], b_lo[exact], b_hi[exact])
+    box_lo, box_hi = box_lo.reshape(-1, dim), box_hi.reshape(-1, dim)
+    if HAVE_NUMBA:
+        verdicts = member_verdicts(prims, box, box_lo, box_hi, lo, hi, centroids, *test.packed())
+        asked = np.flatnonzero(verdicts == ASK)
+        verdicts[asked] = test.settle(verdicts[asked], prims[asked], box_lo[box[asked]], box_hi[box[asked]])
+        keep = verdicts == YES
+    else:
+        keep = _members_with_numpy(test, prims, box, box_lo, box_hi, lo, hi, centroids)
     ids, counts = prims[keep].tolist(), np.bincount(box[keep], minlength=groups * k).tolist()
     out, at = [], 0
     for count in counts:
         out.append(tuple(ids[at:at + count]))
         at += count
     return out
+
+
+def _members_with_numpy(test: OverlapTest, prims: np.ndarray, box: np.ndarray, box_lo: np.ndarray,
+                        box_hi: np.ndarray, lo: np.ndarray, hi: np.ndarray, centroids: np.ndarray) -> np.ndarray:
+    """:func:`box_members`' verdicts without numba: pair ``i`` is the shape
+    ``prims[i]`` and the box number ``box[i]``."""
+    b_lo, b_hi = box_lo[box], box_hi[box]
+    p_lo, p_hi, points = lo[prims], hi[prims], centroids[prims]
+    near = np.all((p_lo <= b_hi) & (p_hi >= b_lo), axis=1)
+    sure = np.all((p_lo >= b_lo) & (p_hi <= b_hi), axis=1) | np.all((points >= b_lo) & (points <= b_hi), axis=1)
+    keep = near & sure
+    exact = np.flatnonzero(near & ~sure)
+    keep[exact] = test(prims[exact], b_lo[exact], b_hi[exact])
+    return keep

@@ -22,7 +22,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words
 from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
-from raycaster.structures.cell_overlap import OverlapTest, candidate_cells
+from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, collector_paused
 from raycaster.structures.params import Param, ParamError
 
 Index = tuple[int, ...]
@@ -150,8 +150,9 @@ class Grid(Structure):
         self.cell_size = self.box.extent / np.array(self.resolution, dtype=np.float64)
         #: A ray crosses at most this many cells: each step moves one axis one cell.
         self.max_visits = sum(self.resolution)
-        self.cells: dict[Index, list[int]] = {index: [] for index in itertools.product(*map(range, self.resolution))}
-        self._fill_cells()
+        with collector_paused():
+            self.cells: dict[Index, list[int]] = {index: [] for index in itertools.product(*map(range, self.resolution))}
+            self._fill_cells()
         self._nodes: list[NodeView] | None = None
 
     # Build ------------------------------------------------------------

@@ -31,7 +31,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words, fmt, names
 from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
-from raycaster.structures.cell_overlap import OverlapTest, box_members
+from raycaster.structures.cell_overlap import OverlapTest, box_members, collector_paused
 from raycaster.structures.params import Param, ParamError
 
 LABELED_PSEUDOCODE = (
@@ -211,7 +211,8 @@ class Octree(Structure):
         self._centroids = np.zeros((0, scene.dim))
         self._slack = np.zeros((0, scene.dim))
         if len(scene):
-            self._build()
+            with collector_paused():
+                self._build()
 
     # Build -------------------------------------------------------------------
 
