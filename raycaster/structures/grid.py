@@ -151,7 +151,8 @@ class Grid(Structure):
         #: A ray crosses at most this many cells: each step moves one axis one cell.
         self.max_visits = sum(self.resolution)
         with collector_paused():
-            self.cells: dict[Index, list[int]] = {index: [] for index in itertools.product(*map(range, self.resolution))}
+            cells = itertools.product(*map(range, self.resolution))         # row-major: the last axis runs fastest
+            self.cells: dict[Index, list[int]] = {index: [] for index in cells}
             self._fill_cells()
         self._nodes: list[NodeView] | None = None
 
@@ -196,9 +197,10 @@ class Grid(Structure):
         A quick preselection takes the cells its padded bounding box covers;
         the exact ``overlaps_box`` test then decides, except in the cell
         holding its centroid (a point of the shape), where the answer is known
-        to be yes.  All (primitive, cell) pairs are made and tested at once
-        with numpy (:mod:`~raycaster.structures.cell_overlap`); each cell lists
-        its primitives in increasing order, as a loop over the primitives would.
+        to be yes.  All (primitive, cell) pairs are made at once and tested in
+        one call (:mod:`~raycaster.structures.cell_overlap`, compiled where
+        numba is installed); each cell lists its primitives in increasing
+        order, as a loop over the primitives would.
         """
         n = len(self.scene)
         if n == 0:

@@ -231,23 +231,23 @@ class Octree(Structure):
         n = len(self.scene)
         self._lo, self._hi, self._centroids = self.scene.box_lo, self.scene.box_hi, self.scene.centroids
         self._slack = 4 * np.spacing(np.maximum(np.abs(self._lo), np.abs(self._hi)))
-        self._overlap = OverlapTest(self.scene)
+        test = OverlapTest(self.scene)
         self._add(root_cell(self.scene, self.pad), tuple(range(n)), None, 0)
         first = 0
         while first < len(self._cells):           # one level a pass: at most max_depth + 1 passes
             self._check_next_level(first)
             level = range(first, len(self._cells))
             first = len(self._cells)
-            self._refine([node for node in level if self._wants_refining(node)])
+            self._refine([node for node in level if self._wants_refining(node)], test)
 
     def _wants_refining(self, node: int) -> bool:
         """A crowded cell (or any cell of a non-adaptive tree) above ``max_depth``."""
         return ((len(self._prims[node]) > self.max_prims or not self.params["adaptive"])
                 and self._depth[node] < self.max_depth)
 
-    def _refine(self, nodes: list[int]) -> None:
+    def _refine(self, nodes: list[int], test: OverlapTest) -> None:
         """Subdivide each of ``nodes`` (one level's, in id order) unless that is
-        useless; the overlap tests of all their children run at once."""
+        useless; the overlap tests (``test``) of all their children run at once."""
         if not nodes:
             return
         k = 2 ** self.scene.dim
@@ -255,7 +255,10 @@ class Octree(Structure):
                                np.array([self._cells[i].hi for i in nodes]))
         candidates = [self._prims[i] for i in nodes]
         # A shape is in a child if it overlaps the child's padded box, as ``overlaps_box`` says.
-        lists = box_members(self._overlap, self._lo - self._slack, self._hi + self._slack, self._centroids,
+        # A bounding box computed in floating point (a circle's centre +- radius)
+        # can end an ulp short of what the exact test finds; so "surely out" is
+        # only said a few ulps (relative to the coordinates) beyond the box.
+        lists = box_members(test, self._lo - self._slack, self._hi + self._slack, self._centroids,
                             lo - self.pad, hi + self.pad, candidates)
         adaptive = self.params["adaptive"]
         for j, node in enumerate(nodes):
