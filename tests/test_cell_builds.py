@@ -206,6 +206,17 @@ def test_meshes_equal_the_reference(mesh: str) -> None:
             same_octree(scene, max_prims=4, max_depth=4)
 
 
+def test_builds_in_slices_equal_the_reference() -> None:
+    """With few pairs allowed at once, the builds make them a slice at a time: the same structures."""
+    scene = Scene.from_trimesh(meshes.soup(150, size=0.4))
+    with mock.patch.object(cell_overlap, "MAX_PAIRS", 50):
+        assert len(cell_overlap.slices(np.array([20, 20, 20, 60, 5, 5]))) == 4
+        for jit in (True, False):
+            with compiled(jit):
+                same_grid(scene, resolution=6)
+                same_octree(scene, max_prims=2, max_depth=3)
+
+
 def test_the_node_limit_is_kept() -> None:
     """A build too big for MAX_NODES is refused the same way, at the same level."""
     scene = Scene.from_trimesh(meshes.soup(80, size=1.0))
@@ -275,6 +286,12 @@ def test_a_degenerate_triangle_is_tested_without_its_normal() -> None:
         args = (flat.vertices[None], flat.scaled_normal[None], np.array([False]), lo[None], hi[None])
         assert triangles_overlap_boxes(*args)[0] == want
         assert triangle_overlaps_box(flat.vertices, flat.scaled_normal, False, lo, hi) == want
+
+
+def test_slices_hold_at_most_the_limit() -> None:
+    runs = cell_overlap.slices(np.array([3, 4, 10, 1, 1, 2, 0, 5]), limit=6)
+    assert [(r.start, r.stop) for r in runs] == [(0, 1), (1, 2), (2, 3), (3, 7), (7, 8)]
+    assert cell_overlap.slices(np.array([], dtype=int)) == []
 
 
 def test_candidate_cells_enumerates_each_block_in_row_major_order() -> None:

@@ -31,6 +31,9 @@ from raycaster.structures.cell_kernels import ASK, OTHER, SEGMENT, TRIANGLE, YES
 
 #: Pairs tested per numpy pass: bounds the temporary arrays (a few MB each).
 CHUNK = 1 << 17
+#: Most (primitive, box) pairs a build makes at once: bounds its memory when
+#: big shapes span many cells (the pairs are made again, a slice at a time).
+MAX_PAIRS = 1 << 21
 
 
 @contextmanager
@@ -210,6 +213,22 @@ class OverlapTest:
         return out
 
 
+def slices(counts: np.ndarray, limit: int | None = None) -> list[slice]:
+    """Consecutive runs of items with at most ``limit`` (default :data:`MAX_PAIRS`)
+    pairs in all, where item ``i`` makes ``counts[i]`` pairs (an item with more
+    makes a run alone)."""
+    limit = MAX_PAIRS if limit is None else limit
+    runs, start, total = [], 0, 0
+    for i, count in enumerate(counts.tolist()):
+        if total + count > limit and i > start:
+            runs.append(slice(start, i))
+            start, total = i, 0
+        total += count
+    if start < len(counts):
+        runs.append(slice(start, len(counts)))
+    return runs
+
+
 def candidate_cells(firsts: np.ndarray, lasts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Every cell of each primitive's block of cells, as (primitive, cell) pairs.
 
@@ -267,6 +286,10 @@ def box_members(test: OverlapTest, lo: np.ndarray, hi: np.ndarray, centroids: np
         candidates' order.
     """
     groups, k, dim = box_lo.shape
+    runs = slices(np.array([len(c) * k for c in candidates], dtype=np.int64))
+    if len(runs) > 1:
+        return [members for run in runs for members in
+                box_members(test, lo, hi, centroids, box_lo[run], box_hi[run], candidates[run])]
     sizes = np.repeat(np.array([len(c) for c in candidates], dtype=np.intp), k)   # pairs per box
     flat = np.fromiter(itertools.chain.from_iterable(candidates), dtype=np.intp, count=int(sizes[::k].sum()))
     starts = np.cumsum(sizes) - sizes

@@ -22,7 +22,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words
 from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
-from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, collector_paused
+from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, collector_paused, slices
 from raycaster.structures.params import Param, ParamError
 
 Index = tuple[int, ...]
@@ -197,9 +197,9 @@ class Grid(Structure):
         A quick preselection takes the cells its padded bounding box covers;
         the exact ``overlaps_box`` test then decides, except in the cell
         holding its centroid (a point of the shape), where the answer is known
-        to be yes.  All (primitive, cell) pairs are made at once and tested in
-        one call (:mod:`~raycaster.structures.cell_overlap`, compiled where
-        numba is installed); each cell lists its primitives in increasing
+        to be yes.  The (primitive, cell) pairs are made and tested many at a
+        time (:mod:`~raycaster.structures.cell_overlap`, compiled where numba
+        is installed); each cell lists its primitives in increasing
         order, as a loop over the primitives would.
         """
         n = len(self.scene)
@@ -208,16 +208,21 @@ class Grid(Structure):
         firsts = self._cells_of(self.scene.box_lo - 2 * self.pad)
         lasts = self._cells_of(self.scene.box_hi + 2 * self.pad)
         homes = self._cells_of(self.scene.centroids)
-        prims, index = candidate_cells(firsts, lasts)
-        cell_lo = self.box.lo + index * self.cell_size        # cell_bounds(index), for every pair
-        cell_hi = self.box.lo + (index + 1) * self.cell_size
-        home = np.all(index == homes[prims], axis=1)
-        keep = home.copy()
-        test = np.flatnonzero(~home)
-        keep[test] = OverlapTest(self.scene)(prims[test], cell_lo[test] - self.pad, cell_hi[test] + self.pad)
-        linear = np.ravel_multi_index(tuple(index[keep].T), self.resolution)
-        order = np.lexsort((prims[keep], linear))              # by cell, then by primitive
-        cells, members = linear[order], prims[keep][order]
+        found_cells, found_prims = [], []
+        test = OverlapTest(self.scene)
+        for run in slices(np.prod(lasts - firsts + 1, axis=1)):       # a bounded number of pairs at a time
+            prims, index = candidate_cells(firsts[run], lasts[run])
+            prims += run.start
+            cell_lo = self.box.lo + index * self.cell_size        # cell_bounds(index), for every pair
+            cell_hi = self.box.lo + (index + 1) * self.cell_size
+            keep = np.all(index == homes[prims], axis=1)           # the home cell: surely in
+            exact = np.flatnonzero(~keep)
+            keep[exact] = test(prims[exact], cell_lo[exact] - self.pad, cell_hi[exact] + self.pad)
+            found_cells.append(np.ravel_multi_index(tuple(index[keep].T), self.resolution))
+            found_prims.append(prims[keep])
+        linear, prims = np.concatenate(found_cells), np.concatenate(found_prims)
+        order = np.lexsort((prims, linear))                    # by cell, then by primitive
+        cells, members = linear[order], prims[order]
         starts = np.flatnonzero(np.r_[True, cells[1:] != cells[:-1]]).tolist()
         keys, ids = list(self.cells), members.tolist()         # keys: row-major, as ``linear`` counts
         for start, end in zip(starts, starts[1:] + [len(ids)]):
