@@ -18,7 +18,8 @@ from raycaster.primitives import primitive_from_dict
 from raycaster.structures import cell_overlap
 from raycaster.structures.cell_kernels import OTHER, TRIANGLE, triangle_overlaps_box
 from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, triangles_overlap_boxes
-from raycaster.structures.grid import Grid
+from raycaster.structures.base import NodeView
+from raycaster.structures.grid import Grid, cell_name
 from raycaster.structures.octree import Octree, root_cell, subdivide, subdivide_all
 from raycaster.structures.params import ParamError
 
@@ -103,6 +104,13 @@ def same_grid(scene: Scene, **params: Any) -> Grid:
     assert fast.resolution == slow.resolution
     assert list(fast.cells.items()) == list(slow.cells.items())     # keys in order, lists in order
     assert all(type(i) is int for prims in fast.cells.values() for i in prims)
+    slow_nodes = [NodeView(slow.node_id(index), cell_name(index), 0, slow.cell_bounds(index), (), tuple(prims))
+                  for index, prims in slow.cells.items()]                # nodes() as it was
+    nodes = fast.nodes()
+    assert [(n.id, n.name, n.depth, n.children, n.primitives, n.parent) for n in nodes] == \
+        [(n.id, n.name, n.depth, n.children, n.primitives, n.parent) for n in slow_nodes]
+    assert all(np.array_equal(a.bounds.lo, b.bounds.lo) and np.array_equal(a.bounds.hi, b.bounds.hi)
+               for a, b in zip(nodes, slow_nodes))
     return fast
 
 

@@ -66,7 +66,7 @@ LABELED_PSEUDOCODE = (
 
 def cell_name(index: Sequence[int]) -> str:
     """A cell as the slides print it: ``"(2, 1)"``."""
-    return "(" + ", ".join(str(i) for i in index) + ")"
+    return "(" + ", ".join(map(str, index)) + ")"
 
 
 def visit_words(of: "Grid", cell: Index, shapes: list[int], tested: set[int], **_: Any) -> str:
@@ -255,8 +255,13 @@ class Grid(Structure):
     def nodes(self) -> list[NodeView]:
         """One node per cell, empty or not, in row-major order."""
         if self._nodes is None:
-            self._nodes = [NodeView(self.node_id(index), cell_name(index), 0, self.cell_bounds(index),
-                                    (), tuple(prims)) for index, prims in self.cells.items()]
+            # cells is in row-major order, so a cell's place in it is its node_id; and
+            # its bounds are cell_bounds(index), computed for all cells at once.
+            index = np.array(list(self.cells), dtype=np.float64).reshape(-1, self.dim)
+            lo, hi = self.box.lo + index * self.cell_size, self.box.lo + (index + 1) * self.cell_size
+            with collector_paused():
+                self._nodes = [NodeView(node, cell_name(key), 0, AABB(lo[node], hi[node]), (), tuple(prims))
+                               for node, (key, prims) in enumerate(self.cells.items())]
         return self._nodes
 
     def _plane(self, axis: int, k: int) -> float:
