@@ -216,9 +216,11 @@ class Octree(Structure):
 
     # Build -------------------------------------------------------------------
 
-    def _add(self, cell: AABB, prims: tuple[int, ...], parent: int | None, depth: int) -> int:
+    def _add(self, cell: AABB, prims: tuple[int, ...], parent: int | None, depth: int,
+             box: AABB | None = None) -> int:
+        """Append a node: the region ``cell``, its padded ``box`` (made here if not given)."""
         self._cells.append(cell)
-        self._boxes.append(cell.padded(self.pad))
+        self._boxes.append(cell.padded(self.pad) if box is None else box)
         self._children.append(())
         self._prims.append(prims)
         self._parent.append(parent)
@@ -258,16 +260,17 @@ class Octree(Structure):
         # A bounding box computed in floating point (a circle's centre +- radius)
         # can end an ulp short of what the exact test finds; so "surely out" is
         # only said a few ulps (relative to the coordinates) beyond the box.
+        padded_lo, padded_hi = lo - self.pad, hi + self.pad      # cell.padded(pad), for every child
         lists = box_members(test, self._lo - self._slack, self._hi + self._slack, self._centroids,
-                            lo - self.pad, hi + self.pad, candidates)
+                            padded_lo, padded_hi, candidates)
         adaptive = self.params["adaptive"]
         for j, node in enumerate(nodes):
             prims, members = candidates[j], lists[j * k:(j + 1) * k]
             if adaptive and all(len(m) in (0, len(prims)) for m in members) \
                     and self.refinement_is_useless(prims, members):
                 continue
-            self._children[node] = tuple(self._add(AABB(lo[j, c], hi[j, c]), members[c], node,
-                                                   self._depth[node] + 1) for c in range(k))
+            self._children[node] = tuple(self._add(AABB(lo[j, c], hi[j, c]), members[c], node, self._depth[node] + 1,
+                                                   AABB(padded_lo[j, c], padded_hi[j, c])) for c in range(k))
             self._prims[node] = ()        # leaves only hold primitives
             self._steps.append(node)
 
