@@ -260,8 +260,9 @@ class Grid(Structure):
             index = np.array(list(self.cells), dtype=np.float64).reshape(-1, self.dim)
             lo, hi = self.box.lo + index * self.cell_size, self.box.lo + (index + 1) * self.cell_size
             with collector_paused():
-                self._nodes = [NodeView(node, cell_name(key), 0, AABB(lo[node], hi[node]), (), tuple(prims))
-                               for node, (key, prims) in enumerate(self.cells.items())]
+                self._nodes = [NodeView(node, cell_name(key), 0, AABB(low, high), (), tuple(prims))
+                               for node, (key, prims), low, high in zip(itertools.count(), self.cells.items(),
+                                                                        list(lo), list(hi))]
         return self._nodes
 
     def _plane(self, axis: int, k: int) -> float:
