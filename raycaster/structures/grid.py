@@ -9,6 +9,7 @@ only the primitives of the cells the ray goes through are tested.
 
 from __future__ import annotations
 
+import itertools
 import math
 from typing import Any, Sequence
 
@@ -21,6 +22,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words
 from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
+from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, collector_paused, slices
 from raycaster.structures.params import Param, ParamError
 
 Index = tuple[int, ...]
@@ -64,7 +66,7 @@ LABELED_PSEUDOCODE = (
 
 def cell_name(index: Sequence[int]) -> str:
     """A cell as the slides print it: ``"(2, 1)"``."""
-    return "(" + ", ".join(str(i) for i in index) + ")"
+    return "(" + ", ".join(map(str, index)) + ")"
 
 
 def visit_words(of: "Grid", cell: Index, shapes: list[int], tested: set[int], **_: Any) -> str:
@@ -148,8 +150,10 @@ class Grid(Structure):
         self.cell_size = self.box.extent / np.array(self.resolution, dtype=np.float64)
         #: A ray crosses at most this many cells: each step moves one axis one cell.
         self.max_visits = sum(self.resolution)
-        self.cells: dict[Index, list[int]] = {index: [] for index in np.ndindex(*self.resolution)}
-        self._fill_cells()
+        with collector_paused():
+            cells = itertools.product(*map(range, self.resolution))         # row-major: the last axis runs fastest
+            self.cells: dict[Index, list[int]] = {index: [] for index in cells}
+            self._fill_cells()
         self._nodes: list[NodeView] | None = None
 
     # Build ------------------------------------------------------------
@@ -190,10 +194,13 @@ class Grid(Structure):
     def _fill_cells(self) -> None:
         """List each primitive in every cell whose padded box it overlaps.
 
-        A quick preselection (for all primitives at once, with numpy) takes the
-        cells its padded bounding box covers; the exact ``overlaps_box`` test
-        then decides, except in the cell holding its centroid (a point of the
-        shape), where the answer is known to be yes.
+        A quick preselection takes the cells its padded bounding box covers;
+        the exact ``overlaps_box`` test then decides, except in the cell
+        holding its centroid (a point of the shape), where the answer is known
+        to be yes.  The (primitive, cell) pairs are made and tested many at a
+        time (:mod:`~raycaster.structures.cell_overlap`, compiled where numba
+        is installed); each cell lists its primitives in increasing
+        order, as a loop over the primitives would.
         """
         n = len(self.scene)
         if n == 0:
@@ -201,12 +208,25 @@ class Grid(Structure):
         firsts = self._cells_of(self.scene.box_lo - 2 * self.pad)
         lasts = self._cells_of(self.scene.box_hi + 2 * self.pad)
         homes = self._cells_of(self.scene.centroids)
-        for i in range(n):
-            home = tuple(homes[i].tolist())
-            for offset in np.ndindex(*(lasts[i] - firsts[i] + 1)):
-                index = tuple(int(f + o) for f, o in zip(firsts[i], offset))
-                if index == home or self.scene[i].overlaps_box(self.cell_bounds(index).padded(self.pad)):
-                    self.cells[index].append(i)
+        found_cells, found_prims = [], []
+        test = OverlapTest(self.scene)
+        for run in slices(np.prod(lasts - firsts + 1, axis=1)):       # a bounded number of pairs at a time
+            prims, index = candidate_cells(firsts[run], lasts[run])
+            prims += run.start
+            cell_lo = self.box.lo + index * self.cell_size        # cell_bounds(index), for every pair
+            cell_hi = self.box.lo + (index + 1) * self.cell_size
+            keep = np.all(index == homes[prims], axis=1)           # the home cell: surely in
+            exact = np.flatnonzero(~keep)
+            keep[exact] = test(prims[exact], cell_lo[exact] - self.pad, cell_hi[exact] + self.pad)
+            found_cells.append(np.ravel_multi_index(tuple(index[keep].T), self.resolution))
+            found_prims.append(prims[keep])
+        linear, prims = np.concatenate(found_cells), np.concatenate(found_prims)
+        order = np.lexsort((prims, linear))                    # by cell, then by primitive
+        cells, members = linear[order], prims[order]
+        starts = np.flatnonzero(np.r_[True, cells[1:] != cells[:-1]]).tolist()
+        keys, ids = list(self.cells), members.tolist()         # keys: row-major, as ``linear`` counts
+        for start, end in zip(starts, starts[1:] + [len(ids)]):
+            self.cells[keys[int(cells[start])]] = ids[start:end]
 
     # Cells --------------------------------------------------------------
 
@@ -235,8 +255,14 @@ class Grid(Structure):
     def nodes(self) -> list[NodeView]:
         """One node per cell, empty or not, in row-major order."""
         if self._nodes is None:
-            self._nodes = [NodeView(self.node_id(index), cell_name(index), 0, self.cell_bounds(index),
-                                    (), tuple(prims)) for index, prims in self.cells.items()]
+            # cells is in row-major order, so a cell's place in it is its node_id; and
+            # its bounds are cell_bounds(index), computed for all cells at once.
+            index = np.array(list(self.cells), dtype=np.float64).reshape(-1, self.dim)
+            lo, hi = self.box.lo + index * self.cell_size, self.box.lo + (index + 1) * self.cell_size
+            with collector_paused():
+                self._nodes = [NodeView(node, cell_name(key), 0, AABB(low, high), (), tuple(prims))
+                               for node, (key, prims), low, high in zip(itertools.count(), self.cells.items(),
+                                                                        list(lo), list(hi))]
         return self._nodes
 
     def _plane(self, axis: int, k: int) -> float:
