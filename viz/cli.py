@@ -250,7 +250,8 @@ def make_parser() -> argparse.ArgumentParser:
     export = sub.add_parser("export", help="write slide-ready frames of a lesson")
     export.add_argument("lesson", help="a lesson id or a path to a .toml file")
     export.add_argument("--out", required=True, help="the folder to write into (created if missing)")
-    export.add_argument("--format", default="png", help="png, svg (one file per step), pdf (a handout), gif or mp4")
+    export.add_argument("--format", default="png", help="png, svg (one file per step), pdf (a handout), gif, mp4, "
+                        "or html (one self-contained page: the browser player)")
     export.add_argument("--size", help="WIDTHxHEIGHT, up to 3840x2160 (default: 1920x1080, or as --aspect)")
     export.add_argument("--aspect", default="16:9", choices=("16:9", "4:3"),
                         help="the frame's default size: 16:9 is 1920x1080, 4:3 is 1440x1080 (--size wins)")
