@@ -26,12 +26,13 @@ def questions_of(run: LessonRun, number: int) -> list[dict]:
         return []
     module = importlib.import_module("viz.quiz.questions")
     query = next(q for q in run.queries if q.number == number)
-    return [question.to_dict() for question in module.questions_for(query)]
+    return [question.to_dict() for question in module.questions_for(query, query.structure_of(run))]
 
 
 def lesson_page(run: LessonRun, size: tuple[int, int] = (1920, 1080), query: int | None = None,
-                renderer: object | None = None, progress: bool = False) -> str:
-    """The player page of ``run`` (every query, or query ``query``, 1-based) as HTML text."""
+                renderer: object | None = None, progress: bool = False, start: str = "") -> str:
+    """The player page of ``run`` (every query, or query ``query``, 1-based) as HTML text;
+    ``start`` (``"q=2&step=7"``, ``"predict"``) is where it opens when its address names no step."""
     from viz.export.frames import _progress
     from viz.html.page import build_page
     from viz.html.steps import query_steps, render_steps
@@ -47,7 +48,7 @@ def lesson_page(run: LessonRun, size: tuple[int, int] = (1920, 1080), query: int
         render_steps(queries, run.scene.dim, size, renderer, tick)
     for q in queries:
         q.questions = questions_of(run, q.number)
-    return build_page(run.lesson.id, run.lesson.spec.title, run.scene.dim, queries)
+    return build_page(run.lesson.id, run.lesson.spec.title, run.scene.dim, queries, start)
 
 
 def write_html(run: LessonRun, out: Path, size: tuple[int, int] = (1920, 1080), query: int | None = None,

@@ -31,11 +31,13 @@
   }
   function current() { return steps()[P.pos]; }
   function number(step) { return P.all && !P.predict ? step.a : step.ks; }
-  function questionAt(step) {
+  function questionAt(step) {   // the first question before this step not yet answered
     if (!P.predict || !step || !step.k) return null;
-    return (query().questions || []).find((x) => x.step === step.ks) || null;
+    return (query().questions || []).find((x) => x.step === step.ks && !answered(x)) || null;
   }
-  function answered(question) { return (P.answers[P.q] || {})[question.step] !== undefined; }
+  function answered(question) {
+    return (P.answers[P.q] || {})[query().questions.indexOf(question)] !== undefined;
+  }
 
   // ---- drawing a step ----
   function svgOf(step) {   // runs [first, count, ...] of shared lines
@@ -93,8 +95,8 @@
     P.hash = hash;
   }
 
-  function readHash() {
-    const text = location.hash.replace(/^#/, "");
+  function readHash() {   // the address's, else the page's own start (a notebook's srcdoc has no address)
+    const text = (location.hash || meta.start || "").replace(/^#/, "");
     const args = {};
     text.split("&").filter(Boolean).forEach((part) => {
       const [k, v] = part.split("=");
@@ -128,8 +130,7 @@
   function firstUnanswered(upTo) {   // predict: never past a question not yet answered
     const list = steps();
     for (let k = 1; k <= upTo && k < list.length; k++) {
-      const question = questionAt(list[k]);
-      if (question && !answered(question)) return k - 1;
+      if (questionAt(list[k])) return k - 1;
     }
     return upTo;
   }
@@ -142,16 +143,16 @@
       if (stop < pos) { P.pos = stop; P.asking = questionAt(list[stop + 1]); show(); stopPlay(); return; }
     }
     P.asking = null;
-    if (pos > P.pos) P.feedback = null;
     P.pos = pos;
     show();
   }
   function next() {
     if (P.asking) return;   // answer first (the choices, a click in the picture, or 1..9)
+    P.feedback = null;
     const list = steps();
     if (P.pos >= list.length - 1) { stopPlay(); return; }
     const question = questionAt(list[P.pos + 1]);
-    if (question && !answered(question)) { P.asking = question; stopPlay(); show(); return; }
+    if (question) { P.asking = question; stopPlay(); show(); return; }
     go(P.pos + 1);
   }
   function prev() { P.asking = null; P.feedback = null; go(P.pos - 1); }
@@ -178,11 +179,13 @@
     if (!question) return;
     P.answers[P.q] = P.answers[P.q] || {};
     const right = choice === question.answer;
-    P.answers[P.q][question.step] = right;
+    P.answers[P.q][query().questions.indexOf(question)] = right;
     P.feedback = right ? { right: true, text: "Right: " + question.answer + "." }
       : { right: false, text: "Not quite: the answer is " + question.answer + ". " + question.reason +
           (question.line ? " (pseudocode line " + question.line + ")" : "") };
     P.asking = null;
+    const more = questionAt(steps()[P.pos + 1]);   // another question before the same step
+    if (more) { P.asking = more; show(); return; }
     go(P.pos + 1);
   }
 
@@ -212,9 +215,10 @@
         button.addEventListener("click", () => answer(choice));
         li.appendChild(button);
         list.appendChild(li);
-        const id = (question.targets || {})[choice];
-        const el = id && frame.querySelector("svg [id='" + id + "']");
-        if (el) el.setAttribute("data-target", choice);
+        [(question.targets || {})[choice], (question.tree || {})[choice]].forEach((id) => {
+          const el = id && frame.querySelector("svg [id='" + id + "']");
+          if (el) el.setAttribute("data-target", choice);
+        });
       });
     }
     const fb = $("rv-quiz-feedback");
@@ -260,7 +264,8 @@
     else if (k === "p" || k === "P") play();
     else if (k === "Escape") { help(false); blank(false); }
     else if (/^[1-9]$/.test(k) && P.asking) {
-      const choice = P.asking.choices[parseInt(k, 10) - 1];
+      const numeric = P.asking.choices.every((c) => /^\d+$/.test(c));   // a count: the digit is the text
+      const choice = numeric ? P.asking.choices.find((c) => c === k) : P.asking.choices[parseInt(k, 10) - 1];
       if (choice !== undefined) answer(choice);
     } else return;
     event.preventDefault();
