@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 from selenium.webdriver.common.by import By
+from selenium.webdriver.common.actions.action_builder import ActionBuilder
 from selenium.webdriver.common.keys import Keys
 
 from html_browser import open_page, press, requests, shown, start_browser
@@ -178,8 +179,13 @@ def _choose(browser, question: dict, choice: str) -> bool:
     """Answer ``choice``: a click on its element in the picture where it has one, else on its button;
     True where it was a click in the picture."""
     target = question["targets"].get(choice)
-    if target:
-        browser.find_element(By.CSS_SELECTOR, f'#rv-frame svg [id="{target}"]').click()
+    if target:   # a real click at the middle of the element's box (a segment's box has no width)
+        x, y = browser.execute_script("const r = document.querySelector(`#rv-frame svg [id='${arguments[0]}']`)"
+                                      ".getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2];",
+                                      target)
+        actions = ActionBuilder(browser)
+        actions.pointer_action.move_to_location(int(x), int(y)).click()
+        actions.perform()
         return True
     browser.find_element(By.CSS_SELECTOR, f'#rv-quiz-choices button[data-choice="{choice}"]').click()
     return False

@@ -216,8 +216,11 @@
         li.appendChild(button);
         list.appendChild(li);
         [(question.targets || {})[choice], (question.tree || {})[choice]].forEach((id) => {
-          const el = id && frame.querySelector("svg [id='" + id + "']");
-          if (el) el.setAttribute("data-target", choice);
+          if (!id) return;   // the element, and its label ("shape-A" -> "shape-label-A")
+          [id, id.replace("-", "-label-")].forEach((name) => {
+            const el = frame.querySelector("svg [id='" + name + "']");
+            if (el) el.setAttribute("data-target", choice);
+          });
         });
       });
     }
