@@ -278,7 +278,7 @@ def test_nothing_is_fetched(browser, pages):
     for lesson, (path, _, _) in pages.items():
         text = path.read_text(encoding="utf-8")
         assert "http:" not in text and "https:" not in text, lesson
-        assert not re.search(r"""(src|href)\s*=\s*["']?\s*(//|[a-z]+:(?!data))""", text, re.I), lesson
+        assert not re.search(r"""(src|href)\s*=\s*["']?\s*(//|(?!data:)[a-z][a-z0-9+.-]*:)""", text, re.I), lesson
         assert "@import" not in text and "<link" not in text, lesson
         requests(browser)                          # (empty the log)
         open_page(browser, path)

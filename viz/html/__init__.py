@@ -21,7 +21,10 @@ __all__ = ["lesson_page", "write_html", "questions_of"]
 
 def questions_of(run: LessonRun, number: int) -> list[dict]:
     """Query ``number``'s predict-mode questions (:func:`viz.quiz.questions.questions_for`) as JSON-ready
-    dicts; none where the quiz module is not there, or the query has none."""
+    dicts; none where the quiz module is not there, or the query has none, or the lesson compares
+    structures (its steps are the small multiples' shared steps, not one trace's)."""
+    if run.comparisons:
+        return []
     if importlib.util.find_spec("viz.quiz") is None or importlib.util.find_spec("viz.quiz.questions") is None:
         return []
     module = importlib.import_module("viz.quiz.questions")

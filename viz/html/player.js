@@ -57,9 +57,12 @@
     const step = list[P.pos];
     const frame = $("rv-frame");
     if (step.svg) frame.innerHTML = svgOf(step);
-    else frame.innerHTML = '<img alt="" src="' + imageOf(step) + '">';
-    const img = frame.querySelector("img");
-    if (img) img.alt = step.n;
+    else {
+      const img = document.createElement("img");
+      img.src = imageOf(step);
+      img.alt = step.n;
+      frame.replaceChildren(img);
+    }
     $("rv-narration").textContent = step.n;
     $("rv-caption").textContent = step.c || "";
     $("rv-counters").textContent = step.cnt || "";
