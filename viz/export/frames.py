@@ -153,7 +153,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
         if steps is not None or transparent:
             raise ExportError(f"--{'steps' if steps is not None else 'transparent'}: html holds every step "
                               "on an opaque page (link to a step with LESSON.html#step=N)")
-        return write_html(run, out, size, query, force, progress, renderer)
+        return write_html(run, out, size, query, force, progress, renderer, layout=layout, frame_ms=frame_ms)
     if fmt in ("svg", "pdf") and run.scene.dim == 3:
         raise ExportError(f"--format: {fmt} is for 2D lessons; {run.lesson.id} is 3D (use png, gif or mp4)")
     check_dpi(dpi)

@@ -33,9 +33,11 @@ def questions_of(run: LessonRun, number: int) -> list[dict]:
 
 
 def lesson_page(run: LessonRun, size: tuple[int, int] = (1920, 1080), query: int | None = None,
-                renderer: object | None = None, progress: bool = False, start: str = "") -> str:
+                renderer: object | None = None, progress: bool = False, start: str = "", layout: str = "slide",
+                frame_ms: int = 1200) -> str:
     """The player page of ``run`` (every query, or query ``query``, 1-based) as HTML text;
-    ``start`` (``"q=2&step=7"``, ``"predict"``) is where it opens when its address names no step."""
+    ``start`` (``"q=2&step=7"``, ``"predict"``) is where it opens when its address names no step;
+    frames in slide layout ``layout``; play shows a step each ``frame_ms`` milliseconds (at 1x)."""
     from viz.export.frames import _progress
     from viz.html.page import build_page
     from viz.html.steps import query_steps, render_steps
@@ -43,7 +45,7 @@ def lesson_page(run: LessonRun, size: tuple[int, int] = (1920, 1080), query: int
     numbers = [q.number for q in run.queries]
     if query is not None and query not in numbers:
         raise ExportError(f"--query: lesson {run.lesson.id} has queries 1 to {len(numbers)}")
-    queries = query_steps(run, query)
+    queries = query_steps(run, query, layout)
     if not queries:
         raise ExportError(f"{run.lesson.id}: nothing to export (the lesson has no queries)")
     total = sum(len(q.steps) for q in queries)
@@ -51,11 +53,12 @@ def lesson_page(run: LessonRun, size: tuple[int, int] = (1920, 1080), query: int
         render_steps(queries, run.scene.dim, size, renderer, tick)
     for q in queries:
         q.questions = questions_of(run, q.number)
-    return build_page(run.lesson.id, run.lesson.spec.title, run.scene.dim, queries, start)
+    return build_page(run.lesson.id, run.lesson.spec.title, run.scene.dim, queries, start, size, frame_ms)
 
 
 def write_html(run: LessonRun, out: Path, size: tuple[int, int] = (1920, 1080), query: int | None = None,
-               force: bool = False, progress: bool = True, renderer: object | None = None) -> list[Path]:
+               force: bool = False, progress: bool = True, renderer: object | None = None, layout: str = "slide",
+               frame_ms: int = 1200) -> list[Path]:
     """Write ``LESSON.html`` (``LESSON-qN.html`` with ``query``) into folder ``out``; return ``[path]``."""
     from viz.export.atomic import commit
     from viz.export.frames import _check_out
@@ -66,7 +69,7 @@ def write_html(run: LessonRun, out: Path, size: tuple[int, int] = (1920, 1080), 
         raise ExportError(f"--out: {target} exists and is not a regular file")
     if target.exists() and not force:
         raise ExportError(f"--out: {target} already exists (use --force to overwrite)")
-    page = lesson_page(run, size, query, renderer, progress)
+    page = lesson_page(run, size, query, renderer, progress, layout=layout, frame_ms=frame_ms)
     _check_out(out)
     staging = out / f".{name}.tmp"
     try:

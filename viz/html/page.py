@@ -82,14 +82,15 @@ def _script_safe(text: str) -> str:
     return text.replace("</", "<\\/")
 
 
-def build_page(lesson_id: str, title: str, dim: int, queries: list[QuerySteps], start: str = "") -> str:
+def build_page(lesson_id: str, title: str, dim: int, queries: list[QuerySteps], start: str = "",
+               size: tuple[int, int] = (1920, 1080), frame_ms: int = 1200) -> str:
     """The whole self-contained page of a lesson; ``start`` (``"q=2&step=7&predict"``) is where it opens
     when its address has no ``#...`` of its own."""
     data, images = page_data(queries)
     packed = base64.b64encode(gzip.compress(json.dumps(data, separators=(",", ":"), allow_nan=False).encode("utf-8"),
                                             compresslevel=9, mtime=0)).decode("ascii")
     meta = {"lesson": lesson_id, "title": title, "dim": dim, "encoding": "gzip", "generator": "rayviz",
-            "start": start}
+            "start": start, "size": list(size), "frame_ms": frame_ms}
     image_tags = "\n".join(f'<script type="text/plain" class="rayviz-image" data-image="{k}">'
                            f'{base64.b64encode(png).decode("ascii")}</script>' for k, png in enumerate(images))
     parts = {"{{TITLE}}": html.escape(title), "{{CSS}}": _asset(STYLE), "{{JS}}": _asset(SCRIPT),

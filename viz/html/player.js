@@ -51,6 +51,12 @@
     return "data:image/png;base64," + el.textContent.trim();
   }
 
+  function fit() {   // the whole frame in the window, under the controls
+    const [w, h] = meta.size || [16, 9];
+    const room = window.innerHeight - $("rv-bar").offsetHeight - $("rv-quiz").offsetHeight - 4;
+    $("rv-frame").style.maxWidth = Math.max(320, Math.floor(room * w / h)) + "px";
+  }
+
   function show() {
     const list = steps();
     P.pos = Math.max(0, Math.min(P.pos, list.length - 1));
@@ -84,6 +90,7 @@
     $("rv-next").disabled = P.pos === list.length - 1;
     showQuiz();
     follow();
+    fit();
   }
 
   // ---- the address: #q=2&step=7[&all][&predict] ----
@@ -165,7 +172,7 @@
     if (P.pos >= steps().length - 1) go(0);
     P.playing = setInterval(() => {
       if (P.pos >= steps().length - 1 || P.asking) stopPlay(); else next();
-    }, 1200 / P.speed);
+    }, (meta.frame_ms || 1200) / P.speed);
     $("rv-play").textContent = "\u23F8";
     $("rv-play").setAttribute("aria-label", "pause");
   }
@@ -325,6 +332,7 @@
     $("rv-help").addEventListener("click", () => help(false));
     $("rv-frame").addEventListener("click", clickFrame);
     document.addEventListener("keydown", key);
+    window.addEventListener("resize", fit);
     window.addEventListener("hashchange", () => { if (location.hash !== P.hash) open(readHash()); });
     // buttons keep no focus, so Space steps rather than pressing the last button clicked
     document.querySelectorAll("#rv-bar button").forEach((b) => b.addEventListener("mouseup", () => b.blur()));

@@ -67,8 +67,14 @@ def counters_text(counters: dict[str, int]) -> str:
     return ", ".join(f"{COUNTER_WORDS.get(k, k.replace('_', ' '))} {v}" for k, v in counters.items())
 
 
-def query_steps(run: LessonRun, query: int | None = None) -> list[QuerySteps]:
-    """Every event of every query (or of query ``query``, 1-based) as :class:`Step` s, frames not yet rendered."""
+def query_steps(run: LessonRun, query: int | None = None, layout: str = "slide") -> list[QuerySteps]:
+    """Every event of every query (or of query ``query``, 1-based) as :class:`Step` s in slide layout
+    ``layout``, frames not yet rendered."""
+    from viz.drawlist.layout import LAYOUTS
+    from viz.export.options import ExportError
+
+    if layout not in LAYOUTS:
+        raise ExportError(f"--layout: unknown layout {layout!r} (expected: {', '.join(LAYOUTS)})")
     if run.comparisons:
         return _multiples_steps(run, query)
     lesson = run.lesson
@@ -84,7 +90,8 @@ def query_steps(run: LessonRun, query: int | None = None) -> list[QuerySteps]:
         steps = []
         for index, (event, ks) in enumerate(zip(events, key_step_numbers(q))):
             caption = caption_for(lesson, q.number, ks)
-            dl = draw_list(run.scene, structure, q.trace, index, title=title, caption=caption, camera=camera)
+            dl = replace(draw_list(run.scene, structure, q.trace, index, title=title, caption=caption, camera=camera),
+                         layout=layout)
             steps.append(Step(index, bool(event.key), ks, index if setup else index + 1, dl.narration, caption,
                               dl.code_line, counters_text(dl.counters), tuple(dl.code), dl))
         with_legend([[s.frame for s in steps]])   # the legend lists the states the query uses
