@@ -184,7 +184,7 @@ def _choose(browser, question: dict, choice: str) -> bool:
                                       ".getBoundingClientRect(); return [r.x + r.width / 2, r.y + r.height / 2];",
                                       target)
         actions = ActionBuilder(browser)
-        actions.pointer_action.move_to_location(int(x), int(y)).click()
+        actions.pointer_action.move_to_location(round(x), round(y)).click()
         actions.perform()
         return True
     browser.find_element(By.CSS_SELECTOR, f'#rv-quiz-choices button[data-choice="{choice}"]').click()

@@ -210,6 +210,7 @@
     const box = $("rv-quiz"), frame = $("rv-frame");
     frame.classList.toggle("asking", !!P.asking);
     frame.querySelectorAll("[data-target]").forEach((el) => el.removeAttribute("data-target"));
+    frame.querySelectorAll(".rv-hit").forEach((el) => el.remove());
     if (!P.predict) { box.hidden = true; return; }
     box.hidden = false;
     const question = P.asking;
@@ -229,7 +230,15 @@
           if (!id) return;   // the element, and its label ("shape-A" -> "shape-label-A")
           [id, id.replace("-", "-label-")].forEach((name) => {
             const el = frame.querySelector("svg [id='" + name + "']");
-            if (el) el.setAttribute("data-target", choice);
+            if (!el) return;
+            el.setAttribute("data-target", choice);
+            el.querySelectorAll("path").forEach((path) => {   // a wide, invisible edge: thin lines are easy to hit
+              const hit = path.cloneNode(false);
+              hit.removeAttribute("clip-path");
+              hit.setAttribute("class", "rv-hit");
+              hit.setAttribute("style", "fill: none; stroke: transparent; stroke-width: 14px; pointer-events: all");
+              path.parentNode.appendChild(hit);
+            });
           });
         });
       });
