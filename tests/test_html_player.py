@@ -13,6 +13,7 @@ from PIL import Image
 from selenium.webdriver.common.by import By
 from selenium.webdriver.common.actions.action_builder import ActionBuilder
 from selenium.webdriver.common.keys import Keys
+from selenium.webdriver.support.ui import WebDriverWait
 
 from html_browser import open_page, press, requests, shown, start_browser
 from lessons.loader import find_lesson
@@ -152,6 +153,16 @@ def test_buttons_scrub_bar_blank_and_help(browser, pages):
     browser.find_element(By.ID, "rv-textbtn").click()           # the step as selectable text
     assert browser.find_element(By.ID, "rv-text").is_displayed()
     assert browser.find_element(By.CSS_SELECTOR, "#rv-code li[aria-current]").text.strip()
+    press(browser, "f")                            # fullscreen, and back
+    full = "return !!document.fullscreenElement"
+    WebDriverWait(browser, 5).until(lambda driver: driver.execute_script(full))
+    press(browser, "f")
+    WebDriverWait(browser, 5).until(lambda driver: not driver.execute_script(full))
+    press(browser, "p")                            # Predict on (as the viewer's P), from the first step
+    assert browser.find_element(By.ID, "rv-predict").is_selected()
+    assert shown(browser)["hash"] == "#q=1&step=0&predict"
+    press(browser, "p")
+    assert not browser.find_element(By.ID, "rv-predict").is_selected()
 
 
 def test_play_steps_on_by_itself(browser, pages):
@@ -160,10 +171,8 @@ def test_play_steps_on_by_itself(browser, pages):
     browser.execute_script("document.getElementById('rv-speed').value = '4';"
                            "document.getElementById('rv-speed').dispatchEvent(new Event('change'));")
     browser.find_element(By.ID, "rv-play").click()
-    browser.implicitly_wait(0)
-    import time
-    time.sleep(1.0)                                 # 4x: a step each 0.3 s
-    assert shown(browser)["hash"] not in ("#q=1&step=0", "")
+    WebDriverWait(browser, 10).until(lambda driver: shown(driver)["hash"] not in ("#q=1&step=0", ""))
+    # 4x: a step each 0.3 s
 
 
 def _prompt(browser) -> str:

@@ -269,6 +269,14 @@
     else if (document.documentElement.requestFullscreen) document.documentElement.requestFullscreen().catch(() => {});
   }
 
+  function setPredict() {   // the Predict switch (P): on, the exercise starts from the first step
+    P.predict = $("rv-predict").checked;
+    P.asking = null; P.feedback = null; P.answers = {};
+    if (P.predict) { P.all = false; $("rv-keyonly").checked = true; P.pos = 0; }
+    $("rv-predict").blur();
+    show();
+  }
+
   function key(event) {
     const tag = (event.target && event.target.tagName) || "";
     if (event.altKey || event.ctrlKey || event.metaKey) return;
@@ -283,7 +291,7 @@
     else if (k === "b" || k === "B") blank(true);
     else if (k === "f" || k === "F") fullscreen();
     else if (k === "h" || k === "H" || k === "?") help($("rv-help").hidden);
-    else if (k === "p" || k === "P") play();
+    else if (k === "p" || k === "P") { $("rv-predict").checked = !P.predict; setPredict(); }   // as in the viewer
     else if (k === "Escape") { help(false); blank(false); }
     else if (/^[1-9]$/.test(k) && P.asking) {
       const numeric = P.asking.choices.every((c) => /^\d+$/.test(c));   // a count: the digit is the text
@@ -323,12 +331,7 @@
       P.pos = k;
       show();
     });
-    $("rv-predict").addEventListener("change", () => {
-      P.predict = $("rv-predict").checked;
-      P.asking = null; P.feedback = null; P.answers = {};
-      if (P.predict) { P.all = false; $("rv-keyonly").checked = true; P.pos = 0; }
-      show();
-    });
+    $("rv-predict").addEventListener("change", setPredict);
     $("rv-textbtn").addEventListener("click", () => {
       const t = $("rv-text");
       t.hidden = !t.hidden;
