@@ -33,20 +33,20 @@ SIDE_KINDS = ("bsp", "kdtree")
 
 def ask_enter(seen: Seen, asked: list[Question]) -> list[Question]:
     st, event = seen.structure, seen.event
-    if event.node is None or st.kind in SIDE_KINDS or st.kind == "grid" or not st.node_list:
+    if event.node is None or st.kind == "grid" or not st.node_list:
         return []
-    if event.data.get("stage") is not None:
+    pruned = _prune_choice(seen, event.node, "tested")
+    if pruned is not None:   # a waiting node comes up with a hit known: is it still tested? ("next" would tell)
+        return [pruned]
+    if st.kind in SIDE_KINDS:   # which child next is asked as the side of the plane
         return []
-    out: list[Question] = []
     sorted_first = asked and asked[-1].kind == "next" and asked[-1].answer == noun(st, event.node) \
         and asked[-1].event == seen.index - 1
-    if not sorted_first:
-        q = node_question(seen, "next", f"Which {_noun_word(st)} does the traversal enter next?",
-                          frontier(seen), event.node)
-        if q is not None:
-            out.append(q)
-    pruned = _prune_choice(seen, event.node, "tested")
-    return out + ([pruned] if pruned else [])
+    if sorted_first:         # the sort just asked which comes first
+        return []
+    q = node_question(seen, "next", f"Which {_noun_word(st)} does the traversal enter next?",
+                      frontier(seen), event.node)
+    return [q] if q is not None else []
 
 
 def _noun_word(st: Structure) -> str:

@@ -20,18 +20,23 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from lessons.quiz_spec import QUESTION_KINDS
-from raycaster.events import Event, EventKind
+from raycaster.events import Event
 from raycaster.structures import Structure
 from raycaster.trace import Trace
 
 if TYPE_CHECKING:
     from lessons.runner import QueryRun
 
-__all__ = ["QUESTION_KINDS", "Question", "QuizError", "Seen", "questions_for"]
+__all__ = ["QUESTION_KINDS", "Question", "QuizError", "Seen", "questions_for", "trace_questions"]
 
 
 class QuizError(ValueError):
-    """A lesson's own question that cannot be asked; ``str(error)`` names the field."""
+    """A lesson's own question that cannot be asked; ``str(error)`` names the field
+    (``field``: its dotted path in the lesson, ``rule``: what is wrong)."""
+
+    def __init__(self, field: str, rule: str) -> None:
+        super().__init__(f"{field}: {rule}")
+        self.field, self.rule = field, rule
 
 
 @dataclass(frozen=True)
@@ -223,15 +228,10 @@ def _with_own(found: list[Question], run: "QueryRun", own: list[Any]) -> list[Qu
     out = list(found)
     for j, spec in enumerate(own):
         if spec.step > last:
-            raise QuizError(f"{where}[{j}].step: query {run.number} has only {last} steps, got {spec.step}")
+            raise QuizError(f"{where}[{j}].step", f"query {run.number} has only {last} steps, got {spec.step}")
         event = trace.events[keys[spec.step]]
         question = Question(spec.step, "lesson", spec.prompt, tuple(spec.choices), spec.answer,
                             reason=spec.reason or event.narration, line=event.line)
         at = next((i for i, q in enumerate(out) if q.step >= spec.step), len(out))
         out.insert(at, question)
     return out
-
-
-def is_key_event(event: Event) -> bool:
-    """A step the viewer stops at by default (the setup frame excluded)."""
-    return event.key and event.kind is not EventKind.SETUP
