@@ -260,6 +260,19 @@ def test_predict_grades_a_right_and_a_wrong_click(browser, pages):
             assert shown(browser)["narration"] == run.queries[0].trace.events[keys[question["step"]]].narration
 
 
+def test_predict_a_click_in_the_tree_answers(browser, pages):
+    from viz.html import questions_of
+
+    path, run, _ = pages["bvh-ordering"]
+    questions = questions_of(run, 1)
+    k, question = next((k, q) for k, q in enumerate(questions) if q["tree"])
+    open_page(browser, path, "predict")
+    _to_question(browser, questions, k)
+    node = question["tree"][question["answer"]]
+    _choose(browser, {"targets": {question["answer"]: node}}, question["answer"])   # the tree's node
+    assert "right" in _feedback(browser)[1]
+
+
 def test_predict_scores_every_question_at_the_end(browser, pages):
     from viz.html import questions_of
 
