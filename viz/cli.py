@@ -139,10 +139,17 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     _positive("--frame-ms", args.frame_ms, 10, 60_000)
     _positive("--dpi", args.dpi, 1, 10_000)
-    written = export_lesson(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out), fmt=args.format,
-                            size=frame_size(args.size, args.aspect), transparent=args.transparent,
-                            steps=args.steps, force=args.force, frame_ms=args.frame_ms, all_steps=args.all,
-                            dpi=args.dpi, query=args.query, layout=args.layout)
+    if args.format == "html":   # one self-contained page, every step: the browser player (viz.html)
+        from viz.html import export_html
+
+        written = export_html(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out),
+                              size=frame_size(args.size, args.aspect), steps=args.steps, transparent=args.transparent,
+                              force=args.force, query=args.query, layout=args.layout, frame_ms=args.frame_ms)
+    else:
+        written = export_lesson(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out), fmt=args.format,
+                                size=frame_size(args.size, args.aspect), transparent=args.transparent,
+                                steps=args.steps, force=args.force, frame_ms=args.frame_ms, all_steps=args.all,
+                                dpi=args.dpi, query=args.query, layout=args.layout)
     for path in written:
         print(path)
     sys.stdout.flush()

@@ -26,7 +26,7 @@ from viz.export import options
 from viz.export.options import ExportError, parse_steps
 from raycaster.events import EventKind
 
-FORMATS = ("png", "svg", "pdf", "gif", "mp4", "html")
+FORMATS = ("png", "svg", "pdf", "gif", "mp4")
 MAX_SIZE = (3840, 2160)
 #: zlib level of PNG frames: 4 encodes a slide about 20% faster than Pillow's default 6, for 2% more bytes.
 PNG_LEVEL = 4
@@ -146,14 +146,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
     ``renderer`` is a :class:`viz.gl.FrameRenderer` to draw with (the viewer
     passes its window's); by default a headless one is made."""
     if fmt not in FORMATS:
-        raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)})")
-    if fmt == "html":   # one self-contained page, every step (viz.html)
-        from viz.html import write_html
-
-        if steps is not None or transparent:
-            raise ExportError(f"--{'steps' if steps is not None else 'transparent'}: html holds every step "
-                              "on an opaque page (link to a step with LESSON.html#step=N)")
-        return write_html(run, out, size, query, force, progress, renderer, layout=layout, frame_ms=frame_ms)
+        raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)}, or html)")
     if fmt in ("svg", "pdf") and run.scene.dim == 3:
         raise ExportError(f"--format: {fmt} is for 2D lessons; {run.lesson.id} is 3D (use png, gif or mp4)")
     check_dpi(dpi)

@@ -13,10 +13,11 @@ import importlib
 import importlib.util
 from pathlib import Path
 
+from lessons.loader import Lesson
 from lessons.runner import LessonRun
 from viz.export.options import ExportError
 
-__all__ = ["lesson_page", "write_html", "questions_of"]
+__all__ = ["export_html", "lesson_page", "write_html", "questions_of"]
 
 
 def questions_of(run: LessonRun, number: int) -> list[dict]:
@@ -58,8 +59,14 @@ def lesson_page(run: LessonRun, size: tuple[int, int] = (1920, 1080), query: int
 
 def write_html(run: LessonRun, out: Path, size: tuple[int, int] = (1920, 1080), query: int | None = None,
                force: bool = False, progress: bool = True, renderer: object | None = None, layout: str = "slide",
-               frame_ms: int = 1200) -> list[Path]:
-    """Write ``LESSON.html`` (``LESSON-qN.html`` with ``query``) into folder ``out``; return ``[path]``."""
+               frame_ms: int = 1200, steps: str | None = None, transparent: bool = False) -> list[Path]:
+    """Write ``LESSON.html`` (``LESSON-qN.html`` with ``query``) into folder ``out``; return ``[path]``.
+
+    The page holds every step on an opaque background: ``steps`` and ``transparent`` (``rayviz
+    export``'s ``--steps``, ``--transparent``) are refused with a one-line :class:`ExportError`."""
+    if steps is not None or transparent:
+        raise ExportError(f"--{'steps' if steps is not None else 'transparent'}: html holds every step "
+                          "on an opaque page (link to a step with LESSON.html#step=N)")
     from viz.export.atomic import commit
     from viz.export.frames import _check_out
 
@@ -78,3 +85,10 @@ def write_html(run: LessonRun, out: Path, size: tuple[int, int] = (1920, 1080), 
     finally:
         staging.unlink(missing_ok=True)
     return [target]
+
+
+def export_html(lesson: Lesson, out: Path, **options: object) -> list[Path]:
+    """Run ``lesson`` and write its page (``rayviz export LESSON --format html``; see :func:`write_html`)."""
+    from lessons.runner import run_lesson
+
+    return write_html(run_lesson(lesson), out, **options)  # type: ignore[arg-type]
