@@ -139,10 +139,17 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     _positive("--frame-ms", args.frame_ms, 10, 60_000)
     _positive("--dpi", args.dpi, 1, 10_000)
-    written = export_lesson(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out), fmt=args.format,
-                            size=frame_size(args.size, args.aspect), transparent=args.transparent,
-                            steps=args.steps, force=args.force, frame_ms=args.frame_ms, all_steps=args.all,
-                            dpi=args.dpi, query=args.query, layout=args.layout)
+    if args.format == "html":   # one self-contained page, every step: the browser player (viz.html)
+        from viz.html import export_html
+
+        written = export_html(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out),
+                              size=frame_size(args.size, args.aspect), steps=args.steps, transparent=args.transparent,
+                              force=args.force, query=args.query, layout=args.layout, frame_ms=args.frame_ms)
+    else:
+        written = export_lesson(find_lesson(args.lesson, mesh_dirs(args)), Path(args.out), fmt=args.format,
+                                size=frame_size(args.size, args.aspect), transparent=args.transparent,
+                                steps=args.steps, force=args.force, frame_ms=args.frame_ms, all_steps=args.all,
+                                dpi=args.dpi, query=args.query, layout=args.layout)
     for path in written:
         print(path)
     sys.stdout.flush()
@@ -257,7 +264,8 @@ def make_parser() -> argparse.ArgumentParser:
     export = sub.add_parser("export", help="write slide-ready frames of a lesson")
     export.add_argument("lesson", help="a lesson id or a path to a .toml file")
     export.add_argument("--out", required=True, help="the folder to write into (created if missing)")
-    export.add_argument("--format", default="png", help="png, svg (one file per step), pdf (a handout), gif or mp4")
+    export.add_argument("--format", default="png", help="png, svg (one file per step), pdf (a handout), gif, mp4, "
+                        "or html (one self-contained page: the browser player)")
     export.add_argument("--size", help="WIDTHxHEIGHT, up to 3840x2160 (default: 1920x1080, or as --aspect)")
     export.add_argument("--aspect", default="16:9", choices=("16:9", "4:3"),
                         help="the frame's default size: 16:9 is 1920x1080, 4:3 is 1440x1080 (--size wins)")

@@ -146,7 +146,7 @@ def export(run: LessonRun, out: Path, fmt: str = "png", size: tuple[int, int] = 
     ``renderer`` is a :class:`viz.gl.FrameRenderer` to draw with (the viewer
     passes its window's); by default a headless one is made."""
     if fmt not in FORMATS:
-        raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)})")
+        raise ExportError(f"--format: unknown format {fmt!r} (expected: {', '.join(FORMATS)}, or html)")
     if fmt in ("svg", "pdf") and run.scene.dim == 3:
         raise ExportError(f"--format: {fmt} is for 2D lessons; {run.lesson.id} is 3D (use png, gif or mp4)")
     check_dpi(dpi)
