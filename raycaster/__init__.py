@@ -14,6 +14,7 @@ from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit
 from raycaster.primitives import Circle, Polygon, Primitive, PrimitiveHit, Segment, Sphere, Triangle
 from raycaster.scene import Scene
+from raycaster import mesh_scene as _mesh_scene  # noqa: F401  (puts MeshScene behind Scene.from_trimesh)
 from raycaster.structures import NodeView, Structure, build, kinds
 from raycaster.trace import Trace
 

@@ -23,7 +23,7 @@ from numpy.typing import NDArray
 from raycaster.geometry import AABB
 from raycaster.primitives import Triangle
 from raycaster.primitives.shapes3d import scaled_normals
-from raycaster.scene import Dropped, Scene
+from raycaster.scene import MESH_SCENE, Dropped, Scene
 
 
 class LazyTriangles(Sequence[Triangle]):
@@ -157,3 +157,6 @@ class MeshScene(Scene):
     def is_triangle(self) -> NDArray[np.bool_]:
         """A mask over the primitives: all triangles."""
         return np.ones(len(self), dtype=bool)
+
+
+MESH_SCENE[:] = [MeshScene]

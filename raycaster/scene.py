@@ -24,6 +24,11 @@ def default_label(index: int) -> str:
     return label
 
 
+#: The array-backed scene of a triangle mesh, :class:`raycaster.mesh_scene.MeshScene`: it
+#: builds on :class:`Scene`, so it puts itself here when imported (``raycaster`` imports it).
+MESH_SCENE: list[type["Scene"]] = []
+
+
 @dataclass(frozen=True)
 class Dropped:
     """A primitive the scene left out, and why."""
@@ -118,18 +123,14 @@ class Scene:
             raise ValueError("mesh has NaN or infinite vertex coordinates")
         if faces.size and (faces.min() < 0 or faces.max() >= len(vertices)):
             raise ValueError("mesh faces refer to vertices that do not exist")
-        from raycaster.mesh_scene import MeshScene  # (it builds on this module)
-
-        return MeshScene(vertices[faces.reshape(-1, 3)], label_prefix or "T")
+        return MESH_SCENE[0](vertices[faces.reshape(-1, 3)], label_prefix or "T")
 
     @classmethod
     def from_triangles(cls, triangles: Sequence[Sequence[Sequence[float]]] | np.ndarray) -> "Scene":
         """A scene from an ``(m, 3, 3)`` array of triangle vertices (labelled ``T0``, ``T1``, ...)."""
         corners = np.asarray(triangles, float)
         if corners.ndim == 3 and corners.shape[1:] == (3, 3) and np.all(np.isfinite(corners)):
-            from raycaster.mesh_scene import MeshScene
-
-            return MeshScene(corners, "T")
+            return MESH_SCENE[0](corners, "T")
         return cls(Triangle(*tri, label=f"T{i}") for i, tri in enumerate(corners))
 
     def to_dict(self) -> dict[str, Any]:

@@ -259,7 +259,7 @@ def test_random_hand_trees_answer_like_naive(kind):
 
 
 def test_the_viewer_mode_without_a_window_places_recounts_and_gives_the_tree_back():
-    from viz.viewer import build_yourself as by
+    from viz.viewer.actions import build_yourself as by
     from viz.viewer.actions.query import select_query, set_ray
     from viz.viewer.sources import open_source
 

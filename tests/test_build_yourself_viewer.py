@@ -92,7 +92,7 @@ def drive(out: Path) -> None:
     from lessons.loader import find_lesson
     from raycaster.geometry import Ray
     from raycaster.handmade import tree_cost
-    from viz.viewer import build_yourself as by
+    from viz.viewer.actions import build_yourself as by
     from viz.viewer.actions.query import from_lesson, replace_with, select_query
     from viz.viewer.app import runner_params
     from viz.viewer.sources import open_source

@@ -16,7 +16,7 @@ from raycaster.events import EventKind
 from raycaster.narration import fmt
 from raycaster.structures import Structure
 from viz.quiz.choices import MAX_CHOICES, frontier, node_question, noun, shape, shape_ids
-from viz.quiz.questions import Question, Seen
+from viz.quiz.model import Question, Seen
 
 YES_NO = ["yes", "no"]
 SIDES = ["left", "right"]

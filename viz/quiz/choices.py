@@ -11,7 +11,7 @@ import re
 
 from raycaster.structures import Structure
 from viz.drawlist.labels import element_id
-from viz.quiz.questions import Question, Seen
+from viz.quiz.model import Question, Seen
 
 #: Most choices a "which one" question offers (the answer and its nearest alternatives).
 MAX_CHOICES = 4

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 from imgui_bundle import imgui
 
 from raycaster.handmade.cost import RANDOM_RAYS
-from viz.viewer import build_yourself as by
+from viz.viewer.actions import build_yourself as by
 
 if TYPE_CHECKING:
     from viz.viewer.state import AppState

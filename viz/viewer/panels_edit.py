@@ -55,7 +55,7 @@ def gui_build(state: AppState) -> None:
         state.window.image.on = not state.window.image.on
     imgui.same_line()
     if imgui.button("Build it yourself (Y)"):
-        from viz.viewer.build_yourself import toggle
+        from viz.viewer.actions.build_yourself import toggle
 
         toggle(state)
     gui_open_mesh(state)
