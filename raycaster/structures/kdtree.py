@@ -25,6 +25,7 @@ from raycaster.geometry import AABB, Plane, Ray
 from raycaster.hit import Hit, closer
 from raycaster.narration import AXES, Script, Words, fmt, names
 from raycaster.scene import Scene
+from raycaster.structures import kd_build
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
 
@@ -196,6 +197,9 @@ class KdTree(Structure):
     )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2}, {"split": "sah"},
                 {"split": "sah", "max_prims": 2})
+    #: Build 3D triangle and sphere scenes with the compiled loop of
+    #: :mod:`~raycaster.structures.kd_build` (the same tree); ``False``: always :meth:`_build`.
+    compiled_build = True
 
     def __init__(self, scene: Scene, **params: Any) -> None:
         super().__init__(scene, **params)
@@ -205,7 +209,12 @@ class KdTree(Structure):
         count = len(scene)
         self._lo, self._hi, self._centroids = scene.box_lo, scene.box_hi, scene.centroids
         self._nodes: list[_Node] = []
-        self._build(scene.bounds.padded(self.pad), tuple(range(count)), 0, None)
+        root = scene.bounds.padded(self.pad)
+        if self.compiled_build and kd_build.HAVE_NUMBA and kd_build.supported(scene):
+            self._nodes = self._nodes_of(kd_build.build_arrays(scene, root.lo, root.hi, self.pad, self.max_prims,
+                                                               self.max_depth, self.split))
+        else:
+            self._build(root, tuple(range(count)), 0, None)
         self._views = [self._view(i) for i in range(len(self._nodes))]
 
     # Build ---------------------------------------------------------------
@@ -227,6 +236,18 @@ class KdTree(Structure):
         node.left = self._build(left_region, left_prims, depth + 1, node_id)
         node.right = self._build(right_region, right_prims, depth + 1, node_id)
         return node_id
+
+    @staticmethod
+    def _nodes_of(tree: kd_build.KdArrays) -> list[_Node]:
+        """The nodes of a tree built by :func:`~raycaster.structures.kd_build.build_arrays`."""
+        nodes = []
+        prims, start = tree.prims.tolist(), tree.start.tolist()
+        for i, (axis, position, left, right, parent, depth) in enumerate(zip(
+                tree.axis.tolist(), tree.position.tolist(), tree.left.tolist(), tree.right.tolist(),
+                tree.parent.tolist(), tree.depth.tolist())):
+            nodes.append(_Node(AABB(tree.region_lo[i], tree.region_hi[i]), depth, None if parent < 0 else parent,
+                               tuple(prims[start[i]:start[i + 1]]), axis, position, left, right))
+        return nodes
 
     def _median_split(self, region: AABB, prims: tuple[int, ...], depth: int) -> Split | None:
         """Split along ``depth % dim`` (or the next axis that separates) at the median centroid."""

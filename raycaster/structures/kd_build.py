@@ -1,0 +1,439 @@
+"""The k-d tree's build as one compiled loop: the same tree as
+:class:`~raycaster.structures.kdtree.KdTree`'s recursive build, node for node.
+
+:meth:`KdTree._build` (the reference, and the oracle of the tests) makes a node,
+finds its plane (the median of the centroids, or the cheapest SAH plane),
+hands each shape to the sides it touches, and recurses left then right.
+:func:`build_arrays` does the same steps over arrays, with an explicit stack in
+place of the recursion (popping the left child first keeps the preorder ids),
+and compiles with numba where it is installed (:func:`~raycaster.batch.jit.njit`;
+without numba it runs as plain Python and gives the same tree, slowly).
+
+Every number is computed with the reference's operations in the reference's
+order (the SAH's candidates, its subsample of :data:`SAH_BINS` of them, the
+costs; the triangles' separating-axis test of ``Triangle.overlaps_box``; the
+spheres' clamp and ``np.dot``, fused or not as :func:`dot_mode` finds), so
+every comparison goes the same way.  Triangles and spheres only (3D meshes);
+a scene with other shapes is built by the reference.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from raycaster.batch.jit import HAVE_NUMBA, dot_mode, fma, njit
+from raycaster.scene import Scene
+
+#: How many candidate planes the SAH build prices per axis (as ``kdtree.SAH_BINS``).
+SAH_BINS = 32
+
+
+class KdArrays(NamedTuple):
+    """The built tree, one row per node in preorder: leaves list
+    ``prims[start[i]:start[i + 1]]``; inner nodes have ``left >= 0``."""
+
+    axis: np.ndarray        # (k,) int64, -1 for a leaf
+    position: np.ndarray    # (k,) float64
+    left: np.ndarray        # (k,) int64, -1 for a leaf
+    right: np.ndarray       # (k,) int64
+    parent: np.ndarray      # (k,) int64, -1 for the root
+    depth: np.ndarray       # (k,) int64
+    region_lo: np.ndarray   # (k, 3) float64
+    region_hi: np.ndarray   # (k, 3) float64
+    start: np.ndarray       # (k + 1,) int64 offsets into prims
+    prims: np.ndarray       # int64 shape indices of the leaves
+
+
+def supported(scene: Scene) -> bool:
+    """Can :func:`build_arrays` build this scene? (3D triangles and spheres;
+    spheres need a known rounding of ``np.dot``.)"""
+    if len(scene) == 0 or scene.dim != 3:
+        return False
+    kinds = {p.kind for p in scene}
+    return kinds <= {"triangle"} or (kinds <= {"triangle", "sphere"} and dot_mode() is not None)
+
+
+def shape_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per shape: kind (0 triangle, 1 sphere), corners ``(n, 3, 3)`` (a sphere's
+    centre in row 0), the triangle's unnormalised normal ``(v2 - v1) x (v3 - v1)``
+    (as ``Triangle`` computes it), degenerate flags, and radii."""
+    n = len(scene)
+    kind = np.zeros(n, dtype=np.int64)
+    corners = np.zeros((n, 3, 3))
+    radius = np.zeros(n)
+    degenerate = np.zeros(n, dtype=np.bool_)
+    for i, shape in enumerate(scene):
+        if shape.kind == "triangle":
+            corners[i] = shape.vertices
+            degenerate[i] = shape.is_degenerate
+        else:
+            kind[i], corners[i, 0], radius[i] = 1, shape.center, shape.radius
+    e1, e2 = corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]
+    normal = np.stack([e1[:, 1] * e2[:, 2] - e1[:, 2] * e2[:, 1],   # cross3, component by component
+                       e1[:, 2] * e2[:, 0] - e1[:, 0] * e2[:, 2],
+                       e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]], axis=1)
+    return kind, corners, normal, degenerate, radius
+
+
+# Python's min() and max() of three floats (the first wins a tie; NaN as Python treats it).
+
+@njit
+def _min3(a: float, b: float, c: float) -> float:
+    m = a
+    if b < m:
+        m = b
+    if c < m:
+        m = c
+    return m
+
+
+@njit
+def _max3(a: float, b: float, c: float) -> float:
+    m = a
+    if b > m:
+        m = b
+    if c > m:
+        m = c
+    return m
+
+
+@njit
+def _triangle_overlaps(v: np.ndarray, normal: np.ndarray, degenerate: bool,
+                       lo: np.ndarray, hi: np.ndarray) -> bool:
+    """``Triangle.overlaps_box``, operation for operation."""
+    ax, ay, az = v[0, 0], v[0, 1], v[0, 2]
+    bx, by, bz = v[1, 0], v[1, 1], v[1, 2]
+    cx, cy, cz = v[2, 0], v[2, 1], v[2, 2]
+    if (_max3(ax, bx, cx) < lo[0] or _min3(ax, bx, cx) > hi[0] or _max3(ay, by, cy) < lo[1]
+            or _min3(ay, by, cy) > hi[1] or _max3(az, bz, cz) < lo[2] or _min3(az, bz, cz) > hi[2]):
+        return False
+    mx, my, mz = (lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2
+    hx, hy, hz = (hi[0] - lo[0]) / 2, (hi[1] - lo[1]) / 2, (hi[2] - lo[2]) / 2
+    p = np.empty((3, 3))
+    p[0, 0], p[0, 1], p[0, 2] = ax - mx, ay - my, az - mz
+    p[1, 0], p[1, 1], p[1, 2] = bx - mx, by - my, bz - mz
+    p[2, 0], p[2, 1], p[2, 2] = cx - mx, cy - my, cz - mz
+    axes = np.empty((10, 3))
+    count = 0
+    if not degenerate:
+        axes[0, 0], axes[0, 1], axes[0, 2] = normal[0], normal[1], normal[2]
+        count = 1
+    for k in range(3):
+        u, w = p[k], p[(k + 1) % 3]
+        ex, ey, ez = w[0] - u[0], w[1] - u[1], w[2] - u[2]
+        axes[count, 0], axes[count, 1], axes[count, 2] = 0.0, ez, -ey        # edge x (x axis)
+        axes[count + 1, 0], axes[count + 1, 1], axes[count + 1, 2] = -ez, 0.0, ex
+        axes[count + 2, 0], axes[count + 2, 1], axes[count + 2, 2] = ey, -ex, 0.0
+        count += 3
+    for k in range(count):
+        nx, ny, nz = axes[k, 0], axes[k, 1], axes[k, 2]
+        if nx == 0.0 and ny == 0.0 and nz == 0.0:
+            continue
+        d0 = nx * p[0, 0] + ny * p[0, 1] + nz * p[0, 2]
+        d1 = nx * p[1, 0] + ny * p[1, 1] + nz * p[1, 2]
+        d2 = nx * p[2, 0] + ny * p[2, 1] + nz * p[2, 2]
+        radius = abs(nx) * hx + abs(ny) * hy + abs(nz) * hz
+        if _min3(d0, d1, d2) > radius or _max3(d0, d1, d2) < -radius:
+            return False
+    return True
+
+
+@njit
+def _sphere_overlaps(center: np.ndarray, radius: float, fused: bool, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """``ball_overlaps_box``: the clamped centre's squared distance, rounded as ``np.dot`` rounds it."""
+    g = np.empty(3)
+    for k in range(3):
+        g[k] = min(max(center[k], lo[k]), hi[k]) - center[k]   # np.clip(center, lo, hi) - center
+    if fused:
+        squared = fma(g[2], g[2], fma(g[1], g[1], g[0] * g[0]))
+    else:
+        squared = ((0.0 + g[0] * g[0]) + g[1] * g[1]) + g[2] * g[2]
+    return squared <= radius * radius
+
+
+@njit
+def _contains(lo: np.ndarray, hi: np.ndarray, point: np.ndarray) -> bool:
+    for k in range(3):
+        if not (lo[k] <= point[k] and point[k] <= hi[k]):
+            return False
+    return True
+
+
+@njit
+def _overlaps(i: int, kind: np.ndarray, corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray,
+              radius: np.ndarray, fused: bool, lo: np.ndarray, hi: np.ndarray) -> bool:
+    if kind[i] == 0:
+        return _triangle_overlaps(corners[i], normal[i], degenerate[i], lo, hi)
+    return _sphere_overlaps(corners[i, 0], radius[i], fused, lo, hi)
+
+
+@njit
+def distribute(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, axis: int, position: float, pad: float,
+               box_lo: np.ndarray, box_hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray,
+               corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,
+               fused: bool) -> tuple[np.ndarray, np.ndarray]:
+    """``KdTree._distribute``: the shapes of the left and the right side of the plane."""
+    outer_lo, outer_hi = rlo - pad, rhi + pad
+    left_lo, left_hi = rlo - pad, rhi.copy()
+    left_hi[axis] = position
+    left_hi = left_hi + pad
+    right_lo, right_hi = rlo.copy(), rhi + pad
+    right_lo[axis] = position
+    right_lo = right_lo - pad
+    on_left, on_right = np.zeros(len(prims), np.bool_), np.zeros(len(prims), np.bool_)
+    for j in range(len(prims)):
+        i = prims[j]
+        only_left = box_hi[i, axis] < position - pad
+        only_right = box_lo[i, axis] > position + pad
+        left, right = not only_right, not only_left
+        if left and right:
+            within = True
+            for k in range(3):
+                if k != axis and not (box_lo[i, k] >= outer_lo[k] and box_hi[i, k] <= outer_hi[k]):
+                    within = False
+            if not within:
+                left = (_contains(left_lo, left_hi, centroids[i])
+                        or _overlaps(i, kind, corners, normal, degenerate, radius, fused, left_lo, left_hi))
+                right = (not left or _contains(right_lo, right_hi, centroids[i])
+                         or _overlaps(i, kind, corners, normal, degenerate, radius, fused, right_lo, right_hi))
+        on_left[j], on_right[j] = left, right
+    return prims[on_left], prims[on_right]
+
+
+@njit
+def _extent(rlo: np.ndarray, rhi: np.ndarray) -> np.ndarray:
+    """``AABB.extent``: ``max(hi - lo, 0)``, zero for an empty box."""
+    empty = False
+    for k in range(3):
+        if rlo[k] > rhi[k]:
+            empty = True
+    return np.zeros(3) if empty else np.maximum(rhi - rlo, 0.0)
+
+
+@njit
+def _area(e: np.ndarray) -> float:
+    return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
+
+
+@njit
+def _merged_unique(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.unique(np.concatenate((a, b)))`` of two sorted arrays, by merging them."""
+    out = np.empty(len(a) + len(b))
+    i = j = n = 0
+    while i < len(a) or j < len(b):
+        if j >= len(b) or (i < len(a) and a[i] <= b[j]):
+            value = a[i]
+            i += 1
+        else:
+            value = b[j]
+            j += 1
+        if n == 0 or value != out[n - 1]:
+            out[n] = value
+            n += 1
+    return out[:n]
+
+
+@njit
+def sah_plane(order: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float, box_lo: np.ndarray,
+              box_hi: np.ndarray) -> tuple[int, float]:
+    """``KdTree._sah_split``'s choice: ``(axis, position)``, axis -1 if a leaf is cheaper.
+
+    ``order`` lists the node's shapes six times, sorted by their bounds' low
+    (rows 0 to 2) and high (rows 3 to 5) edge along each axis: the sorted
+    bounds come without a sort."""
+    count = order.shape[1]
+    best_cost, best_axis, best_position = float(count), -1, 0.0
+    extent = _extent(rlo, rhi)
+    node_area = _area(extent)
+    for axis in range(3):
+        los, his = box_lo[order[axis], axis], box_hi[order[3 + axis], axis]   # sorted
+        edges = _merged_unique(los, his)
+        middles = (edges[:-1] + edges[1:]) / 2          # between consecutive bound edges
+        candidates = middles[(middles > rlo[axis]) & (middles < rhi[axis])]
+        if len(candidates) > SAH_BINS:                    # np.linspace(0, n - 1, SAH_BINS).astype(int)
+            step = (len(candidates) - 1) / (SAH_BINS - 1)
+            pick = np.empty(SAH_BINS, np.int64)
+            for k in range(SAH_BINS - 1):
+                pick[k] = int(k * step)
+            pick[SAH_BINS - 1] = len(candidates) - 1
+            candidates = candidates[pick]
+        if len(candidates) == 0:
+            continue
+        n_left = np.searchsorted(los, candidates + pad, side="right")
+        n_right = count - np.searchsorted(his, candidates - pad, side="left")
+        lowest, where, is_nan = math.inf, -1, False
+        for k in range(len(candidates)):
+            left_ext, right_ext = extent.copy(), extent.copy()
+            left_ext[axis] = candidates[k] - rlo[axis]
+            right_ext[axis] = rhi[axis] - candidates[k]
+            cost = 1.0 + (_area(left_ext) * n_left[k] + _area(right_ext) * n_right[k]) / node_area
+            if n_left[k] >= count or n_right[k] >= count:
+                cost = math.inf                           # no progress on a side
+            if math.isnan(cost):
+                is_nan = True
+            elif where < 0 or cost < lowest:
+                lowest, where = cost, k
+        if not is_nan and lowest < best_cost:             # costs.min() < best_cost
+            best_cost, best_axis, best_position = lowest, axis, candidates[where]
+    return best_axis, best_position
+
+
+@njit
+def _sub_order(order: np.ndarray, members: np.ndarray, mark: np.ndarray) -> np.ndarray:
+    """The rows of ``order`` kept to ``members`` (still sorted); ``mark`` is all-False scratch."""
+    mark[members] = True
+    sub = np.empty((order.shape[0], len(members)), np.int64)
+    for row in range(order.shape[0]):
+        n = 0
+        for i in order[row]:
+            if mark[i]:
+                sub[row, n] = i
+                n += 1
+    mark[members] = False
+    return sub
+
+
+@njit
+def median_plane(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, depth: int, pad: float,
+                 box_lo: np.ndarray, box_hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray,
+                 corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,
+                 fused: bool) -> tuple[int, float, np.ndarray, np.ndarray]:
+    """``KdTree._median_split``: the first axis from ``depth % 3`` whose median plane separates."""
+    for step in range(3):
+        axis = (depth + step) % 3
+        lo, hi = rlo[axis], rhi[axis]
+        values = np.sort(np.minimum(np.maximum(centroids[prims, axis], lo), hi))   # np.clip
+        half = len(values) // 2
+        position = (values[half - 1] + values[half]) / 2
+        if not lo < position < hi:
+            position = (lo + hi) / 2
+        if not lo < position < hi:
+            continue
+        left, right = distribute(prims, rlo, rhi, axis, position, pad, box_lo, box_hi, centroids, kind,
+                                 corners, normal, degenerate, radius, fused)
+        if len(left) < len(prims) and len(right) < len(prims):
+            return axis, position, left, right
+    empty = np.empty(0, np.int64)
+    return -1, 0.0, empty, empty
+
+
+@njit
+def _grow(a: np.ndarray, size: int) -> np.ndarray:
+    """``a`` (1D) with room for ``size`` rows at least."""
+    if size <= len(a):
+        return a
+    bigger = np.empty(max(size, 2 * len(a)), a.dtype)
+    bigger[:len(a)] = a
+    return bigger
+
+
+@njit
+def _grow_rows(a: np.ndarray, size: int) -> np.ndarray:
+    """``a`` (2D) with room for ``size`` rows at least."""
+    if size <= len(a):
+        return a
+    bigger = np.empty((max(size, 2 * len(a)), a.shape[1]), a.dtype)
+    bigger[:len(a)] = a
+    return bigger
+
+
+@njit
+def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int, max_depth: int, sah: bool,
+           box_lo: np.ndarray, box_hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray,
+           corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,
+           fused: bool) -> tuple:
+    capacity = 64
+    axis_of = np.full(capacity, -1, np.int64)
+    position_of = np.zeros(capacity)
+    left_of, right_of = np.full(capacity, -1, np.int64), np.full(capacity, -1, np.int64)
+    parent_of, depth_of = np.full(capacity, -1, np.int64), np.zeros(capacity, np.int64)
+    lo_of, hi_of = np.zeros((capacity, 3)), np.zeros((capacity, 3))
+    count_of = np.zeros(capacity, np.int64)
+    leaf_prims = np.empty(64, np.int64)
+    used = 0
+    # The stack of nodes to make: (shapes, region, depth, parent, 0 left / 1 right).
+    stack_prims = [np.arange(len(box_lo))]
+    mark = np.zeros(len(box_lo), np.bool_)
+    if sah:
+        root_order = np.empty((6, len(box_lo)), np.int64)
+        for axis in range(3):
+            root_order[axis], root_order[3 + axis] = np.argsort(box_lo[:, axis]), np.argsort(box_hi[:, axis])
+    else:
+        root_order = np.empty((6, 0), np.int64)
+    stack_order = [root_order]
+    stack_lo, stack_hi = [root_lo.copy()], [root_hi.copy()]
+    stack_info = [(0, -1, 0)]
+    nodes = 0
+    while len(stack_prims):
+        prims, order, rlo, rhi = stack_prims.pop(), stack_order.pop(), stack_lo.pop(), stack_hi.pop()
+        depth, parent, side = stack_info.pop()
+        node = nodes                                      # preorder: a node's id before its children's
+        nodes += 1
+        if node >= len(axis_of):
+            size = 2 * len(axis_of)
+            axis_of, position_of = _grow(axis_of, size), _grow(position_of, size)
+            left_of, right_of = _grow(left_of, size), _grow(right_of, size)
+            parent_of, depth_of = _grow(parent_of, size), _grow(depth_of, size)
+            lo_of, hi_of, count_of = _grow_rows(lo_of, size), _grow_rows(hi_of, size), _grow(count_of, size)
+        axis_of[node], left_of[node], right_of[node], position_of[node] = -1, -1, -1, 0.0
+        parent_of[node], depth_of[node], lo_of[node], hi_of[node] = parent, depth, rlo, rhi
+        count_of[node] = 0
+        if parent >= 0:
+            if side == 0:
+                left_of[parent] = node
+            else:
+                right_of[parent] = node
+        axis, position = -1, 0.0
+        left, right = prims[:0], prims[:0]
+        if not (len(prims) <= max_prims or depth >= max_depth):
+            if sah:
+                axis, position = sah_plane(order, rlo, rhi, pad, box_lo, box_hi)
+                if axis >= 0:
+                    left, right = distribute(prims, rlo, rhi, axis, position, pad, box_lo, box_hi, centroids,
+                                             kind, corners, normal, degenerate, radius, fused)
+            else:
+                axis, position, left, right = median_plane(prims, rlo, rhi, depth, pad, box_lo, box_hi,
+                                                           centroids, kind, corners, normal, degenerate,
+                                                           radius, fused)
+        if axis < 0:                                      # a leaf: keep its shapes
+            leaf_prims = _grow(leaf_prims, used + len(prims))
+            leaf_prims[used:used + len(prims)] = prims
+            used += len(prims)
+            count_of[node] = len(prims)
+            continue
+        axis_of[node], position_of[node] = axis, position
+        left_hi, right_lo = rhi.copy(), rlo.copy()        # halves(region, axis, position)
+        left_hi[axis] = right_lo[axis] = position
+        right_order, left_order = order, order
+        if sah:
+            right_order, left_order = _sub_order(order, right, mark), _sub_order(order, left, mark)
+        stack_order.append(right_order)
+        stack_order.append(left_order)
+        stack_prims.append(right)                         # the right child waits: left is made first
+        stack_lo.append(right_lo)
+        stack_hi.append(rhi)
+        stack_info.append((depth + 1, node, 1))
+        stack_prims.append(left)
+        stack_lo.append(rlo)
+        stack_hi.append(left_hi)
+        stack_info.append((depth + 1, node, 0))
+    return (axis_of[:nodes], position_of[:nodes], left_of[:nodes], right_of[:nodes], parent_of[:nodes],
+            depth_of[:nodes], lo_of[:nodes], hi_of[:nodes], count_of[:nodes], leaf_prims[:used])
+
+
+def build_arrays(scene: Scene, root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
+                 max_depth: int, split: str) -> KdArrays:
+    """The k-d tree of ``scene`` (see :func:`supported`) in the root region
+    ``[root_lo, root_hi]``, as :meth:`KdTree._build` makes it."""
+    kind, corners, normal, degenerate, radius = shape_arrays(scene)
+    fused = dot_mode() == "fma"
+    (axis, position, left, right, parent, depth, lo, hi, counts, prims) = _build(
+        np.asarray(root_lo, np.float64), np.asarray(root_hi, np.float64), float(pad), int(max_prims),
+        int(max_depth), split == "sah", scene.box_lo, scene.box_hi, scene.centroids, kind, corners, normal,
+        degenerate, radius, fused)
+    start = np.zeros(len(axis) + 1, np.int64)
+    np.cumsum(counts, out=start[1:])
+    return KdArrays(axis, position, left, right, parent, depth, lo, hi, start, prims)
