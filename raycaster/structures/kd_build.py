@@ -237,21 +237,20 @@ def _merged_unique(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @njit
-def sah_plane(order: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float, box_lo: np.ndarray,
-              box_hi: np.ndarray) -> tuple[int, float]:
+def sah_plane(edges: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float) -> tuple[int, float]:
     """``KdTree._sah_split``'s choice: ``(axis, position)``, axis -1 if a leaf is cheaper.
 
-    ``order`` lists the node's shapes six times, sorted by their bounds' low
-    (rows 0 to 2) and high (rows 3 to 5) edge along each axis: the sorted
-    bounds come without a sort."""
-    count = order.shape[1]
+    ``edges`` holds the node's shapes' bounds, sorted: the low edges along
+    each axis in rows 0 to 2, the high edges in rows 3 to 5 (kept sorted from
+    the root down, so no node sorts)."""
+    count = edges.shape[1]
     best_cost, best_axis, best_position = float(count), -1, 0.0
     extent = _extent(rlo, rhi)
     node_area = _area(extent)
     for axis in range(3):
-        los, his = box_lo[order[axis], axis], box_hi[order[3 + axis], axis]   # sorted
-        edges = _merged_unique(los, his)
-        middles = (edges[:-1] + edges[1:]) / 2          # between consecutive bound edges
+        los, his = edges[axis], edges[3 + axis]
+        unique = _merged_unique(los, his)
+        middles = (unique[:-1] + unique[1:]) / 2        # between consecutive bound edges
         candidates = middles[(middles > rlo[axis]) & (middles < rhi[axis])]
         if len(candidates) > SAH_BINS:                    # np.linspace(0, n - 1, SAH_BINS).astype(int)
             step = (len(candidates) - 1) / (SAH_BINS - 1)
@@ -282,18 +281,21 @@ def sah_plane(order: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float, b
 
 
 @njit
-def _sub_order(order: np.ndarray, members: np.ndarray, mark: np.ndarray) -> np.ndarray:
-    """The rows of ``order`` kept to ``members`` (still sorted); ``mark`` is all-False scratch."""
+def _sub_order(order: np.ndarray, edges: np.ndarray, members: np.ndarray,
+               mark: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The rows of ``order`` and ``edges`` kept to ``members`` (still sorted);
+    ``mark`` is all-False scratch."""
     mark[members] = True
-    sub = np.empty((order.shape[0], len(members)), np.int64)
-    for row in range(order.shape[0]):
+    sub, sub_edges = np.empty((6, len(members)), np.int64), np.empty((6, len(members)))
+    for row in range(6):
         n = 0
-        for i in order[row]:
+        for k in range(order.shape[1]):
+            i = order[row, k]
             if mark[i]:
-                sub[row, n] = i
+                sub[row, n], sub_edges[row, n] = i, edges[row, k]
                 n += 1
     mark[members] = False
-    return sub
+    return sub, sub_edges
 
 
 @njit
@@ -357,18 +359,19 @@ def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
     # The stack of nodes to make: (shapes, region, depth, parent, 0 left / 1 right).
     stack_prims = [np.arange(len(box_lo))]
     mark = np.zeros(len(box_lo), np.bool_)
-    if sah:
-        root_order = np.empty((6, len(box_lo)), np.int64)
+    root_order = np.empty((6, len(box_lo) if sah else 0), np.int64)
+    root_edges = np.empty((6, len(box_lo) if sah else 0))
+    if sah:                                               # each shape's bounds, sorted along each axis
         for axis in range(3):
             root_order[axis], root_order[3 + axis] = np.argsort(box_lo[:, axis]), np.argsort(box_hi[:, axis])
-    else:
-        root_order = np.empty((6, 0), np.int64)
-    stack_order = [root_order]
+            root_edges[axis], root_edges[3 + axis] = box_lo[root_order[axis], axis], box_hi[root_order[3 + axis], axis]
+    stack_order, stack_edges = [root_order], [root_edges]
     stack_lo, stack_hi = [root_lo.copy()], [root_hi.copy()]
     stack_info = [(0, -1, 0)]
     nodes = 0
     while len(stack_prims):
-        prims, order, rlo, rhi = stack_prims.pop(), stack_order.pop(), stack_lo.pop(), stack_hi.pop()
+        prims, order, edges = stack_prims.pop(), stack_order.pop(), stack_edges.pop()
+        rlo, rhi = stack_lo.pop(), stack_hi.pop()
         depth, parent, side = stack_info.pop()
         node = nodes                                      # preorder: a node's id before its children's
         nodes += 1
@@ -390,7 +393,7 @@ def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
         left, right = prims[:0], prims[:0]
         if not (len(prims) <= max_prims or depth >= max_depth):
             if sah:
-                axis, position = sah_plane(order, rlo, rhi, pad, box_lo, box_hi)
+                axis, position = sah_plane(edges, rlo, rhi, pad)
                 if axis >= 0:
                     left, right = distribute(prims, rlo, rhi, axis, position, pad, box_lo, box_hi, centroids,
                                              kind, corners, normal, degenerate, radius, fused)
@@ -407,11 +410,14 @@ def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
         axis_of[node], position_of[node] = axis, position
         left_hi, right_lo = rhi.copy(), rlo.copy()        # halves(region, axis, position)
         left_hi[axis] = right_lo[axis] = position
-        right_order, left_order = order, order
+        right_order, right_edges, left_order, left_edges = order, edges, order, edges
         if sah:
-            right_order, left_order = _sub_order(order, right, mark), _sub_order(order, left, mark)
+            right_order, right_edges = _sub_order(order, edges, right, mark)
+            left_order, left_edges = _sub_order(order, edges, left, mark)
         stack_order.append(right_order)
+        stack_edges.append(right_edges)
         stack_order.append(left_order)
+        stack_edges.append(left_edges)
         stack_prims.append(right)                         # the right child waits: left is made first
         stack_lo.append(right_lo)
         stack_hi.append(rhi)
