@@ -23,11 +23,13 @@ from numpy.typing import ArrayLike
 
 from raycaster.events import NO_RECORDER, NullRecorder, Recorder
 from raycaster.geometry import Plane, Ray, as_point
+from raycaster.primitives import Circle, Sphere
 from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.bsp_build import (BSPNode, axis_plane, candidate_planes, parse_planes,
                                             point_side, region_polygon, shape_points, split_shape)
+from raycaster.structures.bsp_split import Packed
 from raycaster.structures.params import Param
 from raycaster.trace import Trace
 
@@ -140,6 +142,9 @@ class BSP(Structure):
         Param("max_depth", "int", 12, "Deepest split (automatic build only).", minimum=0, maximum=MAX_DEPTH),
     )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2})
+    #: Sort a node's shapes to a plane's sides all at once (:class:`~raycaster.structures.bsp_split.Packed`,
+    #: the same lists); ``False``: shape by shape, as :meth:`_split_items` reads.
+    fast_build = True
 
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
@@ -149,6 +154,8 @@ class BSP(Structure):
         magnitude = float(np.max(np.abs([scene.bounds.lo, scene.bounds.hi]))) if len(scene) else 1.0
         self._pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
         items = [(i, shape_points(scene[i])) for i in range(len(scene))]
+        self._candidates: dict[int, list[Plane]] = {}
+        self._is_ball = np.array([isinstance(shape, (Circle, Sphere)) for shape in scene], dtype=bool)
         self._nodes: list[BSPNode] = [BSPNode(depth=0)]
         if self.params["planes"] is not None:
             self._build_given(parse_planes(self.params["planes"], scene.dim), items)
@@ -167,6 +174,8 @@ class BSP(Structure):
         return child
 
     def _split_items(self, items: list, plane: Plane) -> tuple[list, list]:
+        if self.fast_build:
+            return Packed(self.scene, items, self._is_ball).split(plane, self._pad)
         left, right = [], []
         for index, points in items:
             part_left, part_right = split_shape(self.scene[index], points, plane, self._pad)
@@ -222,21 +231,27 @@ class BSP(Structure):
         candidates: list[Plane] = []
         step = max(1, len(items) // 12)
         for index, _ in items[::step]:
-            candidates += candidate_planes(self.scene[index])[:2]
-        centroids = np.array([self.scene[i].centroid() for i, _ in items])
+            if index not in self._candidates:
+                self._candidates[index] = candidate_planes(self.scene[index])[:2]
+            candidates += self._candidates[index]
+        centroids = self.scene.centroids[[i for i, _ in items]]
         axis = axis_plane(centroids, depth)
         if axis is not None:
             candidates.append(axis)
         sample = items[:: max(1, len(items) // 64)]
+        if self.fast_build:
+            counts = Packed(self.scene, sample, self._is_ball).counts_many(candidates, self._pad)
+        else:
+            counts = [tuple(len(side) for side in self._split_items(sample, plane)) for plane in candidates]
         scored = []
-        for plane in candidates:
-            left, right = self._split_items(sample, plane)
-            if len(left) < len(sample) or len(right) < len(sample) or len(sample) < len(items):
-                score = 4 * (len(left) + len(right) - len(sample)) + abs(len(left) - len(right))
+        for plane, (n_left, n_right) in zip(candidates, counts):
+            if n_left < len(sample) or n_right < len(sample) or len(sample) < len(items):
+                score = 4 * (n_left + n_right - len(sample)) + abs(n_left - n_right)
                 scored.append((score, len(scored), plane))
         n = len(items)
+        whole = Packed(self.scene, items, self._is_ball) if self.fast_build else None
         for _, _, plane in sorted(scored, key=lambda s: (s[0], s[1])):
-            left, right = self._split_items(items, plane)
+            left, right = whole.split(plane, self._pad) if whole is not None else self._split_items(items, plane)
             if len(left) < n and len(right) < n:  # progress on both sides
                 return plane, left, right
         return None

@@ -199,7 +199,7 @@ class KdTree(Structure):
                 {"split": "sah", "max_prims": 2})
     #: Build 3D triangle and sphere scenes with the compiled loop of
     #: :mod:`~raycaster.structures.kd_build` (the same tree); ``False``: always :meth:`_build`.
-    compiled_build = True
+    fast_build = True
 
     def __init__(self, scene: Scene, **params: Any) -> None:
         super().__init__(scene, **params)
@@ -210,7 +210,7 @@ class KdTree(Structure):
         self._lo, self._hi, self._centroids = scene.box_lo, scene.box_hi, scene.centroids
         self._nodes: list[_Node] = []
         root = scene.bounds.padded(self.pad)
-        if self.compiled_build and kd_build.HAVE_NUMBA and kd_build.supported(scene):
+        if self.fast_build and kd_build.HAVE_NUMBA and kd_build.supported(scene):
             self._nodes = self._nodes_of(kd_build.build_arrays(scene, root.lo, root.hi, self.pad, self.max_prims,
                                                                self.max_depth, self.split))
         else:

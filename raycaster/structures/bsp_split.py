@@ -1,0 +1,118 @@
+"""Sorting many shapes to the sides of a BSP plane at once.
+
+:func:`~raycaster.structures.bsp_build.split_shape` takes one (clipped) shape:
+``Phi(p) = <p, n> - d`` at its corners, and if they all lie beyond the slab
+``|Phi| <= pad |n|`` the shape is wholly on one side; only a shape on or
+across the plane is clipped.  :class:`Packed` holds a node's shapes' corners
+in one array, so one matrix product gives ``Phi`` at every corner and
+``np.minimum.reduceat`` / ``np.maximum.reduceat`` each shape's extremes;
+:func:`~raycaster.structures.bsp_build.split_shape` itself runs only for the
+shapes the plane straddles (and for circles and spheres, one point each).
+
+The values are bit for bit those of the one-shape code: the product is the
+same BLAS matrix-vector product, row for row, and a minimum is exact.  The
+lists come out in the items' order, each part the same array, so the tree is
+the one :meth:`BSP._split_items` builds shape by shape.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from raycaster.geometry import Plane
+from raycaster.primitives import Circle, Sphere
+from raycaster.structures.bsp_build import split_shape
+
+#: An item: a shape's index and the part of it (corners) in the node's region.
+Item = tuple[int, np.ndarray]
+
+
+class Packed:
+    """A node's items, their corners stacked: ``points[starts[k]:starts[k] + sizes[k]]``
+    are item ``k``'s corners (circles and spheres, one centre each, are kept apart)."""
+
+    def __init__(self, scene: Any, items: list[Item], is_ball: np.ndarray | None = None) -> None:
+        self.scene, self.items = scene, items
+        if is_ball is None:
+            is_ball = np.array([isinstance(shape, (Circle, Sphere)) for shape in scene], dtype=bool)
+        ball = is_ball[np.array([index for index, _ in items], dtype=np.int64)] if items else np.zeros(0, bool)
+        self.balls: list[int] = np.flatnonzero(ball).tolist()
+        self.cornered: list[int] = np.flatnonzero(~ball).tolist()
+        parts = [items[k][1] for k in self.cornered] if self.balls else [points for _, points in items]
+        sizes = np.array([len(p) for p in parts], dtype=np.int64)
+        self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
+        self.points = np.concatenate(parts) if parts else np.zeros((0, scene.dim))
+
+    def _classify(self, plane: Plane, pad: float) -> tuple[np.ndarray, np.ndarray, list[int], bool]:
+        """Per item: may it touch the left side, the right side (``False``: it
+        lies wholly on the other); the items the plane straddles; and whether a
+        straddled shape surely touches both sides (the clip's slab, ``pad |n|``,
+        is the same float as ``split_shape``'s, so each side keeps a corner)."""
+        n = len(self.items)
+        on_left, on_right = np.ones(n, dtype=bool), np.ones(n, dtype=bool)
+        straddled: list[int] = []
+        reach = pad * float(np.sqrt(plane.normal @ plane.normal))
+        if len(self.cornered):
+            values = self.points @ plane.normal - plane.d
+            right_only = np.minimum.reduceat(values, self.starts) > reach
+            left_only = ~right_only & (np.maximum.reduceat(values, self.starts) < -reach)
+            cornered = np.array(self.cornered, dtype=np.int64)
+            on_left[cornered[right_only]] = False
+            on_right[cornered[left_only]] = False
+            straddled = cornered[~right_only & ~left_only].tolist()
+        both = reach == pad * float(np.linalg.norm(plane.normal))
+        return on_left, on_right, straddled, both
+
+    def split(self, plane: Plane, pad: float) -> tuple[list[Item], list[Item]]:
+        """``BSP._split_items``: the items of the left and the right side, in order."""
+        on_left, on_right, straddled, _ = self._classify(plane, pad)
+        parts: dict[int, tuple[np.ndarray | None, np.ndarray | None]] = {}
+        for k in straddled + self.balls:          # on or across the plane: clip it
+            index, points = self.items[k]
+            parts[k] = split_shape(self.scene[index], points, plane, pad)
+            on_left[k], on_right[k] = parts[k][0] is not None, parts[k][1] is not None
+        left: list[Item] = []
+        right: list[Item] = []
+        for k, (is_left, is_right) in enumerate(zip(on_left.tolist(), on_right.tolist())):
+            index, points = self.items[k]
+            part_left, part_right = parts.get(k, (points, points))
+            if is_left:
+                left.append((index, part_left))   # type: ignore[arg-type]
+            if is_right:
+                right.append((index, part_right))  # type: ignore[arg-type]
+        return left, right
+
+    def counts_many(self, planes: list[Plane], pad: float) -> list[tuple[int, int]]:
+        """:meth:`counts` for each of ``planes``, the planes' values side by side in one array."""
+        if not planes:
+            return []
+        if self.balls or not len(self.cornered):
+            return [self.counts(plane, pad) for plane in planes]
+        values = np.empty((len(self.points), len(planes)))
+        for c, plane in enumerate(planes):
+            values[:, c] = self.points @ plane.normal           # the same product as one plane's
+        values -= np.array([plane.d for plane in planes])
+        reach = np.array([pad * float(np.sqrt(plane.normal @ plane.normal)) for plane in planes])
+        right_only = np.minimum.reduceat(values, self.starts, axis=0) > reach
+        left_only = ~right_only & (np.maximum.reduceat(values, self.starts, axis=0) < -reach)
+        n = len(self.items)
+        n_left, n_right = (n - right_only.sum(axis=0)).tolist(), (n - left_only.sum(axis=0)).tolist()
+        found = []
+        for c, plane in enumerate(planes):
+            if reach[c] == pad * float(np.linalg.norm(plane.normal)):
+                found.append((n_left[c], n_right[c]))
+            else:                                               # the slabs differ: clip to be sure
+                found.append(self.counts(plane, pad))
+        return found
+
+    def counts(self, plane: Plane, pad: float) -> tuple[int, int]:
+        """How many items touch the left side and the right side (``len`` of
+        :meth:`split`'s lists, clipping nothing where the slabs agree)."""
+        on_left, on_right, straddled, both = self._classify(plane, pad)
+        for k in (self.balls if both else straddled + self.balls):
+            index, points = self.items[k]
+            part_left, part_right = split_shape(self.scene[index], points, plane, pad)
+            on_left[k], on_right[k] = part_left is not None, part_right is not None
+        return int(on_left.sum()), int(on_right.sum())
