@@ -77,11 +77,14 @@ def cases() -> list[Case]:
         found.append(Case("grid build, bunny", "grid", 1.0, _structure("grid", bunny)))
         found.append(Case("octree build, bunny", "octree", 1.0, _structure("octree", bunny)))
         found.append(Case("k-d tree build (SAH), bunny", "kdtree", 2.0, _structure("kdtree", bunny, split="sah")))
+        found.append(Case("k-d tree build (median), bunny", "kdtree", 2.0, _structure("kdtree", bunny)))
     else:
         print(f"note: {BUNNY} not found; the bunny's cases are skipped", file=sys.stderr)
     ico = once("ico", lambda: Scene.from_trimesh(meshes.displaced_icosphere(6)))
     found.append(Case("BVH build (binned SAH), 82k icosphere", "bvh", 1.0, _structure("bvh", ico)))
     found.append(Case("BVH stop=sah, 82k icosphere", "bvh", 1.0, _structure("bvh", ico, split="sah", stop="sah")))
+    found.append(Case("k-d tree build (SAH), 82k icosphere", "kdtree", 2.0, _structure("kdtree", ico, split="sah")))
+    found.append(Case("k-d tree build (median), 82k icosphere", "kdtree", 2.0, _structure("kdtree", ico)))
     soup = once("soup", lambda: Scene.from_trimesh(meshes.soup(10000, size=0.6 / 100 * 3, seed=1)))
     found.append(Case("BSP autopartition, 10k triangles", "bsp", 2.0, _structure("bsp", soup)))
     return found

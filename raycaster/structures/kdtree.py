@@ -37,6 +37,9 @@ MAX_PRIMS = 1_000_000
 #: How many candidate planes the SAH build prices per axis.
 SAH_BINS = 32
 
+#: The planes' normals, by dimension and axis.
+AXIS_NORMALS = {2: np.eye(2), 3: np.eye(3)}
+
 #: A split: axis, position, and the shapes of the left and right sides.
 Split = tuple[int, float, tuple[int, ...], tuple[int, ...]]
 
@@ -240,14 +243,12 @@ class KdTree(Structure):
     @staticmethod
     def _nodes_of(tree: kd_build.KdArrays) -> list[_Node]:
         """The nodes of a tree built by :func:`~raycaster.structures.kd_build.build_arrays`."""
-        nodes = []
         prims, start = tree.prims.tolist(), tree.start.tolist()
-        for i, (axis, position, left, right, parent, depth) in enumerate(zip(
-                tree.axis.tolist(), tree.position.tolist(), tree.left.tolist(), tree.right.tolist(),
-                tree.parent.tolist(), tree.depth.tolist())):
-            nodes.append(_Node(AABB(tree.region_lo[i], tree.region_hi[i]), depth, None if parent < 0 else parent,
-                               tuple(prims[start[i]:start[i + 1]]), axis, position, left, right))
-        return nodes
+        return [_Node(AABB(lo, hi), depth, None if parent < 0 else parent, tuple(prims[start[i]:start[i + 1]]),
+                      axis, position, left, right)
+                for i, (lo, hi, axis, position, left, right, parent, depth) in enumerate(zip(
+                    tree.region_lo, tree.region_hi, tree.axis.tolist(), tree.position.tolist(), tree.left.tolist(),
+                    tree.right.tolist(), tree.parent.tolist(), tree.depth.tolist()))]
 
     def _median_split(self, region: AABB, prims: tuple[int, ...], depth: int) -> Split | None:
         """Split along ``depth % dim`` (or the next axis that separates) at the median centroid."""
@@ -336,7 +337,7 @@ class KdTree(Structure):
         node = self._nodes[node_id]
         plane = None
         if not node.is_leaf:
-            plane = Plane(np.eye(self.scene.dim)[node.axis], node.position)
+            plane = Plane(AXIS_NORMALS[self.scene.dim][node.axis], node.position)
         return NodeView(id=node_id, name=str(node_id + 1), depth=node.depth, bounds=node.region,
                         children=() if node.is_leaf else (node.left, node.right),
                         primitives=node.primitives, parent=node.parent, plane=plane)
