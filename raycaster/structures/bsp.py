@@ -155,6 +155,7 @@ class BSP(Structure):
         self._pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
         items = [(i, shape_points(scene[i])) for i in range(len(scene))]
         self._candidates: dict[int, list[Plane]] = {}
+        self._slabs: dict[bytes, tuple[float, float]] = {}
         self._is_ball = np.array([isinstance(shape, (Circle, Sphere)) for shape in scene], dtype=bool)
         self._nodes: list[BSPNode] = [BSPNode(depth=0)]
         if self.params["planes"] is not None:
@@ -175,7 +176,7 @@ class BSP(Structure):
 
     def _split_items(self, items: list, plane: Plane) -> tuple[list, list]:
         if self.fast_build:
-            return Packed(self.scene, items, self._is_ball).split(plane, self._pad)
+            return Packed(self.scene, items, self._is_ball, self._slabs).split(plane, self._pad)
         left, right = [], []
         for index, points in items:
             part_left, part_right = split_shape(self.scene[index], points, plane, self._pad)
@@ -240,7 +241,7 @@ class BSP(Structure):
             candidates.append(axis)
         sample = items[:: max(1, len(items) // 64)]
         if self.fast_build:
-            counts = Packed(self.scene, sample, self._is_ball).counts_many(candidates, self._pad)
+            counts = Packed(self.scene, sample, self._is_ball, self._slabs).counts_many(candidates, self._pad)
         else:
             counts = [tuple(len(side) for side in self._split_items(sample, plane)) for plane in candidates]
         scored = []
@@ -249,7 +250,7 @@ class BSP(Structure):
                 score = 4 * (n_left + n_right - len(sample)) + abs(n_left - n_right)
                 scored.append((score, len(scored), plane))
         n = len(items)
-        whole = Packed(self.scene, items, self._is_ball) if self.fast_build else None
+        whole = Packed(self.scene, items, self._is_ball, self._slabs) if self.fast_build else None
         for _, _, plane in sorted(scored, key=lambda s: (s[0], s[1])):
             left, right = whole.split(plane, self._pad) if whole is not None else self._split_items(items, plane)
             if len(left) < n and len(right) < n:  # progress on both sides

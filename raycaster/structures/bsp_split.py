@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from raycaster.batch.jit import HAVE_NUMBA, njit
 from raycaster.geometry import Plane
 from raycaster.primitives import Circle, Sphere
 from raycaster.structures.bsp_build import split_shape
@@ -29,12 +30,50 @@ from raycaster.structures.bsp_build import split_shape
 Item = tuple[int, np.ndarray]
 
 
+def slabs(plane: Plane, pad: float, known: dict[bytes, tuple[float, float]] | None = None) -> tuple[float, float]:
+    """``split_shape``'s half-width ``pad sqrt(<n, n>)`` and ``_clip_points``'s
+    ``pad |n|`` of the plane's slab (equal but for rounding), remembered in ``known``."""
+    key = plane.normal.tobytes()
+    if known is not None and key in known:
+        return known[key]
+    found = pad * float(np.sqrt(plane.normal @ plane.normal)), pad * float(np.linalg.norm(plane.normal))
+    if known is not None:
+        known[key] = found
+    return found
+
+
+@njit
+def clip_side(points: np.ndarray, values: np.ndarray, closed: bool) -> np.ndarray:
+    """``_clip_points(points, [(plane, sign)], pad)`` given its ``values``
+    (``sign Phi + pad |n|`` at the corners): Sutherland-Hodgman, operation for operation."""
+    n, dim = points.shape
+    kept = np.empty((2 * n + 1, dim))
+    if np.all(values >= 0):
+        kept[:n] = points
+        return kept[:n]
+    m = 0
+    for i in range(n if closed else n - 1):
+        j = (i + 1) % n
+        vp, vq = values[i], values[j]
+        if vp >= 0:
+            kept[m] = points[i]
+            m += 1
+        if (vp >= 0) != (vq >= 0):
+            kept[m] = points[i] + (points[j] - points[i]) * (vp / (vp - vq))
+            m += 1
+    if not closed and values[n - 1] >= 0:
+        kept[m] = points[n - 1]
+        m += 1
+    return kept[:m]
+
+
 class Packed:
     """A node's items, their corners stacked: ``points[starts[k]:starts[k] + sizes[k]]``
     are item ``k``'s corners (circles and spheres, one centre each, are kept apart)."""
 
-    def __init__(self, scene: Any, items: list[Item], is_ball: np.ndarray | None = None) -> None:
-        self.scene, self.items = scene, items
+    def __init__(self, scene: Any, items: list[Item], is_ball: np.ndarray | None = None,
+                 known: dict[bytes, tuple[float, float]] | None = None) -> None:
+        self.scene, self.items, self.known = scene, items, known
         if is_ball is None:
             is_ball = np.array([isinstance(shape, (Circle, Sphere)) for shape in scene], dtype=bool)
         ball = is_ball[np.array([index for index, _ in items], dtype=np.int64)] if items else np.zeros(0, bool)
@@ -45,7 +84,7 @@ class Packed:
         self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         self.points = np.concatenate(parts) if parts else np.zeros((0, scene.dim))
 
-    def _classify(self, plane: Plane, pad: float) -> tuple[np.ndarray, np.ndarray, list[int], bool]:
+    def _classify(self, plane: Plane, pad: float) -> tuple[np.ndarray, np.ndarray, list[int], bool, np.ndarray]:
         """Per item: may it touch the left side, the right side (``False``: it
         lies wholly on the other); the items the plane straddles; and whether a
         straddled shape surely touches both sides (the clip's slab, ``pad |n|``,
@@ -53,7 +92,8 @@ class Packed:
         n = len(self.items)
         on_left, on_right = np.ones(n, dtype=bool), np.ones(n, dtype=bool)
         straddled: list[int] = []
-        reach = pad * float(np.sqrt(plane.normal @ plane.normal))
+        reach, clip_reach = slabs(plane, pad, self.known)
+        values = np.zeros(0)
         if len(self.cornered):
             values = self.points @ plane.normal - plane.d
             right_only = np.minimum.reduceat(values, self.starts) > reach
@@ -62,17 +102,26 @@ class Packed:
             on_left[cornered[right_only]] = False
             on_right[cornered[left_only]] = False
             straddled = cornered[~right_only & ~left_only].tolist()
-        both = reach == pad * float(np.linalg.norm(plane.normal))
-        return on_left, on_right, straddled, both
+        return on_left, on_right, straddled, reach == clip_reach, values
 
     def split(self, plane: Plane, pad: float) -> tuple[list[Item], list[Item]]:
         """``BSP._split_items``: the items of the left and the right side, in order."""
-        on_left, on_right, straddled, _ = self._classify(plane, pad)
+        on_left, on_right, straddled, _, values = self._classify(plane, pad)
         parts: dict[int, tuple[np.ndarray | None, np.ndarray | None]] = {}
-        for k in straddled + self.balls:          # on or across the plane: clip it
+        clip_reach = slabs(plane, pad, self.known)[1]
+        where = {k: j for j, k in enumerate(self.cornered)} if self.balls and straddled else None
+        for k in straddled:                       # on or across the plane: clip it
+            index, points = self.items[k]
+            start = int(self.starts[k if where is None else where[k]])
+            phi = values[start:start + len(points)]
+            closed = len(points) > 2
+            left, right = clip_side(points, -phi + clip_reach, closed), clip_side(points, phi + clip_reach, closed)
+            parts[k] = (left if len(left) else None), (right if len(right) else None)
+        for k in self.balls:
             index, points = self.items[k]
             parts[k] = split_shape(self.scene[index], points, plane, pad)
-            on_left[k], on_right[k] = parts[k][0] is not None, parts[k][1] is not None
+        for k, (part_left, part_right) in parts.items():
+            on_left[k], on_right[k] = part_left is not None, part_right is not None
         left: list[Item] = []
         right: list[Item] = []
         for k, (is_left, is_right) in enumerate(zip(on_left.tolist(), on_right.tolist())):
@@ -94,14 +143,15 @@ class Packed:
         for c, plane in enumerate(planes):
             values[:, c] = self.points @ plane.normal           # the same product as one plane's
         values -= np.array([plane.d for plane in planes])
-        reach = np.array([pad * float(np.sqrt(plane.normal @ plane.normal)) for plane in planes])
+        found_slabs = [slabs(plane, pad, self.known) for plane in planes]
+        reach = np.array([slab for slab, _ in found_slabs])
         right_only = np.minimum.reduceat(values, self.starts, axis=0) > reach
         left_only = ~right_only & (np.maximum.reduceat(values, self.starts, axis=0) < -reach)
         n = len(self.items)
         n_left, n_right = (n - right_only.sum(axis=0)).tolist(), (n - left_only.sum(axis=0)).tolist()
         found = []
         for c, plane in enumerate(planes):
-            if reach[c] == pad * float(np.linalg.norm(plane.normal)):
+            if found_slabs[c][0] == found_slabs[c][1]:
                 found.append((n_left[c], n_right[c]))
             else:                                               # the slabs differ: clip to be sure
                 found.append(self.counts(plane, pad))
@@ -110,7 +160,7 @@ class Packed:
     def counts(self, plane: Plane, pad: float) -> tuple[int, int]:
         """How many items touch the left side and the right side (``len`` of
         :meth:`split`'s lists, clipping nothing where the slabs agree)."""
-        on_left, on_right, straddled, both = self._classify(plane, pad)
+        on_left, on_right, straddled, both, _ = self._classify(plane, pad)
         for k in (self.balls if both else straddled + self.balls):
             index, points = self.items[k]
             part_left, part_right = split_shape(self.scene[index], points, plane, pad)
