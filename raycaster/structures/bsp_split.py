@@ -6,8 +6,9 @@
 across the plane is clipped.  :class:`Packed` holds a node's shapes' corners
 in one array, so one matrix product gives ``Phi`` at every corner and
 ``np.minimum.reduceat`` / ``np.maximum.reduceat`` each shape's extremes;
-:func:`~raycaster.structures.bsp_build.split_shape` itself runs only for the
-shapes the plane straddles (and for circles and spheres, one point each).
+only the shapes the plane straddles are clipped, by :func:`clip_side` (the
+Sutherland-Hodgman step of ``_clip_points``, compiled, fed the values already
+found), and circles and spheres (one centre each) go to ``split_shape``.
 
 The values are bit for bit those of the one-shape code: the product is the
 same BLAS matrix-vector product, row for row, and a minimum is exact.  The
@@ -21,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from raycaster.batch.jit import HAVE_NUMBA, njit
+from raycaster.batch.jit import njit
 from raycaster.geometry import Plane
 from raycaster.primitives import Circle, Sphere
 from raycaster.structures.bsp_build import split_shape
@@ -120,18 +121,15 @@ class Packed:
         for k in self.balls:
             index, points = self.items[k]
             parts[k] = split_shape(self.scene[index], points, plane, pad)
-        for k, (part_left, part_right) in parts.items():
-            on_left[k], on_right[k] = part_left is not None, part_right is not None
-        left: list[Item] = []
-        right: list[Item] = []
-        for k, (is_left, is_right) in enumerate(zip(on_left.tolist(), on_right.tolist())):
-            index, points = self.items[k]
-            part_left, part_right = parts.get(k, (points, points))
-            if is_left:
-                left.append((index, part_left))   # type: ignore[arg-type]
-            if is_right:
-                right.append((index, part_right))  # type: ignore[arg-type]
-        return left, right
+        lefts, rights = self.items, self.items
+        if parts:
+            lefts, rights = list(self.items), list(self.items)
+            for k, (part_left, part_right) in parts.items():
+                on_left[k], on_right[k] = part_left is not None, part_right is not None
+                index = self.items[k][0]
+                lefts[k], rights[k] = (index, part_left), (index, part_right)  # type: ignore[assignment]
+        return ([lefts[k] for k in np.flatnonzero(on_left).tolist()],
+                [rights[k] for k in np.flatnonzero(on_right).tolist()])
 
     def counts_many(self, planes: list[Plane], pad: float) -> list[tuple[int, int]]:
         """:meth:`counts` for each of ``planes``, the planes' values side by side in one array."""
