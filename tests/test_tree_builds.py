@@ -2,7 +2,9 @@
 
 The reference is each structure's shape-by-shape build, kept for this:
 ``KdTree.fast_build = False`` (the recursive ``_build``) and
-``BSP.fast_build = False`` (``_split_items`` one shape at a time).
+``BSP.fast_build = False`` (``_split_items`` one shape at a time).  Here the
+fast builds run on scenes of any size (``fast_build_from = 0``; by default the
+lessons' small scenes take the reference's path).
 """
 
 from __future__ import annotations
@@ -26,6 +28,14 @@ from strategies import floats, lattice, scenes
 SETTINGS = settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 KD_VARIANTS = KdTree.variants + ({"split": "sah", "max_depth": 3}, {"max_prims": 3, "max_depth": 5})
 BSP_VARIANTS = BSP.variants
+
+
+@pytest.fixture(autouse=True, scope="module")
+def _fast_builds_on_every_scene() -> Iterator[None]:
+    saved = KdTree.fast_build_from, BSP.fast_build_from
+    KdTree.fast_build_from = BSP.fast_build_from = 0
+    yield
+    KdTree.fast_build_from, BSP.fast_build_from = saved
 
 
 def _reference(cls: type, scene: Scene, params: dict[str, Any]) -> Any:

@@ -143,8 +143,10 @@ class BSP(Structure):
     )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2})
     #: Sort a node's shapes to a plane's sides all at once (:class:`~raycaster.structures.bsp_split.Packed`,
-    #: the same lists); ``False``: shape by shape, as :meth:`_split_items` reads.
+    #: the same lists) in scenes of at least ``fast_build_from`` shapes (the lessons' smaller
+    #: ones never wait for numba to compile); ``False``: shape by shape, as :meth:`_split_items` reads.
     fast_build = True
+    fast_build_from = 256
 
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
@@ -155,6 +157,7 @@ class BSP(Structure):
         self._pad = max(thickness(scene), 16 * float(np.spacing(magnitude)))
         items = [(i, shape_points(scene[i])) for i in range(len(scene))]
         self._candidates: dict[int, list[Plane]] = {}
+        self._fast = self.fast_build and len(scene) >= self.fast_build_from
         self._slabs: dict[bytes, tuple[float, float]] = {}
         self._is_ball = np.array([isinstance(shape, (Circle, Sphere)) for shape in scene], dtype=bool)
         self._nodes: list[BSPNode] = [BSPNode(depth=0)]
@@ -175,7 +178,7 @@ class BSP(Structure):
         return child
 
     def _split_items(self, items: list, plane: Plane) -> tuple[list, list]:
-        if self.fast_build:
+        if self._fast:
             return Packed(self.scene, items, self._is_ball, self._slabs).split(plane, self._pad)
         left, right = [], []
         for index, points in items:
@@ -240,7 +243,7 @@ class BSP(Structure):
         if axis is not None:
             candidates.append(axis)
         sample = items[:: max(1, len(items) // 64)]
-        if self.fast_build:
+        if self._fast:
             counts = Packed(self.scene, sample, self._is_ball, self._slabs).counts_many(candidates, self._pad)
         else:
             counts = [tuple(len(side) for side in self._split_items(sample, plane)) for plane in candidates]
@@ -250,7 +253,7 @@ class BSP(Structure):
                 score = 4 * (n_left + n_right - len(sample)) + abs(n_left - n_right)
                 scored.append((score, len(scored), plane))
         n = len(items)
-        whole = Packed(self.scene, items, self._is_ball, self._slabs) if self.fast_build else None
+        whole = Packed(self.scene, items, self._is_ball, self._slabs) if self._fast else None
         for _, _, plane in sorted(scored, key=lambda s: (s[0], s[1])):
             left, right = whole.split(plane, self._pad) if whole is not None else self._split_items(items, plane)
             if len(left) < n and len(right) < n:  # progress on both sides

@@ -200,9 +200,12 @@ class KdTree(Structure):
     )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2}, {"split": "sah"},
                 {"split": "sah", "max_prims": 2})
-    #: Build 3D triangle and sphere scenes with the compiled loop of
-    #: :mod:`~raycaster.structures.kd_build` (the same tree); ``False``: always :meth:`_build`.
+    #: Build 3D triangle and sphere scenes of at least ``fast_build_from`` shapes with the
+    #: compiled loop of :mod:`~raycaster.structures.kd_build` (the same tree; smaller scenes,
+    #: the lessons', build quickly by :meth:`_build` and never wait for numba to compile);
+    #: ``False``: always :meth:`_build`.
     fast_build = True
+    fast_build_from = 256
 
     def __init__(self, scene: Scene, **params: Any) -> None:
         super().__init__(scene, **params)
@@ -213,7 +216,8 @@ class KdTree(Structure):
         self._lo, self._hi, self._centroids = scene.box_lo, scene.box_hi, scene.centroids
         self._nodes: list[_Node] = []
         root = scene.bounds.padded(self.pad)
-        if self.fast_build and kd_build.HAVE_NUMBA and kd_build.supported(scene):
+        if (self.fast_build and count >= self.fast_build_from and kd_build.HAVE_NUMBA
+                and kd_build.supported(scene)):
             self._nodes = self._nodes_of(kd_build.build_arrays(scene, root.lo, root.hi, self.pad, self.max_prims,
                                                                self.max_depth, self.split))
         else:
