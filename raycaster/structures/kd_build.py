@@ -265,10 +265,13 @@ def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
         axis_of[node], position_of[node] = axis, position
         left_hi, right_lo = rhi.copy(), rlo.copy()        # halves(region, axis, position)
         left_hi[axis] = right_lo[axis] = position
-        right_order, right_edges, left_order, left_edges = order, edges, order, edges
-        if sah:
-            right_order, right_edges = _sub_order(order, edges, right, mark)
-            left_order, left_edges = _sub_order(order, edges, left, mark)
+        right_order, left_order = np.empty((6, 0), np.int64), np.empty((6, 0), np.int64)
+        right_edges, left_edges = np.empty((6, 0)), np.empty((6, 0))
+        if sah and depth + 1 < max_depth:                 # a child that may split needs its sorted bounds
+            if len(right) > max_prims:
+                right_order, right_edges = _sub_order(order, edges, right, mark)
+            if len(left) > max_prims:
+                left_order, left_edges = _sub_order(order, edges, left, mark)
         stack_order.append(right_order)
         stack_edges.append(right_edges)
         stack_order.append(left_order)
