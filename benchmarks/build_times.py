@@ -9,8 +9,9 @@ Run from the repository root::
 Cases: ``Scene.from_trimesh`` and every structure's default build on the Stanford
 bunny (``../shared/meshes/stanford-bunny.obj``, skipped with a note where it is
 absent), the BVH (default and ``split="sah", stop="sah"``) on the 81,920-triangle
-displaced icosphere of ``rayviz bench`` with its SAH cost, and the BSP
-autopartition on a 10,000-triangle soup.  Each time is the best of ``--repeats``
+displaced icosphere of ``rayviz bench`` with its SAH cost, the k-d tree (SAH and
+median) on the bunny and the icosphere, and the BSP autopartition on a
+10,000-triangle soup.  Each time is the best of ``--repeats``
 runs (wall clock, one process), after one untimed warm-up run that also warms
 numba's cache; the cold first run is printed beside it.
 """
