@@ -74,6 +74,13 @@ def _area(e: np.ndarray) -> float:
 
 
 @njit
+def _area_with(e: np.ndarray, axis: int, length: float) -> float:
+    """``_area`` of the extent ``e`` with ``e[axis]`` replaced by ``length`` (a half's box)."""
+    e0, e1, e2 = (length if axis == 0 else e[0]), (length if axis == 1 else e[1]), (length if axis == 2 else e[2])
+    return 2.0 * (e0 * e1 + e1 * e2 + e2 * e0)
+
+
+@njit
 def _merged_unique(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``np.unique(np.concatenate((a, b)))`` of two sorted arrays, by merging them."""
     out = np.empty(len(a) + len(b))
@@ -120,10 +127,9 @@ def sah_plane(edges: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float) -
         n_right = count - np.searchsorted(his, candidates - pad, side="left")
         lowest, where, is_nan = math.inf, -1, False
         for k in range(len(candidates)):
-            left_ext, right_ext = extent.copy(), extent.copy()
-            left_ext[axis] = candidates[k] - rlo[axis]
-            right_ext[axis] = rhi[axis] - candidates[k]
-            cost = 1.0 + (_area(left_ext) * n_left[k] + _area(right_ext) * n_right[k]) / node_area
+            left_area = _area_with(extent, axis, candidates[k] - rlo[axis])
+            right_area = _area_with(extent, axis, rhi[axis] - candidates[k])
+            cost = 1.0 + (left_area * n_left[k] + right_area * n_right[k]) / node_area
             if n_left[k] >= count or n_right[k] >= count:
                 cost = math.inf                           # no progress on a side
             if math.isnan(cost):
