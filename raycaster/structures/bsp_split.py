@@ -77,10 +77,13 @@ class Packed:
         self.scene, self.items, self.known = scene, items, known
         if is_ball is None:
             is_ball = np.array([isinstance(shape, (Circle, Sphere)) for shape in scene], dtype=bool)
-        ball = is_ball[np.array([index for index, _ in items], dtype=np.int64)] if items else np.zeros(0, bool)
+        if is_ball.any():
+            ball = is_ball[np.array([index for index, _ in items], dtype=np.int64)] if items else np.zeros(0, bool)
+        else:                                     # no circles or spheres in the scene
+            ball = np.zeros(len(items), dtype=bool)
         self.balls: list[int] = np.flatnonzero(ball).tolist()
-        self.cornered: list[int] = np.flatnonzero(~ball).tolist()
-        parts = [items[k][1] for k in self.cornered] if self.balls else [points for _, points in items]
+        self.cornered = np.flatnonzero(~ball)     # the items with corners, in order
+        parts = [items[k][1] for k in self.cornered.tolist()] if self.balls else [points for _, points in items]
         sizes = np.array([len(p) for p in parts], dtype=np.int64)
         self.starts = np.concatenate([[0], np.cumsum(sizes)[:-1]]).astype(np.int64)
         self.points = np.concatenate(parts) if parts else np.zeros((0, scene.dim))
@@ -99,7 +102,7 @@ class Packed:
             values = self.points @ plane.normal - plane.d
             right_only = np.minimum.reduceat(values, self.starts) > reach
             left_only = ~right_only & (np.maximum.reduceat(values, self.starts) < -reach)
-            cornered = np.array(self.cornered, dtype=np.int64)
+            cornered = self.cornered
             on_left[cornered[right_only]] = False
             on_right[cornered[left_only]] = False
             straddled = cornered[~right_only & ~left_only].tolist()
@@ -110,7 +113,7 @@ class Packed:
         on_left, on_right, straddled, _, values = self._classify(plane, pad)
         parts: dict[int, tuple[np.ndarray | None, np.ndarray | None]] = {}
         clip_reach = slabs(plane, pad, self.known)[1]
-        where = {k: j for j, k in enumerate(self.cornered)} if self.balls and straddled else None
+        where = {k: j for j, k in enumerate(self.cornered.tolist())} if self.balls and straddled else None
         for k in straddled:                       # on or across the plane: clip it
             index, points = self.items[k]
             start = int(self.starts[k if where is None else where[k]])
