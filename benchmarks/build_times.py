@@ -9,8 +9,9 @@ Run from the repository root::
 Cases: ``Scene.from_trimesh`` and every structure's default build on the Stanford
 bunny (``../shared/meshes/stanford-bunny.obj``, skipped with a note where it is
 absent), the BVH (default and ``split="sah", stop="sah"``) on the 81,920-triangle
-displaced icosphere of ``rayviz bench`` with its SAH cost, and the BSP
-autopartition on a 10,000-triangle soup.  Each time is the best of ``--repeats``
+displaced icosphere of ``rayviz bench`` with its SAH cost, the k-d tree (SAH and
+median) on the bunny and the icosphere, and the BSP autopartition on a
+10,000-triangle soup.  Each time is the best of ``--repeats``
 runs (wall clock, one process), after one untimed warm-up run that also warms
 numba's cache; the cold first run is printed beside it.
 """
@@ -77,6 +78,7 @@ def cases(bunny_path: Path = BUNNY) -> list[Case]:
         found.append(Case("grid build, bunny", "grid", 1.0, _structure("grid", bunny)))
         found.append(Case("octree build, bunny", "octree", 1.0, _structure("octree", bunny)))
         found.append(Case("k-d tree build (SAH), bunny", "kdtree", 2.0, _structure("kdtree", bunny, split="sah")))
+        found.append(Case("k-d tree build (median), bunny", "kdtree", 2.0, _structure("kdtree", bunny)))
     else:
         print(f"note: {bunny_path} not found; the bunny's cases are skipped (--bunny PATH)", file=sys.stderr)
     ico = once("ico", lambda: Scene.from_trimesh(meshes.displaced_icosphere(6)))
@@ -84,6 +86,8 @@ def cases(bunny_path: Path = BUNNY) -> list[Case]:
     found.append(Case("BVH stop=sah leaf 8, 82k icosphere", "bvh", 1.0, _structure("bvh", ico, split="sah", stop="sah", leaf_size=8)))
     found.append(Case("grid build, 82k icosphere", "grid", 1.0, _structure("grid", ico)))
     found.append(Case("octree build, 82k icosphere", "octree", 1.0, _structure("octree", ico)))
+    found.append(Case("k-d tree build (SAH), 82k icosphere", "kdtree", 2.0, _structure("kdtree", ico, split="sah")))
+    found.append(Case("k-d tree build (median), 82k icosphere", "kdtree", 2.0, _structure("kdtree", ico)))
     soup = once("soup", lambda: Scene.from_trimesh(meshes.soup(10000, size=0.6 / 100 * 3, seed=1)))
     found.append(Case("BSP autopartition, 10k triangles", "bsp", 2.0, _structure("bsp", soup)))
     return found

@@ -26,6 +26,7 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import AXES, Script, Words, fmt, names
 from raycaster.scene import Scene
 from raycaster.structures.kdtree_given import parse_splits
+from raycaster.structures import kd_build
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
 
@@ -36,6 +37,9 @@ MAX_DEPTH_LIMIT = 32
 MAX_PRIMS = 1_000_000
 #: How many candidate planes the SAH build prices per axis.
 SAH_BINS = 32
+
+#: The planes' normals, by dimension and axis.
+AXIS_NORMALS = {2: np.eye(2), 3: np.eye(3)}
 
 #: A split: axis, position, and the shapes of the left and right sides.
 Split = tuple[int, float, tuple[int, ...], tuple[int, ...]]
@@ -204,6 +208,12 @@ class KdTree(Structure):
     )
     variants = ({}, {"max_prims": 2}, {"max_depth": 2}, {"split": "sah"},
                 {"split": "sah", "max_prims": 2})
+    #: Build 3D triangle and sphere scenes of at least ``fast_build_from`` shapes with the
+    #: compiled loop of :mod:`~raycaster.structures.kd_build` (the same tree; smaller scenes,
+    #: the lessons', build quickly by :meth:`_build` and never wait for numba to compile);
+    #: ``False``: always :meth:`_build`.
+    fast_build = True
+    fast_build_from = 256
 
     def __init__(self, scene: Scene, **params: Any) -> None:
         super().__init__(scene, **params)
@@ -215,7 +225,13 @@ class KdTree(Structure):
         self._nodes: list[_Node] = []
         given = self.params["splits"]
         self.given = None if given is None else parse_splits(given, scene.dim)
-        self._build(scene.bounds.padded(self.pad), tuple(range(count)), 0, None, 0 if self.given else None)
+        root = scene.bounds.padded(self.pad)
+        if (self.given is None and self.fast_build and count >= self.fast_build_from and kd_build.HAVE_NUMBA
+                and kd_build.supported(scene)):
+            self._nodes = self._nodes_of(kd_build.build_arrays(scene, root.lo, root.hi, self.pad, self.max_prims,
+                                                               self.max_depth, self.split))
+        else:
+            self._build(root, tuple(range(count)), 0, None, 0 if self.given else None)
         self._views = [self._view(i) for i in range(len(self._nodes))]
 
     # Build ---------------------------------------------------------------
@@ -257,6 +273,16 @@ class KdTree(Structure):
         if given is None:
             return None
         return next((k for k, s in enumerate(self.given or ()) if s.parent == given + 1 and s.side == side), None)
+
+    @staticmethod
+    def _nodes_of(tree: kd_build.KdArrays) -> list[_Node]:
+        """The nodes of a tree built by :func:`~raycaster.structures.kd_build.build_arrays`."""
+        prims, start = tree.prims.tolist(), tree.start.tolist()
+        return [_Node(AABB(lo, hi), depth, None if parent < 0 else parent, tuple(prims[start[i]:start[i + 1]]),
+                      axis, position, left, right)
+                for i, (lo, hi, axis, position, left, right, parent, depth) in enumerate(zip(
+                    tree.region_lo, tree.region_hi, tree.axis.tolist(), tree.position.tolist(), tree.left.tolist(),
+                    tree.right.tolist(), tree.parent.tolist(), tree.depth.tolist()))]
 
     def _median_split(self, region: AABB, prims: tuple[int, ...], depth: int) -> Split | None:
         """Split along ``depth % dim`` (or the next axis that separates) at the median centroid."""
@@ -345,7 +371,7 @@ class KdTree(Structure):
         node = self._nodes[node_id]
         plane = None
         if not node.is_leaf:
-            plane = Plane(np.eye(self.scene.dim)[node.axis], node.position)
+            plane = Plane(AXIS_NORMALS[self.scene.dim][node.axis], node.position)
         return NodeView(id=node_id, name=str(node_id + 1), depth=node.depth, bounds=node.region,
                         children=() if node.is_leaf else (node.left, node.right),
                         primitives=node.primitives, parent=node.parent, plane=plane)
