@@ -43,7 +43,7 @@ def slabs(plane: Plane, pad: float, known: dict[bytes, tuple[float, float]] | No
     return found
 
 
-@njit
+@njit(nogil=True)
 def clip_side(points: np.ndarray, values: np.ndarray, closed: bool) -> np.ndarray:
     """``_clip_points(points, [(plane, sign)], pad)`` given its ``values``
     (``sign Phi + pad |n|`` at the corners): Sutherland-Hodgman, operation for operation."""

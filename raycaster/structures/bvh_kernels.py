@@ -24,7 +24,7 @@ SPLITS = {"median": MEDIAN, "midpoint": MIDPOINT, "sah": SAH}
 SMALL_SAH = 6
 
 
-@njit
+@njit(nogil=True)
 def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """Surface area (perimeter in 2D) of the box ``[lo, hi]`` (zero if empty)."""
     if lo.shape[0] == 2:
@@ -33,7 +33,7 @@ def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     return 2.0 * (ex * ey + ey * ez + ez * ex)
 
 
-@njit
+@njit(nogil=True)
 def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64]) -> int:
     """The first axis along which the centroids of ``perm[s:s+k]`` spread the most."""
     best, axis = -1.0, 0
@@ -47,7 +47,7 @@ def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return axis
 
 
-@njit
+@njit(nogil=True)
 def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
              tmp: NDArray[np.int64]) -> None:
     """Sort ``perm[s:s+k]`` by centroid along ``axis``, stably."""
@@ -60,14 +60,14 @@ def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64],
     perm[s:s + k] = tmp[:k]
 
 
-@njit
+@njit(nogil=True)
 def split_median(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Object median along the widest axis: sort the range, cut it in half."""
     _sort_by(perm, s, k, cent, _widest_axis(perm, s, k, cent), tmp)
     return k // 2
 
 
-@njit
+@njit(nogil=True)
 def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_], tmp: NDArray[np.int64]) -> int:
     """Put the range's ``left[j]`` ones first, keeping the order on each side; their number."""
     n_left = 0
@@ -84,7 +84,7 @@ def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_],
     return n_left
 
 
-@njit
+@njit(nogil=True)
 def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Spatial middle of the widest axis (the median if one side would be empty)."""
     axis = _widest_axis(perm, s, k, cent)
@@ -101,7 +101,7 @@ def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.flo
     return n_left
 
 
-@njit
+@njit(nogil=True)
 def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64],
            areas: NDArray[np.float64], backwards: bool) -> None:
     """``areas[j]``: the area of the box around ``perm[s:s+j+1]`` (``backwards``: around ``perm[s+j:s+k]``)."""
@@ -115,7 +115,7 @@ def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi:
         areas[j] = box_area(box_lo, box_hi)
 
 
-@njit
+@njit(nogil=True)
 def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                 hi: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Exact SAH: on each axis sort by centroid and try all ``k - 1`` cuts, keeping the cheapest
@@ -142,7 +142,7 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
     return best_cut
 
 
-@njit
+@njit(nogil=True)
 def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                  hi: NDArray[np.float64], bins: int, tmp: NDArray[np.int64]) -> int:
     """Binned SAH: the cheapest of ``bins - 1`` planes per axis (ties: the earlier axis, then the
@@ -199,7 +199,7 @@ def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return _partition(perm, s, k, left, tmp)
 
 
-@njit
+@njit(nogil=True)
 def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """The area of the box around the primitives ``perm[s:s+k]``."""
     dim = lo.shape[1]
@@ -210,7 +210,7 @@ def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64],
     return box_area(box_lo, box_hi)
 
 
-@njit
+@njit(nogil=True)
 def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, leaf_size: int, bins: int,
                  stop_sah: bool, sweep_above: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
                                             NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
@@ -260,7 +260,7 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     return perm, start[:made], count[:made], first_child[:made], parent[:made], depth[:made]
 
 
-@njit
+@njit(nogil=True)
 def node_boxes(perm: NDArray[np.int64], prim_start: NDArray[np.int64], prim_count: NDArray[np.int64],
                first_child: NDArray[np.int64], child_count: NDArray[np.int64], lo: NDArray[np.float64],
                hi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

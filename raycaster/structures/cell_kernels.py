@@ -24,19 +24,19 @@ NO, YES, ASK = 0, 1, 2
 OTHER, TRIANGLE, SEGMENT = 0, 1, 2
 
 
-@njit
+@njit(nogil=True)
 def _min3(a: float, b: float, c: float) -> float:
     low = b if b < a else a
     return c if c < low else low
 
 
-@njit
+@njit(nogil=True)
 def _max3(a: float, b: float, c: float) -> float:
     high = b if b > a else a
     return c if c > high else high
 
 
-@njit
+@njit(nogil=True)
 def _separates(nx: float, ny: float, nz: float, p: np.ndarray, hx: float, hy: float, hz: float) -> bool:
     """Does the axis ``n`` separate the triangle ``p`` (relative to the box centre) from the box?"""
     if nx == 0.0 and ny == 0.0 and nz == 0.0:
@@ -48,7 +48,7 @@ def _separates(nx: float, ny: float, nz: float, p: np.ndarray, hx: float, hy: fl
     return _min3(d0, d1, d2) > radius or _max3(d0, d1, d2) < -radius
 
 
-@njit
+@njit(nogil=True)
 def triangle_overlaps_box(c: np.ndarray, normal: np.ndarray, has_normal: bool,
                           lo: np.ndarray, hi: np.ndarray) -> bool:
     """``Triangle.overlaps_box``: vertices ``c`` (3, 3), ``scaled_normal``, box ``[lo, hi]``."""
@@ -73,7 +73,7 @@ def triangle_overlaps_box(c: np.ndarray, normal: np.ndarray, has_normal: bool,
     return True
 
 
-@njit
+@njit(nogil=True)
 def segment_overlaps_box(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> bool:
     """``segment_overlaps_box``: Liang-Barsky for the segment ``[a, b]`` and the box ``[lo, hi]``."""
     u0, u1 = 0.0, 1.0
@@ -94,7 +94,7 @@ def segment_overlaps_box(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.nd
     return True
 
 
-@njit
+@njit(nogil=True)
 def _verdict(prim: int, kind: np.ndarray, slot: np.ndarray, corners: np.ndarray, normals: np.ndarray,
              has_normal: np.ndarray, ends: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> int:
     k = kind[prim]
@@ -107,7 +107,7 @@ def _verdict(prim: int, kind: np.ndarray, slot: np.ndarray, corners: np.ndarray,
     return ASK
 
 
-@njit
+@njit(nogil=True)
 def pair_verdicts(prims: np.ndarray, lo: np.ndarray, hi: np.ndarray, kind: np.ndarray, slot: np.ndarray,
                   corners: np.ndarray, normals: np.ndarray, has_normal: np.ndarray,
                   ends: np.ndarray) -> np.ndarray:
@@ -118,7 +118,7 @@ def pair_verdicts(prims: np.ndarray, lo: np.ndarray, hi: np.ndarray, kind: np.nd
     return out
 
 
-@njit
+@njit(nogil=True)
 def member_verdicts(prims: np.ndarray, box: np.ndarray, box_lo: np.ndarray, box_hi: np.ndarray,
                     lo: np.ndarray, hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray, slot: np.ndarray,
                     corners: np.ndarray, normals: np.ndarray, has_normal: np.ndarray,

@@ -58,7 +58,7 @@ def supported(scene: Scene) -> bool:
     return kinds <= {"triangle"} or (kinds <= {"triangle", "sphere"} and dot_mode() is not None)
 
 
-@njit
+@njit(nogil=True)
 def _extent(rlo: np.ndarray, rhi: np.ndarray) -> np.ndarray:
     """``AABB.extent``: ``max(hi - lo, 0)``, zero for an empty box."""
     empty = False
@@ -68,19 +68,19 @@ def _extent(rlo: np.ndarray, rhi: np.ndarray) -> np.ndarray:
     return np.zeros(3) if empty else np.maximum(rhi - rlo, 0.0)
 
 
-@njit
+@njit(nogil=True)
 def _area(e: np.ndarray) -> float:
     return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
 
 
-@njit
+@njit(nogil=True)
 def _area_with(e: np.ndarray, axis: int, length: float) -> float:
     """``_area`` of the extent ``e`` with ``e[axis]`` replaced by ``length`` (a half's box)."""
     e0, e1, e2 = (length if axis == 0 else e[0]), (length if axis == 1 else e[1]), (length if axis == 2 else e[2])
     return 2.0 * (e0 * e1 + e1 * e2 + e2 * e0)
 
 
-@njit
+@njit(nogil=True)
 def _merged_unique(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``np.unique(np.concatenate((a, b)))`` of two sorted arrays, by merging them."""
     out = np.empty(len(a) + len(b))
@@ -98,7 +98,7 @@ def _merged_unique(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out[:n]
 
 
-@njit
+@njit(nogil=True)
 def sah_plane(edges: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float) -> tuple[int, float]:
     """``KdTree._sah_split``'s choice: ``(axis, position)``, axis -1 if a leaf is cheaper.
 
@@ -141,7 +141,7 @@ def sah_plane(edges: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float) -
     return best_axis, best_position
 
 
-@njit
+@njit(nogil=True)
 def _sub_order(order: np.ndarray, edges: np.ndarray, members: np.ndarray,
                mark: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The rows of ``order`` and ``edges`` kept to ``members`` (still sorted);
@@ -159,7 +159,7 @@ def _sub_order(order: np.ndarray, edges: np.ndarray, members: np.ndarray,
     return sub, sub_edges
 
 
-@njit
+@njit(nogil=True)
 def median_plane(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, depth: int, pad: float,
                  box_lo: np.ndarray, box_hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray,
                  corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,
@@ -183,7 +183,7 @@ def median_plane(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, depth: int
     return -1, 0.0, empty, empty
 
 
-@njit
+@njit(nogil=True)
 def _grow(a: np.ndarray, size: int) -> np.ndarray:
     """``a`` (1D) with room for ``size`` rows at least."""
     if size <= len(a):
@@ -193,7 +193,7 @@ def _grow(a: np.ndarray, size: int) -> np.ndarray:
     return bigger
 
 
-@njit
+@njit(nogil=True)
 def _grow_rows(a: np.ndarray, size: int) -> np.ndarray:
     """``a`` (2D) with room for ``size`` rows at least."""
     if size <= len(a):
@@ -203,7 +203,7 @@ def _grow_rows(a: np.ndarray, size: int) -> np.ndarray:
     return bigger
 
 
-@njit
+@njit(nogil=True)
 def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int, max_depth: int, sah: bool,
            box_lo: np.ndarray, box_hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray,
            corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,

@@ -36,7 +36,7 @@ def shape_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
 
 # Python's min() and max() of three floats (the first wins a tie; NaN as Python treats it).
 
-@njit
+@njit(nogil=True)
 def _min3(a: float, b: float, c: float) -> float:
     m = a
     if b < m:
@@ -46,7 +46,7 @@ def _min3(a: float, b: float, c: float) -> float:
     return m
 
 
-@njit
+@njit(nogil=True)
 def _max3(a: float, b: float, c: float) -> float:
     m = a
     if b > m:
@@ -56,7 +56,7 @@ def _max3(a: float, b: float, c: float) -> float:
     return m
 
 
-@njit
+@njit(nogil=True)
 def _triangle_overlaps(v: np.ndarray, normal: np.ndarray, degenerate: bool,
                        lo: np.ndarray, hi: np.ndarray) -> bool:
     """``Triangle.overlaps_box``, operation for operation."""
@@ -97,7 +97,7 @@ def _triangle_overlaps(v: np.ndarray, normal: np.ndarray, degenerate: bool,
     return True
 
 
-@njit
+@njit(nogil=True)
 def _sphere_overlaps(center: np.ndarray, radius: float, fused: bool, lo: np.ndarray, hi: np.ndarray) -> bool:
     """``ball_overlaps_box``: the clamped centre's squared distance, rounded as ``np.dot`` rounds it."""
     g = np.empty(3)
@@ -110,7 +110,7 @@ def _sphere_overlaps(center: np.ndarray, radius: float, fused: bool, lo: np.ndar
     return squared <= radius * radius
 
 
-@njit
+@njit(nogil=True)
 def _contains(lo: np.ndarray, hi: np.ndarray, point: np.ndarray) -> bool:
     for k in range(3):
         if not (lo[k] <= point[k] and point[k] <= hi[k]):
@@ -118,7 +118,7 @@ def _contains(lo: np.ndarray, hi: np.ndarray, point: np.ndarray) -> bool:
     return True
 
 
-@njit
+@njit(nogil=True)
 def _overlaps(i: int, kind: np.ndarray, corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray,
               radius: np.ndarray, fused: bool, lo: np.ndarray, hi: np.ndarray) -> bool:
     if kind[i] == 0:
@@ -126,7 +126,7 @@ def _overlaps(i: int, kind: np.ndarray, corners: np.ndarray, normal: np.ndarray,
     return _sphere_overlaps(corners[i, 0], radius[i], fused, lo, hi)
 
 
-@njit
+@njit(nogil=True)
 def distribute(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, axis: int, position: float, pad: float,
                box_lo: np.ndarray, box_hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray,
                corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,
