@@ -12,6 +12,8 @@ $(BIN)/python:
 
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test,fast,bench]"
+	@# Compile the numba kernels once now (cached on disk), not during the first big build.
+	$(BIN)/python -m raycaster.warmup || echo "rayviz: the warm-up failed; the first big build compiles instead"
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -149,8 +149,10 @@ class OverlapTest:
 
     def __init__(self, scene: Scene) -> None:
         self.scene = scene
-        kinds = np.array([p.kind for p in scene.primitives], dtype=object)
-        triangles, segments = np.flatnonzero(kinds == "triangle"), np.flatnonzero(kinds == "segment")
+        is_triangle = np.asarray(scene.is_triangle, dtype=bool)   # a mesh scene knows without making its triangles
+        triangles = np.flatnonzero(is_triangle)
+        segments = np.array([i for i in np.flatnonzero(~is_triangle).tolist() if scene[i].kind == "segment"],
+                            dtype=np.intp)
         self.kind = np.full(len(scene), OTHER, dtype=np.int8)
         self.slot = np.zeros(len(scene), dtype=np.intp)          # the row in ``corners`` or ``ends``
         self.kind[triangles], self.slot[triangles] = TRIANGLE, np.arange(len(triangles))

@@ -54,6 +54,8 @@ def supported(scene: Scene) -> bool:
     spheres need a known rounding of ``np.dot``.)"""
     if len(scene) == 0 or scene.dim != 3:
         return False
+    if bool(np.all(scene.is_triangle)):   # a mesh scene knows without making its triangles
+        return True
     kinds = {p.kind for p in scene}
     return kinds <= {"triangle"} or (kinds <= {"triangle", "sphere"} and dot_mode() is not None)
 

@@ -21,7 +21,12 @@ def shape_arrays(scene: Scene) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.n
     corners = np.zeros((n, 3, 3))
     radius = np.zeros(n)
     degenerate = np.zeros(n, dtype=np.bool_)
-    for i, shape in enumerate(scene):
+    if n and bool(np.all(scene.is_triangle)):   # all triangles (a mesh scene: without making them)
+        corners[:] = scene.triangles          # a scene holds no degenerate triangle: it drops them
+        shapes: list = []
+    else:
+        shapes = list(scene)
+    for i, shape in enumerate(shapes):
         if shape.kind == "triangle":
             corners[i] = shape.vertices
             degenerate[i] = shape.is_degenerate

@@ -217,7 +217,7 @@ def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max:
 
 def _engines(case: MeshCase, mesh: trimesh.Trimesh, scene: Scene, origins: np.ndarray, directions: np.ndarray,
              reference: Any, trimesh_rays: int, brute_rays: int, log: Callable[[str], None]) -> list[dict[str, Any]]:
-    triangles = np.array([p.vertices for p in scene.primitives])
+    triangles = np.asarray(scene.triangles)   # (m, 3, 3): a mesh scene holds them as one array
     runs: list[EngineRun] = []
     if have_embreex():
         log(f"{case.name}: embreex")
