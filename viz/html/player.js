@@ -214,7 +214,9 @@
     if (!P.predict) { box.hidden = true; return; }
     box.hidden = false;
     const question = P.asking;
-    $("rv-quiz-prompt").textContent = question ? question.prompt : "";
+    const atEnd = P.pos === steps().length - 1;
+    $("rv-quiz-prompt").textContent = question ? question.prompt :
+      (atEnd ? "" : "Press \u2192 (or Next) to go on: before each step that decides something, you predict it.");
     const list = $("rv-quiz-choices");
     list.innerHTML = "";
     if (question) {
