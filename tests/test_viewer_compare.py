@@ -382,13 +382,17 @@ def drive(out: Path) -> None:
 
         def load(path: str) -> dict:
             scene = state.query.scene
-            ctx.item_input_value("//Build/##mesh path", path)
-            ctx.item_click("//Build/Load")
+            def wait() -> None:   # the mesh loads in the background (viz.viewer.loading)
+                deadline = time.monotonic() + 120
+                while state.window.loading is not None and time.monotonic() < deadline:
+                    ctx.yield_(1)
+                ctx.yield_(2)
+
+            ctx.item_input_value("//Build/##mesh path", path)   # Enter loads it
+            wait()
+            ctx.item_click("//Build/Load")                       # and so does the button
             ctx.yield_(3)
-            deadline = time.monotonic() + 120   # the mesh loads in the background (viz.viewer.loading)
-            while state.window.loading is not None and time.monotonic() < deadline:
-                ctx.yield_(1)
-            ctx.yield_(2)
+            wait()
             return {"loaded": state.query.scene is not scene, "same_scene": state.query.scene is scene, "size": len(state.query.scene),
                     "dim": state.query.scene.dim, "kind": state.kind, "status": state.view.status}
 
