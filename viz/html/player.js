@@ -215,8 +215,7 @@
     box.hidden = false;
     const question = P.asking;
     const atEnd = P.pos === steps().length - 1;
-    $("rv-quiz-prompt").textContent = question ? question.prompt :
-      (atEnd ? "" : "Press \u2192 (or Next) to go on: before each step that decides something, you predict it.");
+    $("rv-quiz-prompt").textContent = question ? question.prompt : "";
     const list = $("rv-quiz-choices");
     list.innerHTML = "";
     if (question) {
@@ -246,7 +245,8 @@
       });
     }
     const fb = $("rv-quiz-feedback");
-    fb.textContent = P.feedback ? P.feedback.text : (question ? "Click it in the picture, or press its number." : "");
+    fb.textContent = P.feedback ? P.feedback.text : (question ? "Click it in the picture, or press its number." :
+      (atEnd ? "" : "Press \u2192 (or Next) to go on: before each step that decides something, you predict it."));
     fb.className = P.feedback ? (P.feedback.right ? "right" : "wrong") : "";
     const s = score();
     const last = P.pos === steps().length - 1;
