@@ -127,19 +127,30 @@ def parse_planes(specs: Sequence[Any], dim: int) -> list[tuple[Plane, int | None
         if plane.dim != dim:
             raise ValueError(f"{where}: a {plane.dim}D plane in a {dim}D scene")
         parent, side = spec.get("parent"), spec.get("side")
-        if k == 0:
-            if parent is not None:
-                raise ValueError(f"{where}.parent: plane 1 is the root and has no parent")
-        else:
-            if not isinstance(parent, int) or not 1 <= parent <= k:
-                raise ValueError(f"{where}.parent: must be the number of an earlier plane (1 to {k}), got {parent!r}")
-            if side not in ("left", "right"):
-                raise ValueError(f"{where}.side: must be 'left' or 'right', got {side!r}")
-            if (parent, side) in used:
-                raise ValueError(f"{where}: plane {parent} already has a child on its {side}")
-            used.add((parent, side))
+        check_link(where, k, parent, side, used, "plane", "plane 1 is the root", "child")
         parsed.append((plane, parent, side))
     return parsed
+
+
+def check_link(where: str, k: int, parent: Any, side: Any, used: set[tuple[int, str]], noun: str,
+               root: str, child: str) -> None:
+    """Item ``k`` (0-based) of a tree given by hand hangs on the ``side`` of an earlier item ``parent``
+    (1-based), a place no other item took; item 0 is the root (``root`` says so) and has no parent.
+
+    Shared by the BSP's given planes and the k-d tree's given splits; records the place in ``used``.
+    Raises ``ValueError`` naming ``where``'s field.
+    """
+    if k == 0:
+        if parent is not None:
+            raise ValueError(f"{where}.parent: {root} and has no parent")
+        return
+    if not isinstance(parent, int) or not 1 <= parent <= k:
+        raise ValueError(f"{where}.parent: must be the number of an earlier {noun} (1 to {k}), got {parent!r}")
+    if side not in ("left", "right"):
+        raise ValueError(f"{where}.side: must be 'left' or 'right', got {side!r}")
+    if (parent, side) in used:
+        raise ValueError(f"{where}: {noun} {parent} already has a {child} on its {side}")
+    used.add((parent, side))
 
 
 def candidate_planes(primitive: Primitive) -> list[Plane]:

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from typing import Any, NamedTuple
 
+from raycaster.structures.bsp_build import check_link
+
 
 class GivenSplit(NamedTuple):
     """A split given by hand: ``p[axis] = at``, on the ``side`` of split number ``parent``."""
@@ -31,15 +33,6 @@ def parse_splits(specs: list[dict[str, Any]], dim: int) -> list[GivenSplit]:
         if axis >= dim:
             raise ValueError(f"{where}.axis: a {spec['axis']} split in a {dim}D scene")
         parent, side = spec.get("parent"), spec.get("side")
-        if k == 0 and parent is not None:
-            raise ValueError(f"{where}.parent: split 1 is the root's and has no parent")
-        if k > 0:
-            if not isinstance(parent, int) or not 1 <= parent <= k:
-                raise ValueError(f"{where}.parent: must be the number of an earlier split (1 to {k}), got {parent!r}")
-            if side not in ("left", "right"):
-                raise ValueError(f"{where}.side: must be 'left' or 'right', got {side!r}")
-            if (parent, side) in used:
-                raise ValueError(f"{where}: split {parent} already has a split on its {side}")
-            used.add((parent, side))
+        check_link(where, k, parent, side, used, "split", "split 1 is the root's", "split")
         parsed.append(GivenSplit(axis, float(spec["at"]), parent, side))
     return parsed
