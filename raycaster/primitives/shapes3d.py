@@ -60,7 +60,8 @@ class Triangle(Primitive):
         self.label = label
         self.method: TriangleMethod = method
         v1, v2, v3 = self.vertices
-        scaled_normal = cross3(v2 - v1, v3 - v1)
+        with np.errstate(over="ignore", invalid="ignore"):   # an overflowing normal is degenerate, not a warning
+            scaled_normal = cross3(v2 - v1, v3 - v1)
         sx, sy, sz = (float(x) for x in scaled_normal)  # |n|^2 in this order, as a mesh scene sums it
         length = math.sqrt(sx * sx + sy * sy + sz * sz)
         self._degenerate = not (length > 0.0 and math.isfinite(length))
