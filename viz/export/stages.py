@@ -15,6 +15,8 @@ import time
 from contextlib import contextmanager
 from typing import IO, Iterator
 
+from raycaster.structures.base import NOUNS
+
 #: Seconds between two refreshes of the running line.
 REFRESH = 0.25
 
@@ -72,6 +74,5 @@ def stage(words: str, enabled: bool = True, stream: IO[str] | None = None) -> It
 
 def structure_words(kind: str, count: int, what: str = "primitive") -> str:
     """"building the BVH over 69,451 triangles" (any kind, any count; ``what`` the primitives' noun)."""
-    noun = {"bvh": "the BVH", "grid": "the grid", "octree": "the octree", "kdtree": "the k-d tree",
-            "bsp": "the BSP tree", "naive": "the naive loop"}.get(kind, kind)
+    noun = "the naive loop" if kind == "naive" else f"the {NOUNS.get(kind, kind)}"   # the narration's nouns
     return f"building {noun} over {count:,} {what}{'s' if count != 1 else ''}"
