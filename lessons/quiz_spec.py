@@ -12,9 +12,11 @@ from typing import Annotated, Literal
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 #: The kinds of generated question, as ``off`` names them.
-QUESTION_KINDS = ("next", "box-hit", "shape-hit", "side-first", "back-part", "pruned", "closest", "count")
+QUESTION_KINDS = ("next", "box-hit", "shape-hit", "side-first", "back-part", "pruned", "closest", "count",
+                  "split-or-leaf", "axis", "stores")
 
-QuestionKind = Literal["next", "box-hit", "shape-hit", "side-first", "back-part", "pruned", "closest", "count"]
+QuestionKind = Literal["next", "box-hit", "shape-hit", "side-first", "back-part", "pruned", "closest", "count",
+                       "split-or-leaf", "axis", "stores"]
 
 
 class OwnQuestion(BaseModel):

@@ -69,13 +69,41 @@ def test_the_key_gives_full_marks_and_a_wrong_answer_shows_the_right_one(lesson_
 
 
 def test_most_ray_queries_are_quizzes() -> None:
-    """A ray or point query asks something; a build asks nothing (there is nothing to predict yet)."""
+    """A ray or point query asks at least two things; a build asks what its rule does with its nodes."""
+    builds = 0
     for lesson_id, number in every_query():
         query = lesson_run(lesson_id).queries[number - 1]
+        asked = questions_for(query)
         if query.spec.build:
-            assert questions_for(query) == []
+            builds += 1
+            assert asked and {q.kind for q in asked} <= {"split-or-leaf", "axis", "stores"}, (lesson_id, number)
         else:
-            assert len(questions_for(query)) >= 2, (lesson_id, number)
+            assert len(asked) >= 2, (lesson_id, number)
+    assert builds >= 4
+
+
+def test_build_questions_follow_the_builder() -> None:
+    """A build's questions: each case of the octree's rule asked once; the shapes a prompt names are
+    those the builder's own narration lists when it splits that node."""
+    from viz.quiz.build_asks import region_shapes, rule_case
+
+    kinds: set[str] = set()
+    for lesson_id, number in every_query():
+        run = lesson_run(lesson_id)
+        query = run.queries[number - 1]
+        if not query.spec.build:
+            continue
+        structure = query.structure_of(run)
+        cases = [rule_case(structure, query.trace.events[q.event].node)
+                 for q in questions_for(query) if q.kind == "split-or-leaf"]
+        assert len(cases) == len(set(cases)), (lesson_id, number)
+        for event in query.trace.events:
+            listed = re.search(r"\(([A-Z, ]+|nothing)\)", event.narration)
+            if event.kind is EventKind.SPLIT and listed and structure.kind in ("kdtree", "octree"):
+                names = [] if listed.group(1) == "nothing" else listed.group(1).split(", ")
+                assert [structure.scene[i].name() for i in region_shapes(structure, event.node)] == names
+        kinds |= {q.kind for q in questions_for(query)}
+    assert kinds == {"split-or-leaf", "axis", "stores"}
 
 
 @pytest.mark.parametrize("lesson_id,number", every_query())
@@ -132,6 +160,19 @@ def test_the_answers_agree_with_the_trace(lesson_id: str, number: int) -> None:
                 assert best is not None and q.answer == structure.scene[best[1]].name()
         elif q.kind == "count":
             assert q.answer == str(len(structure.scene) - trace.counters.primitive_tests)
+        elif q.kind == "split-or-leaf":
+            assert event.kind in (EventKind.SPLIT, EventKind.NODE_ENTER)
+            split = event.kind is EventKind.SPLIT
+            assert split == bool(structure.node_list[event.node].children)
+            assert q.answer == ("refined" if split else "leaf")
+        elif q.kind == "axis":
+            assert event.kind is EventKind.SPLIT
+            assert f"along {q.answer} " in event.narration   # "Split region 1 along x at x = 1.75"
+        elif q.kind == "stores":
+            assert event.kind is EventKind.NODE_ENTER and not structure.node_list[event.node].children
+            assert q.answer == str(len(structure.node_list[event.node].primitives))
+            names = ", ".join(structure.scene[i].name() for i in structure.node_list[event.node].primitives)
+            assert f"stores {names or 'nothing'}" in event.narration
 
 
 @pytest.mark.parametrize("lesson_id,number", every_query())

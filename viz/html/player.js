@@ -245,7 +245,9 @@
       });
     }
     const fb = $("rv-quiz-feedback");
-    fb.textContent = P.feedback ? P.feedback.text : (question ? "Click it in the picture, or press its number." :
+    const clickable = question && Object.keys(question.targets || {}).length + Object.keys(question.tree || {}).length > 0;
+    fb.textContent = P.feedback ? P.feedback.text : (question ? (clickable ? "Click it in the picture, or press its number."
+      : "Click a choice, or press its number.") :
       (atEnd ? "" : "Press \u2192 (or Next) to go on: before each step that decides something, you predict it."));
     fb.className = P.feedback ? (P.feedback.right ? "right" : "wrong") : "";
     const s = score();

@@ -15,6 +15,7 @@ from typing import Callable
 from raycaster.events import EventKind
 from raycaster.narration import fmt
 from raycaster.structures import Structure
+from viz.quiz.build_asks import ask_build
 from viz.quiz.choices import MAX_CHOICES, frontier, node_question, noun, shape, shape_ids
 from viz.quiz.model import Question, Seen
 
@@ -298,7 +299,7 @@ ASKS: dict[EventKind, Callable[[Seen, list[Question]], list[Question]]] = {
 def asks_for(seen: Seen, asked: list[Question]) -> list[Question]:
     """The questions the event ``seen.index`` raises (``asked``: those already made, in order)."""
     trace = seen.trace
-    if trace.ray is None and trace.point is None:   # a build, step by step: nothing to predict yet
-        return []
+    if trace.ray is None and trace.point is None:   # a build, step by step: what the rule does with each node
+        return ask_build(seen, asked)
     ask = ASKS.get(seen.event.kind)
     return ask(seen, asked) if ask is not None else []

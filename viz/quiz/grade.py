@@ -10,6 +10,7 @@ from viz.quiz.questions import Question
 KIND_NAMES = {
     "next": "order", "box-hit": "box tests", "shape-hit": "shape tests", "side-first": "sides first",
     "back-part": "back parts", "pruned": "early exits", "closest": "closest hits", "count": "counts",
+    "split-or-leaf": "splits", "axis": "axes", "stores": "cell contents",
     "lesson": "the lesson's questions",
 }
 
