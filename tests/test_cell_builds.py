@@ -43,19 +43,22 @@ SETTINGS = settings(max_examples=80, deadline=None, suppress_health_check=[Healt
 class ReferenceGrid(Grid):
     """The grid filled by the old loop over primitives and their cells."""
 
-    def _fill_cells(self) -> None:
+    def _fill_cells(self) -> tuple[np.ndarray, np.ndarray]:
+        cells: dict[tuple[int, ...], list[int]] = {index: [] for index in np.ndindex(*self.resolution)}
         n = len(self.scene)
-        if n == 0:
-            return
-        firsts = self._cells_of(self.scene.box_lo - 2 * self.pad)
-        lasts = self._cells_of(self.scene.box_hi + 2 * self.pad)
-        homes = self._cells_of(self.scene.centroids)
+        if n:
+            firsts = self._cells_of(self.scene.box_lo - 2 * self.pad)
+            lasts = self._cells_of(self.scene.box_hi + 2 * self.pad)
+            homes = self._cells_of(self.scene.centroids)
         for i in range(n):
             home = tuple(homes[i].tolist())
             for offset in np.ndindex(*(lasts[i] - firsts[i] + 1)):
                 index = tuple(int(f + o) for f, o in zip(firsts[i], offset))
                 if index == home or self.scene[i].overlaps_box(self.cell_bounds(index).padded(self.pad)):
-                    self.cells[index].append(i)
+                    cells[index].append(i)
+        self.lists = cells                           # the lists as the old loop made them, in a dict
+        start = np.cumsum([0] + [len(prims) for prims in cells.values()], dtype=np.int64)
+        return start, np.array([i for prims in cells.values() for i in prims], dtype=np.int64)
 
 
 class ReferenceOctree(Octree):
@@ -102,10 +105,10 @@ class ReferenceOctree(Octree):
 def same_grid(scene: Scene, **params: Any) -> Grid:
     fast, slow = Grid(scene, **params), ReferenceGrid(scene, **params)
     assert fast.resolution == slow.resolution
-    assert list(fast.cells.items()) == list(slow.cells.items())     # keys in order, lists in order
+    assert list(fast.cells.items()) == list(slow.lists.items())     # keys in order, lists in order
     assert all(type(i) is int for prims in fast.cells.values() for i in prims)
     slow_nodes = [NodeView(slow.node_id(index), cell_name(index), 0, slow.cell_bounds(index), (), tuple(prims))
-                  for index, prims in slow.cells.items()]                # nodes() as it was
+                  for index, prims in slow.lists.items()]                # nodes() as it was
     nodes = fast.nodes()
     assert [(n.id, n.name, n.depth, n.children, n.primitives, n.parent) for n in nodes] == \
         [(n.id, n.name, n.depth, n.children, n.primitives, n.parent) for n in slow_nodes]

@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from raycaster.batch.jit import njit, prange
 from raycaster.batch.kernels import (compiled_closer, parallel_of, ray_of, slab3_span, test_triangle,
                                      triangle_constants)
-from raycaster.batch.packing import Answers, Packed, Rays, offsets, packer, rows_of
+from raycaster.batch.packing import Answers, Packed, Rays, packer, rows_of
 from raycaster.batch.result import CELL_VISITS, PRIMITIVE_TESTS
 
 if TYPE_CHECKING:
@@ -87,9 +87,8 @@ class PackedGrid(Packed):
 @packer("grid", "grid traversal")
 def pack(grid: Grid) -> PackedGrid:
     """The arrays of a built 3D :class:`~raycaster.structures.grid.Grid`."""
-    lists = [grid.cells[index] for index in np.ndindex(*grid.resolution)]   # row-major, as node_id numbers them
-    starts = offsets([len(shapes) for shapes in lists])
-    shapes = np.fromiter((s for cell in lists for s in cell), dtype=np.int64, count=int(starts[-1]))
+    starts = np.array(grid.cell_start, dtype=np.int64)     # row-major, as node_id numbers them
+    shapes = np.array(grid.cell_prims, dtype=np.int64)
     return PackedGrid(np.array(grid.box.lo, dtype=np.float64), np.array(grid.box.hi, dtype=np.float64),
                       np.array(grid.cell_size, dtype=np.float64), np.array(grid.resolution, dtype=np.int64),
                       starts, rows_of(grid.scene, shapes), shapes, primitives=len(grid.scene))

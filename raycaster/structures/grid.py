@@ -9,8 +9,8 @@ only the primitives of the cells the ray goes through are tested.
 
 from __future__ import annotations
 
-import itertools
 import math
+from functools import cached_property
 from typing import Any, Sequence
 
 import numpy as np
@@ -22,8 +22,11 @@ from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words
 from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
+from raycaster.structures.bvh_store import RowView
 from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, collector_paused, slices
+from raycaster.structures.grid_store import CellBoxes, CellLists
 from raycaster.structures.params import Param, ParamError
+from raycaster.structures.preorder import Preorder
 
 Index = tuple[int, ...]
 
@@ -119,8 +122,12 @@ class Grid(Structure):
         The grid's box: the scene bounds, thickened and padded a little.
     cell_size : (dim,) ndarray
         The size of a cell along each axis.
-    cells : dict of tuple of int to list of int
-        Every cell (empty ones too) and the primitives overlapping it.
+    cells : Mapping of tuple of int to list of int
+        Every cell (empty ones too) and the primitives overlapping it
+        (:class:`CellLists`: each list made when read).
+    cell_start, cell_prims : ndarray of int64
+        The same lists in arrays: cell ``c`` (its :meth:`node_id`) lists
+        ``cell_prims[cell_start[c]:cell_start[c + 1]]``, in increasing order.
     """
 
     kind = "grid"
@@ -151,10 +158,8 @@ class Grid(Structure):
         #: A ray crosses at most this many cells: each step moves one axis one cell.
         self.max_visits = sum(self.resolution)
         with collector_paused():
-            cells = itertools.product(*map(range, self.resolution))         # row-major: the last axis runs fastest
-            self.cells: dict[Index, list[int]] = {index: [] for index in cells}
-            self._fill_cells()
-        self._nodes: list[NodeView] | None = None
+            self.cell_start, self.cell_prims = self._fill_cells()
+        self.cells = CellLists(self.resolution, self.cell_start, self.cell_prims)
 
     # Build ------------------------------------------------------------
 
@@ -191,7 +196,7 @@ class Grid(Structure):
             res[res.index(max(res))] -= 1
         return tuple(res)
 
-    def _fill_cells(self) -> None:
+    def _fill_cells(self) -> tuple[np.ndarray, np.ndarray]:
         """List each primitive in every cell whose padded box it overlaps.
 
         A quick preselection takes the cells its padded bounding box covers;
@@ -201,10 +206,15 @@ class Grid(Structure):
         time (:mod:`~raycaster.structures.cell_overlap`, compiled where numba
         is installed); each cell lists its primitives in increasing
         order, as a loop over the primitives would.
+
+        Returns
+        -------
+        start, prims : ndarray of int64
+            Cell ``c`` (row-major) lists ``prims[start[c]:start[c + 1]]``.
         """
-        n = len(self.scene)
+        n, cell_count = len(self.scene), math.prod(self.resolution)
         if n == 0:
-            return
+            return np.zeros(cell_count + 1, dtype=np.int64), np.zeros(0, dtype=np.int64)
         firsts = self._cells_of(self.scene.box_lo - 2 * self.pad)
         lasts = self._cells_of(self.scene.box_hi + 2 * self.pad)
         homes = self._cells_of(self.scene.centroids)
@@ -222,11 +232,8 @@ class Grid(Structure):
             found_prims.append(prims[keep])
         linear, prims = np.concatenate(found_cells), np.concatenate(found_prims)
         order = np.lexsort((prims, linear))                    # by cell, then by primitive
-        cells, members = linear[order], prims[order]
-        starts = np.flatnonzero(np.r_[True, cells[1:] != cells[:-1]]).tolist()
-        keys, ids = list(self.cells), members.tolist()         # keys: row-major, as ``linear`` counts
-        for start, end in zip(starts, starts[1:] + [len(ids)]):
-            self.cells[keys[int(cells[start])]] = ids[start:end]
+        counts = np.bincount(linear, minlength=cell_count)     # row-major, as ``linear`` counts
+        return np.concatenate([[0], np.cumsum(counts)]).astype(np.int64), prims[order].astype(np.int64)
 
     # Cells --------------------------------------------------------------
 
@@ -252,18 +259,67 @@ class Grid(Structure):
             node = node * n + int(i)
         return node
 
-    def nodes(self) -> list[NodeView]:
-        """One node per cell, empty or not, in row-major order."""
-        if self._nodes is None:
-            # cells is in row-major order, so a cell's place in it is its node_id; and
-            # its bounds are cell_bounds(index), computed for all cells at once.
-            index = np.array(list(self.cells), dtype=np.float64).reshape(-1, self.dim)
-            lo, hi = self.box.lo + index * self.cell_size, self.box.lo + (index + 1) * self.cell_size
-            with collector_paused():
-                self._nodes = [NodeView(node, cell_name(key), 0, AABB(low, high), (), tuple(prims))
-                               for node, (key, prims), low, high in zip(itertools.count(), self.cells.items(),
-                                                                        list(lo), list(hi))]
-        return self._nodes
+    def nodes(self) -> RowView[NodeView]:  # type: ignore[override]
+        """One node per cell, empty or not, in row-major order: a sequence that makes
+        each :class:`NodeView` when read (a big grid has a million cells)."""
+        return RowView(len(self.cells), self._node_view)
+
+    def _node_view(self, node: int) -> NodeView:
+        """Node ``node``: the cell ``index`` whose :meth:`node_id` it is, its bounds and primitives."""
+        index = tuple(int(i) for i in np.unravel_index(node, self.resolution))
+        prims = self.cell_prims[self.cell_start[node]:self.cell_start[node + 1]].tolist()
+        return NodeView(node, cell_name(index), 0, self.cell_bounds(index), (), tuple(prims))
+
+    # What the viewer reads of the cells, from the arrays (Structure computes them node by node) --
+
+    @cached_property
+    def node_list(self) -> RowView[NodeView]:  # type: ignore[override]
+        """:meth:`nodes`, itself: each view is made when read, none kept."""
+        return self.nodes()
+
+    @cached_property
+    def _corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every cell's :meth:`cell_bounds` corners, ``(cells, dim)`` each, by node id."""
+        index = np.indices(self.resolution).reshape(self.dim, -1).T.astype(np.float64)
+        return self.box.lo + index * self.cell_size, self.box.lo + (index + 1) * self.cell_size
+
+    @cached_property
+    def node_boxes(self) -> CellBoxes:  # type: ignore[override]
+        """:attr:`Structure.node_boxes`: each cell's ``(lo, hi, None)``, made when read."""
+        return CellBoxes(*self._corners)
+
+    @cached_property
+    def node_has_box(self) -> np.ndarray:  # type: ignore[override]
+        """A mask over node ids: the cells in :attr:`node_boxes` (every one: a cell is never empty)."""
+        return self.node_boxes.mask.copy()
+
+    @cached_property
+    def node_depths(self) -> np.ndarray:  # type: ignore[override]
+        """Every cell is a root: depth 0."""
+        return np.zeros(len(self.cells), dtype=np.int64)
+
+    @cached_property
+    def root_ids(self) -> list[int]:  # type: ignore[override]
+        """Every cell, in order: no cell has a parent."""
+        return list(range(len(self.cells)))
+
+    @cached_property
+    def preorder(self) -> Preorder:  # type: ignore[override]
+        """Cells have no children: the preorder is the node order, each subtree one cell."""
+        n = len(self.cells)
+        return Preorder(np.arange(n, dtype=np.int64), np.ones(n, dtype=np.int64), self.cell_start.copy(),
+                        self.cell_prims.copy())
+
+    def stats(self) -> dict[str, Any]:
+        """:meth:`Structure.stats`, from the arrays: every cell is a leaf."""
+        n, counts = len(self.scene), np.diff(self.cell_start)
+        return {"nodes": len(self.cells), "leaves": len(self.cells), "depth": 0,
+                "empty_leaves": int((counts == 0).sum()),
+                "references_per_primitive": len(self.cell_prims) / n if n else 0.0}
+
+    def sah_cost(self) -> float | None:
+        """``None``: a grid is no tree (unless it is one cell, its own root)."""
+        return super().sah_cost() if len(self.cells) == 1 else None
 
     def _plane(self, axis: int, k: int) -> float:
         """The coordinate of the ``k``-th grid plane along ``axis``."""
