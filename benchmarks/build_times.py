@@ -11,7 +11,10 @@ bunny (``../shared/meshes/stanford-bunny.obj``, skipped with a note where it is
 absent), the BVH (default and ``split="sah", stop="sah"``) on the 81,920-triangle
 displaced icosphere of ``rayviz bench`` with its SAH cost, the k-d tree (SAH and
 median) on the bunny and the icosphere, and the BSP autopartition on a
-10,000-triangle soup.  Each time is the best of ``--repeats``
+10,000-triangle soup.  The grid's and the octree's time is what a user waits
+for: the build, what the viewer's first frame reads of it, and the packed
+arrays ``rayviz render`` traces (each part printed beside the total).  Each
+time is the best of ``--repeats``
 runs (wall clock, one process), after one untimed warm-up run that also warms
 numba's cache; the cold first run is printed beside it.
 """
@@ -57,6 +60,32 @@ def _structure(kind: str, scene: Callable[[], Scene], **params: Any) -> Callable
     return run
 
 
+def first_frame(built: Any) -> None:
+    """Read what the viewer's first frame reads of a structure (the draw list, the
+    tree panel, the status line), each computed once and kept by the structure."""
+    len(built.node_list), built.summary, built.node_has_box, built.node_depths, built.root_ids, built.preorder
+    nodes, boxes = built.node_list, built.node_boxes
+    if len(nodes):
+        nodes[len(nodes) - 1], boxes.get(len(nodes) - 1)
+
+
+def _ready(kind: str, scene: Callable[[], Scene], **params: Any) -> Callable[[], dict[str, Any]]:
+    """What a user waits for before the first frame: the build, then :func:`first_frame`
+    (``rayviz show``), then the batch path's packed arrays (``rayviz render``, 3D triangles);
+    the three parts are reported beside the total."""
+    def run() -> dict[str, Any]:
+        start = time.perf_counter()
+        built = build(kind, scene(), **params)
+        built_at = time.perf_counter()
+        first_frame(built)
+        viewed_at = time.perf_counter()
+        if built.scene.dim == 3 and bool(built.scene.is_triangle.all()):
+            built.packed
+        return {"nodes": len(built.nodes()), "build_s": round(built_at - start, 3),
+                "first_frame_s": round(viewed_at - built_at, 3), "pack_s": round(time.perf_counter() - viewed_at, 3)}
+    return run
+
+
 def cases(bunny_path: Path = BUNNY) -> list[Case]:
     """Every case this machine can run (the bunny's only where the file is there)."""
     found: list[Case] = []
@@ -75,8 +104,8 @@ def cases(bunny_path: Path = BUNNY) -> list[Case]:
         found.append(Case("Scene.from_trimesh, bunny", "scene", 0.3,
                           lambda: {"triangles": len(Scene.from_trimesh(bunny_mesh()))}))
         found.append(Case("BVH build, bunny", "bvh", 1.0, _structure("bvh", bunny)))
-        found.append(Case("grid build, bunny", "grid", 1.0, _structure("grid", bunny)))
-        found.append(Case("octree build, bunny", "octree", 1.0, _structure("octree", bunny)))
+        found.append(Case("grid build, bunny", "grid", 1.0, _ready("grid", bunny)))
+        found.append(Case("octree build, bunny", "octree", 1.0, _ready("octree", bunny)))
         found.append(Case("k-d tree build (SAH), bunny", "kdtree", 2.0, _structure("kdtree", bunny, split="sah")))
         found.append(Case("k-d tree build (median), bunny", "kdtree", 2.0, _structure("kdtree", bunny)))
     else:
@@ -84,8 +113,8 @@ def cases(bunny_path: Path = BUNNY) -> list[Case]:
     ico = once("ico", lambda: Scene.from_trimesh(meshes.displaced_icosphere(6)))
     found.append(Case("BVH build (binned SAH), 82k icosphere", "bvh", 1.0, _structure("bvh", ico)))
     found.append(Case("BVH stop=sah leaf 8, 82k icosphere", "bvh", 1.0, _structure("bvh", ico, split="sah", stop="sah", leaf_size=8)))
-    found.append(Case("grid build, 82k icosphere", "grid", 1.0, _structure("grid", ico)))
-    found.append(Case("octree build, 82k icosphere", "octree", 1.0, _structure("octree", ico)))
+    found.append(Case("grid build, 82k icosphere", "grid", 1.0, _ready("grid", ico)))
+    found.append(Case("octree build, 82k icosphere", "octree", 1.0, _ready("octree", ico)))
     found.append(Case("k-d tree build (SAH), 82k icosphere", "kdtree", 2.0, _structure("kdtree", ico, split="sah")))
     found.append(Case("k-d tree build (median), 82k icosphere", "kdtree", 2.0, _structure("kdtree", ico)))
     soup = once("soup", lambda: Scene.from_trimesh(meshes.soup(10000, size=0.6 / 100 * 3, seed=1)))
@@ -101,8 +130,10 @@ def time_case(case: Case, repeats: int) -> dict[str, Any]:
     best = float("inf")
     for _ in range(repeats):
         start = time.perf_counter()
-        extra = case.run()
-        best = min(best, time.perf_counter() - start)
+        run = case.run()
+        took = time.perf_counter() - start
+        if took < best:
+            best, extra = took, run          # the figures beside the time are the best run's
     return {"case": case.name, "structure": case.structure, "cold_s": round(cold, 3),
             "best_s": round(best, 3), "target_s": case.target_s, "met": best < case.target_s, **extra}
 

@@ -264,11 +264,19 @@ class Grid(Structure):
         each :class:`NodeView` when read (a big grid has a million cells)."""
         return RowView(len(self.cells), self._node_view)
 
+    def cell_index(self, node: int) -> Index:
+        """The cell whose :meth:`node_id` is ``node``."""
+        index = []
+        for n in reversed(self.resolution):
+            node, i = divmod(node, n)
+            index.append(i)
+        return tuple(reversed(index))
+
     def _node_view(self, node: int) -> NodeView:
-        """Node ``node``: the cell ``index`` whose :meth:`node_id` it is, its bounds and primitives."""
-        index = tuple(int(i) for i in np.unravel_index(node, self.resolution))
+        """Node ``node``: its cell's name, bounds (:meth:`cell_bounds`, all computed at once) and primitives."""
+        lo, hi = self._corners
         prims = self.cell_prims[self.cell_start[node]:self.cell_start[node + 1]].tolist()
-        return NodeView(node, cell_name(index), 0, self.cell_bounds(index), (), tuple(prims))
+        return NodeView(node, cell_name(self.cell_index(node)), 0, AABB(lo[node], hi[node]), (), tuple(prims))
 
     # What the viewer reads of the cells, from the arrays (Structure computes them node by node) --
 
