@@ -370,3 +370,54 @@ def test_no_recorder_and_recorder_agree_on_a_big_scene() -> None:
         trace = grid.trace(ray)
         assert (trace.hit and trace.hit.key()) == (hit and hit.key())
         assert trace.counters.primitive_tests < 200
+
+
+# What the viewer reads, made from the arrays ------------------------------------------------
+
+
+def generic_views(grid: Grid) -> dict:
+    """What :class:`Structure`'s own code computes node by node from ``nodes()`` (the oracle)."""
+    from raycaster.structures.base import Structure
+
+    return {name: getattr(Structure, name).func(grid) for name in ("node_boxes", "node_depths", "root_ids")} | \
+        {"preorder": Structure.preorder.func(grid), "stats": Structure.stats(grid), "sah": Structure.sah_cost(grid)}
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@settings(max_examples=30, deadline=None)
+@given(data=st.data())
+def test_the_viewers_reads_equal_the_node_by_node_ones(dim: int, data: st.DataObject) -> None:
+    scene = data.draw(scenes(dim, st.one_of(lattice, floats)))
+    grid = build("grid", scene, **data.draw(st.sampled_from([*VARIANTS, {"resolution": 7}])))
+    want = generic_views(grid)
+    assert dict(grid.node_boxes) == want["node_boxes"] and list(grid.node_boxes) == list(want["node_boxes"])
+    assert all(type(v) is float for lo, hi, _ in grid.node_boxes.values() for v in lo + hi)
+    assert np.array_equal(grid.node_has_box, np.isin(np.arange(len(grid.cells)), list(want["node_boxes"])))
+    assert np.array_equal(grid.node_depths, want["node_depths"]) and grid.root_ids == want["root_ids"]
+    for field in ("position", "size", "prim_start", "prims"):
+        assert np.array_equal(getattr(grid.preorder, field), getattr(want["preorder"], field)), field
+    assert grid.stats() == want["stats"] and grid.summary == want["stats"] and grid.sah_cost() == want["sah"]
+
+
+def test_cells_and_nodes_are_views_of_the_arrays() -> None:
+    """``cells`` reads like the dict it was; ``nodes()`` and ``node_list`` make each view when read."""
+    scene = Scene([Segment((0, 0), (1, 1)), Circle((1.5, 0.5), 0.25)])
+    grid = build("grid", scene, resolution=(3, 2))
+    assert list(grid.cells) == [(i, j) for i in range(3) for j in range(2)] and len(grid.cells) == 6
+    assert dict(grid.cells) == {(0, 0): [0], (0, 1): [0], (1, 0): [], (1, 1): [0], (2, 0): [1], (2, 1): [1]}
+    assert grid.cells[(np.int64(1), 0)] == [] and grid.cells[[2, 1]] == [1]
+    for bad in [(3, 0), (0, -1), (0,), (0, 0, 0), "ab", (0.5, 0), 7]:
+        with pytest.raises(KeyError):
+            grid.cells[bad]  # type: ignore[index]
+    assert (3, 0) not in grid.cells and (1, 1) in grid.cells
+    grid.cells[(0, 0)].append(1)                          # a list read is the reader's own
+    assert grid.cells[(0, 0)] == [0]
+    nodes = grid.nodes()
+    assert len(nodes) == 6 and nodes[-1].name == "(2, 1)" and [n.id for n in nodes] == list(range(6))
+    assert [grid.cell_index(n.id) for n in nodes] == list(grid.cells)
+    assert all(grid.node_id(grid.cell_index(i)) == i for i in range(6))
+    assert grid.node_list[4].primitives == (1,) and grid.node_list[3].primitives == (0,) and len(grid.node_list) == 6
+    with pytest.raises(IndexError):
+        nodes[6]
+    with pytest.raises(KeyError):
+        grid.node_boxes[6]
