@@ -399,3 +399,22 @@ def test_a_power_of_two_grid_seen_as_a_tree() -> None:
     assert adaptive.structure_of(run) is run.structure and run.structure.params["adaptive"] is True
     assert len(run.structure.nodes()) < 21 or max(n.depth for n in run.structure.nodes()) > 2
     assert grid.trace.key_narration[0] == "Refine cell 1 (A, B, C, D, E, F) into 4 equal cells"
+
+
+@pytest.mark.parametrize("dim", [2, 3])
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_the_viewers_reads_equal_the_node_by_node_ones(dim: int, data: st.DataObject) -> None:
+    """``stats()`` and ``node_boxes``, computed from the node lists, equal :class:`Structure`'s own
+    node-by-node code; ``nodes()`` gives a new list of the same views each time."""
+    from raycaster.structures.base import Structure
+
+    tree = build("octree", data.draw(scenes(dim)), **data.draw(st.sampled_from(Octree.variants)))
+    assert tree.stats() == Structure.stats(tree) and tree.summary == tree.stats()
+    assert tree.node_boxes == Structure.node_boxes.func(tree) and list(tree.node_boxes) == list(range(len(tree._cells)))
+    assert all(type(v) is float for lo, hi, _ in tree.node_boxes.values() for v in lo + hi)
+    first, again = tree.nodes(), tree.nodes()
+    assert first == again and first is not again and len(first) == len(tree._cells)
+    assert [(n.id, n.depth, n.children, n.primitives, n.parent) for n in first] == \
+        [(i, tree._depth[i], tree._children[i], tree._prims[i], tree._parent[i]) for i in range(len(first))]
+    assert all(n.bounds is tree._cells[n.id] for n in first)

@@ -94,14 +94,15 @@ def pack(tree: Octree) -> PackedOctree:
     info = np.empty((len(nodes), 5), dtype=np.int64)
     info[:, 0], info[:, 1] = child_start[:-1], child_start[1:]
     info[:, 2], info[:, 3] = prim_start[:-1], prim_start[1:]
-    info[:, 4] = [box.is_empty for box in boxes]
+    lo = np.array([box.lo for box in boxes], dtype=np.float64).reshape(len(nodes), 3)
+    hi = np.array([box.hi for box in boxes], dtype=np.float64).reshape(len(nodes), 3)
+    info[:, 4] = np.any(lo > hi, axis=1)                  # box.is_empty, every box at once
     children = np.fromiter((c for n in nodes for c in n.children), dtype=np.int64, count=int(child_start[-1]))
     shapes = np.fromiter((p for n in nodes for p in n.primitives), dtype=np.int64, count=int(prim_start[-1]))
     widest = max(int(np.diff(child_start).max(initial=0)), 1)
     # Each interior node popped pushes at most `widest` entries, one level down.
     depth = max((n.depth for n in nodes), default=0)
-    return PackedOctree(info, np.array([box.lo for box in boxes], dtype=np.float64).reshape(len(nodes), 3),
-                        np.array([box.hi for box in boxes], dtype=np.float64).reshape(len(nodes), 3), children,
+    return PackedOctree(info, lo, hi, children,
                         rows_of(tree.scene, shapes), shapes, stack=1 + depth * widest, max_children=widest)
 
 

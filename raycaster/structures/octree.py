@@ -21,6 +21,7 @@ that hit.
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -305,8 +306,30 @@ class Octree(Structure):
         return list(self._steps)
 
     def nodes(self) -> list[NodeView]:
-        return [NodeView(i, str(i + 1), self._depth[i], self._cells[i], self._children[i],
-                         self._prims[i], self._parent[i]) for i in range(len(self._cells))]
+        """Every node, breadth first (a new list of the views made once: a built tree does not change)."""
+        return list(self._views)
+
+    @cached_property
+    def _views(self) -> tuple[NodeView, ...]:
+        return tuple(NodeView(i, str(i + 1), self._depth[i], self._cells[i], self._children[i],
+                              self._prims[i], self._parent[i]) for i in range(len(self._cells)))
+
+    def stats(self) -> dict[str, Any]:
+        """:meth:`Structure.stats`, from the node lists."""
+        leaves = [prims for prims, children in zip(self._prims, self._children) if not children]
+        n = len(self.scene)
+        return {"nodes": len(self._cells), "leaves": len(leaves), "depth": max(self._depth, default=0),
+                "empty_leaves": sum(1 for prims in leaves if not prims),
+                "references_per_primitive": sum(map(len, leaves)) / n if n else 0.0}
+
+    @cached_property
+    def node_boxes(self) -> dict[int, tuple[tuple[float, ...], tuple[float, ...], None]]:  # type: ignore[override]
+        """:attr:`Structure.node_boxes`, every cell's at once: ``(lo, hi, None)`` of each non-empty cell."""
+        dim = self.scene.dim
+        lo = np.array([cell.lo for cell in self._cells], dtype=np.float64).reshape(-1, dim)
+        hi = np.array([cell.hi for cell in self._cells], dtype=np.float64).reshape(-1, dim)
+        keep = np.flatnonzero(~np.any(lo > hi, axis=1)).tolist()
+        return {i: (tuple(low), tuple(high), None) for i, low, high in zip(keep, lo[keep].tolist(), hi[keep].tolist())}
 
     # Traversal ---------------------------------------------------------------
 
