@@ -34,6 +34,7 @@ from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.cell_overlap import OverlapTest, box_members, collector_paused
 from raycaster.structures.params import Param, ParamError
+from raycaster.structures.preorder import Preorder
 
 LABELED_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , Octree< 3 > tree )",
@@ -311,8 +312,9 @@ class Octree(Structure):
 
     @cached_property
     def _views(self) -> tuple[NodeView, ...]:
-        return tuple(NodeView(i, str(i + 1), self._depth[i], self._cells[i], self._children[i],
-                              self._prims[i], self._parent[i]) for i in range(len(self._cells)))
+        with collector_paused():              # many new objects, none in a cycle
+            return tuple(NodeView(i, str(i + 1), self._depth[i], self._cells[i], self._children[i],
+                                  self._prims[i], self._parent[i]) for i in range(len(self._cells)))
 
     def stats(self) -> dict[str, Any]:
         """:meth:`Structure.stats`, from the node lists."""
@@ -329,7 +331,15 @@ class Octree(Structure):
         lo = np.array([cell.lo for cell in self._cells], dtype=np.float64).reshape(-1, dim)
         hi = np.array([cell.hi for cell in self._cells], dtype=np.float64).reshape(-1, dim)
         keep = np.flatnonzero(~np.any(lo > hi, axis=1)).tolist()
-        return {i: (tuple(low), tuple(high), None) for i, low, high in zip(keep, lo[keep].tolist(), hi[keep].tolist())}
+        with collector_paused():
+            return {i: (tuple(low), tuple(high), None) for i, low, high in zip(keep, lo[keep].tolist(),
+                                                                               hi[keep].tolist())}
+
+    @cached_property
+    def preorder(self) -> Preorder:  # type: ignore[override]
+        """:attr:`Structure.preorder`, the cycle collector paused (it would scan every node's objects)."""
+        with collector_paused():
+            return Preorder.of(self.node_list)
 
     # Traversal ---------------------------------------------------------------
 
