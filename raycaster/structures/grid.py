@@ -24,7 +24,7 @@ from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.bvh_store import RowView
 from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, collector_paused, slices
-from raycaster.structures.grid_store import CellBoxes, CellLists
+from raycaster.structures.grid_store import CellBoxes, CellLists, KeptRows
 from raycaster.structures.params import Param, ParamError
 from raycaster.structures.preorder import Preorder
 
@@ -281,9 +281,9 @@ class Grid(Structure):
     # What the viewer reads of the cells, from the arrays (Structure computes them node by node) --
 
     @cached_property
-    def node_list(self) -> RowView[NodeView]:  # type: ignore[override]
-        """:meth:`nodes`, itself: each view is made when read, none kept."""
-        return self.nodes()
+    def node_list(self) -> KeptRows[NodeView]:  # type: ignore[override]
+        """:meth:`nodes`, each view made when first read and kept (the viewer reads them again and again)."""
+        return KeptRows(len(self.cells), self._node_view)
 
     @cached_property
     def _corners(self) -> tuple[np.ndarray, np.ndarray]:
