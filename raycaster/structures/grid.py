@@ -10,7 +10,6 @@ only the primitives of the cells the ray goes through are tested.
 from __future__ import annotations
 
 import math
-from functools import cached_property
 from typing import Any, Sequence
 
 import numpy as np
@@ -24,9 +23,8 @@ from raycaster.scene import Scene
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.bvh_store import RowView
 from raycaster.structures.cell_overlap import OverlapTest, candidate_cells, collector_paused, slices
-from raycaster.structures.grid_store import CellBoxes, CellLists, KeptRows
+from raycaster.structures.grid_store import CellLists, CellViews
 from raycaster.structures.params import Param, ParamError
-from raycaster.structures.preorder import Preorder
 
 Index = tuple[int, ...]
 
@@ -100,7 +98,7 @@ PSEUDOCODE = SCRIPT.pseudocode
 
 
 @register
-class Grid(Structure):
+class Grid(CellViews, Structure):
     """A uniform grid over the scene, traversed cell by cell with a 2D/3D DDA.
 
     Parameters
@@ -277,57 +275,6 @@ class Grid(Structure):
         lo, hi = self._corners
         prims = self.cell_prims[self.cell_start[node]:self.cell_start[node + 1]].tolist()
         return NodeView(node, cell_name(self.cell_index(node)), 0, AABB(lo[node], hi[node]), (), tuple(prims))
-
-    # What the viewer reads of the cells, from the arrays (Structure computes them node by node) --
-
-    @cached_property
-    def node_list(self) -> KeptRows[NodeView]:  # type: ignore[override]
-        """:meth:`nodes`, each view made when first read and kept (the viewer reads them again and again)."""
-        return KeptRows(len(self.cells), self._node_view)
-
-    @cached_property
-    def _corners(self) -> tuple[np.ndarray, np.ndarray]:
-        """Every cell's :meth:`cell_bounds` corners, ``(cells, dim)`` each, by node id."""
-        index = np.indices(self.resolution).reshape(self.dim, -1).T.astype(np.float64)
-        return self.box.lo + index * self.cell_size, self.box.lo + (index + 1) * self.cell_size
-
-    @cached_property
-    def node_boxes(self) -> CellBoxes:  # type: ignore[override]
-        """:attr:`Structure.node_boxes`: each cell's ``(lo, hi, None)``, made when read."""
-        return CellBoxes(*self._corners)
-
-    @cached_property
-    def node_has_box(self) -> np.ndarray:  # type: ignore[override]
-        """A mask over node ids: the cells in :attr:`node_boxes` (every one: a cell is never empty)."""
-        return self.node_boxes.mask.copy()
-
-    @cached_property
-    def node_depths(self) -> np.ndarray:  # type: ignore[override]
-        """Every cell is a root: depth 0."""
-        return np.zeros(len(self.cells), dtype=np.int64)
-
-    @cached_property
-    def root_ids(self) -> list[int]:  # type: ignore[override]
-        """Every cell, in order: no cell has a parent."""
-        return list(range(len(self.cells)))
-
-    @cached_property
-    def preorder(self) -> Preorder:  # type: ignore[override]
-        """Cells have no children: the preorder is the node order, each subtree one cell."""
-        n = len(self.cells)
-        return Preorder(np.arange(n, dtype=np.int64), np.ones(n, dtype=np.int64), self.cell_start.copy(),
-                        self.cell_prims.copy())
-
-    def stats(self) -> dict[str, Any]:
-        """:meth:`Structure.stats`, from the arrays: every cell is a leaf."""
-        n, counts = len(self.scene), np.diff(self.cell_start)
-        return {"nodes": len(self.cells), "leaves": len(self.cells), "depth": 0,
-                "empty_leaves": int((counts == 0).sum()),
-                "references_per_primitive": len(self.cell_prims) / n if n else 0.0}
-
-    def sah_cost(self) -> float | None:
-        """``None``: a grid is no tree (unless it is one cell, its own root)."""
-        return super().sah_cost() if len(self.cells) == 1 else None
 
     def _plane(self, axis: int, k: int) -> float:
         """The coordinate of the ``k``-th grid plane along ``axis``."""

@@ -13,9 +13,15 @@ from __future__ import annotations
 
 import itertools
 import operator
-from typing import Callable, Generic, Iterator, Mapping, Sequence, TypeVar, cast, overload
+from functools import cached_property
+from typing import Any, Callable, Generic, Iterator, Mapping, Sequence, TypeVar, cast, overload
 
 import numpy as np
+
+from raycaster.geometry import AABB
+from raycaster.scene import Scene
+from raycaster.structures.base import NodeView
+from raycaster.structures.preorder import Preorder
 
 Index = tuple[int, ...]
 
@@ -111,3 +117,70 @@ class KeptRows(Sequence[T], Generic[T]):
 
     def __iter__(self) -> Iterator[T]:
         return map(self.__getitem__, range(len(self._made)))
+
+
+class CellViews:
+    """What the viewer reads of a grid's cells (:class:`~raycaster.structures.base.Structure`
+    computes each node by node, from ``nodes()``), made from the arrays: at once, or when read.
+
+    Mixed into :class:`~raycaster.structures.grid.Grid`, before ``Structure``.
+    """
+
+    cells: CellLists
+    cell_start: np.ndarray
+    cell_prims: np.ndarray
+    resolution: Index
+    dim: int
+    box: AABB
+    cell_size: np.ndarray
+    scene: Scene
+    _node_view: Callable[[int], NodeView]
+
+    @cached_property
+    def node_list(self) -> KeptRows[NodeView]:  # type: ignore[override]
+        """:meth:`nodes`, each view made when first read and kept (the viewer reads them again and again)."""
+        return KeptRows(len(self.cells), self._node_view)
+
+    @cached_property
+    def _corners(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every cell's :meth:`cell_bounds` corners, ``(cells, dim)`` each, by node id."""
+        index = np.indices(self.resolution).reshape(self.dim, -1).T.astype(np.float64)
+        return self.box.lo + index * self.cell_size, self.box.lo + (index + 1) * self.cell_size
+
+    @cached_property
+    def node_boxes(self) -> CellBoxes:  # type: ignore[override]
+        """:attr:`Structure.node_boxes`: each cell's ``(lo, hi, None)``, made when read."""
+        return CellBoxes(*self._corners)
+
+    @cached_property
+    def node_has_box(self) -> np.ndarray:  # type: ignore[override]
+        """A mask over node ids: the cells in :attr:`node_boxes` (every one: a cell is never empty)."""
+        return self.node_boxes.mask.copy()
+
+    @cached_property
+    def node_depths(self) -> np.ndarray:  # type: ignore[override]
+        """Every cell is a root: depth 0."""
+        return np.zeros(len(self.cells), dtype=np.int64)
+
+    @cached_property
+    def root_ids(self) -> list[int]:  # type: ignore[override]
+        """Every cell, in order: no cell has a parent."""
+        return list(range(len(self.cells)))
+
+    @cached_property
+    def preorder(self) -> Preorder:  # type: ignore[override]
+        """Cells have no children: the preorder is the node order, each subtree one cell."""
+        n = len(self.cells)
+        return Preorder(np.arange(n, dtype=np.int64), np.ones(n, dtype=np.int64), self.cell_start.copy(),
+                        self.cell_prims.copy())
+
+    def stats(self) -> dict[str, Any]:
+        """:meth:`Structure.stats`, from the arrays: every cell is a leaf."""
+        n, counts = len(self.scene), np.diff(self.cell_start)
+        return {"nodes": len(self.cells), "leaves": len(self.cells), "depth": 0,
+                "empty_leaves": int((counts == 0).sum()),
+                "references_per_primitive": len(self.cell_prims) / n if n else 0.0}
+
+    def sah_cost(self) -> float | None:
+        """``None``: a grid is no tree (unless it is one cell, its own root)."""
+        return super().sah_cost() if len(self.cells) == 1 else None  # type: ignore[misc]
