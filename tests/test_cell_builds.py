@@ -318,3 +318,25 @@ def test_subdivide_all_equals_subdivide() -> None:
     for j, box in enumerate(boxes):
         for k, child in enumerate(subdivide(box)):
             assert np.array_equal(lo[j, k], child.lo) and np.array_equal(hi[j, k], child.hi)
+
+
+def test_the_benchmark_times_what_the_first_frame_reads() -> None:
+    """``benchmarks/build_times.py`` times the grid's and the octree's build, then what the viewer's
+    first frame reads of it (kept by the structure) and the render's packed arrays."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parent.parent / "benchmarks" / "build_times.py"
+    spec = importlib.util.spec_from_file_location("build_times", path)
+    assert spec is not None and spec.loader is not None
+    build_times = sys.modules["build_times"] = importlib.util.module_from_spec(spec)   # its dataclass looks it up
+    spec.loader.exec_module(build_times)
+    scene = Scene.from_trimesh(meshes.displaced_icosphere(1))
+    for kind in ("grid", "octree"):
+        structure = Grid(scene) if kind == "grid" else Octree(scene)
+        build_times.first_frame(structure)
+        assert {"node_list", "summary", "node_has_box", "node_depths", "root_ids", "preorder"} <= set(vars(structure))
+        row = build_times._ready(kind, lambda: scene)()
+        assert row["nodes"] == len(structure.nodes()) and set(row) == {"nodes", "build_s", "first_frame_s", "pack_s"}
+        assert all(row[part] >= 0 for part in ("build_s", "first_frame_s", "pack_s"))

@@ -418,7 +418,8 @@ def test_cells_and_nodes_are_views_of_the_arrays() -> None:
     assert all(grid.node_id(grid.cell_index(i)) == i for i in range(6))
     assert grid.node_list[4].primitives == (1,) and grid.node_list[3].primitives == (0,) and len(grid.node_list) == 6
     assert grid.node_list[4] is grid.node_list[-2] and nodes[4] is not nodes[4]   # node_list keeps what it made
-    assert [n.name for n in grid.node_list[1:3]] == ["(0, 1)", "(1, 0)"] and list(grid.node_list) == list(grid.node_list)
+    assert [n.name for n in grid.node_list[1:3]] == ["(0, 1)", "(1, 0)"]
+    assert list(grid.node_list) == list(grid.node_list)
     with pytest.raises(IndexError):
         grid.node_list[-7]
     with pytest.raises(IndexError):
