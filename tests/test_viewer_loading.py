@@ -2,7 +2,11 @@
 frames while the structure builds, then can be stepped (:mod:`viz.viewer.loading`).
 
 The window test runs the viewer in a child process under Xvfb (as ``tests/test_viewer.py``
-does) on a mesh of 102,400 triangles and counts the frames drawn while it builds.
+does) on a mesh of 102,400 triangles and counts the frames drawn in each stage.  Its
+assertions hold whatever the machine's load: the load starts only after the window's first
+frame, and the worker does not leave the building and tracing stages before the window has
+drawn ``HELD_FRAMES`` frames in each (:func:`held`); a window blocked by the load would never
+draw them, the worker would give up waiting after ``HOLD_S`` seconds, and the counts fail.
 """
 
 from __future__ import annotations
@@ -22,6 +26,10 @@ ROOT = Path(__file__).resolve().parent.parent
 
 #: Copies of a 20,480-triangle icosphere side by side: 102,400 triangles.
 COPIES = 5
+#: Frames the window must draw in the building stage, and in the tracing one, before the worker goes on.
+HELD_FRAMES = 3
+#: The longest the worker waits for them (a window blocked by the load never draws them).
+HOLD_S = 120.0
 
 
 def big_mesh(path: Path) -> int:
@@ -49,6 +57,23 @@ def test_a_mesh_opens_at_once_and_loads_in_the_background(tmp_path):
     assert state.query.naive is not None and state.query.naive.primitive_tests == 320
 
 
+def test_rayviz_show_starts_the_load_only_when_told(tmp_path):
+    from viz.viewer.actions.mesh import poll_load, start_pending
+    from viz.viewer.sources import open_source
+
+    path = tmp_path / "ball.ply"
+    trimesh.creation.icosphere(subdivisions=1).export(path)
+    state = open_source(str(path))
+    load = state.window.loading
+    assert load.pending and not load.thread.is_alive() and load.stage == "reading"
+    assert not poll_load(state) and load.pending   # polling does not start it: the app does, after a frame
+    start_pending(state)
+    assert not load.pending
+    start_pending(state)   # a started load is left alone (a thread starts once)
+    load.thread.join(120)
+    assert load.stage == "done" and poll_load(state) and state.kind == "bvh"
+
+
 def test_the_mesh_is_shown_before_its_structure_is_built(tmp_path):
     from viz.viewer.actions.mesh import poll_load
     from viz.viewer.loading import MeshLoad
@@ -57,6 +82,7 @@ def test_the_mesh_is_shown_before_its_structure_is_built(tmp_path):
     path = tmp_path / "ball.ply"
     trimesh.creation.icosphere(subdivisions=1).export(path)
     state = open_source(str(path))
+    state.window.loading.start()
     state.window.loading.thread.join(120)
     # Replay the load's stages by hand: read (the preview), then done (the result).
     from raycaster import meshes
@@ -115,10 +141,13 @@ def test_the_window_keeps_drawing_while_a_100k_mesh_builds(loading_session):
     frames = loading_session["frames"]
     assert loading_session["triangles"] >= 100_000
     assert frames["before_read"] >= 1                     # the window was up before the mesh was read
-    # Frames kept coming through every stage: a window blocked by the load would draw none
-    # while the mesh builds and traces (its state is swapped in only between frames).
-    # (``longest_gap`` is recorded for a look, not asserted: it depends on the machine's load.)
-    assert frames["building"] >= 1 and frames["tracing"] >= 1 and sum(frames.values()) >= 5, frames
+    # Frames kept coming through every stage: the worker waited for them (``held``); a window
+    # blocked by the load would draw none while the mesh builds and traces, and the worker
+    # would have gone on after HOLD_S seconds without them.
+    # (``longest_gap`` and ``during_work``, the frames drawn while the build and the trace
+    # themselves ran, are recorded for a look, not asserted: they depend on the machine's load.)
+    assert frames["building"] >= HELD_FRAMES and frames["tracing"] >= HELD_FRAMES, (frames, loading_session["held"])
+    assert loading_session["held"] == {"building": "drawn", "tracing": "drawn"}
     assert loading_session["preview_triangles"] == loading_session["triangles"]   # the mesh shown meanwhile
     assert "loading" not in loading_session["final_shown"]   # the progress window is gone
 
@@ -142,14 +171,34 @@ def drive(out: Path) -> None:
     from imgui_bundle import imgui
     from imgui_bundle.immapp import testing
 
+    from viz.viewer import loading, sources
     from viz.viewer.app import runner_params
     from viz.viewer.sources import open_source
 
     path = out / "balls.ply"
     triangles = big_mesh(path)
-    state = open_source(str(path))
     results: dict = {"triangles": triangles, "progress_texts": [], "fractions": [],
-                     "frames": {"before_read": 0, "building": 0, "tracing": 0}, "preview_triangles": None}
+                     "frames": {"before_read": 0, "building": 0, "tracing": 0}, "preview_triangles": None,
+                     "held": {}, "during_work": {}}
+    frames = results["frames"]
+
+    def held(stage: str, work):
+        """``work`` (the real build, or the real trace), then a wait until the window has drawn
+        HELD_FRAMES frames in ``stage`` (at most HOLD_S seconds): the load is still in that stage meanwhile."""
+        def run(*args, **kwargs):
+            before = frames[stage]
+            done = work(*args, **kwargs)
+            results["during_work"][stage] = frames[stage] - before
+            deadline = time.monotonic() + HOLD_S
+            while frames[stage] < HELD_FRAMES and time.monotonic() < deadline:
+                time.sleep(0.005)
+            results["held"][stage] = "drawn" if frames[stage] >= HELD_FRAMES else f"{frames[stage]} frames in {HOLD_S} s"
+            return done
+        return run
+
+    loading.build = held("building", loading.build)            # what run_load builds with
+    sources.mesh_state = held("tracing", sources.mesh_state)   # what the load's finish traces with
+    state = open_source(str(path))
 
     clock: list[float] = []
 

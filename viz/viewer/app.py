@@ -22,7 +22,7 @@ from imgui_bundle import hello_imgui, imgui, immapp
 from viz.viewer.actions import compare
 from viz.viewer.state import AppState
 from viz.viewer.display import NO_DISPLAY, has_display, window_error
-from viz.viewer.actions.mesh import poll_dialog, poll_load
+from viz.viewer.actions.mesh import poll_dialog, poll_load, start_pending
 from viz.viewer.panels import gui_blank, gui_canvas, gui_narration, gui_status, gui_structure, gui_timeline
 from viz.viewer.panels_counters import gui_counters
 from viz.viewer.panels_lesson import gui_help
@@ -233,6 +233,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     params.callbacks.post_init = post_init
     params.callbacks.before_imgui_render = before_imgui_render
     params.callbacks.before_exit = before_exit
+    params.callbacks.after_swap = lambda: start_pending(state)   # a mesh's load begins once the window is up
     params.callbacks.show_gui = show_gui
     params.callbacks.show_status = lambda: gui_status(state)
     return params

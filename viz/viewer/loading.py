@@ -9,6 +9,11 @@ step); when the structure is built and the ray traced, the finished
 be stepped.  :func:`viz.viewer.actions.mesh.poll_load`, called once a frame,
 does the swapping, so the worker thread never touches the window's state.
 
+``rayviz show MESH`` makes its load before the window exists but starts it
+only once the window has drawn its first frame (:meth:`MeshLoad.start`, from
+the app's ``after_swap``): the window is up, showing "reading", before the
+read begins, whatever the machine's load.
+
 Plain data and one worker function here: no imgui, no GL.
 """
 
@@ -44,7 +49,7 @@ class MeshLoad:
     message : str
         The stage in words, for the progress bar ("building the BVH over 69,451 triangles").
     started : float
-        ``time.monotonic()`` when the load started (for the elapsed time shown).
+        ``time.monotonic()`` when the load was made, then when its thread started (for the elapsed time shown).
     preview : AppState or None
         The scene alone, once read (nothing built, one step), until ``result`` is ready.
     result : AppState or None
@@ -53,6 +58,8 @@ class MeshLoad:
         One line when the load failed (the window keeps what it showed).
     previewed : bool
         Set by the poller once ``preview`` is on screen.
+    thread : threading.Thread or None
+        The worker (None: the load ran in the caller's thread); it may not be started yet (:attr:`pending`).
     """
 
     path: Path
@@ -65,6 +72,17 @@ class MeshLoad:
     error: str | None = None
     previewed: bool = False
     thread: threading.Thread | None = None
+
+    @property
+    def pending(self) -> bool:
+        """True while the worker thread is made but not started (see :meth:`start`)."""
+        return self.thread is not None and self.thread.ident is None
+
+    def start(self) -> None:
+        """Start the worker thread if it is pending (a started load is left alone)."""
+        if self.thread is not None and self.thread.ident is None:
+            self.started = time.monotonic()
+            self.thread.start()
 
     @property
     def fraction(self) -> float:
@@ -119,13 +137,18 @@ def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
 
 
 def start_load(path: str | Path, kind: str, preview: Callable[[Scene, str], object],
-               finish: Callable[[Scene, object], object], background: bool = True) -> MeshLoad:
-    """Start opening ``path`` (in a daemon thread unless ``background`` is False); returns at once."""
+               finish: Callable[[Scene, object], object], background: bool = True,
+               deferred: bool = False) -> MeshLoad:
+    """Start opening ``path`` (in a daemon thread unless ``background`` is False); returns at once.
+
+    With ``deferred`` the thread is made but not started: :meth:`MeshLoad.start` starts it.
+    """
     load = MeshLoad(Path(path), kind)
     if background:
         load.thread = threading.Thread(target=run_load, args=(load, preview, finish), name=f"load {load.path.name}",
                                        daemon=True)
-        load.thread.start()
+        if not deferred:
+            load.thread.start()
     else:
         run_load(load, preview, finish)
     return load

@@ -71,11 +71,15 @@ def from_mesh(path: str | Path, kind: str = "bvh") -> AppState:
     return mesh_state(scene, build(kind, scene), path.name)
 
 
-def load_in_background(path: str | Path, kind: str = "bvh", background: bool = True) -> MeshLoad:
-    """Start reading ``path`` and building ``kind`` over it (:mod:`viz.viewer.loading`); returns at once."""
+def load_in_background(path: str | Path, kind: str = "bvh", background: bool = True,
+                       deferred: bool = False) -> MeshLoad:
+    """Start reading ``path`` and building ``kind`` over it (:mod:`viz.viewer.loading`); returns at once.
+
+    With ``deferred`` the load's thread waits to be started (:meth:`~viz.viewer.loading.MeshLoad.start`).
+    """
     name = Path(path).name
     return start_load(path, kind, lambda scene, words: scene_only(scene, words, name),
-                      lambda scene, structure: mesh_state(scene, structure, name), background)
+                      lambda scene, structure: mesh_state(scene, structure, name), background, deferred)
 
 
 def open_source(source: str | None) -> AppState:
@@ -83,12 +87,14 @@ def open_source(source: str | None) -> AppState:
 
     A mesh opens at once on an empty scene titled with its name and loads in the
     background (``state.window.loading``, polled by
-    :func:`viz.viewer.actions.mesh.poll_load`); a mesh that fails to load leaves
+    :func:`viz.viewer.actions.mesh.poll_load`), once started: the app starts it
+    after the window's first frame (:func:`viz.viewer.actions.mesh.start_pending`),
+    :func:`~viz.viewer.actions.mesh.wait_for_load` when it waits for it; a mesh that fails to load leaves
     the first lesson on screen with the error in the status line.  A lesson that
     fails raises its one-line ``ValueError``.
     """
     if source is not None and meshes.is_mesh_file(source):
         state = scene_only(Scene([]), f"reading {Path(source).name}…", Path(source).name)
-        state.window.loading = load_in_background(source)
+        state.window.loading = load_in_background(source, deferred=True)
         return state
     return from_lesson(find_lesson(source) if source is not None else builtin_lessons()[0])

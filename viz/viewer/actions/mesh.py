@@ -109,11 +109,20 @@ def poll_load(state: AppState) -> bool:
     return False
 
 
+def start_pending(state: AppState) -> None:
+    """Start the background load if it waits to be started (``rayviz show MESH``: the app calls
+    this after each frame is on screen, so the window draws itself before the work begins)."""
+    if state.window.loading is not None:
+        state.window.loading.start()
+
+
 def wait_for_load(state: AppState, timeout: float | None = None) -> bool:
-    """Wait for the background load (if any) to end, then :func:`poll_load`; True when a mesh was shown."""
+    """Start the background load (if any) if it is pending, wait for it to end, then :func:`poll_load`;
+    True when a mesh was shown."""
     load = state.window.loading
     if load is None:
         return False
+    load.start()
     if load.thread is not None:
         load.thread.join(timeout)
     return poll_load(state)
