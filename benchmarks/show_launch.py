@@ -7,8 +7,9 @@ Run from the repository root (under a display, or it starts ``xvfb-run`` itself)
 Each run is a fresh process (``python -m benchmarks.show_launch --probe MESH``): the
 viewer opens on the mesh as ``rayviz show`` does, and the probe notes the wall-clock
 times when the window drew its first frame, when the mesh was on screen, and when
-the structure was built and the ray traced (the first frame that can be stepped);
-then it closes the window.  The times count from just before the process was
+the structure was built and the ray traced (the first frame that can be stepped),
+and when that frame was drawn (the next frame began: a big structure's first
+frame makes its boxes, which can take longer than the load); then it closes the window.  The times count from just before the process was
 started, so they include Python's start-up and every import.  Prints min, median
 and max over the runs.
 """
@@ -44,9 +45,11 @@ def probe(mesh: str) -> int:
         seen.setdefault("window", now)
         if len(state.query.scene):
             seen.setdefault("mesh_shown", now)
-        if state.window.loading is None and state.kind != "naive":
-            seen.setdefault("steppable", now)
+        if "steppable" in seen:   # the frame that showed the steppable state is drawn
+            seen.setdefault("drawn", now)
             hello_imgui.get_runner_params().app_shall_exit = True
+        elif state.window.loading is None and state.kind != "naive":
+            seen.setdefault("steppable", now)
 
     immapp.run(runner_params(state, on_frame))
     print(json.dumps({**seen, "status": state.view.status}))
@@ -81,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--runs must be at least 1")
     runs = [one_run(args.mesh) for _ in range(args.runs)]
     print(f"rayviz show {args.mesh}: {runs[-1]['status']}")
-    for milestone in ("window", "mesh_shown", "steppable"):
+    for milestone in ("window", "mesh_shown", "steppable", "drawn"):
         values = [r[milestone] for r in runs if milestone in r]
         if values:
             print(f"  launch to {milestone:<11} min {min(values):6.2f} s  median {statistics.median(values):6.2f} s"

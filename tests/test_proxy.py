@@ -165,3 +165,37 @@ def test_the_canvas_simplifies_only_on_a_software_renderer_unless_told(gl_contex
     assert canvases[1].live.budget is None and canvases[2].live.budget == 500
     for canvas in canvases:
         canvas.close()
+
+
+def test_shared_corners_makes_equal_corners_one_point():
+    from viz.gl.closed import winding
+    from viz.gl.proxy import shared_corners
+
+    triangles = _torus_triangles(24)
+    points, faces = shared_corners(triangles)
+    assert len(points) == 24 * 12 and np.array_equal(points[faces], triangles)   # the torus's own vertices
+    signed = np.array([[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+                       [[-0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]]])
+    assert len(shared_corners(signed)[0]) == 3   # -0.0 and 0.0 are one corner
+    assert winding(triangles, faces) == winding(triangles) == 1
+    assert winding(triangles[:, ::-1], shared_corners(triangles[:, ::-1])[1]) == -1
+
+
+def test_the_live_painter_prepares_a_big_mesh_in_the_background(gl_context, torus_state):
+    from viz.gl.live import LivePainter
+    from viz.gl.live_mesh import prepare_mesh
+
+    dl = torus_state.drawlist()
+    live = LivePainter(gl_context, budget=1000)
+    live.prepare(dl)   # returns at once: nothing on the GPU yet
+    assert live.uploads["mesh"] == 0 and live._mesh is None
+    live._prepper._wait()
+    assert live._prepper.ready() and live._prepper._done is not None   # made in its thread
+    made = live._prepper._done
+    live.render(dl, (320, 240))   # the first live frame uploads what the thread made
+    assert live.uploads["mesh"] == 1 and live._mesh.proxy is made.proxy
+    here = prepare_mesh(dl.triangles, True, 1000)   # the same as made in this thread
+    assert here.winding == made.winding == 1 and np.array_equal(here.proxy.triangles, made.proxy.triangles)
+    live.prepare(dl)   # uploaded already: nothing started again
+    assert live._prepper._thread is None
+    live.close()

@@ -20,19 +20,23 @@ from viz.gl.camera import Projection
 MARGIN = 0.01
 
 
-def winding(triangles: np.ndarray) -> int:
+def winding(triangles: np.ndarray, faces: np.ndarray | None = None) -> int:
     """+1 if ``triangles`` ``(m, 3, 3)`` close a volume with their corners counter-clockwise seen
     from outside, -1 if clockwise, 0 if the mesh is open, not consistently wound, or degenerate.
 
     Closed and consistent: every directed edge ``a -> b`` of a triangle is
     used once, and its reverse ``b -> a`` once, by the triangle next to it.
+    ``faces`` ``(m, 3)``: each triangle's corners as indices of the distinct
+    points (:func:`viz.gl.proxy.shared_corners`), if known already.
     """
     tri = np.asarray(triangles, dtype=np.float64).reshape(-1, 3, 3)
     if not len(tri):
         return 0
-    corners = np.ascontiguousarray(tri.reshape(-1, 3))
-    _, index = np.unique(corners.view(np.dtype((np.void, 24))).reshape(-1), return_inverse=True)
-    index = index.reshape(-1, 3).astype(np.int64)
+    if faces is None:
+        from viz.gl.proxy import shared_corners
+
+        faces = shared_corners(tri)[1]
+    index = np.asarray(faces, dtype=np.int64).reshape(-1, 3)
     if np.any(index[:, 0] == index[:, 1]) or np.any(index[:, 1] == index[:, 2]) or np.any(index[:, 0] == index[:, 2]):
         return 0
     start, end = index.reshape(-1), np.roll(index, -1, axis=1).reshape(-1)
@@ -40,7 +44,9 @@ def winding(triangles: np.ndarray) -> int:
     edges = np.sort(start * count + end)
     if np.any(edges[1:] == edges[:-1]):   # an edge used twice the same way: not consistently wound
         return 0
-    if not np.isin(end * count + start, edges).all():   # an edge without its reverse: open
+    reverse = end * count + start
+    found = np.minimum(np.searchsorted(edges, reverse), len(edges) - 1)
+    if not np.all(edges[found] == reverse):   # an edge without its reverse: open
         return 0
     volume = float(np.einsum("ij,ij->i", tri[:, 0], np.cross(tri[:, 1], tri[:, 2])).sum())
     return 0 if volume == 0.0 else (1 if volume > 0 else -1)

@@ -30,7 +30,7 @@ from viz.gl.camera import Projection, camera_3d
 from viz.gl.closed import outside
 from viz.gl.instanced import BoxBatch, box_instances, shown_volumes
 from viz.gl.lines3d import edge_lines, ray_lines
-from viz.gl.live_mesh import LiveMesh
+from viz.gl.live_mesh import LiveMesh, MeshPrepper
 from viz.gl.shaders import FRAGMENT_2D, VERTEX_2D
 from viz.gl.solid import SolidPainter, overlay
 from viz.gl.tessellate import Batch, rgba
@@ -84,6 +84,7 @@ class LivePainter:
         self.texture: Any = None
         self._targets: tuple | None = None   # (size, framebuffer to draw into, texture's framebuffer, objects)
         self._mesh: LiveMesh | None = None
+        self._prepper = MeshPrepper()        # the mesh's winding and simplified version, made in the background
         self._boxes: tuple | None = None     # (volumes, (unit, first row), batch, line batches used)
         self.uploads = {"mesh": 0, "colors": 0, "boxes": 0}
 
@@ -113,15 +114,22 @@ class LivePainter:
             return None
         if self._mesh is None or not self._mesh.matches(triangles, self.budget):
             self._release_mesh()
-            self._mesh = LiveMesh(self.solid, triangles, self.cull, self.budget)
+            prep = self._prepper.get(triangles, self.cull, self.budget)   # waits if still being made
+            self._mesh = LiveMesh(self.solid, triangles, self.cull, self.budget, prep)
             self.uploads["mesh"] += 1
         if self._mesh.recolor(dl):
             self.uploads["colors"] += 1
         return self._mesh
 
     def prepare(self, dl: DrawList) -> None:
-        """Upload (and simplify) ``dl``'s mesh now, so the first live frame does not wait for it."""
-        self._live_mesh(dl)
+        """Start simplifying ``dl``'s mesh (and finding its winding) in the background now, so the
+        first live frame does not wait for it, nor the frame that calls this; returns at once.
+        The mesh goes to the GPU with the first live frame (:meth:`render`)."""
+        triangles = dl.triangles
+        if triangles is None or not len(triangles) or (self._mesh is not None
+                                                        and self._mesh.matches(triangles, self.budget)):
+            return
+        self._prepper.start(triangles, self.cull, self.budget)
 
     @property
     def simplified(self) -> int | None:

@@ -15,13 +15,15 @@ the camera so they win over the simplified surface near them.
 
 from __future__ import annotations
 
+import threading
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from viz.drawlist.items import STATE_CODES, DrawList, State
 from viz.gl.closed import winding
-from viz.gl.proxy import Proxy, simplify
+from viz.gl.proxy import Proxy, shared_corners, simplify
 from viz.gl.solid import SolidPainter, mesh_data, triangle_colors
 
 #: The states whose triangles are drawn exactly over a simplified mesh.
@@ -30,6 +32,103 @@ EXACT_STATES = (State.TESTING, State.MISSED, State.HIT, State.CLOSEST)
 EXACT_BIAS = 1.5e-3
 _EXACT_CODES = np.array([STATE_CODES.index(s) for s in EXACT_STATES], dtype=np.int64)
 _UNSET = object()   # no colours written yet
+
+
+@dataclass(frozen=True)
+class MeshPrep:
+    """What the live view keeps of a mesh that needs no GL (see :class:`LiveMesh`'s attributes).
+
+    Attributes
+    ----------
+    triangles : (m, 3, 3) ndarray
+        The mesh it was made for (the object itself: see :meth:`matches`).
+    budget : int or None
+    cull : bool
+    extremes : (1, 2, 3) ndarray
+    winding : int
+    proxy : Proxy or None
+    """
+
+    triangles: np.ndarray
+    budget: int | None
+    cull: bool
+    extremes: np.ndarray
+    winding: int
+    proxy: Proxy | None
+
+    def matches(self, triangles: np.ndarray, budget: int | None, cull: bool) -> bool:
+        """Whether it was made for ``triangles`` (the same array) with ``budget`` and ``cull``."""
+        return self.triangles is triangles and self.budget == budget and self.cull == cull
+
+
+def prepare_mesh(triangles: np.ndarray, cull: bool, budget: int | None) -> MeshPrep:
+    """The extreme corners, the winding (if ``cull``) and the simplified mesh (if over ``budget``) of ``triangles``.
+
+    Plain numpy (and fast-simplification): safe to call in any thread.  The
+    corners are made shared once, for both the winding and the simplification.
+    """
+    corners = np.asarray(triangles, dtype=np.float64).reshape(-1, 3)
+    extremes = np.stack([corners.min(axis=0), corners.max(axis=0)])[None]
+    big = bool(budget) and len(triangles) > int(budget or 0)
+    shared = shared_corners(triangles) if cull or big else None
+    turn = winding(triangles, shared[1]) if cull and shared is not None else 0
+    proxy = simplify(triangles, int(budget), shared) if big and budget else None
+    return MeshPrep(triangles, budget, cull, extremes, turn, proxy)
+
+
+class MeshPrepper:
+    """At most one :func:`prepare_mesh` at a time, in a daemon thread.
+
+    :meth:`start` begins preparing a mesh (if it is not prepared or being
+    prepared already); :meth:`get` returns its :class:`MeshPrep`, waiting for
+    the thread if it is still at work, or making it here if it was never started.
+    """
+
+    def __init__(self) -> None:
+        self._key: tuple | None = None          # (triangles, budget, cull) being, or last, prepared
+        self._thread: threading.Thread | None = None
+        self._done: MeshPrep | None = None
+        self._error: BaseException | None = None
+
+    def _is(self, triangles: np.ndarray, budget: int | None, cull: bool) -> bool:
+        return self._key is not None and self._key[0] is triangles and self._key[1:] == (budget, cull)
+
+    def start(self, triangles: np.ndarray, cull: bool, budget: int | None) -> None:
+        """Prepare ``triangles`` in the background, unless it is prepared (or being prepared) already."""
+        if self._is(triangles, budget, cull):
+            return
+        self._wait()   # one at a time: a thread never outlives the mesh it was started for
+        self._key, self._done, self._error = (triangles, budget, cull), None, None
+
+        def run() -> None:
+            try:
+                self._done = prepare_mesh(triangles, cull, budget)
+            except BaseException as error:  # raised again by get(), in the caller's thread
+                self._error = error
+
+        self._thread = threading.Thread(target=run, name="prepare mesh", daemon=True)
+        self._thread.start()
+
+    def ready(self) -> bool:
+        """Whether the mesh last started is prepared (or failed)."""
+        return self._thread is None or not self._thread.is_alive()
+
+    def _wait(self) -> None:
+        if self._thread is not None:
+            self._thread.join()
+            self._thread = None
+
+    def get(self, triangles: np.ndarray, cull: bool, budget: int | None) -> MeshPrep:
+        """The :class:`MeshPrep` of ``triangles``: the background one (waited for) if it was started, else made now."""
+        if not self._is(triangles, budget, cull):
+            self._wait()
+            self._key, self._done, self._error = (triangles, budget, cull), prepare_mesh(triangles, cull, budget), None
+        self._wait()
+        if self._error is not None:
+            error, self._key, self._error = self._error, None, None
+            raise error
+        assert self._done is not None
+        return self._done
 
 
 class LiveMesh:
@@ -45,6 +144,8 @@ class LiveMesh:
         Whether its back faces may be culled (when it is closed and consistently wound).
     budget : int or None
         The most triangles drawn (None: all of them); more are drawn simplified.
+    prep : MeshPrep, optional
+        What :func:`prepare_mesh` gave for them (made here if not given).
 
     Attributes
     ----------
@@ -58,13 +159,15 @@ class LiveMesh:
         How many triangles were last drawn exactly over the proxy.
     """
 
-    def __init__(self, solid: SolidPainter, triangles: np.ndarray, cull: bool, budget: int | None) -> None:
+    def __init__(self, solid: SolidPainter, triangles: np.ndarray, cull: bool, budget: int | None,
+                 prep: MeshPrep | None = None) -> None:
         ctx = solid.ctx
         self.solid, self.triangles, self.budget = solid, triangles, budget
-        corners = np.asarray(triangles, dtype=np.float64).reshape(-1, 3)
-        self.extremes = np.stack([corners.min(axis=0), corners.max(axis=0)])[None]
-        self.winding = winding(triangles) if cull else 0
-        self.proxy: Proxy | None = simplify(triangles, budget) if budget else None
+        if prep is None or not prep.matches(triangles, budget, cull):
+            prep = prepare_mesh(triangles, cull, budget)
+        self.extremes = prep.extremes
+        self.winding = prep.winding
+        self.proxy: Proxy | None = prep.proxy
         if self.proxy is None:
             self._own_vbo = None
             vbo = solid.mesh_vbo(triangles)

@@ -42,10 +42,32 @@ class Proxy:
     source: np.ndarray
 
 
-def simplify(triangles: np.ndarray, budget: int) -> Proxy | None:
+def shared_corners(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct corners of ``triangles`` ``(m, 3, 3)`` and each triangle's three of them.
+
+    Returns ``points`` ``(n, 3)`` float64 and ``faces`` ``(m, 3)`` int64 with
+    ``points[faces] == triangles``: corners with equal coordinates are one point
+    (-0.0 and 0.0 alike).  The corners are sorted by their three coordinates
+    (one ``lexsort``) and each run of equal ones becomes a point.
+    """
+    corners = np.ascontiguousarray(np.asarray(triangles, dtype=np.float64).reshape(-1, 3)) + 0.0   # no -0.0
+    if not len(corners):
+        return corners, np.zeros((0, 3), dtype=np.int64)
+    order = np.lexsort(corners.T[::-1])
+    ranked = corners[order]
+    new = np.ones(len(ranked), dtype=bool)
+    new[1:] = np.any(ranked[1:] != ranked[:-1], axis=1)
+    index = np.empty(len(corners), dtype=np.int64)
+    index[order] = np.cumsum(new) - 1
+    return ranked[new], index.reshape(-1, 3)
+
+
+def simplify(triangles: np.ndarray, budget: int,
+             shared: tuple[np.ndarray, np.ndarray] | None = None) -> Proxy | None:
     """The mesh ``triangles`` ``(m, 3, 3)`` simplified to about ``budget`` triangles.
 
-    Corners are shared where their coordinates are equal.  Returns None when
+    Corners are shared where their coordinates are equal (``shared``: what
+    :func:`shared_corners` gave for them, if known already).  Returns None when
     the mesh has no more than ``budget`` triangles, or when the
     simplification is not installed or fails (then the full mesh is drawn).
     """
@@ -56,11 +78,8 @@ def simplify(triangles: np.ndarray, budget: int) -> Proxy | None:
         import fast_simplification
     except ImportError:
         return None
-    corners = np.ascontiguousarray(np.asarray(triangles, dtype=np.float64).reshape(-1, 3)) + 0.0   # no -0.0
-    keys = corners.view(np.dtype((np.void, corners.itemsize * 3))).ravel()   # a row's bytes: equal rows, one key
-    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-    points = corners[first]
-    faces = inverse.reshape(-1, 3).astype(np.int32)
+    points, index = shared if shared is not None else shared_corners(triangles)
+    faces = index.astype(np.int32)
     try:
         _, _, collapses = fast_simplification.simplify(points, faces, target_count=int(budget),
                                                        return_collapses=True)
