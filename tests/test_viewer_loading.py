@@ -74,6 +74,23 @@ def test_rayviz_show_starts_the_load_only_when_told(tmp_path):
     assert load.stage == "done" and poll_load(state) and state.kind == "bvh"
 
 
+def test_the_loading_thread_lays_out_the_first_frame_and_a_warm_up_thread_fails_quietly(tmp_path):
+    from viz.viewer.actions.mesh import wait_for_load
+    from viz.viewer.loading import warm_up
+    from viz.viewer.sources import open_source
+
+    path = tmp_path / "ball.ply"
+    trimesh.creation.icosphere(subdivisions=2).export(path)
+    state = open_source(str(path))
+    assert wait_for_load(state, timeout=120)
+    # the BVH's node views and boxes (cached on it) were made by the load, not by the window's first frame
+    assert {"node_list", "node_boxes"} <= set(vars(state.query.structure))
+    for kind in ("bvh", "no-such-structure"):   # a warm-up that fails leaves the failing to the load itself
+        thread = warm_up(kind)
+        thread.join(120)
+        assert not thread.is_alive() and thread.daemon
+
+
 def test_the_mesh_is_shown_before_its_structure_is_built(tmp_path):
     from viz.viewer.actions.mesh import poll_load
     from viz.viewer.loading import MeshLoad

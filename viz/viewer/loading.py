@@ -136,6 +136,30 @@ def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
         load.stage = "failed"
 
 
+#: The small mesh :func:`warm_up` builds over (the size ``raycaster.warmup`` takes the compiled paths with).
+WARM_UP_SUBDIVISIONS = 3
+
+
+def warm_up(kind: str) -> threading.Thread:
+    """Build ``kind`` once over a small made-up mesh, in a daemon thread; returns the started thread.
+
+    The first build in a process loads its numba kernels from the disk cache
+    (about a second); done while the window opens, the load's own build finds
+    them loaded.  It reads no file and touches no load: a failure here is the
+    real build's to report.
+    """
+    def run() -> None:
+        try:
+            scene = Scene.from_trimesh(meshes.displaced_icosphere(WARM_UP_SUBDIVISIONS))
+            build(kind, scene, **structure_class(kind).defaults)
+        except Exception:  # only a head start: the load's own build says what is wrong
+            pass
+
+    thread = threading.Thread(target=run, name=f"warm up {kind}", daemon=True)
+    thread.start()
+    return thread
+
+
 def start_load(path: str | Path, kind: str, preview: Callable[[Scene, str], object],
                finish: Callable[[Scene, object], object], background: bool = True,
                deferred: bool = False) -> MeshLoad:

@@ -23,7 +23,7 @@ from viz.viewer.state import AppState, Query
 from viz.viewer.actions.query import fallback_ray, from_lesson, naive_counters
 from viz.drawlist.items import default_camera
 from viz.export.render import MESH_SUFFIXES
-from viz.viewer.loading import MeshLoad, start_load
+from viz.viewer.loading import MeshLoad, start_load, warm_up
 from viz.viewer.timeline import Player
 
 
@@ -61,6 +61,14 @@ def mesh_state(scene: Scene, structure: Structure, title: str) -> AppState:
     return state
 
 
+def laid_out(state: AppState) -> AppState:
+    """``state`` once its first frame's draw list has been made (and dropped): what a structure
+    keeps for every frame (its nodes' views and boxes: seconds for a 100k-triangle BVH) is then
+    made in the loading thread, not in the window's first frame of it."""
+    state.drawlist()
+    return state
+
+
 def from_mesh(path: str | Path, kind: str = "bvh") -> AppState:
     """A mesh file as a scene, a ``kind`` structure over it and a ray from the default camera (in this thread).
 
@@ -79,7 +87,7 @@ def load_in_background(path: str | Path, kind: str = "bvh", background: bool = T
     """
     name = Path(path).name
     return start_load(path, kind, lambda scene, words: scene_only(scene, words, name),
-                      lambda scene, structure: mesh_state(scene, structure, name), background, deferred)
+                      lambda scene, structure: laid_out(mesh_state(scene, structure, name)), background, deferred)
 
 
 def open_source(source: str | None) -> AppState:
@@ -96,5 +104,6 @@ def open_source(source: str | None) -> AppState:
     if source is not None and meshes.is_mesh_file(source):
         state = scene_only(Scene([]), f"reading {Path(source).name}…", Path(source).name)
         state.window.loading = load_in_background(source, deferred=True)
+        warm_up(state.window.loading.kind)   # its kernels load while the window opens
         return state
     return from_lesson(find_lesson(source) if source is not None else builtin_lessons()[0])
