@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parent.parent
 #: Copies of a 20,480-triangle icosphere side by side: 102,400 triangles.
 COPIES = 5
 #: Frames the window must draw in the building stage, and in the tracing one, before the worker goes on.
-HELD_FRAMES = 3
+HELD_FRAMES = 5
 #: The longest the worker waits for them (a window blocked by the load never draws them).
 HOLD_S = 120.0
 

@@ -123,7 +123,7 @@ def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
         load.preview = preview(scene, f"{name}: {load.message}…")
         load.stage = "building"
         structure = build(load.kind, scene, **structure_class(load.kind).defaults)
-        load.message = "tracing the ray"
+        load.message = "tracing the ray, laying out step 1"
         load.stage = "tracing"
         load.result = finish(scene, structure)
         load.message = f"{name}: {count}"
