@@ -39,6 +39,10 @@ __all__ = ["AppState", "has_display", "runner_params", "handle_keys", "toggle_fu
 
 #: Window size at start (logical pixels).
 WINDOW_SIZE = (1280, 800)
+#: Frames per second while nothing happens (no input, nothing playing), and while a mesh loads:
+#: each frame costs CPU time (all of it, on a software renderer) that the loading thread needs;
+#: a key or the mouse still brings the full rate back at once.
+FPS_IDLE, FPS_IDLE_LOADING = 15.0, 4.0
 
 
 def handle_keys(state: AppState) -> None:
@@ -154,7 +158,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     params.app_window_params.window_geometry.size = WINDOW_SIZE
     params.app_window_params.restore_previous_geometry = False
     params.ini_disable = True
-    params.fps_idling.fps_idle = 15.0
+    params.fps_idling.fps_idle = FPS_IDLE
     # No MSAA for the window itself: imgui anti-aliases its own shapes and text, the canvas
     # is a texture rendered with its own MSAA, and a multisampled window costs a software
     # renderer (llvmpipe) more than everything else in the frame.
@@ -210,6 +214,8 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         compare.timeline(state).tick(imgui.get_io().delta_time)
         poll_dialog(state)
         poll_load(state)
+        hello_imgui.get_runner_params().fps_idling.fps_idle = (FPS_IDLE if state.window.loading is None
+                                                               else FPS_IDLE_LOADING)
         if on_frame is not None:
             on_frame(state)
         gui_presenter(state)
