@@ -199,7 +199,8 @@ class Canvas:
             self._upload(image)
             self.image, self.key = image, key
             self.renders += 1
-            self.live.prepare(drawlist)   # a big mesh is simplified now, not when the first drag starts
+            if state.window.loading is None:   # (not while a mesh's loading thread needs the CPU)
+                self.live.prepare(drawlist)   # a big mesh is simplified now, in the background, not when the first drag starts
         self.mode, self.uv = "still", IMAGE_UV
         return self.texture
 
