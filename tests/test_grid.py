@@ -379,7 +379,8 @@ def generic_views(grid: Grid) -> dict:
     """What :class:`Structure`'s own code computes node by node from ``nodes()`` (the oracle)."""
     from raycaster.structures.base import Structure
 
-    return {name: getattr(Structure, name).func(grid) for name in ("node_boxes", "node_depths", "root_ids")} | \
+    return {name: getattr(Structure, name).func(grid) for name in ("node_boxes", "node_depths", "root_ids",
+                                                                    "node_names", "node_leaves")} | \
         {"preorder": Structure.preorder.func(grid), "stats": Structure.stats(grid), "sah": Structure.sah_cost(grid)}
 
 
@@ -394,6 +395,7 @@ def test_the_viewers_reads_equal_the_node_by_node_ones(dim: int, data: st.DataOb
     assert all(type(v) is float for lo, hi, _ in grid.node_boxes.values() for v in lo + hi)
     assert np.array_equal(grid.node_has_box, np.isin(np.arange(len(grid.cells)), list(want["node_boxes"])))
     assert np.array_equal(grid.node_depths, want["node_depths"]) and grid.root_ids == want["root_ids"]
+    assert grid.node_names == want["node_names"] and np.array_equal(grid.node_leaves, want["node_leaves"])
     for field in ("position", "size", "prim_start", "prims"):
         assert np.array_equal(getattr(grid.preorder, field), getattr(want["preorder"], field)), field
     assert grid.stats() == want["stats"] and grid.summary == want["stats"] and grid.sah_cost() == want["sah"]

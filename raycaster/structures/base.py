@@ -239,6 +239,16 @@ class Structure(ABC):
         return np.array([n.depth for n in self.node_list], dtype=np.int64)
 
     @cached_property
+    def node_names(self) -> list[str]:
+        """Every node's name, by node id."""
+        return [node.name for node in self.node_list]
+
+    @cached_property
+    def node_leaves(self) -> np.ndarray:
+        """A mask over node ids: the nodes without children."""
+        return np.array([node.is_leaf for node in self.node_list], dtype=bool)
+
+    @cached_property
     def node_boxes(self) -> dict[int, tuple[tuple[float, ...], tuple[float, ...], list[tuple[float, float]] | None]]:
         """Each node with a non-empty box: ``(lo, hi, region)`` as plain floats, by node id.
 

@@ -14,7 +14,6 @@ As on the slides, each call keeps its own ``min_t``.
 
 from __future__ import annotations
 
-from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -26,6 +25,7 @@ from raycaster.narration import AXES, Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
 from raycaster.structures.bvh_build import SWEEP_ABOVE, BuildNode, build_groups, build_tree
+from raycaster.structures.bvh_views import BVHViews
 from raycaster.structures.bvh_store import RowView, box_table, flat_axes_table, node_table, store_of_nodes, store_of_tree
 from raycaster.slab import slab_steps, textbook_intersect
 
@@ -124,7 +124,7 @@ ORDERING_PSEUDOCODE = ORDERING_SCRIPT.pseudocode
 
 
 @register
-class BVH(Structure):
+class BVH(BVHViews, Structure):
     """Bounding volume hierarchy.
 
     Parameters
@@ -204,11 +204,6 @@ class BVH(Structure):
                                                       store.children_of(i), store.primitives_of(i),
                                                       store.parent_of(i)))
 
-    @cached_property
-    def node_list(self) -> list[NodeView]:  # type: ignore[override]
-        """:meth:`nodes` as a list, made once (the viewer reads them again and again)."""
-        return list(self.nodes())
-
     def stats(self) -> dict[str, Any]:
         """:meth:`Structure.stats`, from the arrays."""
         store, n = self.arrays, len(self.scene)
@@ -235,13 +230,9 @@ class BVH(Structure):
 
     def _shapes_below(self, node_id: int) -> str:
         """The shapes inside a volume, as narration says them ("A, B" or "94 shapes")."""
-        stack, found = [node_id], []
-        while stack:
-            node = self._nodes[stack.pop()]
-            found += node.primitives
-            stack += node.children
-        if len(found) > 6:
-            return f"{len(found)} shapes"
+        found = self.shapes_below(node_id)   # counted over the arrays (a big tree's root has 70k below it)
+        if isinstance(found, int):
+            return f"{found} shapes"
         if not found:
             return "no shapes"
         return "shape" + ("s " if len(found) > 1 else " ") + ", ".join(self.scene[i].name() for i in sorted(found))

@@ -142,6 +142,17 @@ class CellViews:
         return KeptRows(len(self.cells), self._node_view)
 
     @cached_property
+    def node_names(self) -> list[str]:  # type: ignore[override]
+        """Every cell's name, ``"(2, 1)"``, by node id (as :func:`~raycaster.structures.grid.cell_name` says it)."""
+        index = np.indices(self.resolution).reshape(self.dim, -1).T.tolist()
+        return ["(" + ", ".join(map(str, cell)) + ")" for cell in index]
+
+    @cached_property
+    def node_leaves(self) -> np.ndarray:  # type: ignore[override]
+        """Every cell is a leaf."""
+        return np.ones(len(self.cells), dtype=bool)
+
+    @cached_property
     def _corners(self) -> tuple[np.ndarray, np.ndarray]:
         """Every cell's :meth:`cell_bounds` corners, ``(cells, dim)`` each, by node id."""
         index = np.indices(self.resolution).reshape(self.dim, -1).T.astype(np.float64)

@@ -280,11 +280,13 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
         listed = list(range(len(scene)))
     shapes = [ShapeItem(i, scene[i].label or "", scene[i].to_dict(), STATE_CODES[int(shape_states[i])], best == i,
                         _t(scene[i].centroid())) for i in listed]
-    boxes = structure.node_boxes
+    boxes, names, depths, leaves = structure.node_boxes, structure.node_names, structure.node_depths, \
+        structure.node_leaves   # by node id (a big tree's node views are not made for this)
 
     def item(node_id: int, state: State, pending: bool) -> VolumeItem:
-        node, (lo, hi, polygon) = nodes[node_id], boxes[node_id]
-        return VolumeItem(node_id, node.name, lo, hi, node.depth, state, node.is_leaf, pending, polygon)
+        lo, hi, polygon = boxes[node_id]
+        return VolumeItem(node_id, names[node_id], lo, hi, int(depths[node_id]), state, bool(leaves[node_id]),
+                          pending, polygon)
 
     done = event.kind is EventKind.DONE   # what still waited was not needed: no pending mark at "Done"
     volumes = volume_items(structure, volume_states, keep, set() if done else set(event.pending), item)

@@ -26,6 +26,7 @@ import numpy as np
 
 from raycaster.events import Event, EventKind
 from raycaster.structures import Structure
+from raycaster.structures.cell_overlap import collector_paused
 from raycaster.structures.preorder import Preorder
 
 
@@ -258,6 +259,12 @@ def volume_items(structure: Structure, codes: np.ndarray, keep: np.ndarray, pend
     pending is kept per structure and state and given again at the next step
     that shows the node in that state (items are frozen: sharing is safe).
     """
+    with collector_paused():   # a big tree's first frame makes an item per node, none in a cycle
+        return _volume_items(structure, codes, keep, pending, make)
+
+
+def _volume_items(structure: Structure, codes: np.ndarray, keep: np.ndarray, pending: set[int],
+                  make: Callable[[int, State, bool], Any]) -> list:
     bank = structure.drawn_items
     chosen = np.flatnonzero(keep)
     wanted = codes[chosen]
