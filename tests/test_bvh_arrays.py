@@ -83,13 +83,20 @@ def test_fast_build_on_a_mesh(split, leaf, stop, sweep):
     assert_invariants(got, len(scene))
 
 
-def test_the_sweep_lowers_the_sah_cost():
-    """A full sweep above 1,024 primitives makes a cheaper tree than the default, bins (20,480 triangles)."""
-    scene = Scene.from_trimesh(meshes.displaced_icosphere(5))
-    binned, swept = build("bvh", scene), fast(scene, "sah", 1, "size", sweep_above=1024)
-    e = np.maximum(swept.hi - swept.lo, 0.0)
+def sah(store: BVHArrays) -> float:
+    """:meth:`BVH.sah_cost` of stored arrays (3D)."""
+    e = np.maximum(store.hi - store.lo, 0.0)
     areas = 2 * (e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0])
-    assert float(areas.sum() / areas[0]) < binned.sah_cost()
+    return float(np.dot(areas, np.where(store.child_count > 0, 1, store.prim_count)) / areas[0])
+
+
+def test_the_sweep_lowers_the_sah_cost():
+    """The full sweep above SWEEP_ABOVE (400) primitives makes a cheaper tree than bins everywhere
+    (20,480 triangles, no treelets)."""
+    scene = Scene.from_trimesh(meshes.displaced_icosphere(5))
+    binned, swept = fast(scene, "sah", 1, "size", sweep_above=2**62), fast(scene, "sah", 1, "size")
+    assert SWEEP_ABOVE == 400
+    assert sah(swept) < sah(binned)
 
 
 def test_views_read_as_nodes():

@@ -26,6 +26,7 @@ from raycaster.narration import AXES, Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
 from raycaster.structures.params import Param
 from raycaster.structures.bvh_build import SWEEP_ABOVE, BuildNode, build_groups, build_tree
+from raycaster.structures.bvh_treelets import PASSES, optimize_tree
 from raycaster.structures.bvh_store import RowView, box_table, flat_axes_table, node_table, store_of_nodes, store_of_tree
 from raycaster.slab import slab_steps, textbook_intersect
 
@@ -144,6 +145,13 @@ class BVH(Structure):
         Candidate planes per axis for the binned SAH.
     groups : nested list of labels, optional
         The hierarchy given by hand (overrides ``split``).
+    optimize : {"auto", "on", "off"}
+        ``"on"``: after the build, restructure the tree's treelets for a lower
+        SAH cost, the same leaves grouped differently
+        (:mod:`raycaster.structures.bvh_treelets`).  ``"auto"`` (the default):
+        on for scenes of more than :data:`SMALL_SCENE` shapes, off for smaller
+        ones, so that every lesson's scene (at most 320 shapes) keeps the tree
+        its top-down build makes, split by split as the slides show it.
     thicken : bool
         Thicken every box by a small amount in each dimension (the slide's
         WARNING; the default).  ``False``: flat boxes keep zero width and the
@@ -161,28 +169,35 @@ class BVH(Structure):
         Param("groups", "groups", None, "The hierarchy given by hand: nested lists of shape labels."),
         Param("stop", "choice", "size", "Leaf by size alone, or where the SAH says a leaf is cheaper.",
               choices=("size", "sah")),
+        Param("optimize", "choice", "auto", "Regroup the built tree's treelets for a lower SAH cost: on, off, or "
+              f"auto (on for scenes of more than {SMALL_SCENE} shapes, bigger than any lesson's).",
+              choices=("auto", "on", "off")),
         Param("thicken", "bool", True, "Thicken flat boxes a little (the slide's WARNING); off, they keep "
               "zero width and the box test is the textbook slab test, which misses a flat box along its ray."),
     )
     variants = tuple({"split": s, "ordering": o, "leaf_size": n}
                      for s in ("sah", "median", "midpoint") for o in (True, False) for n in (1, 3)) + tuple(
-                     {"split": "sah", "ordering": o, "leaf_size": 4, "stop": "sah"} for o in (True, False))
+                     {"split": "sah", "ordering": o, "leaf_size": 4, "stop": "sah"} for o in (True, False)) + tuple(
+                     {"split": s, "ordering": True, "leaf_size": n, "optimize": "on"} for s, n in (("sah", 1), ("median", 3)))
 
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)
         leaf_size, bins = int(self.params["leaf_size"]), int(self.params["bins"])
         dim = scene.dim
+        optimize = self.params["optimize"] == "on" or (self.params["optimize"] == "auto" and len(scene) > SMALL_SCENE)
         if self.params["groups"] is not None:
             self.arrays = store_of_nodes(build_groups(self.params["groups"], scene.labels), scene.box_lo,
                                          scene.box_hi, dim)
         elif len(scene) == 0:
             self.arrays = store_of_nodes([BuildNode()], np.empty((0, dim)), np.empty((0, dim)), dim)
         elif len(scene) <= SMALL_SCENE:       # the reference builder: the same tree, no compiled code to load
-            self.arrays = store_of_nodes(build_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size,
-                                                    bins, self.params["stop"]), scene.box_lo, scene.box_hi, dim)
+            tree = build_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size, bins, self.params["stop"])
+            if optimize:
+                tree = optimize_tree(tree, scene.box_lo, scene.box_hi)
+            self.arrays = store_of_nodes(tree, scene.box_lo, scene.box_hi, dim)
         else:
             self.arrays = store_of_tree(scene.box_lo, scene.box_hi, self.params["split"], leaf_size, bins,
-                                        self.params["stop"], SWEEP_ABOVE)
+                                        self.params["stop"], SWEEP_ABOVE, PASSES if optimize else 0)
         lo, hi = self.arrays.lo, self.arrays.hi
         self._nodes = node_table(self.arrays)                 # node i: its primitives, children, parent, depth
         self.tight_boxes = box_table(lo, hi)                  # around its shapes and children

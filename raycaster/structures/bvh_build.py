@@ -140,10 +140,11 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
 
 #: Groups this small try every split (:func:`_split_sah_small`) instead of bins...
 _SMALL_SAH = 6
-#: ... and so do groups bigger than this: by default none.  (A full sweep above 1,024 primitives
-#: lowers the 82k icosphere's SAH cost from 83.38 to 82.82, but makes the build 1.6 times slower
-#: at 82k triangles and 3 times slower at 1.3M: see benchmarks/build_times.py.)
-SWEEP_ABOVE = 2**62
+#: ... and so do groups bigger than this: more than the 400 shapes of the biggest scene the
+#: reference builder is given (``bvh.SMALL_SCENE``), so no lesson's tree depends on it.  Sweeping
+#: the top of a big mesh's tree in full lowers the 82k icosphere's SAH cost from 83.38 (bins
+#: everywhere) to 82.73 (see benchmarks/build_times.py for what it costs in time).
+SWEEP_ABOVE = 400
 
 
 def _sweep_areas(order: list[int], blo: list[list[float]], bhi: list[list[float]]) -> list[float]:

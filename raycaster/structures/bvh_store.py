@@ -128,17 +128,28 @@ def _index(a: NDArray[np.int64]) -> NDArray[np.int32]:
 
 
 def store_of_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, leaf_size: int, bins: int,
-                  stop: str, sweep_above: int) -> BVHArrays:
-    """Build with :func:`raycaster.structures.bvh_kernels.build_arrays` and store the tree."""
+                  stop: str, sweep_above: int, passes: int = 0) -> BVHArrays:
+    """Build with :func:`raycaster.structures.bvh_kernels.build_arrays` and store the tree
+    (``passes``: then that many passes of :func:`~raycaster.structures.bvh_treelet_kernels.optimize_arrays`)."""
     from raycaster.structures import bvh_kernels as k
 
     lo, hi = np.ascontiguousarray(lo, dtype=np.float64), np.ascontiguousarray(hi, dtype=np.float64)
     perm, start, count, first_child, parent, depth = k.build_arrays(
-        lo, hi, k.SPLITS[split], leaf_size, bins, stop == "sah", sweep_above)
+        lo, hi, k.SPLITS[split], int(leaf_size), int(bins), stop == "sah", int(sweep_above))
     inner = first_child >= 0
     child_count = np.where(inner, 2, 0)
     prim_count = np.where(inner, 0, count)
     box_lo, box_hi = k.node_boxes(perm, start, prim_count, first_child, child_count, lo, hi)
+    if passes > 0 and len(first_child) > 1:
+        from raycaster.structures.bvh_treelet_kernels import optimize_arrays
+        from raycaster.structures.bvh_treelets import MIN_GAIN, TREELET_LEAVES
+
+        perm, start, count, first_child, parent, depth = optimize_arrays(
+            perm, start, count, first_child, box_lo, box_hi, int(passes), TREELET_LEAVES, float(MIN_GAIN))
+        inner = first_child >= 0
+        child_count = np.where(inner, 2, 0)
+        prim_count = np.where(inner, 0, count)
+        box_lo, box_hi = k.node_boxes(perm, start, prim_count, first_child, child_count, lo, hi)
     return BVHArrays(_index(start), _index(prim_count), _index(first_child), _index(child_count), _index(parent),
                      _index(depth), _index(perm), box_lo, box_hi)
 

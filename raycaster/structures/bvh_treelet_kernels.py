@@ -1,0 +1,188 @@
+"""Treelet restructuring on flat arrays (compiled with numba where it is installed).
+
+:func:`optimize_arrays` makes the same tree as
+:func:`raycaster.structures.bvh_treelets.optimize_tree` (the readable reference,
+on node objects), on the breadth-first node table of
+:func:`raycaster.structures.bvh_kernels.build_arrays`: children as two arrays
+``left``/``right`` (``-1``: a leaf), each leaf's primitives as its range of the
+builder's permutation, and the node boxes.  Subsets of a treelet's leaves are bit
+masks, as in the reference.  The reference's constants come in as arguments (numba would
+freeze another module's globals into its cached code, and keep them after they change).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from raycaster.batch.jit import njit
+from raycaster.structures.bvh_kernels import box_area
+
+Ints = NDArray[np.int64]
+Floats = NDArray[np.float64]
+
+
+@njit(nogil=True)
+def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, leaves: Ints, inner: Ints,
+                  most: int) -> int:
+    """The treelet under ``root`` (see the reference's ``form_treelet``): fills ``leaves`` and
+    ``inner`` (``root`` first, one fewer than the leaves) with at most ``most`` leaves; returns how many."""
+    leaves[0], leaves[1], inner[0] = left[root], right[root], root
+    n = 2
+    while n < most:
+        best, pick = -1.0, -1
+        for j in range(n):
+            node = leaves[j]
+            if left[node] >= 0:
+                a = box_area(lo[node], hi[node])
+                if a > best:
+                    best, pick = a, j
+        if pick < 0:
+            break
+        opened = leaves[pick]
+        leaves[pick], leaves[n], inner[n - 1] = left[opened], right[opened], opened
+        n += 1
+    return n
+
+
+@njit(nogil=True)
+def _leaf_of(leaves: Ints, part: int) -> int:
+    """The treelet leaf that the one-leaf subset ``part`` holds."""
+    j = 0
+    while part > 1:
+        part >>= 1
+        j += 1
+    return leaves[j]
+
+
+@njit(nogil=True)
+def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, box_lo: Floats, box_hi: Floats,
+                   split: Ints) -> None:
+    """The dynamic program over the subsets of the ``n`` leaves (the reference's ``best_topology``)."""
+    dim = lo.shape[1]
+    for s in range(1, 1 << n):
+        low = s & -s
+        if s == low:
+            leaf = _leaf_of(leaves, low)
+            box_lo[s], box_hi[s] = lo[leaf], hi[leaf]
+            cost[s] = 0.0
+            continue
+        for a in range(dim):
+            box_lo[s, a] = min(box_lo[s ^ low, a], box_lo[low, a])
+            box_hi[s, a] = max(box_hi[s ^ low, a], box_hi[low, a])
+        best, part, rest = np.inf, 0, s ^ low
+        q = 0
+        while q != rest:
+            p = low | q
+            c = cost[p] + cost[s ^ p]
+            if c < best:
+                best, part = c, p
+            q = (q - rest) & rest
+        cost[s], split[s] = box_area(box_lo[s], box_hi[s]) + best, part
+
+
+@njit(nogil=True)
+def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, root: int, work: Floats,
+                 box_lo: Floats, box_hi: Floats, split: Ints, leaves: Ints, inner: Ints, stack: Ints,
+                 min_gain: float) -> bool:
+    """Rewire the treelet under ``root`` into its cheapest topology, if that saves area (the reference's
+    ``restructure``)."""
+    n = _form_treelet(left, right, lo, hi, root, leaves, inner, leaves.shape[0])
+    if n < 3:
+        return False
+    _best_topology(n, leaves, lo, hi, work, box_lo, box_hi, split)
+    full = (1 << n) - 1
+    current = 0.0
+    for j in range(n - 1):
+        current += box_area(lo[inner[j]], hi[inner[j]])
+    if not work[full] < current - min_gain * current:
+        return False
+    spare, top = 1, 1
+    stack[0], stack[1] = full, root                          # (subset, node) pairs
+    while top > 0:
+        top -= 1
+        s, node = stack[2 * top], stack[2 * top + 1]
+        for side in range(2):
+            part = split[s] if side == 0 else s ^ split[s]
+            if part & (part - 1) == 0:
+                child = _leaf_of(leaves, part)
+            else:
+                child, spare = inner[spare], spare + 1
+                lo[child], hi[child] = box_lo[part], box_hi[part]
+                stack[2 * top], stack[2 * top + 1] = part, child
+                top += 1
+            if side == 0:
+                left[node] = child
+            else:
+                right[node] = child
+            parent[child] = node
+    return True
+
+
+@njit(nogil=True)
+def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
+              leaf_count: Ints) -> tuple[Ints, Ints, Ints, Floats, Floats, Ints, Ints]:
+    """The same tree numbered breadth first: ``(left, right, parent, lo, hi, leaf_start, leaf_count)``."""
+    m = left.shape[0]
+    order, new_id = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    order[0], new_id[0], made = 0, 0, 1
+    for i in range(m):
+        node = order[i]
+        if left[node] >= 0:
+            for child in (left[node], right[node]):
+                order[made], new_id[child] = child, made
+                made += 1
+    new_left, new_right, new_parent = np.full(m, -1, np.int64), np.full(m, -1, np.int64), np.full(m, -1, np.int64)
+    for i in range(m):
+        node = order[i]
+        if left[node] >= 0:
+            new_left[i], new_right[i] = new_id[left[node]], new_id[right[node]]
+            new_parent[new_left[i]], new_parent[new_right[i]] = i, i
+    return (new_left, new_right, new_parent, lo[order], hi[order], leaf_start[order], leaf_count[order])
+
+
+@njit(nogil=True)
+def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo: Floats, hi: Floats,
+                    passes: int, most: int, min_gain: float) -> tuple[Ints, Ints, Ints, Ints, Ints, Ints]:
+    """``passes`` passes of treelet restructuring over the tree of ``build_arrays``, given with its node
+    boxes ``lo``/``hi``, treelets of at most ``most`` leaves, rewired where that saves more than
+    ``min_gain`` of their area: returns the new tree as ``build_arrays`` does, ``(perm, start, count,
+    first_child, parent, depth)`` (each node's primitives a range of ``perm``)."""
+    m, dim = first_child.shape[0], lo.shape[1]
+    left = first_child.copy()
+    right = np.where(first_child >= 0, first_child + 1, -1)
+    parent = np.full(m, -1, np.int64)
+    for i in range(m):
+        if left[i] >= 0:
+            parent[left[i]], parent[right[i]] = i, i
+    leaf_start, leaf_count = start.copy(), count.copy()
+    lo, hi = lo.copy(), hi.copy()
+    size = 1 << most
+    work, split = np.empty(size), np.zeros(size, dtype=np.int64)
+    box_lo, box_hi = np.empty((size, dim)), np.empty((size, dim))
+    leaves, inner, stack = np.empty(most, np.int64), np.empty(most, np.int64), np.empty(2 * most, np.int64)
+    for _ in range(passes):
+        changed = False
+        for root in range(m - 1, -1, -1):
+            if left[root] >= 0:
+                if _restructure(left, right, parent, lo, hi, root, work, box_lo, box_hi, split, leaves, inner,
+                                stack, min_gain):
+                    changed = True
+        if not changed:
+            break
+        left, right, parent, lo, hi, leaf_start, leaf_count = _renumber(left, right, lo, hi, leaf_start, leaf_count)
+    # Each node's primitives: a range of a new permutation, the left child's before the right's.
+    new_count = leaf_count.copy()
+    for node in range(m - 1, -1, -1):
+        if left[node] >= 0:
+            new_count[node] = new_count[left[node]] + new_count[right[node]]
+    new_start, depth, new_perm = np.zeros(m, np.int64), np.zeros(m, np.int64), np.empty_like(perm)
+    for node in range(m):
+        if left[node] >= 0:
+            a, b = left[node], right[node]
+            new_start[a], new_start[b] = new_start[node], new_start[node] + new_count[a]
+            depth[a], depth[b] = depth[node] + 1, depth[node] + 1
+        else:
+            s, k = new_start[node], leaf_count[node]
+            new_perm[s:s + k] = perm[leaf_start[node]:leaf_start[node] + k]
+    return new_perm, new_start, new_count, left, parent, depth
