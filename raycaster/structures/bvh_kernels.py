@@ -7,6 +7,14 @@ reorders its range in place (stably, as the reference orders its index arrays)
 and the node's two children take the two halves.  Nodes are numbered breadth
 first, so the queue is the node table itself.  Without numba the same functions
 run as plain Python, with the same answer (slowly: fine for a lesson's scene).
+
+Compiling them cold costs seconds, not a minute, because each kernel is compiled
+once, for the one signature given with it (C-contiguous ``int64`` and ``float64``
+arrays, fixed at the Python boundary, ``bvh_store.store_of_tree``), and because
+they stay away from what makes numba slow to compile: ``np.sort``/``np.argsort``
+(one small stable merge sort, :func:`argsort_stable`, instead), slice and row
+assignments (their shape check formats an error message: loops instead),
+``np.where`` and array expressions.
 """
 
 from __future__ import annotations
@@ -23,8 +31,11 @@ SPLITS = {"median": MEDIAN, "midpoint": MIDPOINT, "sah": SAH}
 #: Groups of at most this many primitives use the exact SAH sweep (every cut between sorted centroids).
 SMALL_SAH = 6
 
+#: The kernels' signatures (numba's notation): C-contiguous arrays of int64 and float64.
+I1, B1, F1, F2 = "int64[::1]", "boolean[::1]", "float64[::1]", "float64[:, ::1]"
 
-@njit(nogil=True)
+
+@njit(f"float64({F1}, {F1})", nogil=True)
 def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """Surface area (perimeter in 2D) of the box ``[lo, hi]`` (zero if empty)."""
     if lo.shape[0] == 2:
@@ -33,7 +44,16 @@ def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     return 2.0 * (ex * ey + ey * ez + ez * ex)
 
 
-@njit(nogil=True)
+@njit("UniTuple(float64[::1], 2)(int64)", nogil=True)
+def _empty_box(dim: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """An empty box: ``lo`` all ``inf``, ``hi`` all ``-inf``."""
+    lo, hi = np.empty(dim), np.empty(dim)
+    for a in range(dim):
+        lo[a], hi[a] = np.inf, -np.inf
+    return lo, hi
+
+
+@njit(f"int64({I1}, int64, int64, {F2})", nogil=True)
 def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64]) -> int:
     """The first axis along which the centroids of ``perm[s:s+k]`` spread the most."""
     best, axis = -1.0, 0
@@ -47,27 +67,52 @@ def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return axis
 
 
-@njit(nogil=True)
+@njit(f"void({F1}, {I1}, {I1})", nogil=True)
+def argsort_stable(key: NDArray[np.float64], order: NDArray[np.int64], spare: NDArray[np.int64]) -> None:
+    """``order[:k]``: the positions ``0 .. k - 1`` sorted by ``key`` (``k = len(key)``), equal keys in
+    their order (what ``np.argsort(key, kind="stable")`` gives): a bottom-up merge sort, ``spare`` its
+    scratch (at least ``k`` long)."""
+    k = key.shape[0]
+    for j in range(k):
+        order[j] = j
+    src, dst, width, swapped = order, spare, 1, False
+    while width < k:
+        for first in range(0, k, 2 * width):
+            mid, end = min(first + width, k), min(first + 2 * width, k)
+            a, b = first, mid
+            for out in range(first, end):
+                if a < mid and (b >= end or not key[src[b]] < key[src[a]]):
+                    dst[out], a = src[a], a + 1
+                else:
+                    dst[out], b = src[b], b + 1
+        src, dst, width, swapped = dst, src, 2 * width, not swapped
+    if swapped:
+        for j in range(k):
+            order[j] = spare[j]
+
+
+@njit(f"void({I1}, int64, int64, {F2}, int64, {I1})", nogil=True)
 def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
              tmp: NDArray[np.int64]) -> None:
-    """Sort ``perm[s:s+k]`` by centroid along ``axis``, stably."""
-    key = np.empty(k)
+    """Sort ``perm[s:s+k]`` by centroid along ``axis`` (``-1``: by the primitives' numbers), stably."""
+    key, order = np.empty(k), np.empty(k, dtype=np.int64)
     for j in range(k):
-        key[j] = cent[perm[s + j], axis]
-    order = np.argsort(key, kind="mergesort")
+        key[j] = cent[perm[s + j], axis] if axis >= 0 else perm[s + j]
+    argsort_stable(key, order, tmp)
     for j in range(k):
         tmp[j] = perm[s + order[j]]
-    perm[s:s + k] = tmp[:k]
+    for j in range(k):
+        perm[s + j] = tmp[j]
 
 
-@njit(nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {I1})", nogil=True)
 def split_median(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Object median along the widest axis: sort the range, cut it in half."""
     _sort_by(perm, s, k, cent, _widest_axis(perm, s, k, cent), tmp)
     return k // 2
 
 
-@njit(nogil=True)
+@njit(f"int64({I1}, int64, int64, {B1}, {I1})", nogil=True)
 def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_], tmp: NDArray[np.int64]) -> int:
     """Put the range's ``left[j]`` ones first, keeping the order on each side; their number."""
     n_left = 0
@@ -80,11 +125,12 @@ def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_],
         if not left[j]:
             tmp[r] = perm[s + j]
             r += 1
-    perm[s:s + k] = tmp[:k]
+    for j in range(k):
+        perm[s + j] = tmp[j]
     return n_left
 
 
-@njit(nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {I1})", nogil=True)
 def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Spatial middle of the widest axis (the median if one side would be empty)."""
     axis = _widest_axis(perm, s, k, cent)
@@ -101,12 +147,12 @@ def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.flo
     return n_left
 
 
-@njit(nogil=True)
+@njit(f"void({I1}, int64, int64, {F2}, {F2}, {F1}, boolean)", nogil=True)
 def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64],
            areas: NDArray[np.float64], backwards: bool) -> None:
     """``areas[j]``: the area of the box around ``perm[s:s+j+1]`` (``backwards``: around ``perm[s+j:s+k]``)."""
     dim = lo.shape[1]
-    box_lo, box_hi = np.full(dim, np.inf), np.full(dim, -np.inf)
+    box_lo, box_hi = _empty_box(dim)
     for step in range(k):
         j = k - 1 - step if backwards else step
         p = perm[s + j]
@@ -115,7 +161,7 @@ def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi:
         areas[j] = box_area(box_lo, box_hi)
 
 
-@njit(nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, {I1})", nogil=True)
 def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                 hi: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Exact SAH: on each axis sort by centroid and try all ``k - 1`` cuts, keeping the cheapest
@@ -127,7 +173,8 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
     left, right = np.empty(k), np.empty(k)
     best, best_axis, best_cut = np.inf, -1, -1
     for axis in range(cent.shape[1]):
-        perm[s:s + k] = original
+        for j in range(k):
+            perm[s + j] = original[j]
         _sort_by(perm, s, k, cent, axis, tmp)
         _sweep(perm, s, k, lo, hi, left, False)
         _sweep(perm, s, k, lo, hi, right, True)
@@ -135,20 +182,21 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
             cost = left[cut - 1] * cut + right[cut] * (k - cut)
             if cost < best:
                 best, best_axis, best_cut = cost, axis, cut
-    perm[s:s + k] = original
+    for j in range(k):
+        perm[s + j] = original[j]
     if best_axis < 0:
         return split_median(perm, s, k, cent, tmp)
     _sort_by(perm, s, k, cent, best_axis, tmp)
     return best_cut
 
 
-@njit(nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, int64, {I1})", nogil=True)
 def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                  hi: NDArray[np.float64], bins: int, tmp: NDArray[np.int64]) -> int:
     """Binned SAH: the cheapest of ``bins - 1`` planes per axis (ties: the earlier axis, then the
     lower plane); the median where no axis has any spread or no plane leaves both sides filled."""
     dim = cent.shape[1]
-    cmin, cmax = np.full(dim, np.inf), np.full(dim, -np.inf)
+    cmin, cmax = _empty_box(dim)
     for j in range(s, s + k):
         for a in range(dim):
             cmin[a], cmax[a] = min(cmin[a], cent[perm[j], a]), max(cmax[a], cent[perm[j], a])
@@ -161,25 +209,26 @@ def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
         extent = cmax[axis] - cmin[axis]
         if not extent > 0:
             continue
-        bin_lo[:] = np.inf
-        bin_hi[:] = -np.inf
-        counts[:] = 0
+        for b in range(bins):
+            counts[b] = 0
+            for a in range(dim):
+                bin_lo[b, a], bin_hi[b, a] = np.inf, -np.inf
         for j in range(s, s + k):
             p = perm[j]
             b = min(int((cent[p, axis] - cmin[axis]) / extent * bins), bins - 1)
             counts[b] += 1
             for a in range(dim):
                 bin_lo[b, a], bin_hi[b, a] = min(bin_lo[b, a], lo[p, a]), max(bin_hi[b, a], hi[p, a])
-        box_lo[:] = np.inf                                    # sweep from the right: bins (i, bins)
-        box_hi[:] = -np.inf
+        for a in range(dim):                                  # sweep from the right: bins (i, bins)
+            box_lo[a], box_hi[a] = np.inf, -np.inf
         n = 0
         for b in range(bins - 1, 0, -1):
             for a in range(dim):
                 box_lo[a], box_hi[a] = min(box_lo[a], bin_lo[b, a]), max(box_hi[a], bin_hi[b, a])
             n += counts[b]
             right_area[b], right_n[b] = box_area(box_lo, box_hi), n
-        box_lo[:] = np.inf                                    # ... and from the left: bins [0, i]
-        box_hi[:] = -np.inf
+        for a in range(dim):                                  # ... and from the left: bins [0, i]
+            box_lo[a], box_hi[a] = np.inf, -np.inf
         n = 0
         for plane in range(bins - 1):
             for a in range(dim):
@@ -199,18 +248,18 @@ def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return _partition(perm, s, k, left, tmp)
 
 
-@njit(nogil=True)
+@njit(f"float64({I1}, int64, int64, {F2}, {F2})", nogil=True)
 def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """The area of the box around the primitives ``perm[s:s+k]``."""
     dim = lo.shape[1]
-    box_lo, box_hi = np.full(dim, np.inf), np.full(dim, -np.inf)
+    box_lo, box_hi = _empty_box(dim)
     for j in range(s, s + k):
         for a in range(dim):
             box_lo[a], box_hi[a] = min(box_lo[a], lo[perm[j], a]), max(box_hi[a], hi[perm[j], a])
     return box_area(box_lo, box_hi)
 
 
-@njit(nogil=True)
+@njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64)", nogil=True)
 def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, leaf_size: int, bins: int,
                  stop_sah: bool, sweep_above: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
                                             NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
@@ -222,20 +271,26 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     if the SAH prefers a leaf to its best split).  SAH groups of more than
     ``sweep_above`` or at most :data:`SMALL_SAH` primitives use the exact sweep, the
     others ``bins`` bins."""
-    n = lo.shape[0]
-    cent = (lo + hi) / 2
+    n, dim = lo.shape
+    cent = np.empty((n, dim))
+    for p in range(n):
+        for a in range(dim):
+            cent[p, a] = (lo[p, a] + hi[p, a]) / 2
     cap = max(2 * n - 1, 1)
-    perm = np.arange(n)
+    perm, tmp = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
+    for p in range(n):
+        perm[p] = p
     start, count = np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64)
-    first_child, parent = np.full(cap, -1, dtype=np.int64), np.full(cap, -1, dtype=np.int64)
+    first_child, parent = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
+    for i in range(cap):
+        first_child[i], parent[i] = -1, -1
     depth = np.zeros(cap, dtype=np.int64)
-    tmp = np.empty(n, dtype=np.int64)
     count[0], made, head = n, 1, 0
     while head < made:
         node, head = head, head + 1
         s, k = start[node], count[node]
         if k <= leaf_size and (not stop_sah or k == 1):
-            perm[s:s + k] = np.sort(perm[s:s + k])
+            _sort_by(perm, s, k, cent, -1, tmp)
             continue
         if split == SAH and (k <= SMALL_SAH or k > sweep_above):
             cut = split_sweep(perm, s, k, cent, lo, hi, tmp)
@@ -249,7 +304,7 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
             area = range_area(perm, s, k, lo, hi)
             cost = range_area(perm, s, cut, lo, hi) * cut + range_area(perm, s + cut, k - cut, lo, hi) * (k - cut)
             if area <= 0.0 or k * area <= area + cost:
-                perm[s:s + k] = np.sort(perm[s:s + k])
+                _sort_by(perm, s, k, cent, -1, tmp)
                 continue
         first_child[node] = made
         start[made], count[made] = s, cut                      # the left part, then the right
@@ -260,15 +315,17 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     return perm, start[:made], count[:made], first_child[:made], parent[:made], depth[:made]
 
 
-@njit(nogil=True)
+@njit(f"UniTuple({F2}, 2)({I1}, {I1}, {I1}, {I1}, {I1}, {F2}, {F2})", nogil=True)
 def node_boxes(perm: NDArray[np.int64], prim_start: NDArray[np.int64], prim_count: NDArray[np.int64],
                first_child: NDArray[np.int64], child_count: NDArray[np.int64], lo: NDArray[np.float64],
                hi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Each node's tight box around its own primitives and its children's boxes, bottom up
     (children are numbered after their parent); empty: ``lo = inf``, ``hi = -inf``."""
     m, dim = prim_start.shape[0], lo.shape[1]
-    box_lo, box_hi = np.full((m, dim), np.inf), np.full((m, dim), -np.inf)
+    box_lo, box_hi = np.empty((m, dim)), np.empty((m, dim))
     for node in range(m - 1, -1, -1):
+        for a in range(dim):
+            box_lo[node, a], box_hi[node, a] = np.inf, -np.inf
         for j in range(prim_start[node], prim_start[node] + prim_count[node]):
             for a in range(dim):
                 box_lo[node, a] = min(box_lo[node, a], lo[perm[j], a])

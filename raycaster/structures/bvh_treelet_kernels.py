@@ -8,6 +8,8 @@ on node objects), on the breadth-first node table of
 builder's permutation, and the node boxes.  Subsets of a treelet's leaves are bit
 masks, as in the reference.  The reference's constants come in as arguments (numba would
 freeze another module's globals into its cached code, and keep them after they change).
+Each kernel has one signature and uses loops where numba is slow to compile the numpy
+call (see :mod:`raycaster.structures.bvh_kernels`).
 """
 
 from __future__ import annotations
@@ -16,13 +18,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from raycaster.batch.jit import njit
-from raycaster.structures.bvh_kernels import box_area
+from raycaster.structures.bvh_kernels import F2, I1, box_area
 
 Ints = NDArray[np.int64]
 Floats = NDArray[np.float64]
 
 
-@njit(nogil=True)
+@njit(f"int64({I1}, {I1}, {F2}, {F2}, int64, {I1}, {I1}, int64)", nogil=True)
 def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, leaves: Ints, inner: Ints,
                   most: int) -> int:
     """The treelet under ``root`` (see the reference's ``form_treelet``): fills ``leaves`` and
@@ -45,7 +47,7 @@ def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, le
     return n
 
 
-@njit(nogil=True)
+@njit(f"int64({I1}, int64)", nogil=True)
 def _leaf_of(leaves: Ints, part: int) -> int:
     """The treelet leaf that the one-leaf subset ``part`` holds."""
     j = 0
@@ -55,7 +57,7 @@ def _leaf_of(leaves: Ints, part: int) -> int:
     return leaves[j]
 
 
-@njit(nogil=True)
+@njit(f"void(int64, {I1}, {F2}, {F2}, float64[::1], {F2}, {F2}, {I1})", nogil=True)
 def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, box_lo: Floats, box_hi: Floats,
                    split: Ints) -> None:
     """The dynamic program over the subsets of the ``n`` leaves (the reference's ``best_topology``)."""
@@ -64,7 +66,8 @@ def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, b
         low = s & -s
         if s == low:
             leaf = _leaf_of(leaves, low)
-            box_lo[s], box_hi[s] = lo[leaf], hi[leaf]
+            for a in range(dim):
+                box_lo[s, a], box_hi[s, a] = lo[leaf, a], hi[leaf, a]
             cost[s] = 0.0
             continue
         for a in range(dim):
@@ -81,7 +84,8 @@ def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, b
         cost[s], split[s] = box_area(box_lo[s], box_hi[s]) + best, part
 
 
-@njit(nogil=True)
+@njit(f"boolean({I1}, {I1}, {I1}, {F2}, {F2}, int64, float64[::1], {F2}, {F2}, {I1}, {I1}, {I1}, {I1}, "
+      "float64)", nogil=True)
 def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, root: int, work: Floats,
                  box_lo: Floats, box_hi: Floats, split: Ints, leaves: Ints, inner: Ints, stack: Ints,
                  min_gain: float) -> bool:
@@ -108,7 +112,8 @@ def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, 
                 child = _leaf_of(leaves, part)
             else:
                 child, spare = inner[spare], spare + 1
-                lo[child], hi[child] = box_lo[part], box_hi[part]
+                for a in range(lo.shape[1]):
+                    lo[child, a], hi[child, a] = box_lo[part, a], box_hi[part, a]
                 stack[2 * top], stack[2 * top + 1] = part, child
                 top += 1
             if side == 0:
@@ -119,7 +124,7 @@ def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, 
     return True
 
 
-@njit(nogil=True)
+@njit(f"Tuple(({I1}, {I1}, {I1}, {F2}, {F2}, {I1}, {I1}))({I1}, {I1}, {F2}, {F2}, {I1}, {I1})", nogil=True)
 def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
               leaf_count: Ints) -> tuple[Ints, Ints, Ints, Floats, Floats, Ints, Ints]:
     """The same tree numbered breadth first: ``(left, right, parent, lo, hi, leaf_start, leaf_count)``."""
@@ -132,16 +137,23 @@ def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
             for child in (left[node], right[node]):
                 order[made], new_id[child] = child, made
                 made += 1
-    new_left, new_right, new_parent = np.full(m, -1, np.int64), np.full(m, -1, np.int64), np.full(m, -1, np.int64)
+    new_left, new_right, new_parent = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, np.int64)
+    new_lo, new_hi = np.empty_like(lo), np.empty_like(hi)
+    new_start, new_count = np.empty(m, np.int64), np.empty(m, np.int64)
+    new_parent[0] = -1
     for i in range(m):
         node = order[i]
+        new_left[i], new_right[i] = -1, -1
         if left[node] >= 0:
             new_left[i], new_right[i] = new_id[left[node]], new_id[right[node]]
             new_parent[new_left[i]], new_parent[new_right[i]] = i, i
-    return (new_left, new_right, new_parent, lo[order], hi[order], leaf_start[order], leaf_count[order])
+        for a in range(lo.shape[1]):
+            new_lo[i, a], new_hi[i, a] = lo[node, a], hi[node, a]
+        new_start[i], new_count[i] = leaf_start[node], leaf_count[node]
+    return new_left, new_right, new_parent, new_lo, new_hi, new_start, new_count
 
 
-@njit(nogil=True)
+@njit(f"UniTuple({I1}, 6)({I1}, {I1}, {I1}, {I1}, {F2}, {F2}, int64, int64, float64)", nogil=True)
 def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo: Floats, hi: Floats,
                     passes: int, most: int, min_gain: float) -> tuple[Ints, Ints, Ints, Ints, Ints, Ints]:
     """``passes`` passes of treelet restructuring over the tree of ``build_arrays``, given with its node
@@ -149,10 +161,10 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     ``min_gain`` of their area: returns the new tree as ``build_arrays`` does, ``(perm, start, count,
     first_child, parent, depth)`` (each node's primitives a range of ``perm``)."""
     m, dim = first_child.shape[0], lo.shape[1]
-    left = first_child.copy()
-    right = np.where(first_child >= 0, first_child + 1, -1)
-    parent = np.full(m, -1, np.int64)
+    left, right, parent = first_child.copy(), np.empty(m, np.int64), np.empty(m, np.int64)
+    parent[0] = -1
     for i in range(m):
+        right[i] = left[i] + 1 if left[i] >= 0 else -1
         if left[i] >= 0:
             parent[left[i]], parent[right[i]] = i, i
     leaf_start, leaf_count = start.copy(), count.copy()
@@ -176,13 +188,13 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     for node in range(m - 1, -1, -1):
         if left[node] >= 0:
             new_count[node] = new_count[left[node]] + new_count[right[node]]
-    new_start, depth, new_perm = np.zeros(m, np.int64), np.zeros(m, np.int64), np.empty_like(perm)
+    new_start, depth, new_perm = np.zeros(m, np.int64), np.zeros(m, np.int64), np.empty(perm.shape[0], np.int64)
     for node in range(m):
         if left[node] >= 0:
             a, b = left[node], right[node]
             new_start[a], new_start[b] = new_start[node], new_start[node] + new_count[a]
             depth[a], depth[b] = depth[node] + 1, depth[node] + 1
         else:
-            s, k = new_start[node], leaf_count[node]
-            new_perm[s:s + k] = perm[leaf_start[node]:leaf_start[node] + k]
+            for j in range(leaf_count[node]):
+                new_perm[new_start[node] + j] = perm[leaf_start[node] + j]
     return new_perm, new_start, new_count, left, parent, depth
