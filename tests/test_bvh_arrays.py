@@ -91,12 +91,23 @@ def sah(store: BVHArrays) -> float:
 
 
 def test_the_sweep_lowers_the_sah_cost():
-    """The full sweep above SWEEP_ABOVE (400) primitives makes a cheaper tree than bins everywhere
-    (20,480 triangles, no treelets)."""
+    """A full sweep above 1,024 primitives makes a cheaper tree than the default, bins (20,480 triangles)."""
     scene = Scene.from_trimesh(meshes.displaced_icosphere(5))
-    binned, swept = fast(scene, "sah", 1, "size", sweep_above=2**62), fast(scene, "sah", 1, "size")
-    assert SWEEP_ABOVE == 400
+    binned, swept = fast(scene, "sah", 1, "size"), fast(scene, "sah", 1, "size", sweep_above=1024)
     assert sah(swept) < sah(binned)
+
+
+def test_wide_bins_lower_the_sah_cost():
+    """WIDE_BINS bins for groups over WIDE_ABOVE (400) primitives: a cheaper tree than 16 bins
+    everywhere (20,480 triangles), and the reference builder's, node for node (5,120 triangles)."""
+    scene = Scene.from_trimesh(meshes.displaced_icosphere(5))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(bvh_build, "WIDE_ABOVE", 2**62)
+        narrow = fast(scene, "sah", 1, "size")
+    assert bvh_build.WIDE_ABOVE == 400 and bvh_build.WIDE_BINS == 256
+    assert sah(fast(scene, "sah", 1, "size")) < sah(narrow)
+    smaller = Scene.from_trimesh(meshes.displaced_icosphere(4))
+    assert_same_tree(fast(smaller, "sah", 4, "sah"), reference(smaller, "sah", 4, "sah"))
 
 
 def test_views_read_as_nodes():

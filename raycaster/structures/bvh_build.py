@@ -7,7 +7,9 @@ Three ways, all on the primitives' bounding-box centroids along the widest axis:
 - ``sah``: the binned surface area heuristic, choosing among ``bins - 1``
   planes per axis the one minimising ``SA(left) N(left) + SA(right) N(right)``
   (groups of a few primitives try every split between sorted centroids
-  instead, a full sweep; so can big groups, above :data:`SWEEP_ABOVE`).
+  instead, a full sweep; so can big groups, above :data:`SWEEP_ABOVE`; groups
+  bigger than any lesson's scene, above :data:`WIDE_ABOVE`, use at least
+  :data:`WIDE_BINS` bins).
 
 A group of at most ``leaf_size`` primitives becomes a leaf.  With
 ``stop="sah"`` it becomes a leaf only if the SAH says a leaf is cheaper than
@@ -140,11 +142,16 @@ def split_sah(items: IndexArray, centroids: NDArray[np.float64], lo: NDArray[np.
 
 #: Groups this small try every split (:func:`_split_sah_small`) instead of bins...
 _SMALL_SAH = 6
-#: ... and so do groups bigger than this: more than the 400 shapes of the biggest scene the
-#: reference builder is given (``bvh.SMALL_SCENE``), so no lesson's tree depends on it.  Sweeping
-#: the top of a big mesh's tree in full lowers the 82k icosphere's SAH cost from 83.38 (bins
-#: everywhere) to 82.73 (see benchmarks/build_times.py for what it costs in time).
-SWEEP_ABOVE = 400
+#: ... and so do groups bigger than this: by default none.  (A full sweep above 400 primitives
+#: lowers the 82k icosphere's SAH cost from 83.38 to 82.73, but makes the build 3 times slower.)
+SWEEP_ABOVE = 2**62
+#: Groups bigger than this, more than the 400 shapes of the biggest scene the reference builder
+#: is given (``bvh.SMALL_SCENE``, so no lesson's tree depends on it), are binned with at least
+#: :data:`WIDE_BINS` bins: the top of a big mesh's tree, where a split's place matters most.
+#: On the 82k icosphere that lowers the SAH cost from 83.38 to 82.78, nearly what the full
+#: sweep gives, for a few milliseconds.
+WIDE_ABOVE = 400
+WIDE_BINS = 256
 
 
 def _sweep_areas(order: list[int], blo: list[list[float]], bhi: list[list[float]]) -> list[float]:
@@ -225,7 +232,7 @@ def build_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, lea
         if split == "sah" and len(items) <= min(leaf_size, _SMALL_SAH):
             left, right, cost, area = _small_split(items, centroids, lo, hi)
         elif split == "sah":
-            left, right = split_sah(items, centroids, lo, hi, bins)
+            left, right = split_sah(items, centroids, lo, hi, bins if len(items) <= WIDE_ABOVE else max(bins, WIDE_BINS))
         elif split == "midpoint":
             left, right = split_midpoint(items, centroids)
         else:

@@ -95,6 +95,8 @@ def argsort_stable(key: NDArray[np.float64], order: NDArray[np.int64], spare: ND
 def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
              tmp: NDArray[np.int64]) -> None:
     """Sort ``perm[s:s+k]`` by centroid along ``axis`` (``-1``: by the primitives' numbers), stably."""
+    if k < 2:
+        return
     key, order = np.empty(k), np.empty(k, dtype=np.int64)
     for j in range(k):
         key[j] = cent[perm[s + j], axis] if axis >= 0 else perm[s + j]
@@ -259,9 +261,9 @@ def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64],
     return box_area(box_lo, box_hi)
 
 
-@njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64)", nogil=True)
+@njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64, int64, int64)", nogil=True)
 def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, leaf_size: int, bins: int,
-                 stop_sah: bool, sweep_above: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
+                 stop_sah: bool, sweep_above: int, wide_above: int, wide_bins: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
                                             NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Top-down build, numbered breadth first: ``(perm, start, count, first_child, parent, depth)``.
 
@@ -270,7 +272,7 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     at most ``leaf_size`` primitives is a leaf (``stop_sah``: if one primitive, or
     if the SAH prefers a leaf to its best split).  SAH groups of more than
     ``sweep_above`` or at most :data:`SMALL_SAH` primitives use the exact sweep, the
-    others ``bins`` bins."""
+    others ``bins`` bins (groups of more than ``wide_above``: at least ``wide_bins``)."""
     n, dim = lo.shape
     cent = np.empty((n, dim))
     for p in range(n):
@@ -295,7 +297,7 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
         if split == SAH and (k <= SMALL_SAH or k > sweep_above):
             cut = split_sweep(perm, s, k, cent, lo, hi, tmp)
         elif split == SAH:
-            cut = split_binned(perm, s, k, cent, lo, hi, bins, tmp)
+            cut = split_binned(perm, s, k, cent, lo, hi, bins if k <= wide_above else max(bins, wide_bins), tmp)
         elif split == MIDPOINT:
             cut = split_midpoint(perm, s, k, cent, tmp)
         else:

@@ -131,11 +131,13 @@ def store_of_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, 
                   stop: str, sweep_above: int, passes: int = 0) -> BVHArrays:
     """Build with :func:`raycaster.structures.bvh_kernels.build_arrays` and store the tree
     (``passes``: then that many passes of :func:`~raycaster.structures.bvh_treelet_kernels.optimize_arrays`)."""
+    from raycaster.structures import bvh_build
     from raycaster.structures import bvh_kernels as k
 
     lo, hi = np.ascontiguousarray(lo, dtype=np.float64), np.ascontiguousarray(hi, dtype=np.float64)
     perm, start, count, first_child, parent, depth = k.build_arrays(
-        lo, hi, k.SPLITS[split], int(leaf_size), int(bins), stop == "sah", int(sweep_above))
+        lo, hi, k.SPLITS[split], int(leaf_size), int(bins), stop == "sah", int(sweep_above),
+        int(bvh_build.WIDE_ABOVE), int(bvh_build.WIDE_BINS))
     inner = first_child >= 0
     child_count = np.where(inner, 2, 0)
     prim_count = np.where(inner, 0, count)

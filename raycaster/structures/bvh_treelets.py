@@ -35,7 +35,7 @@ from raycaster.structures.bvh_build import BuildNode
 #: splits to try, three times the work of 7, and finds more: see the module docstring).
 TREELET_LEAVES = 8
 #: Passes over the whole tree.
-PASSES = 2
+PASSES = 3
 #: A treelet is rewired only if that saves more than this fraction of its inner nodes' area.
 MIN_GAIN = 1e-9
 
