@@ -28,7 +28,10 @@ OPTIONS = [(split, leaf, stop) for split in ("sah", "median", "midpoint")
 def sah_cost(store: BVHArrays) -> float:
     """:meth:`BVH.sah_cost` of stored arrays, in 2D or 3D."""
     e = np.maximum(store.hi - store.lo, 0.0)
-    areas = 2 * (e[:, 0] + e[:, 1]) if e.shape[1] == 2 else 2 * (e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0])
+    if e.shape[1] == 2:
+        areas = 2 * (e[:, 0] + e[:, 1])
+    else:
+        areas = 2 * (e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0])
     return float(np.dot(areas, np.where(store.child_count > 0, 1, store.prim_count)) / areas[0]) if areas[0] else 0.0
 
 

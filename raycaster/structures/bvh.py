@@ -10,6 +10,16 @@ and child nodes.
   the next box (``if( min_t < bv_t[child] ) break``).
 
 As on the slides, each call keeps its own ``min_t``.
+
+The tree is built top down (:mod:`raycaster.structures.bvh_build`), one split
+at a time as the slides show it.  With ``optimize`` on, the built tree is then
+improved: small groups of nodes (treelets) are regrouped wherever that lowers
+the SAH cost, the leaves staying as they are (:mod:`raycaster.structures.bvh_treelets`).
+The default, ``optimize="auto"``, turns that on only for scenes of more than
+:data:`SMALL_SCENE` (400) shapes: every lesson's scene is smaller (the biggest,
+``bvh-3d``, has 320 triangles), so each lesson shows the tree its splits make,
+while a real mesh gets the tighter tree (on the 81,920-triangle icosphere of
+``rayviz bench``: SAH cost 82.78 before, 81.23 after).
 """
 
 from __future__ import annotations
@@ -178,7 +188,8 @@ class BVH(Structure):
     variants = tuple({"split": s, "ordering": o, "leaf_size": n}
                      for s in ("sah", "median", "midpoint") for o in (True, False) for n in (1, 3)) + tuple(
                      {"split": "sah", "ordering": o, "leaf_size": 4, "stop": "sah"} for o in (True, False)) + tuple(
-                     {"split": s, "ordering": True, "leaf_size": n, "optimize": "on"} for s, n in (("sah", 1), ("median", 3)))
+                     {"split": s, "ordering": True, "leaf_size": n, "optimize": "on"}
+                     for s, n in (("sah", 1), ("median", 3)))
 
     def __init__(self, scene: Any, **params: Any) -> None:
         super().__init__(scene, **params)

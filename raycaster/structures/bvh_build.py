@@ -232,7 +232,8 @@ def build_tree(lo: NDArray[np.float64], hi: NDArray[np.float64], split: str, lea
         if split == "sah" and len(items) <= min(leaf_size, _SMALL_SAH):
             left, right, cost, area = _small_split(items, centroids, lo, hi)
         elif split == "sah":
-            left, right = split_sah(items, centroids, lo, hi, bins if len(items) <= WIDE_ABOVE else max(bins, WIDE_BINS))
+            wide = len(items) > WIDE_ABOVE
+            left, right = split_sah(items, centroids, lo, hi, max(bins, WIDE_BINS) if wide else bins)
         elif split == "midpoint":
             left, right = split_midpoint(items, centroids)
         else:

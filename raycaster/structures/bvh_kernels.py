@@ -263,8 +263,9 @@ def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64],
 
 @njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64, int64, int64)", nogil=True)
 def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, leaf_size: int, bins: int,
-                 stop_sah: bool, sweep_above: int, wide_above: int, wide_bins: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
-                                            NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
+                 stop_sah: bool, sweep_above: int, wide_above: int,
+                 wide_bins: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
+                                          NDArray[np.int64], NDArray[np.int64], NDArray[np.int64]]:
     """Top-down build, numbered breadth first: ``(perm, start, count, first_child, parent, depth)``.
 
     Node ``i`` covers ``perm[start[i]:start[i] + count[i]]``; its children are
