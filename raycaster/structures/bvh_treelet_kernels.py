@@ -85,22 +85,36 @@ def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, b
 
 
 @njit(f"boolean({I1}, {I1}, {I1}, {F2}, {F2}, int64, float64[::1], {F2}, {F2}, {I1}, {I1}, {I1}, {I1}, "
-      "float64)", nogil=True)
+      "float64, int64[:, ::1], int64)", nogil=True)
 def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, root: int, work: Floats,
                  box_lo: Floats, box_hi: Floats, split: Ints, leaves: Ints, inner: Ints, stack: Ints,
-                 min_gain: float) -> bool:
+                 min_gain: float, stamps: NDArray[np.int64], step: int) -> bool:
     """Rewire the treelet under ``root`` into its cheapest topology, if that saves area (the reference's
-    ``restructure``)."""
+    ``restructure``).  ``stamps[i]``: the ``step`` at which node ``i``'s children were last rewired, and
+    at which it was last a root left as it was (``-1``: never).  A root left as it was, whose treelet's
+    nodes have not changed since, makes the same treelet again, still the best: it is not redone (the
+    same answer as the reference's, which redoes it)."""
     n = _form_treelet(left, right, lo, hi, root, leaves, inner, leaves.shape[0])
     if n < 3:
         return False
+    seen = stamps[root, 1]
+    if seen >= 0:
+        changed = False
+        for j in range(n):
+            changed = changed or stamps[leaves[j], 0] > seen or (j < n - 1 and stamps[inner[j], 0] > seen)
+        if not changed:
+            return False
     _best_topology(n, leaves, lo, hi, work, box_lo, box_hi, split)
     full = (1 << n) - 1
     current = 0.0
     for j in range(n - 1):
         current += box_area(lo[inner[j]], hi[inner[j]])
     if not work[full] < current - min_gain * current:
+        stamps[root, 1] = step
         return False
+    for j in range(n - 1):
+        stamps[inner[j], 0] = step
+    stamps[root, 1] = -1
     spare, top = 1, 1
     stack[0], stack[1] = full, root                          # (subset, node) pairs
     while top > 0:
@@ -124,10 +138,11 @@ def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, 
     return True
 
 
-@njit(f"Tuple(({I1}, {I1}, {I1}, {F2}, {F2}, {I1}, {I1}))({I1}, {I1}, {F2}, {F2}, {I1}, {I1})", nogil=True)
-def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
-              leaf_count: Ints) -> tuple[Ints, Ints, Ints, Floats, Floats, Ints, Ints]:
-    """The same tree numbered breadth first: ``(left, right, parent, lo, hi, leaf_start, leaf_count)``."""
+@njit(f"Tuple(({I1}, {I1}, {I1}, {F2}, {F2}, {I1}, {I1}, int64[:, ::1]))({I1}, {I1}, {F2}, {F2}, {I1}, {I1}, "
+      "int64[:, ::1])", nogil=True)
+def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints, leaf_count: Ints,
+              stamps: NDArray[np.int64]) -> tuple[Ints, Ints, Ints, Floats, Floats, Ints, Ints, NDArray[np.int64]]:
+    """The same tree numbered breadth first: ``(left, right, parent, lo, hi, leaf_start, leaf_count, stamps)``."""
     m = left.shape[0]
     order, new_id = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
     order[0], new_id[0], made = 0, 0, 1
@@ -139,7 +154,7 @@ def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
                 made += 1
     new_left, new_right, new_parent = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, np.int64)
     new_lo, new_hi = np.empty_like(lo), np.empty_like(hi)
-    new_start, new_count = np.empty(m, np.int64), np.empty(m, np.int64)
+    new_start, new_count, new_stamps = np.empty(m, np.int64), np.empty(m, np.int64), np.empty_like(stamps)
     new_parent[0] = -1
     for i in range(m):
         node = order[i]
@@ -150,7 +165,8 @@ def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
         for a in range(lo.shape[1]):
             new_lo[i, a], new_hi[i, a] = lo[node, a], hi[node, a]
         new_start[i], new_count[i] = leaf_start[node], leaf_count[node]
-    return new_left, new_right, new_parent, new_lo, new_hi, new_start, new_count
+        new_stamps[i, 0], new_stamps[i, 1] = stamps[node, 0], stamps[node, 1]
+    return new_left, new_right, new_parent, new_lo, new_hi, new_start, new_count, new_stamps
 
 
 @njit(f"UniTuple({I1}, 6)({I1}, {I1}, {I1}, {I1}, {F2}, {F2}, int64, int64, float64)", nogil=True)
@@ -173,16 +189,19 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     work, split = np.empty(size), np.zeros(size, dtype=np.int64)
     box_lo, box_hi = np.empty((size, dim)), np.empty((size, dim))
     leaves, inner, stack = np.empty(most, np.int64), np.empty(most, np.int64), np.empty(2 * most, np.int64)
+    stamps, step = np.full((m, 2), -1, np.int64), 0
     for _ in range(passes):
         changed = False
         for root in range(m - 1, -1, -1):
             if left[root] >= 0:
+                step += 1
                 if _restructure(left, right, parent, lo, hi, root, work, box_lo, box_hi, split, leaves, inner,
-                                stack, min_gain):
+                                stack, min_gain, stamps, step):
                     changed = True
         if not changed:
             break
-        left, right, parent, lo, hi, leaf_start, leaf_count = _renumber(left, right, lo, hi, leaf_start, leaf_count)
+        left, right, parent, lo, hi, leaf_start, leaf_count, stamps = _renumber(left, right, lo, hi, leaf_start,
+                                                                                leaf_count, stamps)
     # Each node's primitives: a range of a new permutation, the left child's before the right's.
     new_count = leaf_count.copy()
     for node in range(m - 1, -1, -1):
