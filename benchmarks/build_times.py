@@ -8,8 +8,9 @@ Run from the repository root::
 
 Cases: ``Scene.from_trimesh`` and every structure's default build on the Stanford
 bunny (``../shared/meshes/stanford-bunny.obj``, skipped with a note where it is
-absent), the BVH (default and ``split="sah", stop="sah"``) on the 81,920-triangle
-displaced icosphere of ``rayviz bench`` with its SAH cost, the k-d tree (SAH and
+absent), the BVH (default, ``split="sah", stop="sah"``, and ``optimize="off"``: the
+tree before the treelet passes) on the 81,920-triangle displaced icosphere of
+``rayviz bench`` with its SAH cost, the k-d tree (SAH and
 median) on the bunny and the icosphere, and the BSP autopartition on a
 10,000-triangle soup.  Each time is the best of ``--repeats``
 runs (wall clock, one process), after one untimed warm-up run that also warms
@@ -84,6 +85,8 @@ def cases(bunny_path: Path = BUNNY) -> list[Case]:
     ico = once("ico", lambda: Scene.from_trimesh(meshes.displaced_icosphere(6)))
     found.append(Case("BVH build (binned SAH), 82k icosphere", "bvh", 1.0, _structure("bvh", ico)))
     found.append(Case("BVH stop=sah leaf 8, 82k icosphere", "bvh", 1.0, _structure("bvh", ico, split="sah", stop="sah", leaf_size=8)))
+    found.append(Case("BVH optimize=off (no treelets), 82k icosphere", "bvh", 1.0,
+                      _structure("bvh", ico, optimize="off")))
     found.append(Case("grid build, 82k icosphere", "grid", 1.0, _structure("grid", ico)))
     found.append(Case("octree build, 82k icosphere", "octree", 1.0, _structure("octree", ico)))
     found.append(Case("k-d tree build (SAH), 82k icosphere", "kdtree", 2.0, _structure("kdtree", ico, split="sah")))
@@ -124,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
         rows.append(row)
         details = ", ".join(f"{k} {v}" for k, v in row.items()
                             if k not in {"case", "structure", "cold_s", "best_s", "target_s", "met"})
-        print(f"{row['case']:<42} {row['best_s']:8.3f} s (cold {row['cold_s']:.3f} s)  "
+        print(f"{row['case']:<48} {row['best_s']:8.3f} s (cold {row['cold_s']:.3f} s)  "
               f"target < {row['target_s']} s: {'met' if row['met'] else 'NOT met'}  {details}", flush=True)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=2))
