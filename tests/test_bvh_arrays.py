@@ -83,13 +83,31 @@ def test_fast_build_on_a_mesh(split, leaf, stop, sweep):
     assert_invariants(got, len(scene))
 
 
+def sah(store: BVHArrays) -> float:
+    """:meth:`BVH.sah_cost` of stored arrays (3D)."""
+    e = np.maximum(store.hi - store.lo, 0.0)
+    areas = 2 * (e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0])
+    return float(np.dot(areas, np.where(store.child_count > 0, 1, store.prim_count)) / areas[0])
+
+
 def test_the_sweep_lowers_the_sah_cost():
     """A full sweep above 1,024 primitives makes a cheaper tree than the default, bins (20,480 triangles)."""
     scene = Scene.from_trimesh(meshes.displaced_icosphere(5))
-    binned, swept = build("bvh", scene), fast(scene, "sah", 1, "size", sweep_above=1024)
-    e = np.maximum(swept.hi - swept.lo, 0.0)
-    areas = 2 * (e[:, 0] * e[:, 1] + e[:, 1] * e[:, 2] + e[:, 2] * e[:, 0])
-    assert float(areas.sum() / areas[0]) < binned.sah_cost()
+    binned, swept = fast(scene, "sah", 1, "size"), fast(scene, "sah", 1, "size", sweep_above=1024)
+    assert sah(swept) < sah(binned)
+
+
+def test_wide_bins_lower_the_sah_cost():
+    """WIDE_BINS bins for groups over WIDE_ABOVE (400) primitives: a cheaper tree than 16 bins
+    everywhere (20,480 triangles), and the reference builder's, node for node (5,120 triangles)."""
+    scene = Scene.from_trimesh(meshes.displaced_icosphere(5))
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(bvh_build, "WIDE_ABOVE", 2**62)
+        narrow = fast(scene, "sah", 1, "size")
+    assert bvh_build.WIDE_ABOVE == 400 and bvh_build.WIDE_BINS == 256
+    assert sah(fast(scene, "sah", 1, "size")) < sah(narrow)
+    smaller = Scene.from_trimesh(meshes.displaced_icosphere(4))
+    assert_same_tree(fast(smaller, "sah", 4, "sah"), reference(smaller, "sah", 4, "sah"))
 
 
 def test_views_read_as_nodes():
