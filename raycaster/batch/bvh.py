@@ -5,7 +5,7 @@ Every node is one row of ``box`` (its box, whether it is empty, its id: one
 cache line) and one of ``link`` (its children's rows, its shapes' rows); a
 node's children lie side by side, so a node visit tests two neighbouring rows.
 The rays are traced in chunks, handed to the threads one at a time as they
-finish the last (numba's ``prange``), so the answers never depend on how many
+finish the last (:func:`~raycaster.batch.jit.run_chunks`), so the answers never depend on how many
 threads run.
 """
 
@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from raycaster.batch.bvh_traversal import trace_nearer_first, trace_ordered, trace_rejection
-from raycaster.batch.jit import dynamic_schedule, njit, prange
+from raycaster.batch.jit import njit, run_chunks
 from raycaster.batch.kernels import parallel_of, ray_of, triangle_constants
 from raycaster.batch.packing import Answers, Packed, Rays, offsets, packer, rows_of
 from raycaster.batch.result import BOX_TESTS, EARLY_EXITS, NODE_VISITS, PRIMITIVE_TESTS
@@ -70,9 +70,8 @@ class PackedBVH(Packed):
 
     def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
         """:func:`trace_many` of the rays, with the ``ordering`` of ``params`` (either traversal, one tree)."""
-        with dynamic_schedule():
-            trace_many(self.arrays(), *rays, *triangle_constants(), bool(params["ordering"]), self.depth,
-                       self.max_children, *answers)
+        trace_many(self.arrays(), *rays, *triangle_constants(), bool(params["ordering"]), self.depth,
+                   self.max_children, *answers)
 
 
 def layout(nodes: list[NodeView]) -> list[int]:
@@ -162,38 +161,70 @@ def pack_from_nodes(bvh: BVH) -> PackedBVH:
                      max_children=max(int(link[:, 1].max(initial=0)), 1))
 
 
-@njit(parallel=True, error_model="numpy")
 def trace_many(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray,
                t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
                fused: bool, ordering: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
                counts: np.ndarray) -> None:
-    """Trace every ray (rows of ``origins``/``directions``), :data:`CHUNK` rays at a time across threads.
+    """Trace every ray (rows of ``origins``/``directions``), :data:`CHUNK` rays at a time across threads
+    (:func:`~raycaster.batch.jit.run_chunks`), with the traversal ``ordering`` and the tree's ``max_children``
+    choose: :func:`chunk_nearer_first`, :func:`chunk_ordered` or :func:`chunk_rejection`.
 
     ``pk`` is :meth:`PackedBVH.arrays`; ``tolerance``, ``pad``, ``inside`` and ``fused``
     are :func:`~raycaster.batch.kernels.triangle_constants`.  Writes ``t_out`` (inf
     on a miss), ``p_out`` (-1 on a miss) and ``counts`` (a row of counters a ray)."""
-    count = origins.shape[0]
+    kernel = chunk_rejection if not ordering else chunk_nearer_first if max_children <= 2 else chunk_ordered
+    run_chunks(kernel, origins.shape[0], CHUNK, pk, origins, directions, inverses, t_mins, t_maxs, tolerance, pad,
+               inside, fused, depth, max_children, t_out, p_out, counts)
+
+
+@njit(inline="always")
+def store(r: int, answer: tuple, t_out: np.ndarray, p_out: np.ndarray, counts: np.ndarray) -> None:
+    """Write ray ``r``'s answer ``(t, primitive, node_visits, box_tests, primitive_tests, early_exits)``."""
+    t_out[r], p_out[r] = answer[0], answer[1]
+    counts[r, NODE_VISITS], counts[r, BOX_TESTS] = answer[2], answer[3]
+    counts[r, PRIMITIVE_TESTS], counts[r, EARLY_EXITS] = answer[4], answer[5]
+
+
+@njit(nogil=True, error_model="numpy")
+def chunk_nearer_first(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray,
+                       t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
+                       fused: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
+                       counts: np.ndarray, first: int, last: int) -> None:
+    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_nearer_first` (inlined)."""
+    f_t, f_p = np.empty(depth + 2), np.empty(depth + 2, dtype=np.int64)
+    f_far, f_far_t = np.empty(depth + 2, dtype=np.int64), np.empty(depth + 2)
+    for r in range(first, last):
+        ray = ray_of(r, origins, directions, inverses, t_mins, t_maxs, pad)
+        store(r, trace_nearer_first(pk, ray, parallel_of(ray, tolerance, fused), inside, fused, f_t, f_p, f_far,
+                                    f_far_t), t_out, p_out, counts)
+
+
+@njit(nogil=True, error_model="numpy")
+def chunk_ordered(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray,
+                  t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
+                  fused: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
+                  counts: np.ndarray, first: int, last: int) -> None:
+    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_ordered` (inlined)."""
     frames = depth + 2
-    for c in prange((count + CHUNK - 1) // CHUNK):
-        f_node = np.empty(frames, dtype=np.int64)
-        f_t = np.empty(frames)
-        f_p = np.empty(frames, dtype=np.int64)
-        f_k = np.empty(frames, dtype=np.int64)
-        f_n = np.empty(frames, dtype=np.int64)
-        c_t = np.empty(frames * max_children)
-        c_node = np.empty(frames * max_children, dtype=np.int64)
-        for r in range(c * CHUNK, min(count, (c + 1) * CHUNK)):
-            ray = ray_of(r, origins, directions, inverses, t_mins, t_maxs, pad)
-            parallel = parallel_of(ray, tolerance, fused)
-            if ordering and max_children <= 2:
-                t, p, visits, box_tests, tests, exits = trace_nearer_first(pk, ray, parallel, inside, fused, f_t,
-                                                                           f_p, f_k, c_t)
-            elif ordering:
-                t, p, visits, box_tests, tests, exits = trace_ordered(pk, ray, parallel, inside, fused, f_t, f_p, f_k,
-                                                                      f_n, c_t, c_node)
-            else:
-                t, p, visits, box_tests, tests, exits = trace_rejection(pk, ray, parallel, inside, fused, f_node,
-                                                                        f_t, f_p, f_k)
-            t_out[r], p_out[r] = t, p
-            counts[r, NODE_VISITS], counts[r, BOX_TESTS] = visits, box_tests
-            counts[r, PRIMITIVE_TESTS], counts[r, EARLY_EXITS] = tests, exits
+    f_t, f_p = np.empty(frames), np.empty(frames, dtype=np.int64)
+    f_k, f_n = np.empty(frames, dtype=np.int64), np.empty(frames, dtype=np.int64)
+    c_t, c_node = np.empty(frames * max_children), np.empty(frames * max_children, dtype=np.int64)
+    for r in range(first, last):
+        ray = ray_of(r, origins, directions, inverses, t_mins, t_maxs, pad)
+        store(r, trace_ordered(pk, ray, parallel_of(ray, tolerance, fused), inside, fused, f_t, f_p, f_k, f_n, c_t,
+                               c_node), t_out, p_out, counts)
+
+
+@njit(nogil=True, error_model="numpy")
+def chunk_rejection(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray,
+                    t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
+                    fused: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
+                    counts: np.ndarray, first: int, last: int) -> None:
+    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_rejection` (inlined)."""
+    frames = depth + 2
+    f_node, f_t = np.empty(frames, dtype=np.int64), np.empty(frames)
+    f_p, f_k = np.empty(frames, dtype=np.int64), np.empty(frames, dtype=np.int64)
+    for r in range(first, last):
+        ray = ray_of(r, origins, directions, inverses, t_mins, t_maxs, pad)
+        store(r, trace_rejection(pk, ray, parallel_of(ray, tolerance, fused), inside, fused, f_node, f_t, f_p, f_k),
+              t_out, p_out, counts)

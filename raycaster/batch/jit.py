@@ -13,7 +13,9 @@ Set ``RAYVIZ_NO_NUMBA=1`` to run without numba even where it is installed.
 
 from __future__ import annotations
 
+import itertools
 import os
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 from fractions import Fraction
 from functools import lru_cache
@@ -79,6 +81,38 @@ def dynamic_schedule(chunk: int = 1) -> Iterator[None]:
         yield
     finally:
         numba.set_parallel_chunksize(previous)
+
+
+def thread_count() -> int:
+    """The threads a batch may use: numba's (``numba.set_num_threads`` sets it), 1 without numba."""
+    return int(numba.get_num_threads()) if HAVE_NUMBA else 1
+
+
+@lru_cache(maxsize=None)
+def _pool(workers: int) -> ThreadPoolExecutor:
+    return ThreadPoolExecutor(workers, thread_name_prefix="rayviz-batch")
+
+
+def run_chunks(trace_chunk: Callable[..., None], count: int, chunk: int, *args: Any) -> None:
+    """``trace_chunk(*args, first, last)`` over rays ``0:count``, ``chunk`` rays a call, on
+    :func:`thread_count` threads, each taking the next chunk as it finishes the last (so a
+    thread slowed down keeps no other waiting, and no answer depends on the thread count).
+
+    ``trace_chunk`` is compiled with ``nogil=True``: the threads trace side by side.  On one
+    thread it is one call for all the rays."""
+    chunks = (count + chunk - 1) // chunk
+    workers = min(thread_count(), chunks)
+    if workers <= 1:
+        trace_chunk(*args, 0, count)
+        return
+    taken = itertools.count()               # next() of it is atomic: each chunk goes to one thread
+
+    def work() -> None:
+        while (c := next(taken)) < chunks:
+            trace_chunk(*args, c * chunk, min(count, (c + 1) * chunk))
+
+    for done in [_pool(workers).submit(work) for _ in range(workers)]:
+        done.result()                       # re-raises a worker's error here
 
 
 def _fused(a: np.ndarray, b: np.ndarray) -> float:

@@ -142,7 +142,7 @@ def weight_below(x: float, area: float, limit: float, low: float) -> bool:
     return x / area < low
 
 
-@njit
+@njit(inline="always")
 def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Triangle.intersect_area`` of row ``k``: the hit's ``t``, or NaN on a miss.
 
@@ -184,7 +184,7 @@ def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside:
     return t
 
 
-@njit
+@njit(inline="always")
 def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Triangle.intersect_moller_trumbore`` of row ``k``: the hit's ``t``, or NaN on a miss."""
     ox, oy, oz, dx, dy, dz, t_min, t_max = ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9], ray[10]
@@ -210,7 +210,7 @@ def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, insid
     return t
 
 
-@njit
+@njit(inline="always")
 def test_triangle(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Intersect( ray , shape )`` for the triangle in row ``k``: its ``t`` or NaN."""
     if tris[k, 16] == MOLLER:
