@@ -403,14 +403,17 @@ def _bvh_and_rays(count: int, seed: int = 3) -> tuple[Any, tuple]:
 @needs_numba
 def test_bvh_binary_trees_take_the_nearer_first_kernel_others_the_sorted_one() -> None:
     """A built BVH has two children a node (the kernel without a sort); hand-made groups have three."""
-    from raycaster.batch.bvh_traversal import CHILDREN, FIRST_CHILD
+    from raycaster.batch.bvh_traversal import CHILDREN, MAX_CHILDREN
 
     bvh, _ = _bvh_and_rays(1)
     packed = bvh.packed
     assert packed.max_children == 2
-    inner = packed.link[:, CHILDREN] > 0
-    assert set(packed.link[inner, CHILDREN].tolist()) == {2} and (packed.link[~inner, FIRST_CHILD] == -1).all()
-    rows = packed.link[inner, FIRST_CHILD]               # children side by side, after their parent
+    assert packed.nodes.ctypes.data % 64 == 0 and packed.nodes.strides == (64, 8)   # a row, a cache line
+    assert np.shares_memory(packed.nodes, packed.links)
+    count, first = (packed.links[:, CHILDREN] >> 1) & MAX_CHILDREN, packed.links[:, CHILDREN] >> 16
+    inner = count > 0
+    assert set(count[inner].tolist()) == {2} and (first[~inner] == 0).all()
+    rows = first[inner]                                  # children side by side, after their parent
     assert (rows > np.flatnonzero(inner)).all() and len(set(rows.tolist())) == len(rows)
     tris = [Triangle((k, 0, 0), (k + 1, 0, 0), (k, 1, 0), label=name) for k, name in enumerate("ABCD")]
     grouped = build("bvh", Scene(tris), groups=["D", ["A"], ["B"], ["C"]])

@@ -1,12 +1,12 @@
 """The BVH for whole images: its packed form, and the driver of its compiled
 FindIntersections (:mod:`raycaster.batch.bvh_traversal`) over a batch of rays.
 
-Every node is one row of ``box`` (its box, whether it is empty, its id: one
-cache line) and one of ``link`` (its children's rows, its shapes' rows); a
-node's children lie side by side, so a node visit tests two neighbouring rows.
-The rays are traced in chunks, handed to the threads one at a time as they
-finish the last (:func:`~raycaster.batch.jit.run_chunks`), so the answers never depend on how many
-threads run.
+Every node is one row of ``nodes``, one cache line: its box, and where its
+children and its shapes are; a node's children lie side by side, so a node
+visit tests two neighbouring rows, and the child entered next is already in
+the cache.  The rays are traced in chunks, handed to the threads one at a time
+as they finish the last (:func:`~raycaster.batch.jit.run_chunks`), so the
+answers never depend on how many threads run.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from raycaster.batch.bvh_traversal import trace_nearer_first, trace_ordered, trace_rejection
+from raycaster.batch.bvh_traversal import MAX_CHILDREN, trace_nearer_first, trace_ordered, trace_rejection
 from raycaster.batch.jit import njit, run_chunks
 from raycaster.batch.kernels import parallel_of, ray_of, triangle_constants
 from raycaster.batch.packing import Answers, Packed, Rays, offsets, packer, rows_of
@@ -40,13 +40,16 @@ class PackedBVH(Packed):
 
     Attributes
     ----------
-    box : (nodes, 8) float ndarray
-        Per node, in the order of :func:`layout`: its (padded) box ``lo`` (0:3) and
-        ``hi`` (3:6), 1.0 at 6 if the box is empty, and at 7 its id in the structure.
-    link : (nodes, 4) int ndarray
-        Per node: the row of its first child (its children are the next
-        ``link[k, 1]`` rows; -1 for a leaf), their number, and its primitives' rows
-        ``link[k, 2]:link[k, 3]`` of ``triangles``.
+    nodes : (nodes, 8) float ndarray
+        One row a node, in the order of :func:`layout`, each row one 64-byte cache line:
+        its (padded) box ``lo`` (0:3) and ``hi`` (3:6); columns 6 and 7 are integers (``links``).
+    links : (nodes, 8) int ndarray
+        The same memory as ``nodes`` read as int64; per node, at 6 its children (they are
+        the ``count`` rows from ``first``) as ``first << 16 | count << 1 | empty`` (``empty``:
+        its box is empty), at 7 its primitives' rows of ``triangles`` as ``first << 32 | count``
+        (see :mod:`raycaster.batch.bvh_traversal`).
+    ids : (nodes,) int ndarray
+        Each row's node id in the structure (ties in ``bv_t`` go to the smaller).
     triangles : (references, 17) float ndarray
         One row per primitive reference, in node order (see :mod:`raycaster.batch.kernels`).
     shapes : (references,) int ndarray
@@ -57,16 +60,22 @@ class PackedBVH(Packed):
         The most children of one node (two or fewer: :func:`~raycaster.batch.bvh_traversal.trace_nearer_first`).
     """
 
-    box: NDArray[np.float64]
-    link: NDArray[np.int64]
+    nodes: NDArray[np.float64]
+    links: NDArray[np.int64]
+    ids: NDArray[np.int64]
     triangles: NDArray[np.float64]
     shapes: NDArray[np.int64]
     depth: int
     max_children: int
 
     def arrays(self) -> tuple[np.ndarray, ...]:
-        """The tuple the kernels take: ``(box, link, triangles, shapes)``."""
-        return (self.box, self.link, self.triangles, self.shapes)
+        """The tuple the kernels take: ``(nodes, links, ids, triangles, shapes)``."""
+        return (self.nodes, self.links, self.ids, self.triangles, self.shapes)
+
+    @property
+    def nbytes(self) -> int:
+        """Memory of the arrays (``links`` is ``nodes``' memory: counted once)."""
+        return int(self.nodes.nbytes + self.ids.nbytes + self.triangles.nbytes + self.shapes.nbytes)
 
     def trace(self, rays: Rays, answers: Answers, params: Mapping[str, Any]) -> None:
         """:func:`trace_many` of the rays, with the ``ordering`` of ``params`` (either traversal, one tree)."""
@@ -107,6 +116,27 @@ def layout_rows(first_child: NDArray[np.int64], child_count: NDArray[np.int64]) 
     return order
 
 
+def aligned_rows(count: int) -> NDArray[np.float64]:
+    """A zeroed ``(count, 8)`` float array whose rows start on 64-byte boundaries (a row, a cache line)."""
+    raw = np.zeros(count * 8 + 8)
+    skip = (-raw.ctypes.data % 64) // 8
+    return raw[skip:skip + count * 8].reshape(count, 8)
+
+
+def node_rows(box: NDArray[np.float64], link: NDArray[np.int64]) -> tuple[NDArray[np.float64], ...]:
+    """``(nodes, links, ids)`` of :class:`PackedBVH` from a row a node of ``box`` (lo, hi, empty, id)
+    and ``link`` (first child's row or -1, children, first and end row of its shapes)."""
+    if len(link) and int(link[:, 1].max()) > MAX_CHILDREN:
+        raise ValueError(f"a BVH node has more than {MAX_CHILDREN} children: the compiled traversal cannot pack it")
+    nodes = aligned_rows(len(box))
+    links = nodes.view(np.int64)
+    nodes[:, 0:6] = box[:, 0:6]
+    first = np.where(link[:, 1] > 0, link[:, 0], 0)
+    links[:, 6] = (first << 16) | (link[:, 1] << 1) | (box[:, 6] != 0.0)
+    links[:, 7] = (link[:, 2] << 32) | (link[:, 3] - link[:, 2])
+    return nodes, links, box[:, 7].astype(np.int64)
+
+
 @packer("bvh", "BVH traversal")
 def pack(bvh: BVH) -> PackedBVH:
     """The arrays of a built 3D :class:`~raycaster.structures.bvh.BVH` (either ordering),
@@ -134,7 +164,7 @@ def pack(bvh: BVH) -> PackedBVH:
     total = int(prim_start[-1])
     within = np.arange(total) - np.repeat(prim_start[:-1], counts)   # each shape's place in its node's range
     shapes = a.primitives.astype(np.int64)[np.repeat(a.prim_start.astype(np.int64)[order], counts) + within]
-    return PackedBVH(box, link, rows_of(bvh.scene, shapes), shapes, depth=int(a.depth.max(initial=0)),
+    return PackedBVH(*node_rows(box, link), rows_of(bvh.scene, shapes), shapes, depth=int(a.depth.max(initial=0)),
                      max_children=max(int(kids.max(initial=0)), 1))
 
 
@@ -157,8 +187,8 @@ def pack_from_nodes(bvh: BVH) -> PackedBVH:
     link[:, 1] = [len(n.children) for n in laid]
     link[:, 2], link[:, 3] = prim_start[:-1], prim_start[1:]
     shapes = np.fromiter((p for n in laid for p in n.primitives), dtype=np.int64, count=int(prim_start[-1]))
-    return PackedBVH(box, link, rows_of(bvh.scene, shapes), shapes, depth=max((n.depth for n in nodes), default=0),
-                     max_children=max(int(link[:, 1].max(initial=0)), 1))
+    return PackedBVH(*node_rows(box, link), rows_of(bvh.scene, shapes), shapes,
+                     depth=max((n.depth for n in nodes), default=0), max_children=max(int(link[:, 1].max(initial=0)), 1))
 
 
 def trace_many(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray,

@@ -102,10 +102,8 @@ def slab3(lo: np.ndarray, hi: np.ndarray, info: np.ndarray, node: int, ray: tupl
 
 @njit(inline="always")
 def slab3_row(box: np.ndarray, node: int, ray: tuple) -> tuple[bool, float]:
-    """:func:`slab3` of a packed node row ``box[node] = (lo, hi, empty, ...)`` (one array, one
-    cache line a node): ``(hit, t_near)``, a miss if ``box[node, 6]`` (an empty box) is set."""
-    if box[node, 6] != 0.0:
-        return False, 0.0
+    """:func:`slab3` of a (non-empty) box in a packed node row ``box[node] = (lo, hi, ...)`` (one array,
+    one cache line a node; the caller checks for an empty box): ``(hit, t_near)``."""
     t_near, t_far = _slab_axis(ray[0], ray[3], ray[6], box[node, 0], box[node, 3], ray[9], ray[10], ray[11])
     t_near, t_far = _slab_axis(ray[1], ray[4], ray[7], box[node, 1], box[node, 4], t_near, t_far, ray[11])
     t_near, t_far = _slab_axis(ray[2], ray[5], ray[8], box[node, 2], box[node, 5], t_near, t_far, ray[11])
