@@ -41,7 +41,7 @@ def triangle_constants() -> tuple[float, float, float, bool]:
     return PARALLEL_TOLERANCE, 2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma"
 
 
-@njit(inline="always")
+@njit
 def compiled_closer(t: float, p: int, best_t: float, best_p: int) -> bool:
     """The kernels' :func:`raycaster.hit.closer`: is the hit ``(t, p)`` closer than
     the best so far ``(best_t, best_p)`` (``best_p < 0``: none yet)?  Nearer, or
@@ -63,7 +63,7 @@ def parallel_of(ray: tuple, tolerance: float, fused: bool) -> float:
     return tolerance * math.sqrt(dot3(ray[3], ray[4], ray[5], ray[3], ray[4], ray[5], fused))
 
 
-@njit(inline="always")
+@njit
 def dot3(ax: float, ay: float, az: float, bx: float, by: float, bz: float, fused: bool) -> float:
     """``np.dot`` of two 3-vectors, rounded as the BLAS here rounds it."""
     if fused:
@@ -71,7 +71,7 @@ def dot3(ax: float, ay: float, az: float, bx: float, by: float, bz: float, fused
     return ((0.0 + ax * bx) + ay * by) + az * bz
 
 
-@njit(inline="always")
+@njit
 def _slab_axis(o: float, d: float, inv: float, lo: float, hi: float, t_near: float,
                t_far: float, pad: float) -> tuple[float, float]:
     """One axis of the slab test: ``[t_near, t_far]`` clipped to ``lo <= p <= hi``
@@ -124,7 +124,7 @@ def slab3_span(lo: np.ndarray, hi: np.ndarray, ray: tuple) -> tuple[bool, float,
 NORMAL = 2.0 ** -1000
 
 
-@njit(inline="always")
+@njit
 def weight_below(x: float, area: float, limit: float, low: float) -> bool:
     """Is ``x / area < low`` (``area > 0``, ``low < 0``), as the rounded division compares, and
     false for a NaN ``x``; without dividing unless ``x`` is within about ``2 |low| area`` of 0.
