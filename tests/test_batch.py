@@ -488,3 +488,52 @@ def test_dynamic_schedule_restores_the_chunk_size() -> None:
     with dynamic_schedule(3):
         assert numba.get_parallel_chunksize() == 3
     assert numba.get_parallel_chunksize() == before
+
+
+@needs_numba
+@pytest.mark.parametrize("count", [1, 127, 129, 3 * 128 + 7, 40_000])
+def test_run_chunks_covers_every_ray_once_on_any_thread_count(count: int) -> None:
+    """The chunks :func:`raycaster.batch.jit.run_chunks` hands to the threads cover the rays
+    exactly once, in runs of whole chunks (the last excepted), on one thread and on two."""
+    import threading
+
+    import numba
+
+    from raycaster.batch.jit import run_chunks
+
+    before = numba.get_num_threads()
+    for threads in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)}):
+        seen = np.zeros(count, dtype=np.int64)
+        runs: list[tuple[int, int]] = []
+        lock = threading.Lock()
+
+        def record(mark: int, first: int, last: int) -> None:
+            with lock:
+                seen[first:last] += mark
+                runs.append((first, last))
+
+        try:
+            numba.set_num_threads(threads)
+            run_chunks(record, count, 128, 1)
+        finally:
+            numba.set_num_threads(before)
+        assert (seen == 1).all(), threads
+        assert all(first % 128 == 0 and (last % 128 == 0 or last == count) for first, last in runs)
+
+
+@needs_numba
+def test_run_chunks_raises_a_workers_error() -> None:
+    import numba
+
+    from raycaster.batch.jit import run_chunks
+
+    def fail(first: int, last: int) -> None:
+        raise RuntimeError(f"chunk {first}")
+
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        with pytest.raises(RuntimeError, match="chunk"):
+            run_chunks(fail, 1000, 128)
+    finally:
+        numba.set_num_threads(before)

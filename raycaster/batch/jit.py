@@ -94,22 +94,24 @@ def _pool(workers: int) -> ThreadPoolExecutor:
 
 
 def run_chunks(trace_chunk: Callable[..., None], count: int, chunk: int, *args: Any) -> None:
-    """``trace_chunk(*args, first, last)`` over rays ``0:count``, ``chunk`` rays a call, on
-    :func:`thread_count` threads, each taking the next chunk as it finishes the last (so a
-    thread slowed down keeps no other waiting, and no answer depends on the thread count).
+    """``trace_chunk(*args, first, last)`` over rays ``0:count`` on :func:`thread_count` threads,
+    each taking the next run of rays as it finishes the last (so a thread slowed down keeps no
+    other waiting, and no answer depends on the thread count).
 
-    ``trace_chunk`` is compiled with ``nogil=True``: the threads trace side by side.  On one
-    thread it is one call for all the rays."""
-    chunks = (count + chunk - 1) // chunk
-    workers = min(thread_count(), chunks)
+    A run is ``chunk`` rays, or a multiple of it where there are many (about eight runs a
+    thread: each call from Python costs some microseconds).  ``trace_chunk`` is compiled with
+    ``nogil=True``: the threads trace side by side.  On one thread it is one call for all the rays."""
+    workers = min(thread_count(), (count + chunk - 1) // chunk)
     if workers <= 1:
         trace_chunk(*args, 0, count)
         return
-    taken = itertools.count()               # next() of it is atomic: each chunk goes to one thread
+    step = chunk * max(1, count // (chunk * workers * 8))
+    runs = (count + step - 1) // step
+    taken = itertools.count()               # next() of it is atomic: each run goes to one thread
 
     def work() -> None:
-        while (c := next(taken)) < chunks:
-            trace_chunk(*args, c * chunk, min(count, (c + 1) * chunk))
+        while (c := next(taken)) < runs:
+            trace_chunk(*args, c * step, min(count, (c + 1) * step))
 
     for done in [_pool(workers).submit(work) for _ in range(workers)]:
         done.result()                       # re-raises a worker's error here
