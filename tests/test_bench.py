@@ -64,6 +64,12 @@ def test_engines_agree_with_us(result: dict) -> None:
         engines = {e["engine"]: e for e in mesh["engines"]}
         assert engines["embreex"]["agree_or_tie"] >= 0.99
         assert engines["embreex"]["rays_per_s"] > 0
+    torus = result["meshes"][-1]                        # a given mesh: both trees timed in turn with embreex
+    paired = {p["tree"]: p for p in torus["paired_embreex"]}
+    assert set(paired) == {"default (leaf_size=1)", "stop=sah (leaf_size=8)"}
+    for p in paired.values():
+        assert p["ratio"] == pytest.approx(p["rays_per_s_1_thread"] / p["embreex_rays_per_s"]) and p["ratio"] > 0
+    assert paired["stop=sah (leaf_size=8)"]["params"]["stop"] == "sah"
 
 
 def test_growth_naive_linear_bvh_not(result: dict) -> None:
@@ -111,3 +117,9 @@ def test_targets_report_the_ratio_the_scaling_and_the_counters() -> None:
     found = {t["target"]: t for t in targets({"meshes": [{"mesh": TARGET, "structures": [ours], "engines": [embree]}]})}
     assert found["batch BVH >= 0.3x embreex rays/s, one thread each"]["met"] is False
     assert found["batch BVH scales >= 1.7x from 1 to 2 threads"]["met"] is False
+    paired = [{"tree": "default (leaf_size=1)", "params": dict(DEFAULT), "rays_per_s_1_thread": 700_000.0,
+               "embreex_rays_per_s": 2_000_000.0, "ratio": 0.35}]
+    found = {t["target"]: t for t in targets({"meshes": [{"mesh": TARGET, "structures": [ours], "engines": [embree],
+                                                          "paired_embreex": paired}]})}
+    ratio = found["batch BVH >= 0.3x embreex rays/s, one thread each"]   # the figure timed in turn counts
+    assert ratio["value"] == 0.35 and ratio["met"] is True and "timed in turn" in ratio["detail"]

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -59,6 +60,29 @@ def run_embreex(triangles: NDArray[np.float64], origins: NDArray[np.float64], di
     primitive = np.asarray(result["primID"], dtype=np.int64)
     t = np.where(primitive >= 0, np.asarray(result["tfar"], dtype=np.float64), np.inf)
     return EngineRun("embreex", primitive, t, len(o) / best, len(o))
+
+
+def paired_with_embreex(ours: Callable[[], object], triangles: NDArray[np.float64], origins: NDArray[np.float64],
+                        directions: NDArray[np.float64], repeats: int = 5) -> tuple[float, float]:
+    """``(our rays/s, embreex's rays/s)``: ``ours()`` (tracing every ray) and embreex on the same rays,
+    timed in turn, repeat after repeat (a busy spell of the machine falls on both alike), the best of each."""
+    from embreex import rtcore_scene
+    from embreex.mesh_construction import TriangleMesh
+
+    scene = rtcore_scene.EmbreeScene()
+    TriangleMesh(scene, np.ascontiguousarray(triangles, dtype=np.float32))
+    o = np.ascontiguousarray(origins, dtype=np.float32)
+    d = np.ascontiguousarray(directions, dtype=np.float32)
+    scene.run(o[:64], d[:64])                      # builds Embree's BVH (not timed as tracing)
+    best_ours, best_theirs = np.inf, np.inf
+    for _ in range(repeats):
+        start = time.perf_counter()
+        scene.run(o, d, output=1)
+        best_theirs = min(best_theirs, time.perf_counter() - start)
+        start = time.perf_counter()
+        ours()
+        best_ours = min(best_ours, time.perf_counter() - start)
+    return len(o) / best_ours, len(o) / best_theirs
 
 
 def run_trimesh(vertices: NDArray[np.float64], faces: NDArray[np.int64], origins: NDArray[np.float64],

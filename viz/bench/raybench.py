@@ -27,7 +27,8 @@ from typing import Any, Callable
 import numpy as np
 import trimesh
 
-from viz.bench.engines import EngineRun, agreement, have_embreex, run_brute_force, run_embreex, run_trimesh
+from viz.bench.engines import (EngineRun, agreement, have_embreex, paired_with_embreex, run_brute_force, run_embreex,
+                               run_trimesh)
 from raycaster import CountingRecorder, Ray, Scene, build, meshes
 from raycaster.batch import compiled_path
 from raycaster.batch.memory import packed_bytes
@@ -212,7 +213,38 @@ def bench_mesh(case: MeshCase, given: bool, size: int, repeats: int, others_max:
                  "node_visits_mean": 0.0, "box_tests_mean": 0.0})
     out["structures"] = rows
     out["engines"] = _engines(case, mesh, scene, origins, directions, reference, trimesh_rays, brute_rays, log)
+    if have_embreex() and (case.name == TARGET or given):
+        out["paired_embreex"] = _paired(scene, trees, origins, directions, repeats, log)
     return out
+
+
+#: The trees timed against embreex in turn: the default, and the SAH-stopped one (Embree stops by the SAH too).
+PAIRED = {"default (leaf_size=1)": ("sah", 1, "size"), "stop=sah (leaf_size=8)": ("sah", 8, "sah")}
+
+
+def _paired(scene: Scene, trees: dict[tuple[str, int, str], Any], origins: np.ndarray, directions: np.ndarray,
+            repeats: int, log: Callable[[str], None]) -> list[dict[str, Any]]:
+    """Each tree of :data:`PAIRED` (ordering, one thread) and embreex timed in turn on the same rays."""
+    import numba
+
+    rows = []
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        for label, key in PAIRED.items():
+            tree = trees.get(key)
+            if tree is None or not compiled_path(tree):
+                continue
+            log(f"{label} BVH and embreex in turn, one thread")
+            structure = copy.copy(tree)
+            structure.params = {**tree.params, "ordering": True}
+            ours, theirs = paired_with_embreex(lambda: structure.intersect_many(origins, directions),
+                                               np.asarray(scene.triangles), origins, directions, max(repeats, 5))
+            rows.append({"tree": label, "params": dict(structure.params), "rays_per_s_1_thread": ours,
+                         "embreex_rays_per_s": theirs, "ratio": ours / theirs})
+    finally:
+        numba.set_num_threads(before)
+    return rows
 
 
 def _engines(case: MeshCase, mesh: trimesh.Trimesh, scene: Scene, origins: np.ndarray, directions: np.ndarray,

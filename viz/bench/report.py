@@ -68,6 +68,10 @@ def table(result: dict[str, Any]) -> str:
                          f" ours (1 thread) / theirs = {ratio:,.3g}; first hits agree on "
                          f"{100 * engine['agree_same_triangle']:.3f}% ({100 * engine['agree_or_tie']:.3f}% "
                          f"counting ties)")
+        for pair in mesh.get("paired_embreex", []):
+            lines.append(f"  timed in turn with embreex, one thread each: {pair['tree']} BVH "
+                         f"{_fmt(pair['rays_per_s_1_thread'])} rays/s, embreex {_fmt(pair['embreex_rays_per_s'])}: "
+                         f"ratio {pair['ratio']:.3f}")
     return "\n".join(lines)
 
 
@@ -120,10 +124,16 @@ def targets(result: dict[str, Any]) -> list[dict[str, Any]]:
     if ours and "embreex" in engines:
         e = engines["embreex"]
         ratio1, ratio = ours["rays_per_s_1_thread"] / e["rays_per_s"], ours["rays_per_s"] / e["rays_per_s"]
-        add(f"batch BVH >= {EMBREEX_RATIO}x embreex rays/s, one thread each", ratio1, ratio1 >= EMBREEX_RATIO,
-            f"{_fmt(ours['rays_per_s_1_thread'])} rays/s on 1 thread vs embreex {_fmt(e['rays_per_s'])} "
-            f"(its one thread): ratio {ratio1:.3f}; on {ours['threads']} threads {_fmt(ours['rays_per_s'])}, "
-            f"{ratio:.3f} of embreex")
+        detail = (f"{_fmt(ours['rays_per_s_1_thread'])} rays/s on 1 thread vs embreex {_fmt(e['rays_per_s'])} "
+                  f"(its one thread): ratio {ratio1:.3f}; on {ours['threads']} threads {_fmt(ours['rays_per_s'])}, "
+                  f"{ratio:.3f} of embreex")
+        paired = mesh.get("paired_embreex", [])
+        if paired:      # the figure: the default tree and embreex timed in turn (a busy machine slows both alike)
+            ratio1 = paired[0]["ratio"]
+            detail = ("timed in turn: " + "; ".join(f"{p['tree']} {_fmt(p['rays_per_s_1_thread'])} vs "
+                                                     f"{_fmt(p['embreex_rays_per_s'])}, ratio {p['ratio']:.3f}"
+                                                     for p in paired) + f" (timed apart: {detail})")
+        add(f"batch BVH >= {EMBREEX_RATIO}x embreex rays/s, one thread each", ratio1, ratio1 >= EMBREEX_RATIO, detail)
         add("first hits agree with embreex on >= 99.99%", e["agree_same_triangle"],
             e["agree_same_triangle"] >= 0.9999,
             f"{100 * e['agree_same_triangle']:.4f}% same triangle, {100 * e['agree_or_tie']:.4f}% counting ties")
