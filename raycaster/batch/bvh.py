@@ -220,7 +220,7 @@ def chunk_nearer_first(pk: tuple, origins: np.ndarray, directions: np.ndarray, i
                        t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
                        fused: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
                        counts: np.ndarray, first: int, last: int) -> None:
-    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_nearer_first` (inlined)."""
+    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_nearer_first`, a call a ray."""
     f_t, f_p = np.empty(depth + 2), np.empty(depth + 2, dtype=np.int64)
     f_far, f_far_t = np.empty(depth + 2, dtype=np.int64), np.empty(depth + 2)
     for r in range(first, last):
@@ -234,7 +234,7 @@ def chunk_ordered(pk: tuple, origins: np.ndarray, directions: np.ndarray, invers
                   t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
                   fused: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
                   counts: np.ndarray, first: int, last: int) -> None:
-    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_ordered` (inlined)."""
+    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_ordered`, a call a ray."""
     frames = depth + 2
     f_t, f_p = np.empty(frames), np.empty(frames, dtype=np.int64)
     f_k, f_n = np.empty(frames, dtype=np.int64), np.empty(frames, dtype=np.int64)
@@ -250,7 +250,7 @@ def chunk_rejection(pk: tuple, origins: np.ndarray, directions: np.ndarray, inve
                     t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
                     fused: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
                     counts: np.ndarray, first: int, last: int) -> None:
-    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_rejection` (inlined)."""
+    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_rejection`, a call a ray."""
     frames = depth + 2
     f_node, f_t = np.empty(frames, dtype=np.int64), np.empty(frames)
     f_p, f_k = np.empty(frames, dtype=np.int64), np.empty(frames, dtype=np.int64)

@@ -57,7 +57,7 @@ def nearest_shape(links: np.ndarray, tris: np.ndarray, shapes: np.ndarray, node:
     return best_t, best_p, last - first
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def trace_nearer_first(pk: tuple, ray: tuple, parallel: float, inside: float, fused: bool, f_t: np.ndarray,
                        f_p: np.ndarray, f_far: np.ndarray, f_far_t: np.ndarray) -> tuple[float, int, int, int, int, int]:
     """Ordering on a tree of at most two children a node: the root's box, then the
@@ -117,7 +117,7 @@ def trace_nearer_first(pk: tuple, ray: tuple, parallel: float, inside: float, fu
             t, p = f_t[top], f_p[top]
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def trace_ordered(pk: tuple, ray: tuple, parallel: float, inside: float, fused: bool, f_t: np.ndarray,
                   f_p: np.ndarray, f_k: np.ndarray, f_n: np.ndarray, c_t: np.ndarray,
                   c_node: np.ndarray) -> tuple[float, int, int, int, int, int]:
@@ -173,7 +173,7 @@ def trace_ordered(pk: tuple, ray: tuple, parallel: float, inside: float, fused: 
             f_t[top], f_p[top] = t, p
 
 
-@njit(inline="always", error_model="numpy")
+@njit(error_model="numpy")
 def trace_rejection(pk: tuple, ray: tuple, parallel: float, inside: float, fused: bool, f_node: np.ndarray,
                     f_t: np.ndarray, f_p: np.ndarray, f_k: np.ndarray) -> tuple[float, int, int, int, int, int]:
     """Trivial rejection: the slide's first FindIntersection (a box test first in every call)."""
