@@ -403,14 +403,17 @@ def _bvh_and_rays(count: int, seed: int = 3) -> tuple[Any, tuple]:
 @needs_numba
 def test_bvh_binary_trees_take_the_nearer_first_kernel_others_the_sorted_one() -> None:
     """A built BVH has two children a node (the kernel without a sort); hand-made groups have three."""
-    from raycaster.batch.bvh_traversal import CHILDREN, FIRST_CHILD
+    from raycaster.batch.bvh_traversal import CHILDREN, MAX_CHILDREN
 
     bvh, _ = _bvh_and_rays(1)
     packed = bvh.packed
     assert packed.max_children == 2
-    inner = packed.link[:, CHILDREN] > 0
-    assert set(packed.link[inner, CHILDREN].tolist()) == {2} and (packed.link[~inner, FIRST_CHILD] == -1).all()
-    rows = packed.link[inner, FIRST_CHILD]               # children side by side, after their parent
+    assert packed.nodes.ctypes.data % 64 == 0 and packed.nodes.strides == (64, 8)   # a row, a cache line
+    assert np.shares_memory(packed.nodes, packed.links)
+    count, first = (packed.links[:, CHILDREN] >> 1) & MAX_CHILDREN, packed.links[:, CHILDREN] >> 16
+    inner = count > 0
+    assert set(count[inner].tolist()) == {2} and (first[~inner] == 0).all()
+    rows = first[inner]                                  # children side by side, after their parent
     assert (rows > np.flatnonzero(inner)).all() and len(set(rows.tolist())) == len(rows)
     tris = [Triangle((k, 0, 0), (k + 1, 0, 0), (k, 1, 0), label=name) for k, name in enumerate("ABCD")]
     grouped = build("bvh", Scene(tris), groups=["D", ["A"], ["B"], ["C"]])
@@ -485,3 +488,52 @@ def test_dynamic_schedule_restores_the_chunk_size() -> None:
     with dynamic_schedule(3):
         assert numba.get_parallel_chunksize() == 3
     assert numba.get_parallel_chunksize() == before
+
+
+@needs_numba
+@pytest.mark.parametrize("count", [1, 127, 129, 3 * 128 + 7, 40_000])
+def test_run_chunks_covers_every_ray_once_on_any_thread_count(count: int) -> None:
+    """The chunks :func:`raycaster.batch.jit.run_chunks` hands to the threads cover the rays
+    exactly once, in runs of whole chunks (the last excepted), on one thread and on two."""
+    import threading
+
+    import numba
+
+    from raycaster.batch.jit import run_chunks
+
+    before = numba.get_num_threads()
+    for threads in sorted({1, min(2, numba.config.NUMBA_NUM_THREADS)}):
+        seen = np.zeros(count, dtype=np.int64)
+        runs: list[tuple[int, int]] = []
+        lock = threading.Lock()
+
+        def record(mark: int, first: int, last: int) -> None:
+            with lock:
+                seen[first:last] += mark
+                runs.append((first, last))
+
+        try:
+            numba.set_num_threads(threads)
+            run_chunks(record, count, 128, 1)
+        finally:
+            numba.set_num_threads(before)
+        assert (seen == 1).all(), threads
+        assert all(first % 128 == 0 and (last % 128 == 0 or last == count) for first, last in runs)
+
+
+@needs_numba
+def test_run_chunks_raises_a_workers_error() -> None:
+    import numba
+
+    from raycaster.batch.jit import run_chunks
+
+    def fail(first: int, last: int) -> None:
+        raise RuntimeError(f"chunk {first}")
+
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        with pytest.raises(RuntimeError, match="chunk"):
+            run_chunks(fail, 1000, 128)
+    finally:
+        numba.set_num_threads(before)

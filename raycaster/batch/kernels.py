@@ -41,7 +41,7 @@ def triangle_constants() -> tuple[float, float, float, bool]:
     return PARALLEL_TOLERANCE, 2.0 * gamma(3), INSIDE_TOLERANCE, dot_mode() == "fma"
 
 
-@njit(inline="always")
+@njit
 def compiled_closer(t: float, p: int, best_t: float, best_p: int) -> bool:
     """The kernels' :func:`raycaster.hit.closer`: is the hit ``(t, p)`` closer than
     the best so far ``(best_t, best_p)`` (``best_p < 0``: none yet)?  Nearer, or
@@ -63,7 +63,7 @@ def parallel_of(ray: tuple, tolerance: float, fused: bool) -> float:
     return tolerance * math.sqrt(dot3(ray[3], ray[4], ray[5], ray[3], ray[4], ray[5], fused))
 
 
-@njit(inline="always")
+@njit
 def dot3(ax: float, ay: float, az: float, bx: float, by: float, bz: float, fused: bool) -> float:
     """``np.dot`` of two 3-vectors, rounded as the BLAS here rounds it."""
     if fused:
@@ -71,7 +71,7 @@ def dot3(ax: float, ay: float, az: float, bx: float, by: float, bz: float, fused
     return ((0.0 + ax * bx) + ay * by) + az * bz
 
 
-@njit(inline="always")
+@njit
 def _slab_axis(o: float, d: float, inv: float, lo: float, hi: float, t_near: float,
                t_far: float, pad: float) -> tuple[float, float]:
     """One axis of the slab test: ``[t_near, t_far]`` clipped to ``lo <= p <= hi``
@@ -102,10 +102,8 @@ def slab3(lo: np.ndarray, hi: np.ndarray, info: np.ndarray, node: int, ray: tupl
 
 @njit(inline="always")
 def slab3_row(box: np.ndarray, node: int, ray: tuple) -> tuple[bool, float]:
-    """:func:`slab3` of a packed node row ``box[node] = (lo, hi, empty, ...)`` (one array, one
-    cache line a node): ``(hit, t_near)``, a miss if ``box[node, 6]`` (an empty box) is set."""
-    if box[node, 6] != 0.0:
-        return False, 0.0
+    """:func:`slab3` of a (non-empty) box in a packed node row ``box[node] = (lo, hi, ...)`` (one array,
+    one cache line a node; the caller checks for an empty box): ``(hit, t_near)``."""
     t_near, t_far = _slab_axis(ray[0], ray[3], ray[6], box[node, 0], box[node, 3], ray[9], ray[10], ray[11])
     t_near, t_far = _slab_axis(ray[1], ray[4], ray[7], box[node, 1], box[node, 4], t_near, t_far, ray[11])
     t_near, t_far = _slab_axis(ray[2], ray[5], ray[8], box[node, 2], box[node, 5], t_near, t_far, ray[11])
@@ -126,7 +124,7 @@ def slab3_span(lo: np.ndarray, hi: np.ndarray, ray: tuple) -> tuple[bool, float,
 NORMAL = 2.0 ** -1000
 
 
-@njit(inline="always")
+@njit
 def weight_below(x: float, area: float, limit: float, low: float) -> bool:
     """Is ``x / area < low`` (``area > 0``, ``low < 0``), as the rounded division compares, and
     false for a NaN ``x``; without dividing unless ``x`` is within about ``2 |low| area`` of 0.
@@ -142,7 +140,7 @@ def weight_below(x: float, area: float, limit: float, low: float) -> bool:
     return x / area < low
 
 
-@njit
+@njit(inline="always")
 def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Triangle.intersect_area`` of row ``k``: the hit's ``t``, or NaN on a miss.
 
@@ -184,7 +182,7 @@ def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside:
     return t
 
 
-@njit
+@njit(inline="always")
 def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Triangle.intersect_moller_trumbore`` of row ``k``: the hit's ``t``, or NaN on a miss."""
     ox, oy, oz, dx, dy, dz, t_min, t_max = ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9], ray[10]
@@ -210,7 +208,7 @@ def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, insid
     return t
 
 
-@njit
+@njit(inline="always")
 def test_triangle(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
     """``Intersect( ray , shape )`` for the triangle in row ``k``: its ``t`` or NaN."""
     if tris[k, 16] == MOLLER:
