@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from raycaster import Plane, Scene, Segment, Sphere, Triangle, meshes
-from raycaster.structures import kd_build
+from raycaster.structures import kd_build, kd_planes
 from raycaster.structures.bsp import BSP
 from raycaster.structures.bsp_build import shape_points, split_shape
 from raycaster.structures.bsp_split import Packed
@@ -122,10 +122,10 @@ def test_kdtree_limits_hold_in_the_fast_build() -> None:
 
 def test_sah_subsample_is_numpy_linspace() -> None:
     # The compiled pick of SAH_BINS candidates, k * step truncated, is np.linspace(0, n - 1, ...).astype(int).
-    for n in range(kd_build.SAH_BINS + 1, 5000, 7):
-        step = (n - 1) / (kd_build.SAH_BINS - 1)
-        pick = [int(k * step) for k in range(kd_build.SAH_BINS - 1)] + [n - 1]
-        assert pick == np.linspace(0, n - 1, kd_build.SAH_BINS).astype(int).tolist()
+    for n in range(kd_planes.SAH_BINS + 1, 5000, 7):
+        step = (n - 1) / (kd_planes.SAH_BINS - 1)
+        pick = [int(k * step) for k in range(kd_planes.SAH_BINS - 1)] + [n - 1]
+        assert pick == np.linspace(0, n - 1, kd_planes.SAH_BINS).astype(int).tolist()
 
 
 def test_merged_unique_is_np_unique() -> None:
@@ -133,7 +133,7 @@ def test_merged_unique_is_np_unique() -> None:
     for _ in range(50):
         a, b = np.sort(rng.integers(-5, 5, size=rng.integers(0, 20))), np.sort(rng.integers(-5, 5, size=15))
         a, b = a.astype(float), b.astype(float)
-        assert kd_build._merged_unique(a, b).tolist() == np.unique(np.concatenate([a, b])).tolist()
+        assert kd_planes._merged_unique(a, b).tolist() == np.unique(np.concatenate([a, b])).tolist()
 
 
 # The BSP -------------------------------------------------------------------

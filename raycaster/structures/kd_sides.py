@@ -137,14 +137,14 @@ def distribute(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, axis: int, p
                corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,
                fused: bool) -> tuple[np.ndarray, np.ndarray]:
     """``KdTree._distribute``: the shapes of the left and the right side of the plane."""
-    outer_lo, outer_hi = rlo - pad, rhi + pad
-    left_lo, left_hi = rlo - pad, rhi.copy()
-    left_hi[axis] = position
-    left_hi = left_hi + pad
-    right_lo, right_hi = rlo.copy(), rhi + pad
-    right_lo[axis] = position
-    right_lo = right_lo - pad
-    on_left, on_right = np.zeros(len(prims), np.bool_), np.zeros(len(prims), np.bool_)
+    outer_lo, outer_hi = np.empty(3), np.empty(3)             # the region, padded
+    left_lo, left_hi, right_lo, right_hi = np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for k in range(3):                                        # the halves, padded
+        outer_lo[k], outer_hi[k] = rlo[k] - pad, rhi[k] + pad
+        left_lo[k], left_hi[k] = rlo[k] - pad, (position if k == axis else rhi[k]) + pad
+        right_lo[k], right_hi[k] = (position if k == axis else rlo[k]) - pad, rhi[k] + pad
+    on_left, on_right = np.empty(len(prims), np.bool_), np.empty(len(prims), np.bool_)
+    n_left = n_right = 0
     for j in range(len(prims)):
         i = prims[j]
         only_left = box_hi[i, axis] < position - pad
@@ -161,4 +161,15 @@ def distribute(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, axis: int, p
                 right = (not left or _contains(right_lo, right_hi, centroids[i])
                          or _overlaps(i, kind, corners, normal, degenerate, radius, fused, right_lo, right_hi))
         on_left[j], on_right[j] = left, right
-    return prims[on_left], prims[on_right]
+        n_left += left
+        n_right += right
+    lefts, rights = np.empty(n_left, np.int64), np.empty(n_right, np.int64)
+    n_left = n_right = 0
+    for j in range(len(prims)):                               # prims[on_left], prims[on_right]
+        if on_left[j]:
+            lefts[n_left] = prims[j]
+            n_left += 1
+        if on_right[j]:
+            rights[n_right] = prims[j]
+            n_right += 1
+    return lefts, rights
