@@ -46,24 +46,36 @@ def slabs(plane: Plane, pad: float, known: dict[bytes, tuple[float, float]] | No
 @njit(nogil=True)
 def clip_side(points: np.ndarray, values: np.ndarray, closed: bool) -> np.ndarray:
     """``_clip_points(points, [(plane, sign)], pad)`` given its ``values``
-    (``sign Phi + pad |n|`` at the corners): Sutherland-Hodgman, operation for operation."""
+    (``sign Phi + pad |n|`` at the corners): Sutherland-Hodgman, operation for operation.
+
+    Scalar loops only (numba compiles numpy's array assignments and reductions slowly)."""
     n, dim = points.shape
     kept = np.empty((2 * n + 1, dim))
-    if np.all(values >= 0):
-        kept[:n] = points
+    inside = True                                 # np.all(values >= 0): the whole shape is kept
+    for i in range(n):
+        if not values[i] >= 0:
+            inside = False
+    if inside:
+        for i in range(n):
+            for d in range(dim):
+                kept[i, d] = points[i, d]
         return kept[:n]
     m = 0
     for i in range(n if closed else n - 1):
         j = (i + 1) % n
         vp, vq = values[i], values[j]
         if vp >= 0:
-            kept[m] = points[i]
+            for d in range(dim):
+                kept[m, d] = points[i, d]
             m += 1
         if (vp >= 0) != (vq >= 0):
-            kept[m] = points[i] + (points[j] - points[i]) * (vp / (vp - vq))
+            t = vp / (vp - vq)
+            for d in range(dim):
+                kept[m, d] = points[i, d] + (points[j, d] - points[i, d]) * t
             m += 1
     if not closed and values[n - 1] >= 0:
-        kept[m] = points[n - 1]
+        for d in range(dim):
+            kept[m, d] = points[n - 1, d]
         m += 1
     return kept[:m]
 
