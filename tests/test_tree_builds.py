@@ -136,6 +136,29 @@ def test_merged_unique_is_np_unique() -> None:
         assert kd_planes._merged_unique(a, b).tolist() == np.unique(np.concatenate([a, b])).tolist()
 
 
+def test_middle_is_the_sorted_median_pair() -> None:
+    # The median plane's (v[half - 1] + v[half]) / 2 of the sorted values, by selection
+    # (many ties: centroids clipped to a region pile up on its faces).
+    rng = np.random.default_rng(5)
+    for n in list(range(1, 40)) + [257, 1000]:
+        for values in (rng.normal(size=n), rng.integers(0, 4, size=n).astype(float), np.full(n, 2.5),
+                       np.sort(rng.normal(size=n)), np.sort(rng.normal(size=n))[::-1].copy()):
+            ordered, half = np.sort(values), n // 2
+            assert kd_planes._middle(values.copy()) == (ordered[half - 1] + ordered[half]) / 2
+            shuffled = values.copy()
+            assert kd_planes._select(shuffled, half) == ordered[half]
+            assert np.all(shuffled[:half] <= ordered[half]) and sorted(shuffled.tolist()) == ordered.tolist()
+
+
+def test_count_below_is_searchsorted() -> None:
+    rng = np.random.default_rng(6)
+    for n in range(0, 30):
+        a = np.sort(rng.integers(0, 6, size=n).astype(float))
+        for value in np.arange(-1.0, 7.0, 0.5):
+            assert kd_planes._count_below(a, value, True) == np.searchsorted(a, value, side="right")
+            assert kd_planes._count_below(a, value, False) == np.searchsorted(a, value, side="left")
+
+
 # The BSP -------------------------------------------------------------------
 
 @SETTINGS

@@ -98,19 +98,27 @@ def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
     lo_of, hi_of = np.empty(3 * capacity), np.empty(3 * capacity)   # node i's region at [3 i, 3 i + 3)
     count_of, leaf_prims = np.empty(capacity, np.int64), np.empty(capacity, np.int64)
     used = 0
-    # The stack of nodes to make: (shapes, region, depth, parent, 0 left / 1 right).
+    # The stack of nodes to make: shapes (and their sorted bounds), region, depth, parent, side
+    # (0 left, 1 right).  Each split pushes its right child, then its left, so at most one
+    # waiting right child per level above the current node: an entry's depth is at least its place.
     everything = np.empty(len(box_lo), np.int64)
     for i in range(len(box_lo)):
         everything[i] = i
     stack_prims, stack_order, stack_edges = [everything], [root_order], [root_edges]
-    stack_lo, stack_hi = [root_lo], [root_hi]
-    stack_info = [(0, -1, 0)]
+    stack_region = np.empty((max_depth + 2, 6))       # lo, hi
+    stack_info = np.empty((max_depth + 2, 3), np.int64)
+    for k in range(3):
+        stack_region[0, k], stack_region[0, 3 + k] = root_lo[k], root_hi[k]
+    stack_info[0, 0], stack_info[0, 1], stack_info[0, 2] = 0, -1, 0
     mark = np.zeros(len(box_lo), np.bool_)
     nodes = 0
     while len(stack_prims):
+        top = len(stack_prims) - 1
         prims, order, edges = stack_prims.pop(), stack_order.pop(), stack_edges.pop()
-        rlo, rhi = stack_lo.pop(), stack_hi.pop()
-        depth, parent, side = stack_info.pop()
+        rlo, rhi = np.empty(3), np.empty(3)
+        for k in range(3):
+            rlo[k], rhi[k] = stack_region[top, k], stack_region[top, 3 + k]
+        depth, parent, side = stack_info[top, 0], stack_info[top, 1], stack_info[top, 2]
         node = nodes                                      # preorder: a node's id before its children's
         nodes += 1
         if node >= len(axis_of):
@@ -164,13 +172,12 @@ def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
         stack_order.append(left_order)
         stack_edges.append(left_edges)
         stack_prims.append(right)                         # the right child waits: left is made first
-        stack_lo.append(right_lo)
-        stack_hi.append(rhi)
-        stack_info.append((depth + 1, node, 1))
         stack_prims.append(left)
-        stack_lo.append(rlo)
-        stack_hi.append(left_hi)
-        stack_info.append((depth + 1, node, 0))
+        for k in range(3):
+            stack_region[top, k], stack_region[top, 3 + k] = right_lo[k], rhi[k]
+            stack_region[top + 1, k], stack_region[top + 1, 3 + k] = rlo[k], left_hi[k]
+        stack_info[top, 0], stack_info[top, 1], stack_info[top, 2] = depth + 1, node, 1
+        stack_info[top + 1, 0], stack_info[top + 1, 1], stack_info[top + 1, 2] = depth + 1, node, 0
     return (axis_of[:nodes], position_of[:nodes], left_of[:nodes], right_of[:nodes], parent_of[:nodes],
             depth_of[:nodes], lo_of[:3 * nodes], hi_of[:3 * nodes], count_of[:nodes], leaf_prims[:used])
 

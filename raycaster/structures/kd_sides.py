@@ -116,16 +116,15 @@ def _sphere_overlaps(center: np.ndarray, radius: float, fused: bool, lo: np.ndar
 
 
 @njit(nogil=True)
-def _contains(lo: np.ndarray, hi: np.ndarray, point: np.ndarray) -> bool:
+def _touches(i: int, kind: np.ndarray, corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray,
+             radius: np.ndarray, centroids: np.ndarray, fused: bool, lo: np.ndarray, hi: np.ndarray) -> bool:
+    """Does shape ``i`` touch the box ``[lo, hi]``: ``box.contains(centroid) or shape.overlaps_box(box)``."""
+    inside = True
     for k in range(3):
-        if not (lo[k] <= point[k] and point[k] <= hi[k]):
-            return False
-    return True
-
-
-@njit(nogil=True)
-def _overlaps(i: int, kind: np.ndarray, corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray,
-              radius: np.ndarray, fused: bool, lo: np.ndarray, hi: np.ndarray) -> bool:
+        if not (lo[k] <= centroids[i, k] and centroids[i, k] <= hi[k]):
+            inside = False
+    if inside:
+        return True
     if kind[i] == 0:
         return _triangle_overlaps(corners[i], normal[i], degenerate[i], lo, hi)
     return _sphere_overlaps(corners[i, 0], radius[i], fused, lo, hi)
@@ -156,10 +155,9 @@ def distribute(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, axis: int, p
                 if k != axis and not (box_lo[i, k] >= outer_lo[k] and box_hi[i, k] <= outer_hi[k]):
                     within = False
             if not within:
-                left = (_contains(left_lo, left_hi, centroids[i])
-                        or _overlaps(i, kind, corners, normal, degenerate, radius, fused, left_lo, left_hi))
-                right = (not left or _contains(right_lo, right_hi, centroids[i])
-                         or _overlaps(i, kind, corners, normal, degenerate, radius, fused, right_lo, right_hi))
+                left = _touches(i, kind, corners, normal, degenerate, radius, centroids, fused, left_lo, left_hi)
+                right = not left or _touches(i, kind, corners, normal, degenerate, radius, centroids, fused,
+                                             right_lo, right_hi)
         on_left[j], on_right[j] = left, right
         n_left += left
         n_right += right
