@@ -27,9 +27,8 @@ from raycaster.primitives import Circle, Sphere
 from raycaster.hit import Hit, closer
 from raycaster.narration import Script, Words, fmt
 from raycaster.structures.base import SHARED_WORDS, NodeView, Structure, register, thickness
-from raycaster.structures.bsp_build import (BSPNode, axis_plane, candidate_planes, parse_planes,
-                                            point_side, region_polygon, shape_points, split_shape)
-from raycaster.structures.bsp_split import Packed
+from raycaster.structures.bsp_build import BSPNode, parse_planes, point_side, region_polygon, shape_points
+from raycaster.structures.bsp_partition import BSPPartition
 from raycaster.structures.params import Param
 from raycaster.trace import Trace
 
@@ -118,7 +117,7 @@ POINT_PSEUDOCODE = POINT_SCRIPT.pseudocode
 
 
 @register
-class BSP(Structure):
+class BSP(BSPPartition, Structure):
     """Binary space partition tree.
 
     Parameters
@@ -166,99 +165,7 @@ class BSP(Structure):
         else:
             self._build_auto(items)
 
-    # Building ----------------------------------------------------------------
-
-    def _add_child(self, parent: int, side: str) -> int:
-        node = self._nodes[parent]
-        sign = 1 if side == "right" else -1
-        self._nodes.append(BSPNode(parent=parent, side=side, depth=node.depth + 1,
-                                   region=node.region + [(node.plane, sign)]))  # type: ignore[list-item]
-        child = len(self._nodes) - 1
-        setattr(node, side, child)
-        return child
-
-    def _split_items(self, items: list, plane: Plane) -> tuple[list, list]:
-        if self._fast:
-            return Packed(self.scene, items, self._is_ball, self._slabs).split(plane, self._pad)
-        left, right = [], []
-        for index, points in items:
-            part_left, part_right = split_shape(self.scene[index], points, plane, self._pad)
-            if part_left is not None:
-                left.append((index, part_left))
-            if part_right is not None:
-                right.append((index, part_right))
-        return left, right
-
-    def _build_given(self, planes: list[tuple[Plane, int | None, str | None]], items: list) -> None:
-        """Plane k hangs on the given side of its parent plane; empty slots are leaves."""
-        node_of_number = {1: 0}
-        self._nodes[0].plane, self._nodes[0].number = planes[0][0], 1
-        for number, (plane, parent, side) in enumerate(planes[1:], start=2):
-            child = self._add_child(node_of_number[parent], side)  # type: ignore[index,arg-type]
-            self._nodes[child].plane, self._nodes[child].number = plane, number
-            node_of_number[number] = child
-        queue = [(0, items)]
-        while queue:
-            node_id, node_items = queue.pop(0)
-            node = self._nodes[node_id]
-            if node.plane is None:
-                node.primitives = sorted(i for i, _ in node_items)
-                continue
-            left, right = self._split_items(node_items, node.plane)
-            for side, part in (("left", left), ("right", right)):
-                child = getattr(node, side)
-                queue.append((child if child is not None else self._add_child(node_id, side), part))
-
-    def _build_auto(self, items: list) -> None:
-        """Autopartition: split by the supporting plane of one of the shapes
-        that best balances the two sides and cuts the fewest shapes."""
-        queue = [(0, items)]
-        number = 0
-        while queue:
-            node_id, node_items = queue.pop(0)
-            node = self._nodes[node_id]
-            best = None
-            if len(node_items) > self.max_prims and node.depth < self.max_depth:
-                best = self._choose_plane(node_items, node.depth)
-            if best is None:
-                node.primitives = sorted(i for i, _ in node_items)
-                continue
-            number += 1
-            node.plane, node.number = best[0], number
-            for side, part in (("left", best[1]), ("right", best[2])):
-                queue.append((self._add_child(node_id, side), part))
-
-    def _choose_plane(self, items: list, depth: int) -> tuple[Plane, list, list] | None:
-        """The candidate plane that cuts the fewest shapes and best balances the
-        sides; candidates are scored on a sample of at most 64 shapes, and only
-        the winner splits them all."""
-        candidates: list[Plane] = []
-        step = max(1, len(items) // 12)
-        for index, _ in items[::step]:
-            if index not in self._candidates:
-                self._candidates[index] = candidate_planes(self.scene[index])[:2]
-            candidates += self._candidates[index]
-        centroids = self.scene.centroids[[i for i, _ in items]]
-        axis = axis_plane(centroids, depth)
-        if axis is not None:
-            candidates.append(axis)
-        sample = items[:: max(1, len(items) // 64)]
-        if self._fast:
-            counts = Packed(self.scene, sample, self._is_ball, self._slabs).counts_many(candidates, self._pad)
-        else:
-            counts = [tuple(len(side) for side in self._split_items(sample, plane)) for plane in candidates]
-        scored = []
-        for plane, (n_left, n_right) in zip(candidates, counts):
-            if n_left < len(sample) or n_right < len(sample) or len(sample) < len(items):
-                score = 4 * (n_left + n_right - len(sample)) + abs(n_left - n_right)
-                scored.append((score, len(scored), plane))
-        n = len(items)
-        whole = Packed(self.scene, items, self._is_ball, self._slabs) if self._fast else None
-        for _, _, plane in sorted(scored, key=lambda s: (s[0], s[1])):
-            left, right = whole.split(plane, self._pad) if whole is not None else self._split_items(items, plane)
-            if len(left) < n and len(right) < n:  # progress on both sides
-                return plane, left, right
-        return None
+    # What a viewer or lesson reads -------------------------------------------
 
     def nodes(self) -> list[NodeView]:
         views = []
