@@ -13,7 +13,7 @@ shapes to a plane's sides at once, in :mod:`~raycaster.structures.bsp_split`.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -112,19 +112,32 @@ class BSPPartition:
         if axis is not None:
             candidates.append(axis)
         sample = items[:: max(1, len(items) // 64)]
-        if self._fast:
-            counts = Packed(self.scene, sample, self._is_ball, self._slabs).counts_many(candidates, self._pad)
+        whole = Packed(self.scene, items, self._is_ball, self._slabs) if self._fast else None
+        if whole is not None:
+            packed = whole if len(sample) == len(items) else Packed(self.scene, sample, self._is_ball, self._slabs)
+            counts = packed.counts_many(candidates, self._pad)
         else:
             counts = [tuple(len(side) for side in self._split_items(sample, plane)) for plane in candidates]
-        scored = []
+        scores: list[int] = []
+        planes: list[Plane] = []
         for plane, (n_left, n_right) in zip(candidates, counts):
             if n_left < len(sample) or n_right < len(sample) or len(sample) < len(items):
-                score = 4 * (n_left + n_right - len(sample)) + abs(n_left - n_right)
-                scored.append((score, len(scored), plane))
+                scores.append(4 * (n_left + n_right - len(sample)) + abs(n_left - n_right))
+                planes.append(plane)
         n = len(items)
-        whole = Packed(self.scene, items, self._is_ball, self._slabs) if self._fast else None
-        for _, _, plane in sorted(scored, key=lambda s: (s[0], s[1])):
+        for k in _lowest_first(scores):                 # the lowest score first, the earlier on a tie
+            plane = planes[k]
             left, right = whole.split(plane, self._pad) if whole is not None else self._split_items(items, plane)
             if len(left) < n and len(right) < n:  # progress on both sides
                 return plane, left, right
         return None
+
+
+def _lowest_first(scores: list[int]) -> Iterator[int]:
+    """The indices of ``scores``, lowest score first, the earlier of equal ones first
+    (``sorted(range(n), key=scores.__getitem__)``, the first without sorting: it is usually taken)."""
+    if not scores:
+        return
+    first = min(range(len(scores)), key=scores.__getitem__)
+    yield first
+    yield from (k for k in sorted(range(len(scores)), key=scores.__getitem__) if k != first)

@@ -152,16 +152,16 @@ class Packed:
             return []
         if self.balls or not len(self.cornered):
             return [self.counts(plane, pad) for plane in planes]
-        values = np.empty((len(self.points), len(planes)))
+        values = np.empty((len(planes), len(self.points)))    # one row per plane
         for c, plane in enumerate(planes):
-            values[:, c] = self.points @ plane.normal           # the same product as one plane's
-        values -= np.array([plane.d for plane in planes])
+            np.matmul(self.points, plane.normal, out=values[c])  # the same product as one plane's
+        values -= np.array([plane.d for plane in planes])[:, None]
         found_slabs = [slabs(plane, pad, self.known) for plane in planes]
-        reach = np.array([slab for slab, _ in found_slabs])
-        right_only = np.minimum.reduceat(values, self.starts, axis=0) > reach
-        left_only = ~right_only & (np.maximum.reduceat(values, self.starts, axis=0) < -reach)
+        reach = np.array([slab for slab, _ in found_slabs])[:, None]
+        right_only = np.minimum.reduceat(values, self.starts, axis=1) > reach
+        left_only = ~right_only & (np.maximum.reduceat(values, self.starts, axis=1) < -reach)
         n = len(self.items)
-        n_left, n_right = (n - right_only.sum(axis=0)).tolist(), (n - left_only.sum(axis=0)).tolist()
+        n_left, n_right = (n - right_only.sum(axis=1)).tolist(), (n - left_only.sum(axis=1)).tolist()
         found = []
         for c, plane in enumerate(planes):
             if found_slabs[c][0] == found_slabs[c][1]:
