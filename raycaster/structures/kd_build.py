@@ -20,13 +20,14 @@ a scene with other shapes is built by the reference.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
 
 from raycaster.batch.jit import HAVE_NUMBA, dot_mode, njit
 from raycaster.scene import Scene
-from raycaster.structures.kd_planes import SAH_BINS, median_plane, sah_plane
+from raycaster.structures.kd_planes import SAH_BINS, median_position, sah_plane
 from raycaster.structures.kd_sides import distribute, shape_arrays
 
 
@@ -144,10 +145,17 @@ def _build(root_lo: np.ndarray, root_hi: np.ndarray, pad: float, max_prims: int,
                 if axis >= 0:
                     left, right = distribute(prims, rlo, rhi, axis, position, pad, box_lo, box_hi, centroids,
                                              kind, corners, normal, degenerate, radius, fused)
-            else:
-                axis, position, left, right = median_plane(prims, rlo, rhi, depth, pad, box_lo, box_hi,
-                                                           centroids, kind, corners, normal, degenerate,
-                                                           radius, fused)
+            else:                                         # KdTree._median_split: the first axis from
+                values = np.empty(len(prims))             # depth % 3 whose median plane separates
+                for step in range(3):
+                    position = median_position(prims, rlo, rhi, (depth + step) % 3, centroids, values)
+                    if math.isnan(position):
+                        continue
+                    left, right = distribute(prims, rlo, rhi, (depth + step) % 3, position, pad, box_lo, box_hi,
+                                             centroids, kind, corners, normal, degenerate, radius, fused)
+                    if len(left) < len(prims) and len(right) < len(prims):
+                        axis = (depth + step) % 3
+                        break
         if axis < 0:                                      # a leaf: keep its shapes
             leaf_prims = _grow(leaf_prims, used + len(prims))
             for i in prims:

@@ -1,5 +1,5 @@
-"""Where the compiled k-d tree build cuts a node: ``KdTree._median_split`` and
-``KdTree._sah_split`` over arrays (see :mod:`~raycaster.structures.kd_build`).
+"""Where the compiled k-d tree build cuts a node: the planes of ``KdTree._median_split``
+and ``KdTree._sah_split`` over arrays (see :mod:`~raycaster.structures.kd_build`).
 
 Every number is computed with the reference's operations in the reference's
 order, so every comparison goes the same way.  The kernels are plain loops
@@ -17,7 +17,6 @@ import math
 import numpy as np
 
 from raycaster.batch.jit import njit
-from raycaster.structures.kd_sides import distribute
 
 #: How many candidate planes the SAH build prices per axis (as ``kdtree.SAH_BINS``).
 SAH_BINS = 32
@@ -154,27 +153,17 @@ def _middle(values: np.ndarray) -> float:
 
 
 @njit(nogil=True)
-def median_plane(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, depth: int, pad: float,
-                 box_lo: np.ndarray, box_hi: np.ndarray, centroids: np.ndarray, kind: np.ndarray,
-                 corners: np.ndarray, normal: np.ndarray, degenerate: np.ndarray, radius: np.ndarray,
-                 fused: bool) -> tuple[int, float, np.ndarray, np.ndarray]:
-    """``KdTree._median_split``: the first axis from ``depth % 3`` whose median plane separates."""
-    values = np.empty(len(prims))
-    for step in range(3):
-        axis = (depth + step) % 3
-        lo, hi = rlo[axis], rhi[axis]
-        for j in range(len(prims)):                           # np.clip(centroids[prims, axis], lo, hi)
-            value = centroids[prims[j], axis]
-            value = lo if value < lo else value
-            values[j] = hi if value > hi else value
-        position = _middle(values)
-        if not lo < position < hi:
-            position = (lo + hi) / 2
-        if not lo < position < hi:
-            continue
-        left, right = distribute(prims, rlo, rhi, axis, position, pad, box_lo, box_hi, centroids, kind,
-                                 corners, normal, degenerate, radius, fused)
-        if len(left) < len(prims) and len(right) < len(prims):
-            return axis, position, left, right
-    empty = np.empty(0, np.int64)
-    return -1, 0.0, empty, empty
+def median_position(prims: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, axis: int, centroids: np.ndarray,
+                    values: np.ndarray) -> float:
+    """``KdTree._median_split``'s plane along ``axis``: between the two middle centroids
+    (clipped to the region), else the region's middle; NaN if neither lies strictly inside.
+    ``values`` is scratch of ``len(prims)``."""
+    lo, hi = rlo[axis], rhi[axis]
+    for j in range(len(prims)):                               # np.clip(centroids[prims, axis], lo, hi)
+        value = centroids[prims[j], axis]
+        value = lo if value < lo else value
+        values[j] = hi if value > hi else value
+    position = _middle(values)
+    if not lo < position < hi:
+        position = (lo + hi) / 2
+    return position if lo < position < hi else math.nan
