@@ -155,8 +155,8 @@ def test_count_below_is_searchsorted() -> None:
     for n in range(0, 30):
         a = np.sort(rng.integers(0, 6, size=n).astype(float))
         for value in np.arange(-1.0, 7.0, 0.5):
-            assert kd_planes._count_below(a, value, True) == np.searchsorted(a, value, side="right")
-            assert kd_planes._count_below(a, value, False) == np.searchsorted(a, value, side="left")
+            assert kd_planes._count_at_most(a, value) == np.searchsorted(a, value, side="right")
+            assert kd_planes._count_below(a, value) == np.searchsorted(a, value, side="left")
 
 
 # The BSP -------------------------------------------------------------------

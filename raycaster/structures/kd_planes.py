@@ -7,7 +7,8 @@ over scalars: numba compiles numpy's sort, ``searchsorted`` and array
 assignments slowly (seconds each on a fresh cache), and a loop says what it
 does.  The median needs only the two middle values, so :func:`_select` finds
 them (Hoare's selection, linear time) instead of sorting; ``searchsorted``
-is :func:`_count_below`, a binary search.
+is :func:`_count_at_most` and :func:`_count_below`, binary searches.  No kernel is
+called with a constant argument (numba would compile it again for that constant).
 """
 
 from __future__ import annotations
@@ -23,18 +24,9 @@ SAH_BINS = 32
 
 
 @njit(nogil=True)
-def _area_with(rlo: np.ndarray, rhi: np.ndarray, axis: int, length: float) -> float:
-    """The surface area of the region ``[rlo, rhi]`` (``AABB.extent``: ``max(hi - lo, 0)``,
-    zero for an empty box), its extent along ``axis`` replaced by ``length`` (-1: kept)."""
-    empty = rlo[0] > rhi[0] or rlo[1] > rhi[1] or rlo[2] > rhi[2]
-    e = np.zeros(3)
-    for k in range(3):
-        if not empty:
-            d = rhi[k] - rlo[k]
-            e[k] = 0.0 if d < 0.0 else d
-    if axis >= 0:
-        e[axis] = length
-    return 2.0 * (e[0] * e[1] + e[1] * e[2] + e[2] * e[0])
+def _area(e0: float, e1: float, e2: float) -> float:
+    """The surface area of a box of extents ``e0, e1, e2`` (``AABB.surface_area``)."""
+    return 2.0 * (e0 * e1 + e1 * e2 + e2 * e0)
 
 
 @njit(nogil=True)
@@ -56,13 +48,25 @@ def _merged_unique(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 @njit(nogil=True)
-def _count_below(a: np.ndarray, value: float, inclusive: bool) -> int:
-    """``np.searchsorted(a, value, side="right" if inclusive else "left")`` in a sorted ``a``:
-    how many of ``a`` are ``<= value`` (``< value`` if not ``inclusive``)."""
+def _count_at_most(a: np.ndarray, value: float) -> int:
+    """``np.searchsorted(a, value, side="right")`` in a sorted ``a``: how many are ``<= value``."""
     lo, hi = 0, len(a)
     while lo < hi:
         mid = (lo + hi) // 2
-        if a[mid] < value or (inclusive and a[mid] == value):
+        if a[mid] <= value:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
+
+
+@njit(nogil=True)
+def _count_below(a: np.ndarray, value: float) -> int:
+    """``np.searchsorted(a, value, side="left")`` in a sorted ``a``: how many are ``< value``."""
+    lo, hi = 0, len(a)
+    while lo < hi:
+        mid = (lo + hi) // 2
+        if a[mid] < value:
             lo = mid + 1
         else:
             hi = mid
@@ -78,7 +82,13 @@ def sah_plane(edges: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float) -
     the root down, so no node sorts)."""
     count = edges.shape[1]
     best_cost, best_axis, best_position = float(count), -1, 0.0
-    node_area = _area_with(rlo, rhi, -1, 0.0)
+    extent = np.zeros(3)                                      # AABB.extent: max(hi - lo, 0), 0 if empty
+    if not (rlo[0] > rhi[0] or rlo[1] > rhi[1] or rlo[2] > rhi[2]):
+        for k in range(3):
+            d = rhi[k] - rlo[k]
+            extent[k] = 0.0 if d < 0.0 else d
+    node_area = _area(extent[0], extent[1], extent[2])
+    half = np.empty(3)                                        # a half's extent
     for axis in range(3):
         los, his = edges[axis], edges[3 + axis]
         unique = _merged_unique(los, his)
@@ -97,10 +107,13 @@ def sah_plane(edges: np.ndarray, rlo: np.ndarray, rhi: np.ndarray, pad: float) -
             n = SAH_BINS
         lowest, where, is_nan = math.inf, -1, False
         for k in range(n):
-            n_left = _count_below(los, candidates[k] + pad, True)
-            n_right = count - _count_below(his, candidates[k] - pad, False)
-            left_area = _area_with(rlo, rhi, axis, candidates[k] - rlo[axis])
-            right_area = _area_with(rlo, rhi, axis, rhi[axis] - candidates[k])
+            n_left = _count_at_most(los, candidates[k] + pad)
+            n_right = count - _count_below(his, candidates[k] - pad)
+            half[0], half[1], half[2] = extent[0], extent[1], extent[2]
+            half[axis] = candidates[k] - rlo[axis]
+            left_area = _area(half[0], half[1], half[2])
+            half[axis] = rhi[axis] - candidates[k]
+            right_area = _area(half[0], half[1], half[2])
             cost = 1.0 + (left_area * n_left + right_area * n_right) / node_area
             if n_left >= count or n_right >= count:
                 cost = math.inf                               # no progress on a side
