@@ -39,6 +39,18 @@ MAX_PRIMS = 1_000_000
 #: The planes' normals, by dimension and axis.
 AXIS_NORMALS = {2: np.eye(2), 3: np.eye(3)}
 
+
+def axis_plane(dim: int, axis: int, position: float) -> Plane:
+    """The plane ``p[axis] = position``, as ``Plane(AXIS_NORMALS[dim][axis], position)`` makes it.
+
+    Its normal is a unit axis, so the checks of ``Plane.__post_init__`` (a finite,
+    non-zero normal: a few microseconds each) are skipped; a big mesh's tree has
+    a hundred thousand of these planes."""
+    plane = object.__new__(Plane)
+    object.__setattr__(plane, "normal", AXIS_NORMALS[dim][axis].copy())
+    object.__setattr__(plane, "d", float(position))
+    return plane
+
 LABELED_PSEUDOCODE = (
     "Intersection FindIntersection( Ray< 3 > ray , KdTree tree )",
     "{",
@@ -196,7 +208,7 @@ class KdTree(KdBuild, Structure):
         node = self._nodes[node_id]
         plane = None
         if not node.is_leaf:
-            plane = Plane(AXIS_NORMALS[self.scene.dim][node.axis], node.position)
+            plane = axis_plane(self.scene.dim, node.axis, node.position)
         return NodeView(id=node_id, name=str(node_id + 1), depth=node.depth, bounds=node.region,
                         children=() if node.is_leaf else (node.left, node.right),
                         primitives=node.primitives, parent=node.parent, plane=plane)
