@@ -46,24 +46,36 @@ def slabs(plane: Plane, pad: float, known: dict[bytes, tuple[float, float]] | No
 @njit(nogil=True)
 def clip_side(points: np.ndarray, values: np.ndarray, closed: bool) -> np.ndarray:
     """``_clip_points(points, [(plane, sign)], pad)`` given its ``values``
-    (``sign Phi + pad |n|`` at the corners): Sutherland-Hodgman, operation for operation."""
+    (``sign Phi + pad |n|`` at the corners): Sutherland-Hodgman, operation for operation.
+
+    Scalar loops only (numba compiles numpy's array assignments and reductions slowly)."""
     n, dim = points.shape
     kept = np.empty((2 * n + 1, dim))
-    if np.all(values >= 0):
-        kept[:n] = points
+    inside = True                                 # np.all(values >= 0): the whole shape is kept
+    for i in range(n):
+        if not values[i] >= 0:
+            inside = False
+    if inside:
+        for i in range(n):
+            for d in range(dim):
+                kept[i, d] = points[i, d]
         return kept[:n]
     m = 0
     for i in range(n if closed else n - 1):
         j = (i + 1) % n
         vp, vq = values[i], values[j]
         if vp >= 0:
-            kept[m] = points[i]
+            for d in range(dim):
+                kept[m, d] = points[i, d]
             m += 1
         if (vp >= 0) != (vq >= 0):
-            kept[m] = points[i] + (points[j] - points[i]) * (vp / (vp - vq))
+            t = vp / (vp - vq)
+            for d in range(dim):
+                kept[m, d] = points[i, d] + (points[j, d] - points[i, d]) * t
             m += 1
     if not closed and values[n - 1] >= 0:
-        kept[m] = points[n - 1]
+        for d in range(dim):
+            kept[m, d] = points[n - 1, d]
         m += 1
     return kept[:m]
 
@@ -140,16 +152,16 @@ class Packed:
             return []
         if self.balls or not len(self.cornered):
             return [self.counts(plane, pad) for plane in planes]
-        values = np.empty((len(self.points), len(planes)))
+        values = np.empty((len(planes), len(self.points)))    # one row per plane
         for c, plane in enumerate(planes):
-            values[:, c] = self.points @ plane.normal           # the same product as one plane's
-        values -= np.array([plane.d for plane in planes])
+            np.matmul(self.points, plane.normal, out=values[c])  # the same product as one plane's
+        values -= np.array([plane.d for plane in planes])[:, None]
         found_slabs = [slabs(plane, pad, self.known) for plane in planes]
-        reach = np.array([slab for slab, _ in found_slabs])
-        right_only = np.minimum.reduceat(values, self.starts, axis=0) > reach
-        left_only = ~right_only & (np.maximum.reduceat(values, self.starts, axis=0) < -reach)
+        reach = np.array([slab for slab, _ in found_slabs])[:, None]
+        right_only = np.minimum.reduceat(values, self.starts, axis=1) > reach
+        left_only = ~right_only & (np.maximum.reduceat(values, self.starts, axis=1) < -reach)
         n = len(self.items)
-        n_left, n_right = (n - right_only.sum(axis=0)).tolist(), (n - left_only.sum(axis=0)).tolist()
+        n_left, n_right = (n - right_only.sum(axis=1)).tolist(), (n - left_only.sum(axis=1)).tolist()
         found = []
         for c, plane in enumerate(planes):
             if found_slabs[c][0] == found_slabs[c][1]:
