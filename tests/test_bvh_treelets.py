@@ -121,7 +121,7 @@ def test_a_bad_tree_is_regrouped():
 
 
 def test_optimize_is_a_parameter():
-    """on / off / auto (on above SMALL_SCENE shapes); anything else is refused in one line."""
+    """on / off / auto (on above SMALL_SCENE shapes, up to OPTIMIZE_UP_TO); anything else is refused in one line."""
     small = Scene.from_trimesh(meshes.displaced_icosphere(2))
     big = Scene.from_trimesh(meshes.displaced_icosphere(3))
     assert len(small) <= SMALL_SCENE < len(big)
@@ -135,3 +135,14 @@ def test_optimize_is_a_parameter():
     assert_same_tree(big_auto.arrays, build("bvh", big, optimize="on").arrays)
     with pytest.raises(ParamError, match="bvh: optimize must be one of auto, on, off, got 'yes'"):
         build("bvh", small, optimize="yes")
+
+
+def test_auto_leaves_a_huge_scene_as_built(monkeypatch):
+    """Above OPTIMIZE_UP_TO shapes ``auto`` is off (here with the limit lowered to the scene's size minus one)."""
+    from raycaster.structures import bvh
+
+    big = Scene.from_trimesh(meshes.displaced_icosphere(3))
+    monkeypatch.setattr(bvh, "OPTIMIZE_UP_TO", len(big) - 1)
+    assert_same_tree(build("bvh", big).arrays, build("bvh", big, optimize="off").arrays)
+    monkeypatch.setattr(bvh, "OPTIMIZE_UP_TO", len(big))
+    assert_same_tree(build("bvh", big).arrays, build("bvh", big, optimize="on").arrays)

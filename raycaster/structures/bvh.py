@@ -19,7 +19,10 @@ The default, ``optimize="auto"``, turns that on only for scenes of more than
 :data:`SMALL_SCENE` (400) shapes: every lesson's scene is smaller (the biggest,
 ``bvh-3d``, has 320 triangles), so each lesson shows the tree its splits make,
 while a real mesh gets the tighter tree (on the 81,920-triangle icosphere of
-``rayviz bench``: SAH cost 82.78 before, 81.23 after).
+``rayviz bench``: SAH cost 82.78 before, 81.23 after).  Above
+:data:`OPTIMIZE_UP_TO` shapes it is off again: the passes cost about three
+times the build itself, and a mesh of millions of triangles is opened to be
+seen, not to be traced a million times.
 """
 
 from __future__ import annotations
@@ -47,6 +50,9 @@ MAX_BINS = 256
 #: Scenes of at most this many shapes (every lesson's) are built by the reference builder, one
 #: node at a time; bigger ones by the same rules in flat arrays (:mod:`raycaster.structures.bvh_kernels`).
 SMALL_SCENE = 400
+#: ``optimize="auto"`` regroups the treelets of scenes up to this many shapes (the bunny, the bench's
+#: icosphere); bigger ones keep the top-down tree (1.3M triangles: 4 s to build, 13 s more to optimise).
+OPTIMIZE_UP_TO = 500_000
 
 LABELED_REJECTION = (
     ("enter", "Intersection FindIntersection( Ray< 3 > ray , BVHNode< 3 > node )"),
@@ -159,9 +165,10 @@ class BVH(BVHViews, Structure):
         ``"on"``: after the build, restructure the tree's treelets for a lower
         SAH cost, the same leaves grouped differently
         (:mod:`raycaster.structures.bvh_treelets`).  ``"auto"`` (the default):
-        on for scenes of more than :data:`SMALL_SCENE` shapes, off for smaller
-        ones, so that every lesson's scene (at most 320 shapes) keeps the tree
-        its top-down build makes, split by split as the slides show it.
+        on for scenes of more than :data:`SMALL_SCENE` shapes and at most
+        :data:`OPTIMIZE_UP_TO`, off otherwise, so that every lesson's scene (at
+        most 320 shapes) keeps the tree its top-down build makes, split by split
+        as the slides show it, and a mesh of millions opens without the wait.
     thicken : bool
         Thicken every box by a small amount in each dimension (the slide's
         WARNING; the default).  ``False``: flat boxes keep zero width and the
@@ -180,7 +187,8 @@ class BVH(BVHViews, Structure):
         Param("stop", "choice", "size", "Leaf by size alone, or where the SAH says a leaf is cheaper.",
               choices=("size", "sah")),
         Param("optimize", "choice", "auto", "Regroup the built tree's treelets for a lower SAH cost: on, off, or "
-              f"auto (on for scenes of more than {SMALL_SCENE} shapes, bigger than any lesson's).",
+              f"auto (on for scenes of more than {SMALL_SCENE} shapes, bigger than any lesson's, "
+              f"up to {OPTIMIZE_UP_TO:,}).",
               choices=("auto", "on", "off")),
         Param("thicken", "bool", True, "Thicken flat boxes a little (the slide's WARNING); off, they keep "
               "zero width and the box test is the textbook slab test, which misses a flat box along its ray."),
@@ -195,7 +203,8 @@ class BVH(BVHViews, Structure):
         super().__init__(scene, **params)
         leaf_size, bins = int(self.params["leaf_size"]), int(self.params["bins"])
         dim = scene.dim
-        optimize = self.params["optimize"] == "on" or (self.params["optimize"] == "auto" and len(scene) > SMALL_SCENE)
+        optimize = self.params["optimize"] == "on" or (self.params["optimize"] == "auto"
+                                                        and SMALL_SCENE < len(scene) <= OPTIMIZE_UP_TO)
         if self.params["groups"] is not None:
             self.arrays = store_of_nodes(build_groups(self.params["groups"], scene.labels), scene.box_lo,
                                          scene.box_hi, dim)
