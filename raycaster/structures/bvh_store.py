@@ -102,6 +102,23 @@ class RowView(Sequence[T], Generic[T]):
         return map(self._make, range(self._count))
 
 
+class KeptRows(RowView[T]):
+    """A :class:`RowView` whose item ``i`` is made the first time it is read and kept
+    (what is never read is never made; what is read twice is the same object)."""
+
+    def __init__(self, count: int, make: Callable[[int], T]) -> None:
+        made: list[T | None] = [None] * count
+
+        def kept(k: int) -> T:
+            row = made[k]
+            if row is None:
+                row = made[k] = make(k)
+            return row
+
+        super().__init__(count, kept)
+        self._made = made
+
+
 def node_table(store: BVHArrays) -> RowView[NodeRecord]:
     """``table[i]``: node ``i``'s primitives, children, parent and depth."""
     return RowView(len(store), lambda i: NodeRecord(store.primitives_of(i), store.children_of(i),

@@ -18,7 +18,7 @@ import numpy as np
 
 from raycaster.structures.base import thickness
 from raycaster.structures.cell_overlap import collector_paused
-from raycaster.structures.grid_store import KeptRows
+from raycaster.structures.bvh_store import KeptRows
 from raycaster.structures.preorder import Preorder
 
 if TYPE_CHECKING:

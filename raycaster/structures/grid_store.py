@@ -5,7 +5,7 @@ Cell ``c`` (row-major: the last axis runs fastest, ``c`` is
 ``prims[start[c]:start[c + 1]]``, in increasing order.  The traversal reads
 ``grid.cells[index]`` as a dict's list, and the viewer ``grid.node_boxes[c]``:
 :class:`CellLists` and :class:`CellBoxes` make each value when it is read,
-so a grid of a million cells keeps no object per cell; :class:`KeptRows`
+so a grid of a million cells keeps no object per cell; :class:`~raycaster.structures.bvh_store.KeptRows`
 (the viewer's ``node_list``) keeps the views it made, and makes no others.
 """
 
@@ -14,13 +14,14 @@ from __future__ import annotations
 import itertools
 import operator
 from functools import cached_property
-from typing import Any, Callable, Generic, Iterator, Mapping, Sequence, TypeVar, cast, overload
+from typing import Any, Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
 from raycaster.geometry import AABB
 from raycaster.scene import Scene
 from raycaster.structures.base import NodeView
+from raycaster.structures.bvh_store import KeptRows
 from raycaster.structures.preorder import Preorder
 
 Index = tuple[int, ...]
@@ -83,40 +84,6 @@ class CellBoxes(Mapping[int, tuple[tuple[float, ...], tuple[float, ...], None]])
         return int(self.mask.sum())
 
 
-T = TypeVar("T")
-
-
-class KeptRows(Sequence[T], Generic[T]):
-    """A read-only sequence whose item ``i`` is ``make(i)``, made the first time it is
-    read and kept (what is never read is never made)."""
-
-    def __init__(self, count: int, make: Callable[[int], T]) -> None:
-        self._make, self._made = make, cast("list[T | None]", [None] * count)
-
-    def __len__(self) -> int:
-        return len(self._made)
-
-    @overload
-    def __getitem__(self, i: int) -> T: ...
-
-    @overload
-    def __getitem__(self, i: slice) -> list[T]: ...
-
-    def __getitem__(self, i: int | slice) -> T | list[T]:
-        if isinstance(i, slice):
-            return [self[k] for k in range(*i.indices(len(self._made)))]
-        k = int(i)
-        if k < 0:
-            k += len(self._made)
-        if not 0 <= k < len(self._made):
-            raise IndexError(f"node {i} out of range (0 to {len(self._made) - 1})")
-        made = self._made[k]
-        if made is None:
-            made = self._made[k] = self._make(k)
-        return made
-
-    def __iter__(self) -> Iterator[T]:
-        return map(self.__getitem__, range(len(self._made)))
 
 
 class CellViews:
