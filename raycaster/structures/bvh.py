@@ -270,7 +270,7 @@ class BVH(BVHViews, Structure):
             return f"{found} shapes"
         if not found:
             return "no shapes"
-        return "shape" + ("s " if len(found) > 1 else " ") + ", ".join(self.scene[i].name() for i in sorted(found))
+        return "shape" + ("s " if len(found) > 1 else " ") + ", ".join(self.scene[i].name() for i in found)
 
     def _box_test(self, ray: Ray, node_id: int, rec: NullRecorder, line: str) -> tuple[float, float] | None:
         """``intersect( ray , node.bBox )``: the t-interval the ray spends in the box, or ``None``

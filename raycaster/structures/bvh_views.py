@@ -82,12 +82,16 @@ class BVHViews:
     @cached_property
     def subtree_sizes(self) -> np.ndarray:
         """How many primitives each node's subtree stores (its own included)."""
+        return self._summed_up(self.arrays.prim_count)
+
+    def _summed_up(self, own: np.ndarray) -> np.ndarray:
+        """Each node's ``own`` value plus those of every node under it."""
         store = self.arrays
-        count = store.prim_count.astype(np.int64, copy=True)
+        total = own.astype(np.int64, copy=True)
         for depth in range(int(store.depth.max(initial=0)), 0, -1):   # the deepest first: children before parents
             rows = np.flatnonzero(store.depth == depth)
-            np.add.at(count, store.parent[rows], count[rows])
-        return count
+            np.add.at(total, store.parent[rows], total[rows])
+        return total
 
     @cached_property
     def preorder(self) -> Preorder:
@@ -102,10 +106,7 @@ class BVHViews:
             order.append(node)
             stack.extend(range(first[node] + many[node] - 1, first[node] - 1, -1))
         at = np.asarray(order, dtype=np.int64)
-        size = np.ones(n, dtype=np.int64)
-        for depth in range(int(store.depth.max(initial=0)), 0, -1):
-            rows = np.flatnonzero(store.depth == depth)
-            np.add.at(size, store.parent[rows], size[rows])
+        size = self._summed_up(np.ones(n, dtype=np.int64))   # nodes in each subtree
         position = np.empty(n, dtype=np.int64)
         position[at] = np.arange(n)
         counts = store.prim_count[at]

@@ -62,7 +62,7 @@ def _region(structure: Structure, node: int) -> str:
 
 def _rule(structure: Structure) -> str:
     """The build rule in words, from the structure's parameters."""
-    params = getattr(structure, "params", {}) or {}
+    params = structure.params
     most = params.get("max_prims", 1)
     depth = params.get("max_depth")
     down_to = f", down to depth {depth}" if depth is not None else ""
@@ -75,7 +75,7 @@ def _rule(structure: Structure) -> str:
 
 def rule_case(structure: Structure, node: int) -> tuple[bool, bool]:
     """Which case of the build rule a node is in: (at the depth limit, holds more shapes than a leaf may)."""
-    params = getattr(structure, "params", {}) or {}
+    params = structure.params
     depth = params.get("max_depth")
     at_limit = depth is not None and structure.node_list[node].depth >= depth
     return at_limit, len(region_shapes(structure, node)) > params.get("max_prims", 1)
