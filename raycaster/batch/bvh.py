@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING, Any, Mapping
 import numpy as np
 from numpy.typing import NDArray
 
-from raycaster.batch.bvh_traversal import MAX_CHILDREN, trace_nearer_first, trace_ordered, trace_rejection
+from raycaster.batch.bvh_nearer import chunk_nearer_first
+from raycaster.batch.bvh_traversal import MAX_CHILDREN, trace_ordered, trace_rejection
 from raycaster.batch.jit import njit, run_chunks
 from raycaster.batch.kernels import parallel_of, ray_of, triangle_constants
 from raycaster.batch.packing import Answers, Packed, Rays, offsets, packer, rows_of
@@ -197,7 +198,8 @@ def trace_many(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses:
                counts: np.ndarray) -> None:
     """Trace every ray (rows of ``origins``/``directions``), :data:`CHUNK` rays at a time across threads
     (:func:`~raycaster.batch.jit.run_chunks`), with the traversal ``ordering`` and the tree's ``max_children``
-    choose: :func:`chunk_nearer_first`, :func:`chunk_ordered` or :func:`chunk_rejection`.
+    choose: :func:`~raycaster.batch.bvh_nearer.chunk_nearer_first`, :func:`chunk_ordered` or
+    :func:`chunk_rejection`.
 
     ``pk`` is :meth:`PackedBVH.arrays`; ``tolerance``, ``pad``, ``inside`` and ``fused``
     are :func:`~raycaster.batch.kernels.triangle_constants`.  Writes ``t_out`` (inf
@@ -213,20 +215,6 @@ def store(r: int, answer: tuple, t_out: np.ndarray, p_out: np.ndarray, counts: n
     t_out[r], p_out[r] = answer[0], answer[1]
     counts[r, NODE_VISITS], counts[r, BOX_TESTS] = answer[2], answer[3]
     counts[r, PRIMITIVE_TESTS], counts[r, EARLY_EXITS] = answer[4], answer[5]
-
-
-@njit(nogil=True, error_model="numpy")
-def chunk_nearer_first(pk: tuple, origins: np.ndarray, directions: np.ndarray, inverses: np.ndarray,
-                       t_mins: np.ndarray, t_maxs: np.ndarray, tolerance: float, pad: float, inside: float,
-                       fused: bool, depth: int, max_children: int, t_out: np.ndarray, p_out: np.ndarray,
-                       counts: np.ndarray, first: int, last: int) -> None:
-    """Rays ``first:last`` with :func:`~raycaster.batch.bvh_traversal.trace_nearer_first`, a call a ray."""
-    f_t, f_p = np.empty(depth + 2), np.empty(depth + 2, dtype=np.int64)
-    f_far, f_far_t = np.empty(depth + 2, dtype=np.int64), np.empty(depth + 2)
-    for r in range(first, last):
-        ray = ray_of(r, origins, directions, inverses, t_mins, t_maxs, pad)
-        store(r, trace_nearer_first(pk, ray, parallel_of(ray, tolerance, fused), inside, fused, f_t, f_p, f_far,
-                                    f_far_t), t_out, p_out, counts)
 
 
 @njit(nogil=True, error_model="numpy")

@@ -141,41 +141,42 @@ def weight_below(x: float, area: float, limit: float, low: float) -> bool:
 
 
 @njit(inline="always")
-def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
-    """``Triangle.intersect_area`` of row ``k``: the hit's ``t``, or NaN on a miss.
+def area_hit(v1x: float, v1y: float, v1z: float, v2x: float, v2y: float, v2z: float, v3x: float, v3y: float,
+             v3z: float, sx: float, sy: float, sz: float, nx: float, ny: float, nz: float, area: float, ox: float,
+             oy: float, oz: float, dx: float, dy: float, dz: float, t_min: float, t_max: float, parallel: float,
+             inside: float, fused: bool) -> float:
+    """``Triangle.intersect_area`` of the triangle ``v1 v2 v3`` (scaled normal ``s``, unit normal
+    ``n``, ``area = |s|``) and the ray ``o + t d``, ``t_min <= t <= t_max``: the hit's ``t``, or NaN.
 
-    ``parallel`` is ``PARALLEL_TOLERANCE * sqrt(<v, v>)`` of the ray."""
-    ox, oy, oz, dx, dy, dz, t_min, t_max = ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9], ray[10]
-    row = tris[k]
-    area = row[15]
-    sx, sy, sz = row[9], row[10], row[11]
+    Every argument is a number, so that a kernel can call it on values it has loaded, with no array
+    changing hands (numba counts references on every array passed into an inlined function).
+    ``parallel`` is ``PARALLEL_TOLERANCE * sqrt(<d, d>)`` of the ray."""
     denominator = dot3(dx, dy, dz, sx, sy, sz, fused)
     if abs(denominator) <= parallel * area:
         return np.nan
-    t = -dot3(ox - row[0], oy - row[1], oz - row[2], sx, sy, sz, fused) / denominator
+    t = -dot3(ox - v1x, oy - v1y, oz - v1z, sx, sy, sz, fused) / denominator
     if not (t_min <= t <= t_max):
         return np.nan
     px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
-    nx, ny, nz = row[12], row[13], row[14]
     # alpha = <(v2 - p) x (v3 - v2), n> / whole, and so on round the triangle; the test is
     # min(weights) < -inside, each weight <(v_i - p) x (v_j - v_i), n> / area rounded as the reference
     # divides, but (nearly always) without dividing: see weight_below.
     low = -inside
     limit = 2.0 * low * area
-    ax, ay, az = row[3] - px, row[4] - py, row[5] - pz
-    bx, by, bz = row[6] - row[3], row[7] - row[4], row[8] - row[5]
+    ax, ay, az = v2x - px, v2y - py, v2z - pz
+    bx, by, bz = v3x - v2x, v3y - v2y, v3z - v2z
     alpha = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused)
     if alpha != alpha:                      # a NaN weight first stays min(weights): inside
         return t
     if weight_below(alpha, area, limit, low):
         return np.nan
-    ax, ay, az = row[6] - px, row[7] - py, row[8] - pz
-    bx, by, bz = row[0] - row[6], row[1] - row[7], row[2] - row[8]
+    ax, ay, az = v3x - px, v3y - py, v3z - pz
+    bx, by, bz = v1x - v3x, v1y - v3y, v1z - v3z
     beta = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused)
     if weight_below(beta, area, limit, low):    # a NaN one later is passed over by min()
         return np.nan
-    ax, ay, az = row[0] - px, row[1] - py, row[2] - pz
-    bx, by, bz = row[3] - row[0], row[4] - row[1], row[5] - row[2]
+    ax, ay, az = v1x - px, v1y - py, v1z - pz
+    bx, by, bz = v2x - v1x, v2y - v1y, v2z - v1z
     gamma = dot3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, nx, ny, nz, fused)
     if weight_below(gamma, area, limit, low):
         return np.nan
@@ -183,18 +184,19 @@ def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside:
 
 
 @njit(inline="always")
-def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
-    """``Triangle.intersect_moller_trumbore`` of row ``k``: the hit's ``t``, or NaN on a miss."""
-    ox, oy, oz, dx, dy, dz, t_min, t_max = ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9], ray[10]
-    row = tris[k]
-    e1x, e1y, e1z = row[3] - row[0], row[4] - row[1], row[5] - row[2]     # v2 - v1
-    e2x, e2y, e2z = row[6] - row[0], row[7] - row[1], row[8] - row[2]     # v3 - v1
+def moller_hit(v1x: float, v1y: float, v1z: float, v2x: float, v2y: float, v2z: float, v3x: float, v3y: float,
+               v3z: float, area: float, ox: float, oy: float, oz: float, dx: float, dy: float, dz: float,
+               t_min: float, t_max: float, parallel: float, inside: float, fused: bool) -> float:
+    """``Triangle.intersect_moller_trumbore`` of the triangle ``v1 v2 v3`` (``area = |s|``) and the
+    ray, numbers only as for :func:`area_hit`: the hit's ``t``, or NaN."""
+    e1x, e1y, e1z = v2x - v1x, v2y - v1y, v2z - v1z     # v2 - v1
+    e2x, e2y, e2z = v3x - v1x, v3y - v1y, v3z - v1z     # v3 - v1
     px, py, pz = dy * e2z - dz * e2y, dz * e2x - dx * e2z, dx * e2y - dy * e2x     # v x e2
     det = dot3(e1x, e1y, e1z, px, py, pz, fused)
-    if abs(det) <= parallel * row[15]:
+    if abs(det) <= parallel * area:
         return np.nan
     inv_det = 1.0 / det
-    tx, ty, tz = ox - row[0], oy - row[1], oz - row[2]
+    tx, ty, tz = ox - v1x, oy - v1y, oz - v1z
     u = dot3(tx, ty, tz, px, py, pz, fused) * inv_det
     if u < -inside or u > 1.0 + inside:
         return np.nan
@@ -206,6 +208,23 @@ def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, insid
     if not (t_min <= t <= t_max):
         return np.nan
     return t
+
+
+@njit(inline="always")
+def triangle_area(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
+    """:func:`area_hit` of the triangle in row ``k`` (the hit's ``t``, or NaN on a miss)."""
+    return area_hit(tris[k, 0], tris[k, 1], tris[k, 2], tris[k, 3], tris[k, 4], tris[k, 5], tris[k, 6], tris[k, 7],
+                    tris[k, 8], tris[k, 9], tris[k, 10], tris[k, 11], tris[k, 12], tris[k, 13], tris[k, 14],
+                    tris[k, 15], ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9], ray[10], parallel, inside,
+                    fused)
+
+
+@njit(inline="always")
+def triangle_moller(tris: np.ndarray, k: int, ray: tuple, parallel: float, inside: float, fused: bool) -> float:
+    """:func:`moller_hit` of the triangle in row ``k`` (the hit's ``t``, or NaN on a miss)."""
+    return moller_hit(tris[k, 0], tris[k, 1], tris[k, 2], tris[k, 3], tris[k, 4], tris[k, 5], tris[k, 6],
+                      tris[k, 7], tris[k, 8], tris[k, 15], ray[0], ray[1], ray[2], ray[3], ray[4], ray[5], ray[9],
+                      ray[10], parallel, inside, fused)
 
 
 @njit(inline="always")
