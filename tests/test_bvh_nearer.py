@@ -2,7 +2,8 @@
 gives what the general one (:func:`~raycaster.batch.bvh_traversal.trace_nearer_first`) and the
 reference give, ray for ray, counters included: on rays it takes itself, on rays it hands to
 the general kernel (a zero direction component, an infinite inverse), and on rays whose slab
-``t`` overflows (a tiny direction component: the far plane's ``-inf`` padded to NaN)."""
+``t`` overflows (a tiny direction component: the far plane's ``-inf`` padded to NaN).  And the
+batch's ray check, which now answers a good batch in one pass, refuses exactly the bad ones."""
 
 from __future__ import annotations
 
@@ -109,3 +110,30 @@ def test_moller_triangles_empty_boxes_and_thick_boxes() -> None:
         assert_equals_general(structure, as_rays(origins, directions))
         for name in FIELDS:
             assert getattr(structure.intersect_many(origins, directions), name).shape[0] == 300
+
+
+ODD = st.one_of(st.floats(-3, 3), st.sampled_from([0.0, np.nan, np.inf, -np.inf, 1e-200, 1e200, 5e-324]))
+
+
+@settings(max_examples=200, deadline=None)
+@given(data=st.data())
+def test_check_rays_refuses_exactly_the_bad_rays(data: st.DataObject) -> None:
+    """``check_rays`` answers a whole batch at once when every ray is good; it must refuse a batch
+    exactly when some ray fails one of the row checks (and name a ray that does)."""
+    from raycaster.batch import check_rays
+
+    count = data.draw(st.integers(1, 6))
+    rows = st.lists(st.tuples(ODD, ODD, ODD), min_size=count, max_size=count)
+    o, d = np.array(data.draw(rows), dtype=float), np.array(data.draw(rows), dtype=float)
+    lo = np.array(data.draw(st.lists(ODD, min_size=count, max_size=count)), dtype=float)
+    hi = np.array(data.draw(st.lists(ODD, min_size=count, max_size=count)), dtype=float)
+    with np.errstate(all="ignore"):
+        length2 = np.sum(d * d, axis=1)
+        bad = (~np.isfinite(o).all(axis=1) | ~np.isfinite(d).all(axis=1) | (length2 == 0.0) | ~np.isfinite(length2)
+               | ~np.isfinite(lo) | np.isnan(hi) | ~(hi > lo))
+    if bad.any():
+        with pytest.raises(ValueError, match=r"^ray \d+: "):
+            check_rays(o, d, lo, hi, 3)
+    else:
+        checked = check_rays(o, d, lo, hi, 3)
+        assert all(np.array_equal(a, b) for a, b in zip(checked, (o, d, lo, hi)))

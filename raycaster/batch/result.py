@@ -93,6 +93,12 @@ def check_rays(origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike, t_ma
     lo = np.ascontiguousarray(np.broadcast_to(np.asarray(t_min, dtype=np.float64), (n,)))
     hi = np.ascontiguousarray(np.broadcast_to(np.asarray(t_max, dtype=np.float64), (n,)))
 
+    with np.errstate(over="ignore", under="ignore", invalid="ignore"):
+        length2 = np.sum(d * d, axis=1)
+        if (np.isfinite(o).all() and np.isfinite(lo).all() and (length2 > 0.0).all() and np.isfinite(length2).all()
+                and (hi > lo).all()):        # every check below passes (a NaN fails hi > lo): no row to name
+            return o, d, lo, hi
+
     def fail(mask: NDArray[np.bool_], message: str) -> None:
         bad = np.flatnonzero(mask)
         if len(bad):
@@ -101,8 +107,6 @@ def check_rays(origins: ArrayLike, directions: ArrayLike, t_min: ArrayLike, t_ma
     fail(~np.isfinite(o).all(axis=1), "origin has a NaN or infinite component")
     fail(~np.isfinite(d).all(axis=1), "direction has a NaN or infinite component")
     fail(~(d != 0.0).any(axis=1), "direction is the zero vector")
-    with np.errstate(over="ignore", under="ignore"):
-        length2 = np.sum(d * d, axis=1)
     fail((length2 == 0.0) | ~np.isfinite(length2), "direction is too small or too large to square")
     fail(~np.isfinite(lo), "t_min must be finite")
     fail(np.isnan(hi), "t_max is NaN")
