@@ -11,8 +11,10 @@ value against :class:`Structure`'s own code.
 
 from __future__ import annotations
 
+import operator
+from collections.abc import Mapping
 from functools import cached_property
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Iterator
 
 import numpy as np
 
@@ -24,6 +26,33 @@ from raycaster.structures.preorder import Preorder
 if TYPE_CHECKING:
     from raycaster.structures.base import NodeView
     from raycaster.structures.bvh_store import BVHArrays
+
+
+#: A node's box as the viewer reads it: ``(lo, hi, None)`` in plain floats.
+Box = tuple[tuple[float, ...], tuple[float, ...], None]
+
+
+class BoxRows(Mapping[int, Box]):
+    """``bvh.node_boxes``: node ``i``'s box ``(lo[i] - margin, hi[i] + margin, None)`` in plain
+    floats, for each node ``has_box`` marks, made when read (a frame reads a few of 139k)."""
+
+    def __init__(self, lo: np.ndarray, hi: np.ndarray, has_box: np.ndarray, margin: float) -> None:
+        self._lo, self._hi, self._has, self._margin = lo, hi, has_box, margin
+
+    def __getitem__(self, node: int) -> Box:
+        try:
+            k = operator.index(node)
+        except TypeError:
+            raise KeyError(node) from None
+        if not 0 <= k < len(self._has) or not self._has[k]:
+            raise KeyError(node)
+        return tuple((self._lo[k] - self._margin).tolist()), tuple((self._hi[k] + self._margin).tolist()), None
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(np.flatnonzero(self._has).tolist())
+
+    def __len__(self) -> int:
+        return int(np.count_nonzero(self._has))
 
 
 class BVHViews:
@@ -44,14 +73,11 @@ class BVHViews:
         return ~np.any(store.lo > store.hi, axis=1) if len(store) else np.zeros(0, dtype=bool)
 
     @cached_property
-    def node_boxes(self) -> dict[int, tuple[tuple[float, ...], tuple[float, ...], None]]:
+    def node_boxes(self) -> BoxRows:
         """:attr:`Structure.node_boxes`: each node with a non-empty box, ``(lo, hi, None)`` (thickened
-        as the traversal's boxes are, :attr:`BVH.boxes`)."""
-        ids = np.flatnonzero(self._has_box)
+        as the traversal's boxes are, :attr:`BVH.boxes`), made when read."""
         margin = thickness(self.scene) if self.params["thicken"] else 0.0  # type: ignore[attr-defined]
-        with collector_paused():   # many new objects, none in a cycle: the collector would scan them again and again
-            lo, hi = (self.arrays.lo[ids] - margin).tolist(), (self.arrays.hi[ids] + margin).tolist()
-            return {i: (tuple(a), tuple(b), None) for i, a, b in zip(ids.tolist(), lo, hi)}
+        return BoxRows(self.arrays.lo, self.arrays.hi, self._has_box, margin)
 
     @cached_property
     def node_has_box(self) -> np.ndarray:
@@ -67,7 +93,7 @@ class BVHViews:
     def node_names(self) -> list[str]:
         """Every node's name: its number from 1, as :meth:`nodes` names it."""
         with collector_paused():
-            return [str(i + 1) for i in range(len(self.arrays))]
+            return list(map(str, range(1, len(self.arrays) + 1)))
 
     @cached_property
     def node_leaves(self) -> np.ndarray:
@@ -95,20 +121,27 @@ class BVHViews:
 
     @cached_property
     def preorder(self) -> Preorder:
-        """:attr:`Structure.preorder`, walked over the arrays (no node views)."""
+        """:attr:`Structure.preorder`, from the arrays (no node views, no walk).
+
+        In depth-first preorder a node comes right after its parent and the
+        subtrees of its earlier siblings; siblings are side by side in the arrays
+        (``first_child`` on), so those subtrees' sizes are one difference of a
+        running sum.  The roots come one after another.  Parents before
+        children: one array step per depth.
+        """
         store = self.arrays
         n = len(store)
-        first, many = store.first_child.tolist(), store.child_count.tolist()
-        order: list[int] = []
-        stack = [int(r) for r in reversed(self.root_ids)]
-        while stack:
-            node = stack.pop()
-            order.append(node)
-            stack.extend(range(first[node] + many[node] - 1, first[node] - 1, -1))
-        at = np.asarray(order, dtype=np.int64)
         size = self._summed_up(np.ones(n, dtype=np.int64))   # nodes in each subtree
+        before = np.concatenate([[0], np.cumsum(size)])     # before[i]: the nodes of the subtrees of 0 .. i - 1
         position = np.empty(n, dtype=np.int64)
-        position[at] = np.arange(n)
+        roots = np.asarray(self.root_ids, dtype=np.int64)
+        position[roots] = np.cumsum(size[roots]) - size[roots]
+        for depth in range(1, int(store.depth.max(initial=0)) + 1):
+            rows = np.flatnonzero((store.depth == depth) & (store.parent >= 0))
+            parent = store.parent[rows]
+            position[rows] = position[parent] + 1 + before[rows] - before[store.first_child[parent]]
+        at = np.empty(n, dtype=np.int64)
+        at[position] = np.arange(n)
         counts = store.prim_count[at]
         prim_start = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         starts = store.prim_start[at]

@@ -25,8 +25,8 @@ from raycaster.trace import Trace
 from viz.drawlist import style
 from viz.drawlist.marks.build import marks_for
 from viz.drawlist.marks.kinds import Mark
-from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes, \
-    volume_items
+from viz.drawlist.states import CODE, STATE_CODES, State, as_ids, node_views, shape_codes, tree_order, volume_codes
+from viz.drawlist.volume_rows import VolumeRows, volume_items
 from viz.drawlist.tree import TreeModel, tree_model
 
 __all__ = ["State", "STATE_CODES", "LEGEND", "ShapeItem", "VolumeItem", "PlaneItem", "RayItem", "DrawList",
@@ -104,7 +104,8 @@ class DrawList:
     dim: int
     view: AABB
     shapes: list[ShapeItem]
-    volumes: list[VolumeItem]
+    #: The boxes, cells and regions, in node order; a big 3D tree's as :class:`VolumeRows` (made when read).
+    volumes: list[VolumeItem] | VolumeRows
     planes: list[PlaneItem]
     ray: RayItem | None
     title: str
@@ -173,10 +174,15 @@ class DrawList:
         ``quiet_boxes`` is ``"hidden"`` or the tree is big, those the ray touched and the root.
 
         ``volumes`` already holds only the boxes within the structure tree's depth
-        filter (``AppState.drawlist``).
+        filter (``AppState.drawlist``).  A big tree's ``volumes`` are :class:`VolumeRows`:
+        only the boxes drawn are made.
         """
         if len(self.volumes) <= style.MAX_3D_QUIET_BOXES and self.quiet_boxes != "hidden":
             return self.volumes
+        if isinstance(self.volumes, VolumeRows):
+            rows = self.volumes
+            quiet = (rows.codes == CODE[State.UNTESTED]) | (rows.codes == CODE[State.SKIPPED])
+            return rows.picked((rows.depths == 0) | ~quiet)
         untested, skipped = State.UNTESTED, State.SKIPPED   # (identity: an enum's == is slow over 200k boxes)
         return [v for v in self.volumes if v.depth == 0 or (v.state is not untested and v.state is not skipped)]
 
@@ -289,7 +295,8 @@ def draw_list(scene: Scene, structure: Structure, trace: Trace, step: int, title
                           pending, polygon)
 
     done = event.kind is EventKind.DONE   # what still waited was not needed: no pending mark at "Done"
-    volumes = volume_items(structure, volume_states, keep, set() if done else set(event.pending), item)
+    lazy = scene.dim == 3 and int(np.count_nonzero(keep)) > style.MAX_3D_QUIET_BOXES   # a frame draws few of them
+    volumes = volume_items(structure, volume_states, keep, set() if done else set(event.pending), item, lazy)
     ray_item = None
     if trace.ray is not None and event.data.get("ray", trace.ray) is not None:   # an image: no ray before the first
         ray = Ray.from_dict(event.data["ray"]) if event.data.get("ray") else trace.ray   # ...then each pixel's own

@@ -12,21 +12,20 @@ stored under it.  The tree is numbered once in depth-first preorder
 array; a step costs a few numpy operations, not a walk of the tree, and a
 100k-triangle BVH (200k nodes) steps in milliseconds.
 
-:func:`volume_items` then turns the node states into the draw list's
-:class:`~viz.drawlist.items.VolumeItem` rows, reusing the same (frozen) item for a
+:func:`viz.drawlist.volume_rows.volume_items` then turns the node states into the draw
+list's :class:`~viz.drawlist.items.VolumeItem` rows, reusing the same (frozen) item for a
 node in the same state from one step to the next.
 """
 
 from __future__ import annotations
 
 from enum import Enum
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
 from raycaster.events import Event, EventKind
 from raycaster.structures import Structure
-from raycaster.structures.cell_overlap import collector_paused
 from raycaster.structures.preorder import Preorder
 
 
@@ -250,36 +249,3 @@ def states_used(drawlists: Any) -> list[State]:
             used.update(STATE_CODES[int(c)] for c in np.unique(dl.triangle_states))
     return [state for state in State if state in used]
 
-
-def volume_items(structure: Structure, codes: np.ndarray, keep: np.ndarray, pending: set[int],
-                 make: Callable[[int, State, bool], Any]) -> list:
-    """The items of the nodes ``keep`` selects (a mask over node ids), in node order, in their states ``codes``.
-
-    ``make(node, state, pending)`` makes an item; one made for a node not
-    pending is kept per structure and state and given again at the next step
-    that shows the node in that state (items are frozen: sharing is safe).
-    """
-    with collector_paused():   # a big tree's first frame makes an item per node, none in a cycle
-        return _volume_items(structure, codes, keep, pending, make)
-
-
-def _volume_items(structure: Structure, codes: np.ndarray, keep: np.ndarray, pending: set[int],
-                  make: Callable[[int, State, bool], Any]) -> list:
-    bank = structure.drawn_items
-    chosen = np.flatnonzero(keep)
-    wanted = codes[chosen]
-    items = np.empty(len(chosen), dtype=object)
-    for code in np.unique(wanted):
-        rows = np.flatnonzero(wanted == code)
-        ids = chosen[rows]
-        made, have = bank.setdefault(int(code), (np.empty(len(codes), dtype=object), np.zeros(len(codes), bool)))
-        state = STATE_CODES[int(code)]
-        for node_id in ids[~have[ids]]:
-            made[node_id] = make(int(node_id), state, False)
-        have[ids] = True
-        items[rows] = made[ids]
-    if pending:
-        for row in np.flatnonzero(np.isin(chosen, as_ids(pending))):
-            node_id = int(chosen[row])
-            items[row] = make(node_id, STATE_CODES[int(codes[node_id])], True)
-    return items.tolist()
