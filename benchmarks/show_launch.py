@@ -8,8 +8,9 @@ Each run is a fresh process (``python -m benchmarks.show_launch --probe MESH``):
 viewer opens on the mesh as ``rayviz show`` does, and the probe notes the wall-clock
 times when the window drew its first frame, when the mesh was on screen, and when
 the structure was built and the ray traced (the first frame that can be stepped),
-and when that frame was drawn (the next frame began: a big structure's first
-frame makes its boxes, which can take longer than the load); then it closes the window.  The times count from just before the process was
+and when that frame was drawn (the next frame began); then it closes the window.
+The loading thread's own times come too: when it started (after the first frame),
+when it began building (the mesh read), tracing (the structure built) and was done.  The times count from just before the process was
 started, so they include Python's start-up and every import.  Prints min, median
 and max over the runs.
 """
@@ -38,6 +39,7 @@ def probe(mesh: str) -> int:
     from viz.viewer.sources import open_source
 
     state = open_source(mesh)
+    load = state.window.loading
     seen: dict[str, float] = {}
 
     def on_frame(_: object) -> None:
@@ -52,7 +54,8 @@ def probe(mesh: str) -> int:
             seen.setdefault("steppable", now)
 
     immapp.run(runner_params(state, on_frame))
-    print(json.dumps({**seen, "status": state.view.status}))
+    stages = {f"load {stage}": when for stage, when in (load.times.items() if load is not None else ())}
+    print(json.dumps({**seen, **stages, "status": state.view.status}))
     return 0
 
 
@@ -84,10 +87,11 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--runs must be at least 1")
     runs = [one_run(args.mesh) for _ in range(args.runs)]
     print(f"rayviz show {args.mesh}: {runs[-1]['status']}")
-    for milestone in ("window", "mesh_shown", "steppable", "drawn"):
+    for milestone in ("window", "load started", "mesh_shown", "load building", "load tracing", "load done",
+                      "steppable", "drawn"):
         values = [r[milestone] for r in runs if milestone in r]
         if values:
-            print(f"  launch to {milestone:<11} min {min(values):6.2f} s  median {statistics.median(values):6.2f} s"
+            print(f"  launch to {milestone:<13} min {min(values):6.2f} s  median {statistics.median(values):6.2f} s"
                   f"  max {max(values):6.2f} s  ({len(values)} runs)")
     return 0
 

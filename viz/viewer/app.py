@@ -43,6 +43,10 @@ WINDOW_SIZE = (1280, 800)
 #: each frame costs CPU time (all of it, on a software renderer) that the loading thread needs;
 #: a key or the mouse still brings the full rate back at once.
 FPS_IDLE, FPS_IDLE_LOADING = 15.0, 4.0
+#: Seconds of full rate after the last input event before the idle rate (hello_imgui's
+#: default, 3 s), and while a mesh loads: the window's own events when it opens would
+#: otherwise keep it at full rate through most of a load.
+ACTIVE_S, ACTIVE_S_LOADING = 3.0, 0.5
 
 
 def handle_keys(state: AppState) -> None:
@@ -159,6 +163,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     params.app_window_params.restore_previous_geometry = False
     params.ini_disable = True
     params.fps_idling.fps_idle = FPS_IDLE
+    params.fps_idling.time_active_after_last_event = ACTIVE_S
     # No MSAA for the window itself: imgui anti-aliases its own shapes and text, the canvas
     # is a texture rendered with its own MSAA, and a multisampled window costs a software
     # renderer (llvmpipe) more than everything else in the frame.
@@ -214,8 +219,9 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         compare.timeline(state).tick(imgui.get_io().delta_time)
         poll_dialog(state)
         poll_load(state)
-        hello_imgui.get_runner_params().fps_idling.fps_idle = (FPS_IDLE if state.window.loading is None
-                                                               else FPS_IDLE_LOADING)
+        idling, loading = hello_imgui.get_runner_params().fps_idling, state.window.loading is not None
+        idling.fps_idle = FPS_IDLE_LOADING if loading else FPS_IDLE
+        idling.time_active_after_last_event = ACTIVE_S_LOADING if loading else ACTIVE_S
         if on_frame is not None:
             on_frame(state)
         gui_presenter(state)

@@ -60,6 +60,9 @@ class MeshLoad:
         Set by the poller once ``preview`` is on screen.
     thread : threading.Thread or None
         The worker (None: the load ran in the caller's thread); it may not be started yet (:attr:`pending`).
+    times : dict
+        ``time.time()`` when the thread started (``"started"``) and when each stage began
+        (``"building"``, ``"tracing"``, ``"done"``): what ``benchmarks/show_launch.py`` reports.
     """
 
     path: Path
@@ -72,6 +75,12 @@ class MeshLoad:
     error: str | None = None
     previewed: bool = False
     thread: threading.Thread | None = None
+    times: dict[str, float] = field(default_factory=dict)
+
+    def enter(self, stage: str) -> None:
+        """Go on to ``stage``, noting when."""
+        self.times[stage] = time.time()
+        self.stage = stage
 
     @property
     def pending(self) -> bool:
@@ -82,6 +91,7 @@ class MeshLoad:
         """Start the worker thread if it is pending (a started load is left alone)."""
         if self.thread is not None and self.thread.ident is None:
             self.started = time.monotonic()
+            self.times["started"] = time.time()
             self.thread.start()
 
     @property
@@ -121,13 +131,13 @@ def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
         count = f"{len(scene):,} triangle{'s' if len(scene) != 1 else ''}"
         load.message = structure_words(load.kind, len(scene), "triangle")
         load.preview = preview(scene, f"{name}: {load.message}…")
-        load.stage = "building"
+        load.enter("building")
         structure = build(load.kind, scene, **structure_class(load.kind).defaults)
         load.message = "tracing the ray, laying out step 1"
-        load.stage = "tracing"
+        load.enter("tracing")
         load.result = finish(scene, structure)
         load.message = f"{name}: {count}"
-        load.stage = "done"
+        load.enter("done")
     except (ValueError, OSError, MemoryError) as error:
         load.error = " ".join(str(error).split()) or type(error).__name__
         load.stage = "failed"
