@@ -206,6 +206,8 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
             state.window.canvas.draw_into_window(int(imgui.get_io().display_size.y))
 
     def before_exit() -> None:
+        if state.window.loading is not None:   # a worker still running wakes no window that is gone
+            state.window.loading.wake = None
         if state.window.canvas is not None:
             close_compare_views(state)
             close_image_views(state)
@@ -220,6 +222,8 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         poll_dialog(state)
         poll_load(state)
         idling, loading = hello_imgui.get_runner_params().fps_idling, state.window.loading is not None
+        if loading:   # each stage the worker ends draws a frame at once, however slow the idle rate
+            state.window.loading.wake = hello_imgui.request_refresh
         idling.fps_idle = FPS_IDLE_LOADING if loading else FPS_IDLE
         idling.time_active_after_last_event = ACTIVE_S_LOADING if loading else ACTIVE_S
         if on_frame is not None:

@@ -63,6 +63,10 @@ class MeshLoad:
     times : dict
         ``time.time()`` when the thread started (``"started"``) and when each stage began
         (``"building"``, ``"tracing"``, ``"done"``): what ``benchmarks/show_launch.py`` reports.
+    wake : callable or None
+        Called (from the worker) at each new stage: the window, idling at a few frames a
+        second while it waits, draws its next frame at once (the app sets
+        ``hello_imgui.request_refresh``).
     """
 
     path: Path
@@ -76,11 +80,18 @@ class MeshLoad:
     previewed: bool = False
     thread: threading.Thread | None = None
     times: dict[str, float] = field(default_factory=dict)
+    wake: Callable[[], None] | None = None
 
     def enter(self, stage: str) -> None:
-        """Go on to ``stage``, noting when."""
+        """Go on to ``stage``, noting when, and wake the window."""
         self.times[stage] = time.time()
         self.stage = stage
+        wake = self.wake
+        if wake is not None:
+            try:
+                wake()
+            except Exception:  # only a nudge: the window polls the stage anyway, a few times a second
+                pass
 
     @property
     def pending(self) -> bool:
@@ -140,10 +151,10 @@ def run_load(load: MeshLoad, preview: Callable[[Scene, str], object],
         load.enter("done")
     except (ValueError, OSError, MemoryError) as error:
         load.error = " ".join(str(error).split()) or type(error).__name__
-        load.stage = "failed"
+        load.enter("failed")
     except Exception as error:  # a bug must not leave the window waiting for ever: say it in one line
         load.error = f"{name}: {type(error).__name__}: {' '.join(str(error).split())}"
-        load.stage = "failed"
+        load.enter("failed")
 
 
 #: The small mesh :func:`warm_up` builds over (the size ``raycaster.warmup`` takes the compiled paths with).
