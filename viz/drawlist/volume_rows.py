@@ -11,8 +11,9 @@ is never read is never made.  Made items are shared as before: one per node
 and state, kept on the structure (``Structure.drawn_items``) and given again
 by the next step that shows the node so (items are frozen).
 
-Reading every row (iterating, ``list(rows)``) makes every item, as the list
-did; :meth:`VolumeRows.picked` makes only the rows asked for.
+Reading every row (``list(rows)``) makes every item, as the list did;
+iterating makes them a chunk at a time (``any(...)`` stops early), and
+:meth:`VolumeRows.picked` makes only the rows asked for.
 """
 
 from __future__ import annotations
@@ -25,6 +26,8 @@ import numpy as np
 from raycaster.structures.cell_overlap import collector_paused
 from viz.drawlist.states import STATE_CODES
 
+#: The most rows made at a time while the rows are iterated.
+CHUNK = 4096
 #: ``make(node, state, pending)``: one item (a :class:`~viz.drawlist.items.VolumeItem`).
 Make = Callable[[int, Any, bool], Any]
 
@@ -78,7 +81,10 @@ class VolumeRows(Sequence):
         return self._items[k]
 
     def __iter__(self) -> Iterator[Any]:
-        return iter(self.picked(np.arange(len(self))))
+        start, size = 0, 1
+        while start < len(self):   # chunks of 1, 2, 4 ... rows: a search that stops early makes about what it read
+            yield from self.picked(np.arange(start, min(start + size, len(self))))
+            start, size = start + size, min(2 * size, CHUNK)
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, (VolumeRows, list)):
