@@ -12,6 +12,9 @@ $(BIN)/python:
 
 $(STAMP): $(BIN)/python pyproject.toml
 	$(BIN)/python -m pip install --quiet -e ".[test,fast,bench]"
+	@# The project's bytecode, as a non-editable install has it: `rayviz show` then does not compile
+	@# ~160 modules at each launch where PYTHONDONTWRITEBYTECODE is set (a few tenths of a second).
+	$(BIN)/python -m compileall -q raycaster viz lessons > /dev/null
 	@# Compile the numba kernels once now (cached on disk), not during the first big build.
 	$(BIN)/python -m raycaster.warmup || echo "rayviz: the warm-up failed; the first big build compiles instead"
 	touch $(STAMP)

@@ -18,6 +18,7 @@ and max over the runs.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
 import os
 import shutil
@@ -75,6 +76,16 @@ def one_run(mesh: str) -> dict[str, float]:
     return {k: v - start for k, v in seen.items() if isinstance(v, float)} | {"status": seen["status"]}
 
 
+def uncompiled() -> int:
+    """How many of the project's modules have no up-to-date cached bytecode (each launch compiles those:
+    where ``PYTHONDONTWRITEBYTECODE`` is set, ``make setup`` compiles them once)."""
+    count = 0
+    for source in [*ROOT.glob("raycaster/**/*.py"), *ROOT.glob("viz/**/*.py"), *ROOT.glob("lessons/**/*.py")]:
+        cached = Path(importlib.util.cache_from_source(str(source)))
+        count += not cached.exists() or cached.stat().st_mtime < source.stat().st_mtime
+    return count
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("mesh", help="a mesh file (e.g. ../shared/meshes/stanford-bunny.obj)")
@@ -87,6 +98,10 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--runs must be at least 1")
     runs = [one_run(args.mesh) for _ in range(args.runs)]
     print(f"rayviz show {args.mesh}: {runs[-1]['status']}")
+    stale = uncompiled()
+    if stale:
+        print(f"  ({stale} of the project's modules have no cached bytecode: each launch compiles them;"
+              " `python -m compileall raycaster viz lessons` or `make setup` caches it)")
     for milestone in ("window", "load started", "mesh_shown", "load building", "load tracing", "load done",
                       "steppable", "drawn"):
         values = [r[milestone] for r in runs if milestone in r]
