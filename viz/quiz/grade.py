@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from viz.quiz.questions import Question
+if TYPE_CHECKING:   # (annotations only: the viewer makes a Score without loading the question makers)
+    from viz.quiz.questions import Question
 
 #: How the score names each kind of question, in the order it lists them.
 KIND_NAMES = {

@@ -11,7 +11,6 @@ from typing import Any
 from imgui_bundle import imgui
 
 from raycaster.structures import kinds, structure_class
-from lessons.loader import builtin_lessons
 from viz.viewer.actions import compare
 from viz.viewer.state import AppState
 from viz.viewer.actions.mesh import load_mesh_into, open_dialog
@@ -23,6 +22,8 @@ def gui_build(state: AppState) -> None:
     current = state.query.lesson.id if state.query.lesson is not None else state.query.title
     imgui.set_next_item_width(-90)
     if imgui.begin_combo("lesson", current):
+        from lessons.loader import builtin_lessons   # (when the list is opened: a mesh's window loads no lesson)
+
         for lesson in builtin_lessons():
             if imgui.selectable(f"{lesson.id}###{lesson.id}", lesson.id == current)[0] and lesson.id != current:
                 try:

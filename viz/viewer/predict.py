@@ -16,10 +16,12 @@ open questions and plays the step: in class the teacher reveals.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from viz.quiz.grade import Score
-from viz.quiz.questions import Question, trace_questions
+
+if TYPE_CHECKING:   # (the questions read the lessons' quiz spec, and pydantic with it: loaded when asked)
+    from viz.quiz.questions import Question
 
 
 @dataclass
@@ -62,6 +64,8 @@ class Predict:
         if trace is self._trace:
             return
         self._trace = trace
+        from viz.quiz.questions import trace_questions
+
         self.questions = [q for q in trace_questions(structure, trace) if q.kind not in off]
         self.restart()
 

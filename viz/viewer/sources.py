@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lessons.loader import builtin_lessons, find_lesson
 from raycaster import meshes
 from raycaster.events import Recorder
 from raycaster.scene import Scene
@@ -106,4 +105,6 @@ def open_source(source: str | None) -> AppState:
         state.window.loading = load_in_background(source, deferred=True)
         warm_up(state.window.loading.kind)   # its kernels load while the window opens
         return state
+    from lessons.loader import builtin_lessons, find_lesson   # (not for a mesh: the lessons load pydantic)
+
     return from_lesson(find_lesson(source) if source is not None else builtin_lessons()[0])

@@ -13,9 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from lessons.loader import Lesson
 from raycaster.camera import Camera
 from raycaster.events import Counters, EventKind
 from raycaster.scene import Scene
@@ -24,11 +23,13 @@ from raycaster.trace import Trace
 from viz.viewer.build_yourself import BuildYourself
 from viz.viewer.compare import Compare
 from viz.drawlist.items import DrawList, draw_list
-from viz.export.frames import caption_for
 from viz.viewer.heatmap_view import ImageView
 from viz.viewer.mesh_dialog import MeshDialog
 from viz.viewer.predict import Predict
 from viz.viewer.timeline import Player
+
+if TYPE_CHECKING:   # (the lessons, and pydantic with them, load when a lesson is opened: not for a mesh)
+    from lessons.loader import Lesson
 
 #: The layouts the canvas can show beside the panels (``viz.drawlist.layout.LAYOUTS``, once it has them).
 CANVAS_LAYOUTS = ("picture", "picture+tree", "picture+code", "slide")
@@ -227,4 +228,6 @@ class AppState:
         """The lesson section's caption at the current step ("" without a lesson)."""
         if self.query.lesson is None:
             return ""
+        from viz.export.frames import caption_for
+
         return caption_for(self.query.lesson, self.query.number, self.query.player.position[0])

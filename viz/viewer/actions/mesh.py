@@ -9,7 +9,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from lessons.loader import builtin_lessons
 from viz.viewer.actions.query import from_lesson, replace_with
 from viz.viewer.mesh_dialog import DIALOG_PROGRAMS, FILTERS, dialog_available, one_line
 from viz.viewer.sources import from_mesh, load_in_background
@@ -91,6 +90,8 @@ def poll_load(state: AppState) -> bool:
     if load.stage == "failed":
         state.window.loading = None
         if not len(state.query.scene) and state.query.lesson is None:
+            from lessons.loader import builtin_lessons
+
             replace_with(state, from_lesson(builtin_lessons()[0]))
         state.view.status = one_line(f"rayviz: {load.error}")
         return False

@@ -10,10 +10,8 @@ not load) becomes the status line and leaves the rest as it was.
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from lessons.loader import Lesson
-from lessons.runner import LessonRun, run_lesson, run_query
 from raycaster.build_trace import build_trace
 from raycaster.events import Counters, CountingRecorder
 from raycaster.geometry import Ray
@@ -24,9 +22,15 @@ from viz.drawlist.items import default_camera
 from viz.viewer.state import AppState, Query, View
 from viz.viewer.timeline import Player
 
+if TYPE_CHECKING:   # (the lessons, and pydantic with them, load when a lesson is opened: not for a mesh)
+    from lessons.loader import Lesson
+    from lessons.runner import LessonRun
+
 
 def from_lesson(lesson: Lesson, query: int = 1, run: LessonRun | None = None) -> AppState:
     """The viewer on ``lesson``, at the first step of query ``query`` (1-based)."""
+    from lessons.runner import run_lesson
+
     run = run or run_lesson(lesson)
     camera = lesson.spec.camera.to_camera() if lesson.spec.camera else None
     first = run.queries[0].trace if run.queries else run.structure.trace(fallback_ray(run.scene))
@@ -63,6 +67,8 @@ def select_query(state: AppState, number: int) -> None:
     state.query.point = list(spec.point) if spec.point is not None else None
     state.query.ray = (list(spec.ray.origin), list(spec.ray.direction)) if spec.ray is not None else None
     if spec.image is not None:   # RayCast over a small image: the lesson's own trace, pixel by pixel
+        from lessons.runner import run_query
+
         state.query.trace = run_query(state.query.lesson, state.query.structure, spec, number)
         state.query.player = Player(state.query.trace, key_only=state.query.player.key_only)
         state.query.naive = None
