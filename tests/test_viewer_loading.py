@@ -83,8 +83,11 @@ def test_the_loading_thread_lays_out_the_first_frame_and_a_warm_up_thread_fails_
     trimesh.creation.icosphere(subdivisions=2).export(path)
     state = open_source(str(path))
     assert wait_for_load(state, timeout=120)
-    # the BVH's node views and boxes (cached on it) were made by the load, not by the window's first frame
-    assert {"node_list", "node_boxes"} <= set(vars(state.query.structure))
+    # what the first frame reads of the BVH (cached on it) was made by the load, not by the window's first frame:
+    # its node views and boxes (made when read), preorder, names and the item of the one box it draws (the root)
+    structure = state.query.structure
+    assert {"node_list", "node_boxes", "preorder", "node_names", "drawn_items"} <= set(vars(structure))
+    assert [int(have.sum()) for _, have in structure.drawn_items.values()] == [1]
     for kind in ("bvh", "no-such-structure"):   # a warm-up that fails leaves the failing to the load itself
         thread = warm_up(kind)
         thread.join(120)

@@ -62,9 +62,9 @@ def mesh_state(scene: Scene, structure: Structure, title: str) -> AppState:
 
 def laid_out(state: AppState) -> AppState:
     """``state`` once its first frame's draw list has been made (and dropped): what a structure
-    keeps for every frame (its nodes' views and boxes: seconds for a 100k-triangle BVH) is then
-    made in the loading thread, not in the window's first frame of it."""
-    state.drawlist()
+    keeps for every frame (its preorder, node names and depths, the items of the boxes that
+    frame draws) is then made in the loading thread, not in the window's first frame of it."""
+    state.drawlist().shown_volumes   # noqa: B018  (made and kept on the structure)
     return state
 
 
