@@ -94,6 +94,31 @@ def test_the_loading_thread_lays_out_the_first_frame_and_a_warm_up_thread_fails_
         assert not thread.is_alive() and thread.daemon
 
 
+def test_each_stage_wakes_the_window_and_is_timed_and_a_failing_wake_fails_nothing(tmp_path):
+    from viz.viewer.sources import load_in_background
+
+    path = tmp_path / "ball.ply"
+    trimesh.creation.icosphere(subdivisions=1).export(path)
+    woken: list[str] = []
+    load = load_in_background(path, deferred=True)
+    load.wake = lambda: woken.append(load.stage)   # (the app's: hello_imgui.request_refresh)
+    load.start()
+    load.thread.join(120)
+    assert woken == ["building", "tracing", "done"] and load.result is not None
+    assert list(load.times) == ["started", "building", "tracing", "done"]
+    assert list(load.times.values()) == sorted(load.times.values())
+
+    def broken() -> None:
+        raise RuntimeError("no window")
+
+    for target, stage in ((path, "done"), (tmp_path / "missing.obj", "failed")):
+        load = load_in_background(target, deferred=True)
+        load.wake = broken
+        load.start()
+        load.thread.join(120)
+        assert load.stage == stage, load.error
+
+
 def test_the_mesh_is_shown_before_its_structure_is_built(tmp_path):
     from viz.viewer.actions.mesh import poll_load
     from viz.viewer.loading import MeshLoad
