@@ -128,7 +128,6 @@ class VolumeRows(Sequence):
         self._have[rows] = True
 
 
-
 def volume_items(structure: Any, codes: np.ndarray, keep: np.ndarray, pending: set[int], make: Make,
                  lazy: bool = False) -> list | VolumeRows:
     """The items of the nodes ``keep`` selects (a mask over node ids), in node order, in their states ``codes``.
