@@ -49,6 +49,19 @@ FPS_IDLE, FPS_IDLE_LOADING = 15.0, 4.0
 ACTIVE_S, ACTIVE_S_LOADING = 3.0, 0.5
 
 
+def set_idling(idling: hello_imgui.FpsIdling, loading: bool) -> None:
+    """The idle frame rate and the active time after an event, as :data:`FPS_IDLE` and :data:`ACTIVE_S`
+    (or their loading values) say; an imgui-bundle without the active time keeps its own."""
+    idling.fps_idle = FPS_IDLE_LOADING if loading else FPS_IDLE
+    if hasattr(idling, "time_active_after_last_event"):
+        idling.time_active_after_last_event = ACTIVE_S_LOADING if loading else ACTIVE_S
+
+
+#: Wakes the window from any thread (the loading worker's :attr:`~viz.viewer.loading.MeshLoad.wake`);
+#: None in an imgui-bundle without it (the window then sees each stage at its next idle frame).
+WAKE = getattr(hello_imgui, "request_refresh", None)
+
+
 def handle_keys(state: AppState) -> None:
     """The presenter keys: Right/PageDown next, Left/PageUp back, Space play, Home/End,
     B blank, F presenter mode, H help, C compare mode, P predict mode (1-9 answer, Right reveals), Esc closes help, blank and presenter mode.  Ignored while a text
@@ -162,8 +175,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     params.app_window_params.window_geometry.size = WINDOW_SIZE
     params.app_window_params.restore_previous_geometry = False
     params.ini_disable = True
-    params.fps_idling.fps_idle = FPS_IDLE
-    params.fps_idling.time_active_after_last_event = ACTIVE_S
+    set_idling(params.fps_idling, False)
     # No MSAA for the window itself: imgui anti-aliases its own shapes and text, the canvas
     # is a texture rendered with its own MSAA, and a multisampled window costs a software
     # renderer (llvmpipe) more than everything else in the frame.
@@ -221,11 +233,9 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         compare.timeline(state).tick(imgui.get_io().delta_time)
         poll_dialog(state)
         poll_load(state)
-        idling, loading = hello_imgui.get_runner_params().fps_idling, state.window.loading is not None
-        if loading:   # each stage the worker ends draws a frame at once, however slow the idle rate
-            state.window.loading.wake = hello_imgui.request_refresh
-        idling.fps_idle = FPS_IDLE_LOADING if loading else FPS_IDLE
-        idling.time_active_after_last_event = ACTIVE_S_LOADING if loading else ACTIVE_S
+        if state.window.loading is not None:   # each stage the worker ends draws a frame at once
+            state.window.loading.wake = WAKE
+        set_idling(hello_imgui.get_runner_params().fps_idling, state.window.loading is not None)
         if on_frame is not None:
             on_frame(state)
         gui_presenter(state)
