@@ -43,6 +43,23 @@ WINDOW_SIZE = (1280, 800)
 #: each frame costs CPU time (all of it, on a software renderer) that the loading thread needs;
 #: a key or the mouse still brings the full rate back at once.
 FPS_IDLE, FPS_IDLE_LOADING = 15.0, 4.0
+#: Seconds of full rate after the last input event before the idle rate (hello_imgui's
+#: default, 3 s), and while a mesh loads: the window's own events when it opens would
+#: otherwise keep it at full rate through most of a load.
+ACTIVE_S, ACTIVE_S_LOADING = 3.0, 0.5
+
+
+def set_idling(idling: hello_imgui.FpsIdling, loading: bool) -> None:
+    """The idle frame rate and the active time after an event, as :data:`FPS_IDLE` and :data:`ACTIVE_S`
+    (or their loading values) say; an imgui-bundle without the active time keeps its own."""
+    idling.fps_idle = FPS_IDLE_LOADING if loading else FPS_IDLE
+    if hasattr(idling, "time_active_after_last_event"):
+        idling.time_active_after_last_event = ACTIVE_S_LOADING if loading else ACTIVE_S
+
+
+#: Wakes the window from any thread (the loading worker's :attr:`~viz.viewer.loading.MeshLoad.wake`);
+#: None in an imgui-bundle without it (the window then sees each stage at its next idle frame).
+WAKE = getattr(hello_imgui, "request_refresh", None)
 
 
 def handle_keys(state: AppState) -> None:
@@ -158,7 +175,7 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
     params.app_window_params.window_geometry.size = WINDOW_SIZE
     params.app_window_params.restore_previous_geometry = False
     params.ini_disable = True
-    params.fps_idling.fps_idle = FPS_IDLE
+    set_idling(params.fps_idling, False)
     # No MSAA for the window itself: imgui anti-aliases its own shapes and text, the canvas
     # is a texture rendered with its own MSAA, and a multisampled window costs a software
     # renderer (llvmpipe) more than everything else in the frame.
@@ -201,6 +218,8 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
             state.window.canvas.draw_into_window(int(imgui.get_io().display_size.y))
 
     def before_exit() -> None:
+        if state.window.loading is not None:   # a worker still running wakes no window that is gone
+            state.window.loading.wake = None
         if state.window.canvas is not None:
             close_compare_views(state)
             close_image_views(state)
@@ -214,8 +233,9 @@ def runner_params(state: AppState, on_frame: Callable[[AppState], None] | None =
         compare.timeline(state).tick(imgui.get_io().delta_time)
         poll_dialog(state)
         poll_load(state)
-        hello_imgui.get_runner_params().fps_idling.fps_idle = (FPS_IDLE if state.window.loading is None
-                                                               else FPS_IDLE_LOADING)
+        if state.window.loading is not None:   # each stage the worker ends draws a frame at once
+            state.window.loading.wake = WAKE
+        set_idling(hello_imgui.get_runner_params().fps_idling, state.window.loading is not None)
         if on_frame is not None:
             on_frame(state)
         gui_presenter(state)

@@ -13,7 +13,6 @@ from pathlib import Path
 
 import numpy as np
 
-from lessons.loader import builtin_lessons, find_lesson
 from raycaster import meshes
 from raycaster.events import Recorder
 from raycaster.scene import Scene
@@ -63,9 +62,9 @@ def mesh_state(scene: Scene, structure: Structure, title: str) -> AppState:
 
 def laid_out(state: AppState) -> AppState:
     """``state`` once its first frame's draw list has been made (and dropped): what a structure
-    keeps for every frame (its nodes' views and boxes: seconds for a 100k-triangle BVH) is then
-    made in the loading thread, not in the window's first frame of it."""
-    state.drawlist()
+    keeps for every frame (its preorder, node names and depths, the items of the boxes that
+    frame draws) is then made in the loading thread, not in the window's first frame of it."""
+    state.drawlist().shown_volumes   # noqa: B018  (made and kept on the structure)
     return state
 
 
@@ -106,4 +105,6 @@ def open_source(source: str | None) -> AppState:
         state.window.loading = load_in_background(source, deferred=True)
         warm_up(state.window.loading.kind)   # its kernels load while the window opens
         return state
+    from lessons.loader import builtin_lessons, find_lesson   # (not for a mesh: the lessons load pydantic)
+
     return from_lesson(find_lesson(source) if source is not None else builtin_lessons()[0])
