@@ -34,8 +34,14 @@ SMALL_SAH = 6
 #: The kernels' signatures (numba's notation): C-contiguous arrays of int64 and float64.
 I1, B1, F1, F2 = "int64[::1]", "boolean[::1]", "float64[::1]", "float64[:, ::1]"
 
+#: numba's options for a kernel called from Python, and for a helper only other kernels call: a
+#: helper gets no wrapper to be called from Python (numba's ``cpython`` and ``cfunc`` wrappers: about
+#: a third of the cold compile), and it cannot be called from Python.  Neither needs the ``cfunc`` one.
+KERNEL = {"nogil": True, "no_cfunc_wrapper": True}
+HELPER = {**KERNEL, "no_cpython_wrapper": True}
 
-@njit(f"float64({F1}, {F1})", nogil=True)
+
+@njit(f"float64({F1}, {F1})", **HELPER)
 def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """Surface area (perimeter in 2D) of the box ``[lo, hi]`` (zero if empty)."""
     if lo.shape[0] == 2:
@@ -44,7 +50,7 @@ def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     return 2.0 * (ex * ey + ey * ez + ez * ex)
 
 
-@njit("UniTuple(float64[::1], 2)(int64)", nogil=True)
+@njit("UniTuple(float64[::1], 2)(int64)", **HELPER)
 def _empty_box(dim: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """An empty box: ``lo`` all ``inf``, ``hi`` all ``-inf``."""
     lo, hi = np.empty(dim), np.empty(dim)
@@ -53,7 +59,7 @@ def _empty_box(dim: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return lo, hi
 
 
-@njit(f"int64({I1}, int64, int64, {F2})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2})", **HELPER)
 def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64]) -> int:
     """The first axis along which the centroids of ``perm[s:s+k]`` spread the most."""
     best, axis = -1.0, 0
@@ -67,7 +73,7 @@ def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return axis
 
 
-@njit(f"void({F1}, {I1}, {I1})", nogil=True)
+@njit(f"void({F1}, {I1}, {I1})", **HELPER)
 def argsort_stable(key: NDArray[np.float64], order: NDArray[np.int64], spare: NDArray[np.int64]) -> None:
     """``order[:k]``: the positions ``0 .. k - 1`` sorted by ``key`` (``k = len(key)``), equal keys in
     their order (what ``np.argsort(key, kind="stable")`` gives): a bottom-up merge sort, ``spare`` its
@@ -91,7 +97,7 @@ def argsort_stable(key: NDArray[np.float64], order: NDArray[np.int64], spare: ND
             order[j] = spare[j]
 
 
-@njit(f"void({I1}, int64, int64, {F2}, int64, {I1})", nogil=True)
+@njit(f"void({I1}, int64, int64, {F2}, int64, {I1})", **HELPER)
 def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
              tmp: NDArray[np.int64]) -> None:
     """Sort ``perm[s:s+k]`` by centroid along ``axis`` (``-1``: by the primitives' numbers), stably."""
@@ -107,14 +113,14 @@ def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64],
         perm[s + j] = tmp[j]
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {I1})", **HELPER)
 def split_median(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Object median along the widest axis: sort the range, cut it in half."""
     _sort_by(perm, s, k, cent, _widest_axis(perm, s, k, cent), tmp)
     return k // 2
 
 
-@njit(f"int64({I1}, int64, int64, {B1}, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {B1}, {I1})", **HELPER)
 def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_], tmp: NDArray[np.int64]) -> int:
     """Put the range's ``left[j]`` ones first, keeping the order on each side; their number."""
     n_left = 0
@@ -132,7 +138,7 @@ def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_],
     return n_left
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {I1})", **HELPER)
 def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Spatial middle of the widest axis (the median if one side would be empty)."""
     axis = _widest_axis(perm, s, k, cent)
@@ -149,7 +155,7 @@ def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.flo
     return n_left
 
 
-@njit(f"void({I1}, int64, int64, {F2}, {F2}, {F1}, boolean)", nogil=True)
+@njit(f"void({I1}, int64, int64, {F2}, {F2}, {F1}, boolean)", **HELPER)
 def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64],
            areas: NDArray[np.float64], backwards: bool) -> None:
     """``areas[j]``: the area of the box around ``perm[s:s+j+1]`` (``backwards``: around ``perm[s+j:s+k]``)."""
@@ -163,7 +169,7 @@ def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi:
         areas[j] = box_area(box_lo, box_hi)
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, {I1})", **HELPER)
 def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                 hi: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Exact SAH: on each axis sort by centroid and try all ``k - 1`` cuts, keeping the cheapest
@@ -192,7 +198,7 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
     return best_cut
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, int64, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, int64, {I1})", **HELPER)
 def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                  hi: NDArray[np.float64], bins: int, tmp: NDArray[np.int64]) -> int:
     """Binned SAH: the cheapest of ``bins - 1`` planes per axis (ties: the earlier axis, then the
@@ -250,7 +256,7 @@ def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return _partition(perm, s, k, left, tmp)
 
 
-@njit(f"float64({I1}, int64, int64, {F2}, {F2})", nogil=True)
+@njit(f"float64({I1}, int64, int64, {F2}, {F2})", **HELPER)
 def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """The area of the box around the primitives ``perm[s:s+k]``."""
     dim = lo.shape[1]
@@ -261,7 +267,7 @@ def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64],
     return box_area(box_lo, box_hi)
 
 
-@njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64, int64, int64)", nogil=True)
+@njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64, int64, int64)", **KERNEL)
 def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, leaf_size: int, bins: int,
                  stop_sah: bool, sweep_above: int, wide_above: int,
                  wide_bins: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
@@ -318,7 +324,7 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     return perm, start[:made], count[:made], first_child[:made], parent[:made], depth[:made]
 
 
-@njit(f"UniTuple({F2}, 2)({I1}, {I1}, {I1}, {I1}, {I1}, {F2}, {F2})", nogil=True)
+@njit(f"UniTuple({F2}, 2)({I1}, {I1}, {I1}, {I1}, {I1}, {F2}, {F2})", **KERNEL)
 def node_boxes(perm: NDArray[np.int64], prim_start: NDArray[np.int64], prim_count: NDArray[np.int64],
                first_child: NDArray[np.int64], child_count: NDArray[np.int64], lo: NDArray[np.float64],
                hi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

@@ -18,13 +18,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from raycaster.batch.jit import njit
-from raycaster.structures.bvh_kernels import F2, I1, box_area
+from raycaster.structures.bvh_kernels import F2, HELPER, I1, KERNEL, box_area
 
 Ints = NDArray[np.int64]
 Floats = NDArray[np.float64]
 
 
-@njit(f"int64({I1}, {I1}, {F2}, {F2}, int64, {I1}, {I1}, int64)", nogil=True)
+@njit(f"int64({I1}, {I1}, {F2}, {F2}, int64, {I1}, {I1}, int64)", **HELPER)
 def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, leaves: Ints, inner: Ints,
                   most: int) -> int:
     """The treelet under ``root`` (see the reference's ``form_treelet``): fills ``leaves`` and
@@ -47,7 +47,7 @@ def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, le
     return n
 
 
-@njit(f"int64({I1}, int64)", nogil=True)
+@njit(f"int64({I1}, int64)", **HELPER)
 def _leaf_of(leaves: Ints, part: int) -> int:
     """The treelet leaf that the one-leaf subset ``part`` holds."""
     j = 0
@@ -57,7 +57,7 @@ def _leaf_of(leaves: Ints, part: int) -> int:
     return leaves[j]
 
 
-@njit(f"void(int64, {I1}, {F2}, {F2}, float64[::1], {F2}, {F2}, {I1})", nogil=True)
+@njit(f"void(int64, {I1}, {F2}, {F2}, float64[::1], {F2}, {F2}, {I1})", **HELPER)
 def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, box_lo: Floats, box_hi: Floats,
                    split: Ints) -> None:
     """The dynamic program over the subsets of the ``n`` leaves (the reference's ``best_topology``)."""
@@ -85,7 +85,7 @@ def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, b
 
 
 @njit(f"boolean({I1}, {I1}, {I1}, {F2}, {F2}, int64, float64[::1], {F2}, {F2}, {I1}, {I1}, {I1}, {I1}, "
-      "float64, int64[:, ::1], int64)", nogil=True)
+      "float64, int64[:, ::1], int64)", **HELPER)
 def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, root: int, work: Floats,
                  box_lo: Floats, box_hi: Floats, split: Ints, leaves: Ints, inner: Ints, stack: Ints,
                  min_gain: float, stamps: NDArray[np.int64], step: int) -> bool:
@@ -139,7 +139,7 @@ def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, 
 
 
 @njit(f"Tuple(({I1}, {I1}, {I1}, {F2}, {F2}, {I1}, {I1}, int64[:, ::1]))({I1}, {I1}, {F2}, {F2}, {I1}, {I1}, "
-      "int64[:, ::1])", nogil=True)
+      "int64[:, ::1])", **HELPER)
 def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints, leaf_count: Ints,
               stamps: NDArray[np.int64]) -> tuple[Ints, Ints, Ints, Floats, Floats, Ints, Ints, NDArray[np.int64]]:
     """The same tree numbered breadth first: ``(left, right, parent, lo, hi, leaf_start, leaf_count, stamps)``."""
@@ -169,7 +169,7 @@ def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
     return new_left, new_right, new_parent, new_lo, new_hi, new_start, new_count, new_stamps
 
 
-@njit(f"UniTuple({I1}, 6)({I1}, {I1}, {I1}, {I1}, {F2}, {F2}, int64, int64, float64)", nogil=True)
+@njit(f"UniTuple({I1}, 6)({I1}, {I1}, {I1}, {I1}, {F2}, {F2}, int64, int64, float64)", **KERNEL)
 def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo: Floats, hi: Floats,
                     passes: int, most: int, min_gain: float) -> tuple[Ints, Ints, Ints, Ints, Ints, Ints]:
     """``passes`` passes of treelet restructuring over the tree of ``build_arrays``, given with its node
