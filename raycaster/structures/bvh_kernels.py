@@ -36,7 +36,7 @@ I1, B1, F1, F2 = "int64[::1]", "boolean[::1]", "float64[::1]", "float64[:, ::1]"
 
 #: numba's options for a kernel called from Python, and for a helper only other kernels call: a
 #: helper gets no wrapper to be called from Python (numba's ``cpython`` and ``cfunc`` wrappers: about
-#: a third of the cold compile), and it cannot be called from Python.  Neither needs the ``cfunc`` one.
+#: a tenth of the cold compile), and it cannot be called from Python.  Neither needs the ``cfunc`` one.
 KERNEL = {"nogil": True, "no_cfunc_wrapper": True}
 HELPER = {**KERNEL, "no_cpython_wrapper": True}
 
@@ -140,7 +140,7 @@ def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_],
 
 @njit(f"int64({I1}, int64, int64, {F2}, {I1})", **HELPER)
 def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
-    """Spatial middle of the widest axis (the median if one side would be empty)."""
+    """Spatial middle of the widest axis; 0 (no cut: the builder takes the median) if one side would be empty."""
     axis = _widest_axis(perm, s, k, cent)
     lo, hi = np.inf, -np.inf
     for j in range(s, s + k):
@@ -149,10 +149,8 @@ def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.flo
     left = np.empty(k, dtype=np.bool_)
     for j in range(k):
         left[j] = cent[perm[s + j], axis] < middle
-    n_left = _partition(perm, s, k, left, tmp)
-    if n_left == 0 or n_left == k:
-        return split_median(perm, s, k, cent, tmp)
-    return n_left
+    n_left = _partition(perm, s, k, left, tmp)      # all on one side: the order is as it was
+    return 0 if n_left == k else n_left
 
 
 @njit(f"void({I1}, int64, int64, {F2}, {F2}, {F1}, boolean)", **HELPER)
@@ -174,9 +172,10 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
                 hi: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Exact SAH: on each axis sort by centroid and try all ``k - 1`` cuts, keeping the cheapest
     ``SA(left) N(left) + SA(right) N(right)`` (ties: the earlier axis, then the earlier cut).
-    Two primitives can only be cut one way: at the median of the widest axis."""
+    Two primitives can only be cut one way, at the median of the widest axis: 0 (no cut, the range
+    as it was; the builder takes the median), as where no cut has a finite cost."""
     if k <= 2:
-        return split_median(perm, s, k, cent, tmp)
+        return 0
     original = perm[s:s + k].copy()
     left, right = np.empty(k), np.empty(k)
     best, best_axis, best_cut = np.inf, -1, -1
@@ -193,7 +192,7 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
     for j in range(k):
         perm[s + j] = original[j]
     if best_axis < 0:
-        return split_median(perm, s, k, cent, tmp)
+        return 0
     _sort_by(perm, s, k, cent, best_axis, tmp)
     return best_cut
 
@@ -202,7 +201,8 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
 def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                  hi: NDArray[np.float64], bins: int, tmp: NDArray[np.int64]) -> int:
     """Binned SAH: the cheapest of ``bins - 1`` planes per axis (ties: the earlier axis, then the
-    lower plane); the median where no axis has any spread or no plane leaves both sides filled."""
+    lower plane); 0 (no cut: the builder takes the median) where no axis has any spread or no plane
+    leaves both sides filled."""
     dim = cent.shape[1]
     cmin, cmax = _empty_box(dim)
     for j in range(s, s + k):
@@ -247,7 +247,7 @@ def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
                 if cost < best:
                     best, best_axis, best_plane = cost, axis, plane
     if best_axis < 0:
-        return split_median(perm, s, k, cent, tmp)
+        return 0
     left = np.empty(k, dtype=np.bool_)
     extent = cmax[best_axis] - cmin[best_axis]
     for j in range(k):
@@ -308,6 +308,8 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
         elif split == MIDPOINT:
             cut = split_midpoint(perm, s, k, cent, tmp)
         else:
+            cut = 0
+        if cut == 0:                                 # the median (or no cut found: the median)
             cut = split_median(perm, s, k, cent, tmp)
         if k <= leaf_size:                           # stop_sah: is a leaf cheaper than this split?
             area = range_area(perm, s, k, lo, hi)
