@@ -289,12 +289,12 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     perm, tmp = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
     for p in range(n):
         perm[p] = p
-    start, count = np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64)
+    start, count = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
     first_child, parent = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
-    for i in range(cap):
+    depth = np.empty(cap, dtype=np.int64)
+    for i in range(cap):                             # a node's row is filled as it is made
         first_child[i], parent[i] = -1, -1
-    depth = np.zeros(cap, dtype=np.int64)
-    count[0], made, head = n, 1, 0
+    start[0], count[0], depth[0], made, head = 0, n, 0, 1, 0
     while head < made:
         node, head = head, head + 1
         s, k = start[node], count[node]

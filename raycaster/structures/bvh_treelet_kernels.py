@@ -152,9 +152,11 @@ def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
             for child in (left[node], right[node]):
                 order[made], new_id[child] = child, made
                 made += 1
-    new_left, new_right, new_parent = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, np.int64)
-    new_lo, new_hi = np.empty_like(lo), np.empty_like(hi)
-    new_start, new_count, new_stamps = np.empty(m, np.int64), np.empty(m, np.int64), np.empty_like(stamps)
+    new_left, new_right = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    new_parent = np.empty(m, dtype=np.int64)
+    new_lo, new_hi = np.empty((m, lo.shape[1])), np.empty((m, lo.shape[1]))
+    new_start, new_count = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    new_stamps = np.empty((m, 2), dtype=np.int64)
     new_parent[0] = -1
     for i in range(m):
         node = order[i]
@@ -177,7 +179,7 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     ``min_gain`` of their area: returns the new tree as ``build_arrays`` does, ``(perm, start, count,
     first_child, parent, depth)`` (each node's primitives a range of ``perm``)."""
     m, dim = first_child.shape[0], lo.shape[1]
-    left, right, parent = first_child.copy(), np.empty(m, np.int64), np.empty(m, np.int64)
+    left, right, parent = first_child.copy(), np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
     parent[0] = -1
     for i in range(m):
         right[i] = left[i] + 1 if left[i] >= 0 else -1
@@ -186,10 +188,14 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     leaf_start, leaf_count = start.copy(), count.copy()
     lo, hi = lo.copy(), hi.copy()
     size = 1 << most
-    work, split = np.empty(size), np.zeros(size, dtype=np.int64)
+    work, split = np.empty(size), np.empty(size, dtype=np.int64)
     box_lo, box_hi = np.empty((size, dim)), np.empty((size, dim))
-    leaves, inner, stack = np.empty(most, np.int64), np.empty(most, np.int64), np.empty(2 * most, np.int64)
-    stamps, step = np.full((m, 2), -1, np.int64), 0
+    leaves, inner = np.empty(most, dtype=np.int64), np.empty(most, dtype=np.int64)
+    stack, stamps, step = np.empty(2 * most, dtype=np.int64), np.empty((m, 2), dtype=np.int64), 0
+    for j in range(size):        # (np.zeros and np.full would each cost a compile of their own)
+        split[j] = 0
+    for i in range(m):
+        stamps[i, 0], stamps[i, 1] = -1, -1
     for _ in range(passes):
         changed = False
         for root in range(m - 1, -1, -1):
@@ -207,7 +213,9 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     for node in range(m - 1, -1, -1):
         if left[node] >= 0:
             new_count[node] = new_count[left[node]] + new_count[right[node]]
-    new_start, depth, new_perm = np.zeros(m, np.int64), np.zeros(m, np.int64), np.empty(perm.shape[0], np.int64)
+    new_start, depth = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    new_perm = np.empty(perm.shape[0], dtype=np.int64)
+    new_start[0], depth[0] = 0, 0
     for node in range(m):
         if left[node] >= 0:
             a, b = left[node], right[node]
