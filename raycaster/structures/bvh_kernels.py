@@ -12,7 +12,7 @@ Compiling them cold costs seconds, not a minute, because each kernel is compiled
 once, for the one signature given with it (C-contiguous ``int64`` and ``float64``
 arrays, fixed at the Python boundary, ``bvh_store.store_of_tree``), and because
 they stay away from what makes numba slow to compile: ``np.sort``/``np.argsort``
-(one small stable merge sort, :func:`argsort_stable`, instead), slice and row
+(one small stable merge sort, :func:`_sort_by`, instead), slice and row
 assignments (their shape check formats an error message: loops instead),
 ``np.where`` and array expressions.
 """
@@ -73,44 +73,30 @@ def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return axis
 
 
-@njit(f"void({F1}, {I1}, {I1})", **HELPER)
-def argsort_stable(key: NDArray[np.float64], order: NDArray[np.int64], spare: NDArray[np.int64]) -> None:
-    """``order[:k]``: the positions ``0 .. k - 1`` sorted by ``key`` (``k = len(key)``), equal keys in
-    their order (what ``np.argsort(key, kind="stable")`` gives): a bottom-up merge sort, ``spare`` its
-    scratch (at least ``k`` long)."""
-    k = key.shape[0]
-    for j in range(k):
-        order[j] = j
-    src, dst, width, swapped = order, spare, 1, False
+@njit(f"void({I1}, int64, int64, {F2}, int64, {I1})", **HELPER)
+def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
+             tmp: NDArray[np.int64]) -> None:
+    """Sort ``perm[s:s+k]`` by centroid along ``axis`` (``-1``: by the primitives' numbers), stably:
+    equal keys keep their order (what ``np.argsort(key, kind="stable")`` gives).  A bottom-up merge
+    sort: runs of ``width`` merged pairwise from one array into the other, ``tmp`` the other."""
+    src, dst, width, swapped = perm[s:s + k], tmp[:k], 1, False
     while width < k:
         for first in range(0, k, 2 * width):
             mid, end = min(first + width, k), min(first + 2 * width, k)
             a, b = first, mid
             for out in range(first, end):
-                if a < mid and (b >= end or not key[src[b]] < key[src[a]]):
-                    dst[out], a = src[a], a + 1
-                else:
+                if b < end and a < mid:      # the right run's head first only if strictly smaller
+                    right = cent[src[b], axis] < cent[src[a], axis] if axis >= 0 else src[b] < src[a]
+                else:                        # one run is used up: the other's head
+                    right = b < end
+                if right:
                     dst[out], b = src[b], b + 1
+                else:
+                    dst[out], a = src[a], a + 1
         src, dst, width, swapped = dst, src, 2 * width, not swapped
-    if swapped:
+    if swapped:                                                  # the sorted range is in tmp
         for j in range(k):
-            order[j] = spare[j]
-
-
-@njit(f"void({I1}, int64, int64, {F2}, int64, {I1})", **HELPER)
-def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
-             tmp: NDArray[np.int64]) -> None:
-    """Sort ``perm[s:s+k]`` by centroid along ``axis`` (``-1``: by the primitives' numbers), stably."""
-    if k < 2:
-        return
-    key, order = np.empty(k), np.empty(k, dtype=np.int64)
-    for j in range(k):
-        key[j] = cent[perm[s + j], axis] if axis >= 0 else perm[s + j]
-    argsort_stable(key, order, tmp)
-    for j in range(k):
-        tmp[j] = perm[s + order[j]]
-    for j in range(k):
-        perm[s + j] = tmp[j]
+            perm[s + j] = tmp[j]
 
 
 @njit(f"int64({I1}, int64, int64, {F2}, {I1})", **HELPER)
