@@ -39,6 +39,9 @@ I1, B1, F1, F2 = "int64[::1]", "boolean[::1]", "float64[::1]", "float64[:, ::1]"
 #: a tenth of the cold compile), and it cannot be called from Python.  Neither needs the ``cfunc`` one.
 KERNEL = {"nogil": True, "no_cfunc_wrapper": True}
 HELPER = {**KERNEL, "no_cpython_wrapper": True}
+#: ... and for a few-line helper: numba copies it into each kernel that calls it (typed there, no
+#: signature) instead of compiling a kernel of its own, which every caller would link and optimise again.
+INLINE = {"inline": "always"}
 
 
 @njit(f"float64({F1}, {F1})", **HELPER)
@@ -50,7 +53,7 @@ def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     return 2.0 * (ex * ey + ey * ez + ez * ex)
 
 
-@njit("UniTuple(float64[::1], 2)(int64)", **HELPER)
+@njit(**INLINE)
 def _empty_box(dim: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """An empty box: ``lo`` all ``inf``, ``hi`` all ``-inf``."""
     lo, hi = np.empty(dim), np.empty(dim)
@@ -99,7 +102,7 @@ def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64],
             perm[s + j] = tmp[j]
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {I1})", **HELPER)
+@njit(**INLINE)
 def split_median(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Object median along the widest axis: sort the range, cut it in half."""
     _sort_by(perm, s, k, cent, _widest_axis(perm, s, k, cent), tmp)

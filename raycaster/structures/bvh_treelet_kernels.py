@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from raycaster.batch.jit import njit
-from raycaster.structures.bvh_kernels import F2, HELPER, I1, KERNEL, box_area
+from raycaster.structures.bvh_kernels import F2, HELPER, I1, INLINE, KERNEL, box_area
 
 Ints = NDArray[np.int64]
 Floats = NDArray[np.float64]
@@ -47,7 +47,7 @@ def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, le
     return n
 
 
-@njit(f"int64({I1}, int64)", **HELPER)
+@njit(**INLINE)
 def _leaf_of(leaves: Ints, part: int) -> int:
     """The treelet leaf that the one-leaf subset ``part`` holds."""
     j = 0
