@@ -14,7 +14,11 @@ arrays, fixed at the Python boundary, ``bvh_store.store_of_tree``), and because
 they stay away from what makes numba slow to compile: ``np.sort``/``np.argsort``
 (one small stable merge sort, :func:`_sort_by`, instead), slice and row
 assignments (their shape check formats an error message: loops instead),
-``np.where`` and array expressions.
+``np.where`` and array expressions.  Every kernel links and optimises again the
+code of each helper it calls, so the helpers that only kernels call are compiled
+without the wrappers that call them from Python (:data:`HELPER`), the few-line
+ones are copied into their callers (:data:`INLINE`), and one ``np.empty`` form
+serves each kind of array (each form is a compile of its own).
 """
 
 from __future__ import annotations

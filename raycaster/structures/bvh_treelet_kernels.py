@@ -8,8 +8,8 @@ on node objects), on the breadth-first node table of
 builder's permutation, and the node boxes.  Subsets of a treelet's leaves are bit
 masks, as in the reference.  The reference's constants come in as arguments (numba would
 freeze another module's globals into its cached code, and keep them after they change).
-Each kernel has one signature and uses loops where numba is slow to compile the numpy
-call (see :mod:`raycaster.structures.bvh_kernels`).
+Each kernel has one signature (``_leaf_of``, a few lines, is inlined instead) and uses
+loops where numba is slow to compile the numpy call (see :mod:`raycaster.structures.bvh_kernels`).
 """
 
 from __future__ import annotations
