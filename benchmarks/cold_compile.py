@@ -10,8 +10,12 @@ a busy machine: compiling is single-threaded)::
     .venv/bin/python benchmarks/cold_compile.py                 # k-d tree and BSP
     .venv/bin/python benchmarks/cold_compile.py --only kdtree --repeats 3
     .venv/bin/python benchmarks/cold_compile.py --kind bvh --kind grid
+    .venv/bin/python benchmarks/cold_compile.py --kind bvh --trace   # and the first batch trace
 
-Importing numpy and numba and making the scene are not counted.
+Importing numpy and numba and making the scene are not counted.  With
+``--trace`` the same process then casts 64 rays through the structure with
+``intersect_many`` (as :mod:`raycaster.warmup` does) and reports that first
+call's seconds too: the batch traversal's cold compile, timed apart from the build.
 """
 
 from __future__ import annotations
@@ -30,26 +34,35 @@ TARGET_S = 10.0
 #: Built in the child process; prints one JSON line.
 CHILD = """
 import json, sys, time
+import numpy as np
 from raycaster import meshes
 from raycaster.scene import Scene
 from raycaster.structures import build
 scene = Scene.from_trimesh(meshes.displaced_icosphere(3))
 wall, cpu = time.perf_counter(), time.process_time()
 for params in json.loads(sys.argv[2]):
-    build(sys.argv[1], scene, **params)
-print(json.dumps({"wall_s": time.perf_counter() - wall, "cpu_s": time.process_time() - cpu}))
+    structure = build(sys.argv[1], scene, **params)
+row = {"wall_s": time.perf_counter() - wall, "cpu_s": time.process_time() - cpu}
+if sys.argv[3] == "trace":
+    rays = np.random.default_rng(0).normal(size=(64, 3))
+    origins = np.tile([0.0, 0.0, 3.0], (64, 1))
+    wall, cpu = time.perf_counter(), time.process_time()
+    structure.intersect_many(origins, rays - origins)
+    row.update(trace_wall_s=time.perf_counter() - wall, trace_cpu_s=time.process_time() - cpu)
+print(json.dumps(row))
 """
 
 #: What each kind builds: the k-d tree's median and SAH builds share one kernel, both are timed.
 PARAMS = {"kdtree": [{}, {"split": "sah"}], "bsp": [{}]}
 
 
-def cold_build(kind: str) -> dict[str, float]:
-    """The first build of ``kind`` in a fresh process with an empty numba cache."""
+def cold_build(kind: str, trace: bool = False) -> dict[str, float]:
+    """The first build of ``kind`` in a fresh process with an empty numba cache (``trace``: and then
+    the first ``intersect_many`` call, its seconds as ``trace_wall_s`` and ``trace_cpu_s``)."""
     with tempfile.TemporaryDirectory(prefix="rayviz-cold-") as cache:
         env = {**os.environ, "NUMBA_CACHE_DIR": cache, "PYTHONPATH": str(ROOT)}
-        done = subprocess.run([sys.executable, "-c", CHILD, kind, json.dumps(PARAMS.get(kind, [{}]))],
-                              env=env, cwd=ROOT, capture_output=True, text=True, check=True)
+        argv = [sys.executable, "-c", CHILD, kind, json.dumps(PARAMS.get(kind, [{}])), "trace" if trace else "-"]
+        done = subprocess.run(argv, env=env, cwd=ROOT, capture_output=True, text=True, check=True)
     return json.loads(done.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
 
 
@@ -58,6 +71,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--kind", action="append", help="a structure to time (repeatable; default kdtree, bsp)")
     parser.add_argument("--only", help="time only this structure (as build_times.py's --only)")
     parser.add_argument("--repeats", type=int, default=1, help="cold runs per structure, each reported")
+    parser.add_argument("--trace", action="store_true", help="also time the first intersect_many call after the build")
     parser.add_argument("--json", type=Path, help="also write the rows as JSON to this file")
     args = parser.parse_args(argv)
     if args.repeats < 1:
@@ -66,10 +80,13 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     for kind in kinds:
         for _ in range(args.repeats):
-            row = {"structure": kind, **{k: round(v, 2) for k, v in cold_build(kind).items()}, "target_s": TARGET_S}
+            timed = cold_build(kind, args.trace)
+            row = {"structure": kind, **{k: round(v, 2) for k, v in timed.items()}, "target_s": TARGET_S}
             rows.append(row)
+            trace = (f"; first trace {row['trace_wall_s']:6.2f} s wall, {row['trace_cpu_s']:6.2f} s CPU: "
+                     f"{'met' if row['trace_wall_s'] < TARGET_S else 'NOT met'}") if args.trace else ""
             print(f"{kind:<8} cold first build {row['wall_s']:7.2f} s wall, {row['cpu_s']:7.2f} s CPU  "
-                  f"target < {TARGET_S:.0f} s: {'met' if row['wall_s'] < TARGET_S else 'NOT met'}", flush=True)
+                  f"target < {TARGET_S:.0f} s: {'met' if row['wall_s'] < TARGET_S else 'NOT met'}{trace}", flush=True)
     if args.json:
         args.json.write_text(json.dumps(rows, indent=2))
     return 0
