@@ -12,9 +12,13 @@ Compiling them cold costs seconds, not a minute, because each kernel is compiled
 once, for the one signature given with it (C-contiguous ``int64`` and ``float64``
 arrays, fixed at the Python boundary, ``bvh_store.store_of_tree``), and because
 they stay away from what makes numba slow to compile: ``np.sort``/``np.argsort``
-(one small stable merge sort, :func:`argsort_stable`, instead), slice and row
+(one small stable merge sort, :func:`_sort_by`, instead), slice and row
 assignments (their shape check formats an error message: loops instead),
-``np.where`` and array expressions.
+``np.where`` and array expressions.  Every kernel links and optimises again the
+code of each helper it calls, so the helpers that only kernels call are compiled
+without the wrappers that call them from Python (:data:`HELPER`), the few-line
+ones are copied into their callers (:data:`INLINE`), and one ``np.empty`` form
+serves each kind of array (each form is a compile of its own).
 """
 
 from __future__ import annotations
@@ -34,8 +38,17 @@ SMALL_SAH = 6
 #: The kernels' signatures (numba's notation): C-contiguous arrays of int64 and float64.
 I1, B1, F1, F2 = "int64[::1]", "boolean[::1]", "float64[::1]", "float64[:, ::1]"
 
+#: numba's options for a kernel called from Python, and for a helper only other kernels call: a
+#: helper gets no wrapper to be called from Python (numba's ``cpython`` and ``cfunc`` wrappers: about
+#: a tenth of the cold compile), and it cannot be called from Python.  Neither needs the ``cfunc`` one.
+KERNEL = {"nogil": True, "no_cfunc_wrapper": True}
+HELPER = {**KERNEL, "no_cpython_wrapper": True}
+#: ... and for a few-line helper: numba copies it into each kernel that calls it (typed there, no
+#: signature) instead of compiling a kernel of its own, which every caller would link and optimise again.
+INLINE = {"inline": "always"}
 
-@njit(f"float64({F1}, {F1})", nogil=True)
+
+@njit(f"float64({F1}, {F1})", **HELPER)
 def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """Surface area (perimeter in 2D) of the box ``[lo, hi]`` (zero if empty)."""
     if lo.shape[0] == 2:
@@ -44,7 +57,7 @@ def box_area(lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     return 2.0 * (ex * ey + ey * ez + ez * ex)
 
 
-@njit("UniTuple(float64[::1], 2)(int64)", nogil=True)
+@njit(**INLINE)
 def _empty_box(dim: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """An empty box: ``lo`` all ``inf``, ``hi`` all ``-inf``."""
     lo, hi = np.empty(dim), np.empty(dim)
@@ -53,7 +66,7 @@ def _empty_box(dim: int) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     return lo, hi
 
 
-@njit(f"int64({I1}, int64, int64, {F2})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2})", **HELPER)
 def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64]) -> int:
     """The first axis along which the centroids of ``perm[s:s+k]`` spread the most."""
     best, axis = -1.0, 0
@@ -67,54 +80,40 @@ def _widest_axis(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return axis
 
 
-@njit(f"void({F1}, {I1}, {I1})", nogil=True)
-def argsort_stable(key: NDArray[np.float64], order: NDArray[np.int64], spare: NDArray[np.int64]) -> None:
-    """``order[:k]``: the positions ``0 .. k - 1`` sorted by ``key`` (``k = len(key)``), equal keys in
-    their order (what ``np.argsort(key, kind="stable")`` gives): a bottom-up merge sort, ``spare`` its
-    scratch (at least ``k`` long)."""
-    k = key.shape[0]
-    for j in range(k):
-        order[j] = j
-    src, dst, width, swapped = order, spare, 1, False
+@njit(f"void({I1}, int64, int64, {F2}, int64, {I1})", **HELPER)
+def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
+             tmp: NDArray[np.int64]) -> None:
+    """Sort ``perm[s:s+k]`` by centroid along ``axis`` (``-1``: by the primitives' numbers), stably:
+    equal keys keep their order (what ``np.argsort(key, kind="stable")`` gives).  A bottom-up merge
+    sort: runs of ``width`` merged pairwise from one array into the other, ``tmp`` the other."""
+    src, dst, width, swapped = perm[s:s + k], tmp[:k], 1, False
     while width < k:
         for first in range(0, k, 2 * width):
             mid, end = min(first + width, k), min(first + 2 * width, k)
             a, b = first, mid
             for out in range(first, end):
-                if a < mid and (b >= end or not key[src[b]] < key[src[a]]):
-                    dst[out], a = src[a], a + 1
-                else:
+                if b < end and a < mid:      # the right run's head first only if strictly smaller
+                    right = cent[src[b], axis] < cent[src[a], axis] if axis >= 0 else src[b] < src[a]
+                else:                        # one run is used up: the other's head
+                    right = b < end
+                if right:
                     dst[out], b = src[b], b + 1
+                else:
+                    dst[out], a = src[a], a + 1
         src, dst, width, swapped = dst, src, 2 * width, not swapped
-    if swapped:
+    if swapped:                                                  # the sorted range is in tmp
         for j in range(k):
-            order[j] = spare[j]
+            perm[s + j] = tmp[j]
 
 
-@njit(f"void({I1}, int64, int64, {F2}, int64, {I1})", nogil=True)
-def _sort_by(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], axis: int,
-             tmp: NDArray[np.int64]) -> None:
-    """Sort ``perm[s:s+k]`` by centroid along ``axis`` (``-1``: by the primitives' numbers), stably."""
-    if k < 2:
-        return
-    key, order = np.empty(k), np.empty(k, dtype=np.int64)
-    for j in range(k):
-        key[j] = cent[perm[s + j], axis] if axis >= 0 else perm[s + j]
-    argsort_stable(key, order, tmp)
-    for j in range(k):
-        tmp[j] = perm[s + order[j]]
-    for j in range(k):
-        perm[s + j] = tmp[j]
-
-
-@njit(f"int64({I1}, int64, int64, {F2}, {I1})", nogil=True)
+@njit(**INLINE)
 def split_median(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Object median along the widest axis: sort the range, cut it in half."""
     _sort_by(perm, s, k, cent, _widest_axis(perm, s, k, cent), tmp)
     return k // 2
 
 
-@njit(f"int64({I1}, int64, int64, {B1}, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {B1}, {I1})", **HELPER)
 def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_], tmp: NDArray[np.int64]) -> int:
     """Put the range's ``left[j]`` ones first, keeping the order on each side; their number."""
     n_left = 0
@@ -132,9 +131,9 @@ def _partition(perm: NDArray[np.int64], s: int, k: int, left: NDArray[np.bool_],
     return n_left
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {I1})", **HELPER)
 def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
-    """Spatial middle of the widest axis (the median if one side would be empty)."""
+    """Spatial middle of the widest axis; 0 (no cut: the builder takes the median) if one side would be empty."""
     axis = _widest_axis(perm, s, k, cent)
     lo, hi = np.inf, -np.inf
     for j in range(s, s + k):
@@ -143,13 +142,11 @@ def split_midpoint(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.flo
     left = np.empty(k, dtype=np.bool_)
     for j in range(k):
         left[j] = cent[perm[s + j], axis] < middle
-    n_left = _partition(perm, s, k, left, tmp)
-    if n_left == 0 or n_left == k:
-        return split_median(perm, s, k, cent, tmp)
-    return n_left
+    n_left = _partition(perm, s, k, left, tmp)      # all on one side: the order is as it was
+    return 0 if n_left == k else n_left
 
 
-@njit(f"void({I1}, int64, int64, {F2}, {F2}, {F1}, boolean)", nogil=True)
+@njit(f"void({I1}, int64, int64, {F2}, {F2}, {F1}, boolean)", **HELPER)
 def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64],
            areas: NDArray[np.float64], backwards: bool) -> None:
     """``areas[j]``: the area of the box around ``perm[s:s+j+1]`` (``backwards``: around ``perm[s+j:s+k]``)."""
@@ -163,14 +160,15 @@ def _sweep(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi:
         areas[j] = box_area(box_lo, box_hi)
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, {I1})", **HELPER)
 def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                 hi: NDArray[np.float64], tmp: NDArray[np.int64]) -> int:
     """Exact SAH: on each axis sort by centroid and try all ``k - 1`` cuts, keeping the cheapest
     ``SA(left) N(left) + SA(right) N(right)`` (ties: the earlier axis, then the earlier cut).
-    Two primitives can only be cut one way: at the median of the widest axis."""
+    Two primitives can only be cut one way, at the median of the widest axis: 0 (no cut, the range
+    as it was; the builder takes the median), as where no cut has a finite cost."""
     if k <= 2:
-        return split_median(perm, s, k, cent, tmp)
+        return 0
     original = perm[s:s + k].copy()
     left, right = np.empty(k), np.empty(k)
     best, best_axis, best_cut = np.inf, -1, -1
@@ -187,16 +185,17 @@ def split_sweep(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float6
     for j in range(k):
         perm[s + j] = original[j]
     if best_axis < 0:
-        return split_median(perm, s, k, cent, tmp)
+        return 0
     _sort_by(perm, s, k, cent, best_axis, tmp)
     return best_cut
 
 
-@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, int64, {I1})", nogil=True)
+@njit(f"int64({I1}, int64, int64, {F2}, {F2}, {F2}, int64, {I1})", **HELPER)
 def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float64], lo: NDArray[np.float64],
                  hi: NDArray[np.float64], bins: int, tmp: NDArray[np.int64]) -> int:
     """Binned SAH: the cheapest of ``bins - 1`` planes per axis (ties: the earlier axis, then the
-    lower plane); the median where no axis has any spread or no plane leaves both sides filled."""
+    lower plane); 0 (no cut: the builder takes the median) where no axis has any spread or no plane
+    leaves both sides filled."""
     dim = cent.shape[1]
     cmin, cmax = _empty_box(dim)
     for j in range(s, s + k):
@@ -241,7 +240,7 @@ def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
                 if cost < best:
                     best, best_axis, best_plane = cost, axis, plane
     if best_axis < 0:
-        return split_median(perm, s, k, cent, tmp)
+        return 0
     left = np.empty(k, dtype=np.bool_)
     extent = cmax[best_axis] - cmin[best_axis]
     for j in range(k):
@@ -250,7 +249,7 @@ def split_binned(perm: NDArray[np.int64], s: int, k: int, cent: NDArray[np.float
     return _partition(perm, s, k, left, tmp)
 
 
-@njit(f"float64({I1}, int64, int64, {F2}, {F2})", nogil=True)
+@njit(f"float64({I1}, int64, int64, {F2}, {F2})", **HELPER)
 def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64], hi: NDArray[np.float64]) -> float:
     """The area of the box around the primitives ``perm[s:s+k]``."""
     dim = lo.shape[1]
@@ -261,7 +260,7 @@ def range_area(perm: NDArray[np.int64], s: int, k: int, lo: NDArray[np.float64],
     return box_area(box_lo, box_hi)
 
 
-@njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64, int64, int64)", nogil=True)
+@njit(f"UniTuple({I1}, 6)({F2}, {F2}, int64, int64, int64, boolean, int64, int64, int64)", **KERNEL)
 def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, leaf_size: int, bins: int,
                  stop_sah: bool, sweep_above: int, wide_above: int,
                  wide_bins: int) -> tuple[NDArray[np.int64], NDArray[np.int64], NDArray[np.int64],
@@ -283,12 +282,12 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     perm, tmp = np.empty(n, dtype=np.int64), np.empty(n, dtype=np.int64)
     for p in range(n):
         perm[p] = p
-    start, count = np.zeros(cap, dtype=np.int64), np.zeros(cap, dtype=np.int64)
+    start, count = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
     first_child, parent = np.empty(cap, dtype=np.int64), np.empty(cap, dtype=np.int64)
-    for i in range(cap):
+    depth = np.empty(cap, dtype=np.int64)
+    for i in range(cap):                             # a node's row is filled as it is made
         first_child[i], parent[i] = -1, -1
-    depth = np.zeros(cap, dtype=np.int64)
-    count[0], made, head = n, 1, 0
+    start[0], count[0], depth[0], made, head = 0, n, 0, 1, 0
     while head < made:
         node, head = head, head + 1
         s, k = start[node], count[node]
@@ -302,6 +301,8 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
         elif split == MIDPOINT:
             cut = split_midpoint(perm, s, k, cent, tmp)
         else:
+            cut = 0
+        if cut == 0:                                 # the median (or no cut found: the median)
             cut = split_median(perm, s, k, cent, tmp)
         if k <= leaf_size:                           # stop_sah: is a leaf cheaper than this split?
             area = range_area(perm, s, k, lo, hi)
@@ -318,7 +319,7 @@ def build_arrays(lo: NDArray[np.float64], hi: NDArray[np.float64], split: int, l
     return perm, start[:made], count[:made], first_child[:made], parent[:made], depth[:made]
 
 
-@njit(f"UniTuple({F2}, 2)({I1}, {I1}, {I1}, {I1}, {I1}, {F2}, {F2})", nogil=True)
+@njit(f"UniTuple({F2}, 2)({I1}, {I1}, {I1}, {I1}, {I1}, {F2}, {F2})", **KERNEL)
 def node_boxes(perm: NDArray[np.int64], prim_start: NDArray[np.int64], prim_count: NDArray[np.int64],
                first_child: NDArray[np.int64], child_count: NDArray[np.int64], lo: NDArray[np.float64],
                hi: NDArray[np.float64]) -> tuple[NDArray[np.float64], NDArray[np.float64]]:

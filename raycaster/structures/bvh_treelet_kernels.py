@@ -8,8 +8,8 @@ on node objects), on the breadth-first node table of
 builder's permutation, and the node boxes.  Subsets of a treelet's leaves are bit
 masks, as in the reference.  The reference's constants come in as arguments (numba would
 freeze another module's globals into its cached code, and keep them after they change).
-Each kernel has one signature and uses loops where numba is slow to compile the numpy
-call (see :mod:`raycaster.structures.bvh_kernels`).
+Each kernel has one signature (``_leaf_of``, a few lines, is inlined instead) and uses
+loops where numba is slow to compile the numpy call (see :mod:`raycaster.structures.bvh_kernels`).
 """
 
 from __future__ import annotations
@@ -18,13 +18,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from raycaster.batch.jit import njit
-from raycaster.structures.bvh_kernels import F2, I1, box_area
+from raycaster.structures.bvh_kernels import F2, HELPER, I1, INLINE, KERNEL, box_area
 
 Ints = NDArray[np.int64]
 Floats = NDArray[np.float64]
 
 
-@njit(f"int64({I1}, {I1}, {F2}, {F2}, int64, {I1}, {I1}, int64)", nogil=True)
+@njit(f"int64({I1}, {I1}, {F2}, {F2}, int64, {I1}, {I1}, int64)", **HELPER)
 def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, leaves: Ints, inner: Ints,
                   most: int) -> int:
     """The treelet under ``root`` (see the reference's ``form_treelet``): fills ``leaves`` and
@@ -47,7 +47,7 @@ def _form_treelet(left: Ints, right: Ints, lo: Floats, hi: Floats, root: int, le
     return n
 
 
-@njit(f"int64({I1}, int64)", nogil=True)
+@njit(**INLINE)
 def _leaf_of(leaves: Ints, part: int) -> int:
     """The treelet leaf that the one-leaf subset ``part`` holds."""
     j = 0
@@ -57,7 +57,7 @@ def _leaf_of(leaves: Ints, part: int) -> int:
     return leaves[j]
 
 
-@njit(f"void(int64, {I1}, {F2}, {F2}, float64[::1], {F2}, {F2}, {I1})", nogil=True)
+@njit(f"void(int64, {I1}, {F2}, {F2}, float64[::1], {F2}, {F2}, {I1})", **HELPER)
 def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, box_lo: Floats, box_hi: Floats,
                    split: Ints) -> None:
     """The dynamic program over the subsets of the ``n`` leaves (the reference's ``best_topology``)."""
@@ -85,7 +85,7 @@ def _best_topology(n: int, leaves: Ints, lo: Floats, hi: Floats, cost: Floats, b
 
 
 @njit(f"boolean({I1}, {I1}, {I1}, {F2}, {F2}, int64, float64[::1], {F2}, {F2}, {I1}, {I1}, {I1}, {I1}, "
-      "float64, int64[:, ::1], int64)", nogil=True)
+      "float64, int64[:, ::1], int64)", **HELPER)
 def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, root: int, work: Floats,
                  box_lo: Floats, box_hi: Floats, split: Ints, leaves: Ints, inner: Ints, stack: Ints,
                  min_gain: float, stamps: NDArray[np.int64], step: int) -> bool:
@@ -139,7 +139,7 @@ def _restructure(left: Ints, right: Ints, parent: Ints, lo: Floats, hi: Floats, 
 
 
 @njit(f"Tuple(({I1}, {I1}, {I1}, {F2}, {F2}, {I1}, {I1}, int64[:, ::1]))({I1}, {I1}, {F2}, {F2}, {I1}, {I1}, "
-      "int64[:, ::1])", nogil=True)
+      "int64[:, ::1])", **HELPER)
 def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints, leaf_count: Ints,
               stamps: NDArray[np.int64]) -> tuple[Ints, Ints, Ints, Floats, Floats, Ints, Ints, NDArray[np.int64]]:
     """The same tree numbered breadth first: ``(left, right, parent, lo, hi, leaf_start, leaf_count, stamps)``."""
@@ -152,9 +152,11 @@ def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
             for child in (left[node], right[node]):
                 order[made], new_id[child] = child, made
                 made += 1
-    new_left, new_right, new_parent = np.empty(m, np.int64), np.empty(m, np.int64), np.empty(m, np.int64)
-    new_lo, new_hi = np.empty_like(lo), np.empty_like(hi)
-    new_start, new_count, new_stamps = np.empty(m, np.int64), np.empty(m, np.int64), np.empty_like(stamps)
+    new_left, new_right = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    new_parent = np.empty(m, dtype=np.int64)
+    new_lo, new_hi = np.empty((m, lo.shape[1])), np.empty((m, lo.shape[1]))
+    new_start, new_count = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    new_stamps = np.empty((m, 2), dtype=np.int64)
     new_parent[0] = -1
     for i in range(m):
         node = order[i]
@@ -169,7 +171,7 @@ def _renumber(left: Ints, right: Ints, lo: Floats, hi: Floats, leaf_start: Ints,
     return new_left, new_right, new_parent, new_lo, new_hi, new_start, new_count, new_stamps
 
 
-@njit(f"UniTuple({I1}, 6)({I1}, {I1}, {I1}, {I1}, {F2}, {F2}, int64, int64, float64)", nogil=True)
+@njit(f"UniTuple({I1}, 6)({I1}, {I1}, {I1}, {I1}, {F2}, {F2}, int64, int64, float64)", **KERNEL)
 def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo: Floats, hi: Floats,
                     passes: int, most: int, min_gain: float) -> tuple[Ints, Ints, Ints, Ints, Ints, Ints]:
     """``passes`` passes of treelet restructuring over the tree of ``build_arrays``, given with its node
@@ -177,7 +179,7 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     ``min_gain`` of their area: returns the new tree as ``build_arrays`` does, ``(perm, start, count,
     first_child, parent, depth)`` (each node's primitives a range of ``perm``)."""
     m, dim = first_child.shape[0], lo.shape[1]
-    left, right, parent = first_child.copy(), np.empty(m, np.int64), np.empty(m, np.int64)
+    left, right, parent = first_child.copy(), np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
     parent[0] = -1
     for i in range(m):
         right[i] = left[i] + 1 if left[i] >= 0 else -1
@@ -186,10 +188,14 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     leaf_start, leaf_count = start.copy(), count.copy()
     lo, hi = lo.copy(), hi.copy()
     size = 1 << most
-    work, split = np.empty(size), np.zeros(size, dtype=np.int64)
+    work, split = np.empty(size), np.empty(size, dtype=np.int64)
     box_lo, box_hi = np.empty((size, dim)), np.empty((size, dim))
-    leaves, inner, stack = np.empty(most, np.int64), np.empty(most, np.int64), np.empty(2 * most, np.int64)
-    stamps, step = np.full((m, 2), -1, np.int64), 0
+    leaves, inner = np.empty(most, dtype=np.int64), np.empty(most, dtype=np.int64)
+    stack, stamps, step = np.empty(2 * most, dtype=np.int64), np.empty((m, 2), dtype=np.int64), 0
+    for j in range(size):        # (np.zeros and np.full would each cost a compile of their own)
+        split[j] = 0
+    for i in range(m):
+        stamps[i, 0], stamps[i, 1] = -1, -1
     for _ in range(passes):
         changed = False
         for root in range(m - 1, -1, -1):
@@ -207,7 +213,9 @@ def optimize_arrays(perm: Ints, start: Ints, count: Ints, first_child: Ints, lo:
     for node in range(m - 1, -1, -1):
         if left[node] >= 0:
             new_count[node] = new_count[left[node]] + new_count[right[node]]
-    new_start, depth, new_perm = np.zeros(m, np.int64), np.zeros(m, np.int64), np.empty(perm.shape[0], np.int64)
+    new_start, depth = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    new_perm = np.empty(perm.shape[0], dtype=np.int64)
+    new_start[0], depth[0] = 0, 0
     for node in range(m):
         if left[node] >= 0:
             a, b = left[node], right[node]
