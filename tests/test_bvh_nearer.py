@@ -7,6 +7,8 @@ batch's ray check, which now answers a good batch in one pass, refuses exactly t
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -60,6 +62,15 @@ def sphere_bvh():
     return build("bvh", Scene.from_trimesh(meshes.displaced_icosphere(2)))
 
 
+@pytest.fixture(scope="module")
+def scaled_bvhs():
+    """The same mesh at scales where a slab's ``t`` can overflow for ordinary directions."""
+    mesh = meshes.displaced_icosphere(1)
+    with warnings.catch_warnings(), np.errstate(over="ignore", invalid="ignore"):
+        warnings.simplefilter("ignore", RuntimeWarning)      # at 1e298 the normals overflow (flat triangles)
+        return {scale: build("bvh", Scene.from_trimesh(mesh.copy().apply_scale(scale))) for scale in (1e150, 1e298)}
+
+
 def test_the_bvh_takes_the_fast_kernel_and_it_equals_the_general_one(sphere_bvh) -> None:
     """Rays from all around a mesh, some with exact zero components: the same answers and counts."""
     from raycaster.batch import bvh as batch_bvh
@@ -92,6 +103,21 @@ def test_odd_directions_and_intervals(sphere_bvh, data: st.DataObject) -> None:
     t_max = t_min + np.array(data.draw(st.lists(st.sampled_from([0.25, 2.0, np.inf]), min_size=count,
                                                 max_size=count)))
     assert_equals_general(sphere_bvh, (origins, directions, t_min, t_max))
+
+
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.function_scoped_fixture])
+@given(data=st.data(), scale=st.sampled_from([1e150, 1e298]))
+def test_huge_scenes_where_a_t_overflows(scaled_bvhs, data: st.DataObject, scale: float) -> None:
+    """Coordinates near the top of the floats: rays whose box ``t`` could overflow take the
+    general kernel, the others this one; both give the reference's numbers."""
+    count = data.draw(st.integers(1, 10))
+    origins = scale * np.array(data.draw(st.lists(st.tuples(*[st.floats(-3, 3)] * 3), min_size=count,
+                                                  max_size=count)))
+    directions = np.array(data.draw(st.lists(st.tuples(*[st.floats(-1, 1).filter(lambda x: abs(x) > 1e-3)] * 3),
+                                             min_size=count, max_size=count)))
+    directions *= data.draw(st.sampled_from([1.0, 1e-3, 1e3]))
+    assert_equals_general(scaled_bvhs[scale], as_rays(origins, directions))
 
 
 def test_moller_triangles_empty_boxes_and_thick_boxes() -> None:

@@ -20,9 +20,16 @@ What makes it faster, and why each step gives the same numbers:
 - **The rays are looped over here**, not in a call a ray, and the hit/empty
   flags are combined with ``&`` (no short-circuit branch).
 
-The minimum and maximum over the axes are taken in the reference's order (x,
-then y, then z, each against the running bound), so that even an overflowed
-``t`` (``-inf`` padded to NaN) compares exactly as it does there.
+- **The far bound is padded once, not once an axis.** The slab test widens each
+  axis' far ``t`` to ``t + |t| pad`` (rounded) before taking the least.  That
+  widening never reverses two numbers' order: between two floats ``t1 < t2``,
+  ``|t| pad`` changes by far less than ``t2 - t1`` (``pad`` is a few units in the
+  last place), and rounding keeps order.  So the least of the widened values is
+  the widened least, and one widening does.  That holds for finite ``t`` only (``-inf`` widens to NaN,
+  which the reference's ``min`` passes over), so a ray takes this kernel only if
+  no box can overflow its ``t``: ``(|o| + reach) |1/d| < 1e300`` on every axis,
+  ``reach`` the largest coordinate of the root's box (every box lies in it).
+  Without a NaN, the order of ``min`` and ``max`` is free too.
 """
 
 from __future__ import annotations
@@ -40,6 +47,8 @@ __all__ = ["chunk_nearer_first"]
 
 #: Masks a row index read from a link word: never negative, so numba's negative-index wrap is never needed.
 ROW_BITS = (1 << 47) - 1
+#: A ray takes the general kernel unless ``(|o| + reach) |1/d|`` is below this on every axis (no overflow).
+NO_OVERFLOW = 1e300
 #: Columns of a packed triangle row (see :mod:`raycaster.batch.kernels`).
 TRIANGLE_COLUMNS = 17
 
@@ -58,6 +67,10 @@ def chunk_nearer_first(pk: tuple, origins: np.ndarray, directions: np.ndarray, i
     f_far, f_far_t = np.empty(depth + 2, dtype=np.int64), np.empty(depth + 2)
     frame_t = np.empty(2 * depth + 4)                   # a frame: its min_t, the farther child's bv_t
     frame_i = np.empty(2 * depth + 4, dtype=np.int64)   # its min_shape, the farther child (-1: none)
+    reach = 0.0                                         # the largest coordinate of the root's box
+    if not lk[CHILDREN] & 1:
+        for c in range(6):
+            reach = max(reach, abs(nd[c]))
     for r in range(first_ray, last_ray):
         ox, oy, oz = origins[r, 0], origins[r, 1], origins[r, 2]
         dx, dy, dz = directions[r, 0], directions[r, 1], directions[r, 2]
@@ -65,7 +78,8 @@ def chunk_nearer_first(pk: tuple, origins: np.ndarray, directions: np.ndarray, i
         t_min, t_max = t_mins[r], t_maxs[r]
         parallel = tolerance * math.sqrt(dot3(dx, dy, dz, dx, dy, dz, fused))
         if (dx == 0.0 or dy == 0.0 or dz == 0.0 or ix == 0.0 or iy == 0.0 or iz == 0.0
-                or math.isinf(ix) or math.isinf(iy) or math.isinf(iz)):       # parallel to a slab
+                or not ((abs(ox) + reach) * abs(ix) < NO_OVERFLOW and (abs(oy) + reach) * abs(iy) < NO_OVERFLOW
+                        and (abs(oz) + reach) * abs(iz) < NO_OVERFLOW)):    # parallel to a slab, or a t overflows
             answer = trace_nearer_first(pk, ray_of(r, origins, directions, inverses, t_mins, t_maxs, pad), parallel,
                                         inside, fused, f_t, f_p, f_far, f_far_t)
             t_out[r], p_out[r] = answer[0], answer[1]
@@ -79,9 +93,9 @@ def chunk_nearer_first(pk: tuple, origins: np.ndarray, directions: np.ndarray, i
         visits, box_tests, tests, exits = 0, 1, 0, 0
         t_out[r], p_out[r] = np.inf, -1
         # the root's box
-        bv_t = max((nd[near_z] - oz) * iz, max((nd[near_y] - oy) * iy, max((nd[near_x] - ox) * ix, t_min)))
-        fx, fy, fz = (nd[far_x] - ox) * ix, (nd[far_y] - oy) * iy, (nd[far_z] - oz) * iz
-        out_t = min(fz + abs(fz) * pad, min(fy + abs(fy) * pad, min(fx + abs(fx) * pad, t_max)))
+        bv_t = max(max((nd[near_x] - ox) * ix, t_min), max((nd[near_y] - oy) * iy, (nd[near_z] - oz) * iz))
+        out_t = min(min((nd[far_x] - ox) * ix, (nd[far_y] - oy) * iy), (nd[far_z] - oz) * iz)
+        out_t = min(out_t + abs(out_t) * pad, t_max)
         top, node = 0, 0
         going = (bv_t <= out_t) & ((lk[CHILDREN] & 1) == 0)
         while going:
@@ -113,18 +127,19 @@ def chunk_nearer_first(pk: tuple, origins: np.ndarray, directions: np.ndarray, i
                 first = (kids >> 16) & ROW_BITS
                 box_tests += n_kids
                 b = first * 8
-                t0 = max((nd[b + near_z] - oz) * iz, max((nd[b + near_y] - oy) * iy,
-                                                         max((nd[b + near_x] - ox) * ix, t_min)))
-                fx, fy, fz = (nd[b + far_x] - ox) * ix, (nd[b + far_y] - oy) * iy, (nd[b + far_z] - oz) * iz
-                out_t = min(fz + abs(fz) * pad, min(fy + abs(fy) * pad, min(fx + abs(fx) * pad, t_max)))
+                t0 = max(max((nd[b + near_x] - ox) * ix, t_min), max((nd[b + near_y] - oy) * iy,
+                                                                     (nd[b + near_z] - oz) * iz))
+                out_t = min(min((nd[b + far_x] - ox) * ix, (nd[b + far_y] - oy) * iy), (nd[b + far_z] - oz) * iz)
+                out_t = min(out_t + abs(out_t) * pad, t_max)
                 ok0 = (t0 <= out_t) & ((lk[b + CHILDREN] & 1) == 0)
                 ok1, t1 = False, 0.0
                 if n_kids == 2:
                     b += 8
-                    t1 = max((nd[b + near_z] - oz) * iz, max((nd[b + near_y] - oy) * iy,
-                                                             max((nd[b + near_x] - ox) * ix, t_min)))
-                    fx, fy, fz = (nd[b + far_x] - ox) * ix, (nd[b + far_y] - oy) * iy, (nd[b + far_z] - oz) * iz
-                    out_t = min(fz + abs(fz) * pad, min(fy + abs(fy) * pad, min(fx + abs(fx) * pad, t_max)))
+                    t1 = max(max((nd[b + near_x] - ox) * ix, t_min), max((nd[b + near_y] - oy) * iy,
+                                                                         (nd[b + near_z] - oz) * iz))
+                    out_t = min(min((nd[b + far_x] - ox) * ix, (nd[b + far_y] - oy) * iy),
+                                (nd[b + far_z] - oz) * iz)
+                    out_t = min(out_t + abs(out_t) * pad, t_max)
                     ok1 = (t1 <= out_t) & ((lk[b + CHILDREN] & 1) == 0)
                 if ok0 and ok1:                         # front to back, without a sort
                     if t1 < t0 or (t1 == t0 and ids[first + 1] < ids[first]):
