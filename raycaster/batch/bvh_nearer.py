@@ -19,17 +19,17 @@ What makes it faster, and why each step gives the same numbers:
   (:func:`~raycaster.batch.kernels.area_hit`, :func:`~raycaster.batch.kernels.moller_hit`).
 - **The rays are looped over here**, not in a call a ray, and the hit/empty
   flags are combined with ``&`` (no short-circuit branch).
-
 - **The far bound is padded once, not once an axis.** The slab test widens each
   axis' far ``t`` to ``t + |t| pad`` (rounded) before taking the least.  That
   widening never reverses two numbers' order: between two floats ``t1 < t2``,
   ``|t| pad`` changes by far less than ``t2 - t1`` (``pad`` is a few units in the
   last place), and rounding keeps order.  So the least of the widened values is
-  the widened least, and one widening does.  That holds for finite ``t`` only (``-inf`` widens to NaN,
-  which the reference's ``min`` passes over), so a ray takes this kernel only if
-  no box can overflow its ``t``: ``(|o| + reach) |1/d| < 1e300`` on every axis,
-  ``reach`` the largest coordinate of the root's box (every box lies in it).
-  Without a NaN, the order of ``min`` and ``max`` is free too.
+  the widened least, and one widening does.  That holds for finite ``t`` only
+  (``-inf`` widens to NaN, which the reference's ``min`` passes over), so a ray
+  takes this kernel only if no box can overflow its ``t``:
+  ``(|o| + reach) |1/d| < 1e300`` on every axis, ``reach`` the largest coordinate
+  of the root's box (every box lies in it).  Without a NaN, the order of ``min``
+  and ``max`` is free too.
 """
 
 from __future__ import annotations
