@@ -15,6 +15,7 @@ import numpy as np
 
 from raycaster.primitives.base import cross3
 from viz.drawlist import style
+from viz.drawlist.label_spots import relative_box
 from viz.drawlist.items import DrawList, State
 from viz.gl.camera import Projection
 from viz.gl.instanced import box_instances, row_bias, shown_volumes
@@ -25,6 +26,8 @@ from viz.drawlist.layout import Layout
 MAX_EDGE_TRIANGLES = 200   # meshes up to this size get their edges drawn
 MAX_BOX_NAMES = 32         # frames with at most this many boxes name them all; bigger ones name these:
 NAMED_STATES = (State.CURRENT, State.PATH, State.TESTING)
+NAME_GAP = 0.4             # font sizes kept between two boxes' names side by side
+NAME_TRIES = 4             # lines a name may move down to find room
 
 
 class _Rows:
@@ -107,14 +110,28 @@ def lines(dl: DrawList, cam: Projection, lay: Layout) -> FrameLines:
 
 
 def box_names(dl: DrawList, cam: Projection, lay: Layout, texts: list[Text]) -> None:
-    """The boxes' names at a top corner of each, into ``texts``, when there are at most ``MAX_BOX_NAMES`` boxes."""
+    """The boxes' names at a top corner of each, into ``texts``, when there are at most ``MAX_BOX_NAMES`` boxes.
+
+    Nested boxes often share that corner: a name that would touch one already placed (within
+    :data:`NAME_GAP` font sizes sideways: "1" beside "3" reads "13") moves down a line, up to
+    :data:`NAME_TRIES` times, and is left out if it still finds no room."""
     u = lay.unit
+    size = style.LEGEND_SIZE * u
     many = len(dl.volumes) > MAX_BOX_NAMES   # then only the boxes on the ray's way so far are named
+    placed: list[tuple[float, float, float, float]] = []
     for v in shown_volumes(dl) if many else dl.volumes:
         if not v.name or (many and v.state not in NAMED_STATES):
             continue
         lo, hi = np.asarray(v.lo, float), np.asarray(v.hi, float)
         at, front = cam.project(np.array([[lo[0], hi[1], hi[2]]]))
-        if front[0]:
-            texts.append(Text(v.name, (float(at[0, 0]), float(at[0, 1]) - 0.6 * style.LEGEND_SIZE * u),
-                              style.LEGEND_SIZE * u, style.TEXT, "lm", True, pending=v.pending))
+        if not front[0]:
+            continue
+        x0, y0, x1, y1 = relative_box(v.name, size, v.pending)
+        x, y = float(at[0, 0]), float(at[0, 1]) - 0.6 * size
+        for _ in range(NAME_TRIES):
+            room = (x - NAME_GAP * size, y + y0, x + (x1 - x0) + NAME_GAP * size, y + y1)
+            if not any(room[0] < b[2] and b[0] < room[2] and room[1] < b[3] and b[1] < room[3] for b in placed):
+                placed.append(room)
+                texts.append(Text(v.name, (x, y), size, style.TEXT, "lm", True, pending=v.pending))
+                break
+            y += y1 - y0
